@@ -1,0 +1,183 @@
+//! Candidate sets (paper Algorithm 1, SPEC §5): which raw starts give mapped trajectories of high
+//! coverage, with the mapped start of every horizon. Parallel over blocks of starts with rayon,
+//! integration and coverage fused per block, output independent of the thread count.
+
+use rayon::prelude::*;
+
+use crate::control::Control;
+use crate::dynamics::{Flow, Robot};
+use crate::error::{unit_interval, within_limit, Error, Result};
+use crate::workplace::{Bounds, Grid, Workplace};
+
+/// Starts handed to one rayon task (SPEC §9: about 16).
+pub const BLOCK: usize = 16;
+
+/// The largest number of integration steps one search may do by default.
+pub const MAX_SEARCH_STEPS: u128 = 20_000_000_000;
+
+/// One record of the candidate set: a raw start and a horizon, with its mapped trajectory's
+/// start, end and coverage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Candidate {
+    /// Raw start `(xr0, yr0)` given to the robot.
+    pub start: [f64; 2],
+    /// Horizon: number of iterations of the trajectory.
+    pub n: usize,
+    /// Start point after the Map.
+    pub mapped_start: [f64; 2],
+    /// End point after the Map.
+    pub mapped_end: [f64; 2],
+    /// Coverage of this horizon's own mapped trajectory.
+    pub coverage: f64,
+}
+
+/// Validated search parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Search {
+    pub horizons: Vec<usize>,
+    pub threshold: f64,
+}
+
+impl Search {
+    /// Horizons must be non-empty, ≥ 1 and strictly increasing; the threshold in [0, 1].
+    pub fn new(horizons: Vec<usize>, threshold: f64) -> Result<Self> {
+        if horizons.is_empty() {
+            return Err(Error::invalid(
+                "horizons",
+                "[]",
+                "a non-empty list of integers >= 1",
+            ));
+        }
+        if horizons[0] < 1 || horizons.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(Error::invalid(
+                "horizons",
+                format!("{horizons:?}"),
+                "strictly increasing integers >= 1",
+            ));
+        }
+        unit_interval("threshold", threshold)?;
+        Ok(Search {
+            horizons,
+            threshold,
+        })
+    }
+
+    /// The paper's horizons 800..=1900 step 100 and threshold 0.40.
+    pub fn paper() -> Self {
+        Search {
+            horizons: (800..=1900).step_by(100).collect(),
+            threshold: 0.40,
+        }
+    }
+
+    pub fn n_max(&self) -> usize {
+        *self.horizons.last().expect("validated non-empty")
+    }
+}
+
+/// Scores the mapped prefixes of one trajectory `traj` (positions, `n_max + 1` rows) and appends a
+/// record per horizon if the first horizon reaches the threshold.
+fn score(
+    ws: &Workplace,
+    search: &Search,
+    traj: &[[f64; 2]],
+    grid: &mut Grid,
+    out: &mut Vec<Candidate>,
+) {
+    let mut bounds = Bounds::EMPTY;
+    let mut upto = 0usize;
+    for (k, &n) in search.horizons.iter().enumerate() {
+        for &p in &traj[upto..=n] {
+            bounds.include(p);
+        }
+        upto = n + 1;
+        grid.clear();
+        for &p in &traj[..=n] {
+            // The Map puts every point in Ω, so the index always exists.
+            grid.visit(ws, ws.map_point(&bounds, p));
+        }
+        let coverage = grid.rate();
+        if k == 0 && coverage < search.threshold {
+            return;
+        }
+        out.push(Candidate {
+            start: traj[0],
+            n,
+            mapped_start: ws.map_point(&bounds, traj[0]),
+            mapped_end: ws.map_point(&bounds, traj[n]),
+            coverage,
+        });
+    }
+}
+
+/// Runs `f` on a rayon pool of `threads` threads (`None`: the global pool).
+pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
+    match threads {
+        None => Ok(f()),
+        Some(0) => Err(Error::invalid("threads", 0, "an integer >= 1 or None")),
+        Some(t) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| {
+                    Error::invalid("threads", t, format!("a usable thread count ({e})"))
+                })?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+/// Algorithm 1: records, in the order of `starts` then of the horizons, every (start, horizon) of
+/// each start whose first-horizon mapped coverage reaches the threshold.
+///
+/// `control` is polled once per block of [`BLOCK`] starts; a cancel returns [`Error::Cancelled`].
+pub fn build_candidates<F: Flow>(
+    robot: &Robot<F>,
+    ws: &Workplace,
+    starts: &[[f64; 2]],
+    search: &Search,
+    threads: Option<usize>,
+    control: &Control,
+) -> Result<Vec<Candidate>> {
+    if let Some(i) = starts
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(Error::invalid(
+            "starts",
+            format!("row {i} = ({}, {})", starts[i][0], starts[i][1]),
+            "finite coordinates",
+        ));
+    }
+    let n_max = search.n_max();
+    within_limit(
+        "search steps (starts x largest horizon)",
+        starts.len() as u128 * n_max as u128,
+        MAX_SEARCH_STEPS,
+    )?;
+    control.set_total(starts.len() as u64);
+    let blocks: Vec<Vec<Candidate>> = with_threads(threads, || {
+        starts
+            .par_chunks(BLOCK)
+            .map_init(
+                || (Grid::new(ws), Vec::with_capacity(n_max + 1)),
+                |(grid, traj), block| {
+                    let mut out = Vec::new();
+                    if control.is_cancelled() {
+                        return out;
+                    }
+                    for &s in block {
+                        robot.trajectory_into(s, n_max, traj);
+                        score(ws, search, traj, grid, &mut out);
+                    }
+                    control.advance(block.len() as u64);
+                    out
+                },
+            )
+            .collect()
+    })?;
+    if control.is_cancelled() {
+        return Err(Error::Cancelled);
+    }
+    Ok(blocks.into_iter().flatten().collect())
+}

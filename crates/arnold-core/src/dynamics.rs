@@ -1,0 +1,271 @@
+//! The chaotic robot of the paper's Eqs. 1–6: the Arnold (ABC) flow drives the heading of a
+//! constant-speed robot, giving the 5-D state `(x, y, z, xr, yr)`.
+
+use crate::error::{finite, positive, Error, Result};
+use crate::integrate::{Integrator, Rhs};
+
+/// A 3-D autonomous flow that can drive the robot's heading.
+///
+/// Implement this for another chaotic system (Lorenz, Chua, …) and the robot, the candidate search,
+/// the planner and the Lyapunov analysis work with it unchanged.
+pub trait Flow: Sync + Send {
+    /// The vector field `u' = f(u)`.
+    fn rhs(&self, u: &[f64; 3]) -> [f64; 3];
+    /// The Jacobian `∂f/∂u` at `u`, row-major (`j[i][k] = ∂f_i/∂u_k`).
+    fn jacobian(&self, u: &[f64; 3]) -> [[f64; 3]; 3];
+    /// A short name for reports.
+    fn name(&self) -> &'static str;
+}
+
+/// The Arnold (ABC) flow, paper Eq. 1: `x' = A sin z + C cos y`, `y' = B sin x + A cos z`,
+/// `z' = C sin y + B cos x`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arnold {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+impl Default for Arnold {
+    /// The paper's chaotic parameters (A, B, C) = (1, 0.5, 0.5).
+    fn default() -> Self {
+        Arnold {
+            a: 1.0,
+            b: 0.5,
+            c: 0.5,
+        }
+    }
+}
+
+impl Arnold {
+    /// Validated constructor: every coefficient must be finite.
+    pub fn new(a: f64, b: f64, c: f64) -> Result<Self> {
+        Ok(Arnold {
+            a: finite("a", a)?,
+            b: finite("b", b)?,
+            c: finite("c", c)?,
+        })
+    }
+}
+
+impl Flow for Arnold {
+    #[inline(always)]
+    fn rhs(&self, u: &[f64; 3]) -> [f64; 3] {
+        let [x, y, z] = *u;
+        [
+            self.a * z.sin() + self.c * y.cos(),
+            self.b * x.sin() + self.a * z.cos(),
+            self.c * y.sin() + self.b * x.cos(),
+        ]
+    }
+
+    fn jacobian(&self, u: &[f64; 3]) -> [[f64; 3]; 3] {
+        let [x, y, z] = *u;
+        [
+            [0.0, -self.c * y.sin(), self.a * z.cos()],
+            [self.b * x.cos(), 0.0, -self.a * z.sin()],
+            [-self.b * x.sin(), self.c * y.cos(), 0.0],
+        ]
+    }
+
+    fn name(&self) -> &'static str {
+        "arnold"
+    }
+}
+
+/// Which flow variable is the robot's heading θ (paper §3.3: z is the default, x and y the others).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Heading {
+    X,
+    Y,
+    Z,
+}
+
+impl Heading {
+    /// Index of the heading variable in the state `(x, y, z, xr, yr)`.
+    pub fn index(self) -> usize {
+        match self {
+            Heading::X => 0,
+            Heading::Y => 1,
+            Heading::Z => 2,
+        }
+    }
+
+    /// Parses `"x"`, `"y"` or `"z"`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "x" => Ok(Heading::X),
+            "y" => Ok(Heading::Y),
+            "z" => Ok(Heading::Z),
+            _ => Err(Error::invalid(
+                "heading",
+                format!("{s:?}"),
+                "one of \"x\", \"y\", \"z\"",
+            )),
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Heading::X => "x",
+            Heading::Y => "y",
+            Heading::Z => "z",
+        }
+    }
+}
+
+/// How the robot's start point seeds the flow's initial state (SPEC §1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ArnoldState {
+    /// `(x0, y0, z0) = (xr0, yr0, 0)`: the start point seeds the chaos (default).
+    Start,
+    /// `(4, 3.5, 0)` for every start, as the paper's text says.
+    Fixed,
+    /// An explicit triple.
+    Explicit([f64; 3]),
+}
+
+impl ArnoldState {
+    /// The paper's fixed initial state.
+    pub const FIXED: [f64; 3] = [4.0, 3.5, 0.0];
+
+    /// The flow's initial state for a robot starting at `start`.
+    #[inline]
+    pub fn initial(&self, start: [f64; 2]) -> [f64; 3] {
+        match *self {
+            ArnoldState::Start => [start[0], start[1], 0.0],
+            ArnoldState::Fixed => Self::FIXED,
+            ArnoldState::Explicit(u) => u,
+        }
+    }
+
+    /// Validated explicit state.
+    pub fn explicit(u: [f64; 3]) -> Result<Self> {
+        for (name, v) in ["x0", "y0", "z0"].into_iter().zip(u) {
+            finite(name, v)?;
+        }
+        Ok(ArnoldState::Explicit(u))
+    }
+}
+
+/// The chaotic mobile robot of Eq. 6 (generalised to any [`Flow`] and heading variable).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot<F: Flow = Arnold> {
+    pub flow: F,
+    pub heading: Heading,
+    /// Linear speed v (units per unit time).
+    pub speed: f64,
+    /// Integration step h (time units).
+    pub step: f64,
+    pub integrator: Integrator,
+    pub arnold_state: ArnoldState,
+}
+
+impl Default for Robot<Arnold> {
+    /// The paper's robot: Arnold(1, 0.5, 0.5), heading z, v = 1, h = 0.1, Heun, seeded by the start.
+    fn default() -> Self {
+        Robot {
+            flow: Arnold::default(),
+            heading: Heading::Z,
+            speed: 1.0,
+            step: 0.1,
+            integrator: Integrator::Heun,
+            arnold_state: ArnoldState::Start,
+        }
+    }
+}
+
+/// The 5-D right-hand side of the robot: the flow plus `xr' = v cos θ`, `yr' = v sin θ`.
+struct RobotRhs<'a, F: Flow> {
+    flow: &'a F,
+    heading: usize,
+    speed: f64,
+}
+
+impl<F: Flow> Rhs<5> for RobotRhs<'_, F> {
+    #[inline(always)]
+    fn eval(&self, s: &[f64; 5], out: &mut [f64; 5]) {
+        let [fx, fy, fz] = self.flow.rhs(&[s[0], s[1], s[2]]);
+        let theta = s[self.heading];
+        out[0] = fx;
+        out[1] = fy;
+        out[2] = fz;
+        out[3] = self.speed * theta.cos();
+        out[4] = self.speed * theta.sin();
+    }
+}
+
+impl<F: Flow> Robot<F> {
+    /// Validated constructor.
+    pub fn new(
+        flow: F,
+        heading: Heading,
+        speed: f64,
+        step: f64,
+        integrator: Integrator,
+        arnold_state: ArnoldState,
+    ) -> Result<Self> {
+        Ok(Robot {
+            flow,
+            heading,
+            speed: positive("speed", speed)?,
+            step: positive("step", step)?,
+            integrator,
+            arnold_state,
+        })
+    }
+
+    /// The full initial state `(x0, y0, z0, xr0, yr0)` for a robot starting at `start`.
+    pub fn initial_state(&self, start: [f64; 2]) -> [f64; 5] {
+        let [x0, y0, z0] = self.arnold_state.initial(start);
+        [x0, y0, z0, start[0], start[1]]
+    }
+
+    /// Advances the state `s` by one step of the robot's integrator.
+    #[inline]
+    pub fn advance(&self, s: &mut [f64; 5]) {
+        let rhs = RobotRhs {
+            flow: &self.flow,
+            heading: self.heading.index(),
+            speed: self.speed,
+        };
+        self.integrator.step(&rhs, s, self.step);
+    }
+
+    /// Calls `visit(i, state)` for the start (i = 0) and each of `n` steps; no allocation.
+    #[inline]
+    pub fn for_each_state(
+        &self,
+        start: [f64; 2],
+        n: usize,
+        mut visit: impl FnMut(usize, &[f64; 5]),
+    ) {
+        let mut s = self.initial_state(start);
+        visit(0, &s);
+        for i in 1..=n {
+            self.advance(&mut s);
+            visit(i, &s);
+        }
+    }
+
+    /// The full states, `n + 1` rows of `(x, y, z, xr, yr)`; row 0 is the initial state.
+    pub fn states(&self, start: [f64; 2], n: usize) -> Vec<[f64; 5]> {
+        let mut out = Vec::with_capacity(n + 1);
+        self.for_each_state(start, n, |_, s| out.push(*s));
+        out
+    }
+
+    /// The robot positions `(xr, yr)`, `n + 1` rows; row 0 is `start`.
+    pub fn trajectory(&self, start: [f64; 2], n: usize) -> Vec<[f64; 2]> {
+        let mut out = Vec::with_capacity(n + 1);
+        self.trajectory_into(start, n, &mut out);
+        out
+    }
+
+    /// Like [`Robot::trajectory`], into a reused buffer (cleared first).
+    pub fn trajectory_into(&self, start: [f64; 2], n: usize, out: &mut Vec<[f64; 2]>) {
+        out.clear();
+        out.reserve(n + 1);
+        self.for_each_state(start, n, |_, s| out.push([s[3], s[4]]));
+    }
+}

@@ -1,0 +1,116 @@
+//! The one error type of the core: every variant carries the data a user needs to act on it.
+
+use std::fmt;
+
+/// Errors raised by the core. `Display` is a sentence that names the parameter, the value and what
+/// is accepted, so the bindings can pass it to the user unchanged.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// A parameter outside its accepted range.
+    InvalidParameter {
+        name: &'static str,
+        value: String,
+        expected: String,
+    },
+    /// A request whose output or working memory would exceed a stated limit.
+    TooLarge {
+        what: &'static str,
+        requested: u128,
+        limit: u128,
+    },
+    /// The integration produced a non-finite state (cannot happen for the bounded Arnold flow with
+    /// finite inputs, but other systems may blow up).
+    NonFinite { step: usize },
+    /// No candidate is left to extend the path with.
+    EmptyCandidates,
+    /// The caller asked for the work to stop (Ctrl-C from Python).
+    Cancelled,
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidParameter`].
+    pub fn invalid(
+        name: &'static str,
+        value: impl fmt::Display,
+        expected: impl Into<String>,
+    ) -> Self {
+        Error::InvalidParameter {
+            name,
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::InvalidParameter {
+                name,
+                value,
+                expected,
+            } => write!(f, "invalid {name} = {value}: expected {expected}"),
+            Error::TooLarge {
+                what,
+                requested,
+                limit,
+            } => write!(
+                f,
+                "{what} = {requested} exceeds the limit of {limit}; raise the limit explicitly if this is intended"
+            ),
+            Error::NonFinite { step } => {
+                write!(f, "the integration produced a non-finite state at step {step}")
+            }
+            Error::EmptyCandidates => write!(
+                f,
+                "the candidate set is empty: lower the threshold, widen the start grid or use arnold_state=\"start\""
+            ),
+            Error::Cancelled => write!(f, "the computation was cancelled"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Result alias of the core.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that `value` is finite and strictly positive.
+pub fn positive(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, value, "a finite number > 0"))
+    }
+}
+
+/// Checks that `value` is finite.
+pub fn finite(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, value, "a finite number"))
+    }
+}
+
+/// Checks that `value` lies in [0, 1].
+pub fn unit_interval(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && (0.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, value, "a number in [0, 1]"))
+    }
+}
+
+/// Checks that `requested <= limit`.
+pub fn within_limit(what: &'static str, requested: u128, limit: u128) -> Result<()> {
+    if requested <= limit {
+        Ok(())
+    } else {
+        Err(Error::TooLarge {
+            what,
+            requested,
+            limit,
+        })
+    }
+}

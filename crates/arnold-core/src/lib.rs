@@ -1,0 +1,34 @@
+//! arnold-core: complete coverage path planning for a chaotic mobile robot driven by the Arnold
+//! (ABC) flow, after Li, Fang, Wang, Xia and Song (FITEE 2019), with the corrections of SPEC.md.
+//!
+//! One module per concept of the paper:
+//! - [`dynamics`]: Eqs. 1–6, the Arnold flow and the robot;
+//! - [`integrate`]: Eq. 7, Heun (the paper's RK2), RK4, Euler;
+//! - [`workplace`]: Eqs. 10–12 and the Map, grid coverage;
+//! - [`contraction`]: Eqs. 13–20;
+//! - [`candidates`]: Algorithm 1;
+//! - [`planner`]: §6;
+//! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
+//! - [`lyapunov`]: the exponents of §2.
+
+pub mod candidates;
+pub mod contraction;
+pub mod control;
+pub mod dynamics;
+pub mod error;
+pub mod integrate;
+pub mod lyapunov;
+pub mod mirror;
+pub mod planner;
+pub mod workplace;
+
+pub use candidates::{build_candidates, Candidate, Search};
+pub use contraction::{contract, Contracted};
+pub use control::Control;
+pub use dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
+pub use error::{Error, Result};
+pub use integrate::{Integrator, Rhs};
+pub use lyapunov::{lyapunov_exponents, LyapunovOptions};
+pub use mirror::{mirror_mapping, MirrorMode, MirrorRun};
+pub use planner::{plan, Plan, PlanOptions, Section, StopReason};
+pub use workplace::{Bounds, Grid, Workplace};

@@ -1,0 +1,164 @@
+//! The mirror-mapping baseline (paper Figs. 15–16, SPEC §7): the robot follows its raw dynamics
+//! inside Ω and every step that would leave Ω is mirrored across the boundary it crosses.
+
+use crate::dynamics::{Flow, Robot};
+use crate::error::{Error, Result};
+use crate::workplace::Workplace;
+
+/// What the mirror acts on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MirrorMode {
+    /// Only the position is mirrored; the heading keeps its value, so the robot tends to hug the
+    /// wall (what the paper shows).
+    Position,
+    /// The direction of travel is mirrored too: the path is the raw path seen in the mirrors
+    /// (a triangle-wave fold of each coordinate), so the robot turns back into Ω.
+    Fold,
+}
+
+impl MirrorMode {
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "position" => Ok(MirrorMode::Position),
+            "fold" => Ok(MirrorMode::Fold),
+            _ => Err(Error::invalid(
+                "mode",
+                format!("{s:?}"),
+                "one of \"position\", \"fold\"",
+            )),
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MirrorMode::Position => "position",
+            MirrorMode::Fold => "fold",
+        }
+    }
+}
+
+/// A mirror-mapped run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MirrorRun {
+    /// Positions, `iterations + 1` rows, all in Ω.
+    pub path: Vec<[f64; 2]>,
+    /// Iteration (path row) at which each reflection happened, in order; one entry per mirroring.
+    pub reflection_steps: Vec<usize>,
+    /// Where each reflection met the boundary (`m_cross` of Fig. 15).
+    pub reflection_points: Vec<[f64; 2]>,
+}
+
+/// Mirrors `v` into `[0, len]` (repeatedly, for steps longer than the workplace); calls `hit` with
+/// the wall crossed each time.
+#[inline]
+fn mirror_axis(mut v: f64, len: f64, mut hit: impl FnMut(f64)) -> f64 {
+    loop {
+        if v < 0.0 {
+            hit(0.0);
+            v = -v;
+        } else if v > len {
+            hit(len);
+            v = 2.0 * len - v;
+        } else {
+            return v;
+        }
+    }
+}
+
+/// Folds `v` into `[0, len]` as seen in mirrors at 0 and `len`.
+#[inline]
+fn fold_axis(v: f64, len: f64) -> f64 {
+    let m = v.rem_euclid(2.0 * len);
+    if m > len {
+        2.0 * len - m
+    } else {
+        m
+    }
+}
+
+/// The index of the mirror sheet holding `v` (changes by one at every wall crossing).
+#[inline]
+fn sheet(v: f64, len: f64) -> i64 {
+    (v / len).floor() as i64
+}
+
+/// Runs the robot from `start` for at most `n` iterations, stopping early once
+/// `until_reflections` reflections have happened (if given).
+pub fn mirror_mapping<F: Flow>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    start: [f64; 2],
+    n: usize,
+    mode: MirrorMode,
+    until_reflections: Option<usize>,
+) -> Result<MirrorRun> {
+    ws.check_inside("start", start)?;
+    let lens = [ws.width(), ws.height()];
+    let mut s = robot.initial_state(start);
+    let mut path = Vec::with_capacity(n + 1);
+    path.push(start);
+    let mut steps = Vec::new();
+    let mut points = Vec::new();
+    // Fold mode integrates the raw path and shows it in the mirrors.
+    let mut prev_raw = start;
+    for i in 1..=n {
+        if until_reflections.is_some_and(|r| steps.len() >= r) {
+            break;
+        }
+        robot.advance(&mut s);
+        let raw = [s[3], s[4]];
+        let prev = *path.last().expect("non-empty");
+        let shown = match mode {
+            MirrorMode::Position => {
+                let mut out = raw;
+                for k in 0..2 {
+                    out[k] = mirror_axis(raw[k], lens[k], |wall| {
+                        steps.push(i);
+                        points.push(crossing(prev, raw, k, wall));
+                    });
+                }
+                s[3] = out[0];
+                s[4] = out[1];
+                out
+            }
+            MirrorMode::Fold => {
+                for k in 0..2 {
+                    let (a, b) = (sheet(prev_raw[k], lens[k]), sheet(raw[k], lens[k]));
+                    // Wall m sits at raw value m·len; crossing from sheet a to b passes walls
+                    // a+1..=b going up, a..=b+1 going down, in that order.
+                    let walls: Vec<i64> = if b > a {
+                        (a + 1..=b).collect()
+                    } else {
+                        (b + 1..=a).rev().collect()
+                    };
+                    for m in walls {
+                        steps.push(i);
+                        let c = crossing(prev_raw, raw, k, m as f64 * lens[k]);
+                        points.push([fold_axis(c[0], lens[0]), fold_axis(c[1], lens[1])]);
+                    }
+                }
+                prev_raw = raw;
+                [fold_axis(raw[0], lens[0]), fold_axis(raw[1], lens[1])]
+            }
+        };
+        path.push(shown);
+    }
+    Ok(MirrorRun {
+        path,
+        reflection_steps: steps,
+        reflection_points: points,
+    })
+}
+
+/// Where the segment `a → b` meets the line `axis == wall` (`b` is outside, `a` inside or on it).
+fn crossing(a: [f64; 2], b: [f64; 2], axis: usize, wall: f64) -> [f64; 2] {
+    let d = b[axis] - a[axis];
+    let t = if d != 0.0 {
+        ((wall - a[axis]) / d).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+    p[axis] = wall;
+    p
+}

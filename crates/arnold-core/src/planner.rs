@@ -1,0 +1,234 @@
+//! The complete-coverage planner (paper §6, SPEC §6): repeatedly take the candidate whose mapped
+//! start is nearest the current end, contract it onto the end, append it, until the target
+//! coverage is reached.
+
+use crate::candidates::Candidate;
+use crate::contraction::{axis_maps, contract_into};
+use crate::control::Control;
+use crate::dynamics::{Flow, Robot};
+use crate::error::{unit_interval, Error, Result};
+use crate::workplace::{Grid, Workplace};
+
+/// Why a plan stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The target coverage was reached.
+    TargetReached,
+    /// `max_sections` sections were appended.
+    MaxSections,
+    /// `max_iterations` iterations were used.
+    MaxIterations,
+    /// Every candidate was used (and reuse was not allowed).
+    CandidatesExhausted,
+}
+
+impl StopReason {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::TargetReached => "target reached",
+            StopReason::MaxSections => "max_sections exhausted",
+            StopReason::MaxIterations => "max_iterations exhausted",
+            StopReason::CandidatesExhausted => "candidates used up",
+        }
+    }
+}
+
+/// Planner settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    /// Coverage to reach, in [0, 1] (paper: 0.90).
+    pub target: f64,
+    /// Stop after this many sections.
+    pub max_sections: usize,
+    /// Do not start a new section once this many iterations are used.
+    pub max_iterations: usize,
+    /// Whether a candidate may be used more than once.
+    pub allow_reuse: bool,
+}
+
+impl PlanOptions {
+    pub fn new(
+        target: f64,
+        max_sections: usize,
+        max_iterations: usize,
+        allow_reuse: bool,
+    ) -> Result<Self> {
+        unit_interval("target", target)?;
+        if max_sections < 1 {
+            return Err(Error::invalid(
+                "max_sections",
+                max_sections,
+                "an integer >= 1",
+            ));
+        }
+        if max_iterations < 1 {
+            return Err(Error::invalid(
+                "max_iterations",
+                max_iterations,
+                "an integer >= 1",
+            ));
+        }
+        Ok(PlanOptions {
+            target,
+            max_sections,
+            max_iterations,
+            allow_reuse,
+        })
+    }
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            target: 0.90,
+            max_sections: 1000,
+            max_iterations: 1_000_000,
+            allow_reuse: false,
+        }
+    }
+}
+
+/// One appended section.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    /// Index of the candidate record used.
+    pub candidate: usize,
+    /// The candidate's raw start and horizon.
+    pub start: [f64; 2],
+    pub n: usize,
+    /// The candidate's mapped start (before contraction).
+    pub mapped_start: [f64; 2],
+    /// The point it was contracted onto (the previous end).
+    pub target: [f64; 2],
+    /// Contraction factors (x, y), each in [0, 1].
+    pub factors: [f64; 2],
+    /// Index in the path of the section's first point (its join point).
+    pub first_index: usize,
+    /// Coverage of the whole path after this section.
+    pub coverage_after: f64,
+}
+
+/// A planned path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub path: Vec<[f64; 2]>,
+    pub sections: Vec<Section>,
+    pub coverage: f64,
+    /// Total iterations: the sum of the sections' horizons (`path.len() - 1`).
+    pub iterations: usize,
+    /// Iteration at which the coverage first reached the target.
+    pub reached_at: Option<usize>,
+    pub reason: StopReason,
+}
+
+impl Plan {
+    /// Euclidean length of the path.
+    pub fn length(&self) -> f64 {
+        path_length(&self.path)
+    }
+}
+
+/// Euclidean length of a polyline.
+pub fn path_length(path: &[[f64; 2]]) -> f64 {
+    path.windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum()
+}
+
+/// Index of the unused candidate whose mapped start is nearest `e` (ties: higher coverage, then
+/// lower index).
+fn nearest(cands: &[Candidate], used: &[bool], e: [f64; 2]) -> Option<usize> {
+    let mut best: Option<(f64, f64, usize)> = None;
+    for (i, c) in cands.iter().enumerate() {
+        if used[i] {
+            continue;
+        }
+        let d = (c.mapped_start[0] - e[0]).powi(2) + (c.mapped_start[1] - e[1]).powi(2);
+        let better = match best {
+            None => true,
+            Some((bd, bc, _)) => d < bd || (d == bd && c.coverage > bc),
+        };
+        if better {
+            best = Some((d, c.coverage, i));
+        }
+    }
+    best.map(|b| b.2)
+}
+
+/// Plans a continuous path from `start` with the nearest-candidate rule. Each chosen candidate's
+/// trajectory is regenerated with `robot` (which must be the robot that built `cands`).
+pub fn plan<F: Flow>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    start: [f64; 2],
+    cands: &[Candidate],
+    opts: &PlanOptions,
+    control: &Control,
+) -> Result<Plan> {
+    ws.check_inside("start", start)?;
+    if cands.is_empty() {
+        return Err(Error::EmptyCandidates);
+    }
+    let mut used = vec![false; cands.len()];
+    let mut grid = Grid::new(ws);
+    let mut path = vec![start];
+    grid.visit(ws, start);
+    let mut reached_at = (grid.rate() >= opts.target).then_some(0);
+    let mut sections = Vec::new();
+    let mut raw = Vec::new();
+    let mut iterations = 0usize;
+    control.set_total(opts.max_sections as u64);
+    let reason = loop {
+        if reached_at.is_some() {
+            break StopReason::TargetReached;
+        }
+        if sections.len() >= opts.max_sections {
+            break StopReason::MaxSections;
+        }
+        if iterations >= opts.max_iterations {
+            break StopReason::MaxIterations;
+        }
+        if control.is_cancelled() {
+            return Err(Error::Cancelled);
+        }
+        let e = *path.last().expect("path starts non-empty");
+        let Some(ci) = nearest(cands, &used, e) else {
+            break StopReason::CandidatesExhausted;
+        };
+        if !opts.allow_reuse {
+            used[ci] = true;
+        }
+        let c = &cands[ci];
+        robot.trajectory_into(c.start, c.n, &mut raw);
+        let mapped = ws.compress(&raw);
+        let maps = axis_maps(ws, mapped[0], e);
+        let first_index = path.len() - 1;
+        path.pop();
+        contract_into(ws, &mapped, e, &maps, &mut path);
+        for (i, &p) in path.iter().enumerate().skip(first_index + 1) {
+            if grid.visit(ws, p) && reached_at.is_none() && grid.rate() >= opts.target {
+                reached_at = Some(i);
+            }
+        }
+        iterations += c.n;
+        sections.push(Section {
+            candidate: ci,
+            start: c.start,
+            n: c.n,
+            mapped_start: mapped[0],
+            target: e,
+            factors: [maps[0].factor, maps[1].factor],
+            first_index,
+            coverage_after: grid.rate(),
+        });
+        control.advance(1);
+    };
+    Ok(Plan {
+        coverage: grid.rate(),
+        path,
+        sections,
+        iterations,
+        reached_at,
+        reason,
+    })
+}
