@@ -7,7 +7,7 @@
 //! - [`workplace`]: Eqs. 10–12 and the Map, grid coverage;
 //! - [`contraction`]: Eqs. 13–20;
 //! - [`candidates`]: Algorithm 1;
-//! - [`planner`]: §6;
+//! - [`planner`]: section 6;
 //! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
 //! - [`lyapunov`]: the exponents of §2.
 
