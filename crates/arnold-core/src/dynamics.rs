@@ -2,7 +2,7 @@
 //! constant-speed robot, giving the 5-D state `(x, y, z, xr, yr)`.
 
 use crate::error::{finite, positive, Error, Result};
-use crate::integrate::{Integrator, Rhs};
+use crate::integrate::{Integrator, Mode, Rhs};
 
 /// A 3-D autonomous flow that can drive the robot's heading.
 ///
@@ -159,6 +159,8 @@ pub struct Robot<F: Flow = Arnold> {
     pub step: f64,
     pub integrator: Integrator,
     pub arnold_state: ArnoldState,
+    /// Exact (std sin/cos) or fast (vectorised polynomial) evaluation.
+    pub mode: Mode,
 }
 
 impl Default for Robot<Arnold> {
@@ -171,6 +173,7 @@ impl Default for Robot<Arnold> {
             step: 0.1,
             integrator: Integrator::Heun,
             arnold_state: ArnoldState::Start,
+            mode: Mode::Exact,
         }
     }
 }
@@ -204,6 +207,7 @@ impl<F: Flow> Robot<F> {
         step: f64,
         integrator: Integrator,
         arnold_state: ArnoldState,
+        mode: Mode,
     ) -> Result<Self> {
         Ok(Robot {
             flow,
@@ -212,6 +216,7 @@ impl<F: Flow> Robot<F> {
             step: positive("step", step)?,
             integrator,
             arnold_state,
+            mode,
         })
     }
 

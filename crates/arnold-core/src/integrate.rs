@@ -96,3 +96,38 @@ impl Integrator {
         }
     }
 }
+
+/// How the trigonometric functions of the Arnold robot are evaluated.
+///
+/// `Exact` uses std `sin`/`cos` in the operation order of a plain NumPy implementation (bit-identical
+/// to the NumPy reference in the tests). `Fast` uses a vectorised polynomial sincos on a
+/// structure-of-arrays block of trajectories; it is deterministic too, but differs from `Exact` in
+/// the last bits, which chaos amplifies over long horizons.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Mode {
+    #[default]
+    Exact,
+    Fast,
+}
+
+impl Mode {
+    /// Parses `"exact"` or `"fast"`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "exact" => Ok(Mode::Exact),
+            "fast" => Ok(Mode::Fast),
+            _ => Err(Error::invalid(
+                "mode",
+                format!("{s:?}"),
+                "one of \"exact\", \"fast\"",
+            )),
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Exact => "exact",
+            Mode::Fast => "fast",
+        }
+    }
+}

@@ -27,7 +27,7 @@ pub use contraction::{contract, Contracted};
 pub use control::Control;
 pub use dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
 pub use error::{Error, Result};
-pub use integrate::{Integrator, Rhs};
+pub use integrate::{Integrator, Mode, Rhs};
 pub use lyapunov::{lyapunov_exponents, LyapunovOptions};
 pub use mirror::{mirror_mapping, MirrorMode, MirrorRun};
 pub use planner::{plan, Plan, PlanOptions, Section, StopReason};
