@@ -1,0 +1,63 @@
+"""arnold-ccpp: unpredictable yet complete coverage paths for mobile robots.
+
+The chaotic planner of Li, Fang, Wang, Xia and Song (FITEE 2019): an Arnold-flow chaotic robot,
+the Map of its trajectories into the workplace, candidate sets (Algorithm 1), the contraction
+transformation that links trajectories into one continuous path, the complete-coverage planner and
+the mirror-mapping baseline, with a Rust core. See ``SPEC.md`` conventions in the README.
+
+>>> import arnold_ccpp as ac
+>>> robot = ac.ChaoticRobot()
+>>> ws = ac.Workplace(20.0, 20.0, 1.0)
+>>> path = robot.trajectory(start=(1.0, 1.0), n=800)
+>>> 0.0 <= ws.coverage(ws.compress(path)) <= 1.0
+True
+"""
+
+from ._version import __version__
+from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
+from .candidates import (
+    PAPER_HORIZONS,
+    PAPER_THRESHOLD,
+    CandidateSet,
+    build_candidates,
+    start_grid,
+)
+from .errors import (
+    ArnoldError,
+    CancelledError,
+    EmptyCandidatesError,
+    LimitError,
+    NonFiniteError,
+    ParameterError,
+)
+from .mirror import MirrorRun, mirror_mapping
+from .planner import Plan, Section, plan_coverage
+from .robot import Arnold, ChaoticRobot
+from .workplace import Contraction, Workplace
+
+__all__ = [
+    "PAPER_HORIZONS",
+    "PAPER_THRESHOLD",
+    "Arnold",
+    "ArnoldError",
+    "CancelledError",
+    "CandidateSet",
+    "ChaoticRobot",
+    "Contraction",
+    "EmptyCandidatesError",
+    "LimitError",
+    "MirrorRun",
+    "NonFiniteError",
+    "ParameterError",
+    "Plan",
+    "Section",
+    "Workplace",
+    "__version__",
+    "build_candidates",
+    "coverage_vs_iterations",
+    "lyapunov_exponents",
+    "mirror_mapping",
+    "plan_coverage",
+    "sensitivity",
+    "start_grid",
+]

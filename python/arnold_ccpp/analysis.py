@@ -1,0 +1,74 @@
+"""Analyses of the chaotic robot: Lyapunov exponents, sensitivity, coverage against iterations."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from . import _arnold
+from . import _validate as v
+from .robot import Arnold, ChaoticRobot
+from .workplace import Workplace
+
+
+def lyapunov_exponents(
+    system: Arnold | None = None,
+    state: tuple[float, float, float] = (4.0, 3.5, 0.0),
+    *,
+    step: float = 0.01,
+    transient: float = 100.0,
+    time: float = 2000.0,
+    renormalize_every: int = 10,
+) -> np.ndarray:
+    """The three Lyapunov exponents of the flow, largest first, per unit time.
+
+    Benettin's method: the flow and its tangent dynamics are integrated with RK4 (step ``step``),
+    re-orthonormalised by QR every ``renormalize_every`` steps, and ``ln |R_ii|`` is averaged over
+    ``time`` after a ``transient``. For the paper's Arnold flow from (4, 3.5, 0) the largest is about
+    +0.08 and the three sum to about 0 (the flow preserves volume). The paper's 3.8e-6 is not a
+    per-unit-time figure.
+    """
+    system = Arnold() if system is None else system
+    if not isinstance(system, Arnold):
+        raise TypeError(f"system must be an arnold_ccpp.Arnold, got {type(system).__name__}")
+    if isinstance(state, str | bytes):
+        raise TypeError("state must be a triple (x0, y0, z0) of numbers")
+    items = tuple(state)
+    if len(items) != 3:
+        raise v.ParameterError(f"invalid state = {state!r}: expected a triple (x0, y0, z0)")
+    u = tuple(v.real(f"state[{i}]", x) for i, x in enumerate(items))
+    out = _arnold.lyapunov_exponents(
+        system.a, system.b, system.c, u,
+        v.real("step", step, positive=True), v.real("transient", transient, minimum=0.0),
+        v.real("time", time, positive=True), v.integer("renormalize_every", renormalize_every, minimum=1),
+    )  # fmt: skip
+    return np.asarray(out, dtype=np.float64)
+
+
+def sensitivity(
+    robot: ChaoticRobot, start: tuple[float, float], delta: tuple[float, float], n: int
+) -> np.ndarray:
+    """Distance between the paths from ``start`` and ``start + delta`` after each iteration:
+    float64 ``(n + 1,)`` (the paper's Fig. 3)."""
+    s = v.point("start", start)
+    d = v.point("delta", delta)
+    a = robot.trajectory(s, n)
+    b = robot.trajectory((s[0] + d[0], s[1] + d[1]), n)
+    return np.hypot(*(a - b).T)
+
+
+def coverage_vs_iterations(
+    robot: ChaoticRobot, ws: Workplace, start: tuple[float, float], ns: Iterable[int],
+    *, compressed: bool = True,
+) -> dict[str, Any]:  # fmt: skip
+    """Coverage of the trajectory from ``start`` at each horizon in ``ns`` (paper Table 3, Figs.
+    6–7). With ``compressed=True`` each horizon's trajectory is Mapped into Ω first (its own
+    min–max); otherwise the raw path is measured and points outside Ω are ignored (Fig. 4)."""
+    hs = [v.integer("ns[]", n, minimum=1) for n in ns]
+    if not hs:
+        raise v.ParameterError("invalid ns = []: expected at least one horizon")
+    full = robot.trajectory(start, max(hs))
+    cov = [ws.coverage(ws.compress(full[: n + 1]) if compressed else full[: n + 1]) for n in hs]
+    return {"n": np.asarray(hs, dtype=np.int64), "coverage": np.asarray(cov, dtype=np.float64)}

@@ -1,0 +1,91 @@
+"""The mirror-mapping baseline (paper Figs. 15–16)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from . import _arnold
+from . import _validate as v
+from ._version import __version__
+from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
+from .workplace import Workplace
+
+MirrorModeName = Literal["position", "fold"]
+
+
+@dataclass(frozen=True)
+class MirrorRun:
+    """A mirror-mapped run: ``path`` float64 ``(iterations + 1, 2)`` inside Ω; ``reflections`` the
+    number of mirrorings n_f; ``reflection_steps`` the iteration of each; ``reflection_points``
+    where each met the boundary; ``coverage`` of the whole path."""
+
+    path: np.ndarray
+    reflections: int
+    reflection_steps: np.ndarray
+    reflection_points: np.ndarray
+    coverage: float
+    iterations: int
+    mode: str
+    parameters: dict[str, Any]
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "package": "arnold-ccpp",
+            "version": __version__,
+            "mode": self.mode,
+            "iterations": self.iterations,
+            "reflections": self.reflections,
+            "coverage": self.coverage,
+            "n_points": int(self.path.shape[0]),
+            "parameters": self.parameters,
+        }
+
+
+def mirror_mapping(
+    ws: Workplace,
+    robot: ChaoticRobot,
+    start: tuple[float, float] = (10.0, 10.0),
+    n: int = 7121,
+    mode: MirrorModeName = "position",
+    *,
+    until_reflections: int | None = None,
+    max_points: int = DEFAULT_MAX_POINTS,
+) -> MirrorRun:
+    """Runs the robot's raw dynamics inside Ω, mirroring every step that would leave it.
+
+    ``mode="position"`` mirrors only the position (the heading keeps its value, so the robot hugs
+    the wall, as in the paper's Fig. 16); ``mode="fold"`` mirrors the direction of travel too (the
+    path is the raw path seen in the mirrors). Runs ``n`` iterations, or stops once
+    ``until_reflections`` mirrorings have happened.
+    """
+    if not isinstance(ws, Workplace):
+        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    if not isinstance(robot, ChaoticRobot):
+        raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
+    s = ws.check_inside("start", start)
+    n = v.integer("n", n, minimum=1)
+    m = v.choice("mode", mode, ("position", "fold"))
+    ur = None if until_reflections is None else v.integer("until_reflections", until_reflections)
+    mp = v.integer("max_points", max_points, minimum=1)
+    d = _arnold.mirror_mapping(ws._spec, robot._spec, s, n, m, ur, mp)
+    path = v.frozen_array(d["path"])
+    return MirrorRun(
+        path=path,
+        reflections=int(d["reflection_steps"].shape[0]),
+        reflection_steps=v.frozen_array(d["reflection_steps"]),
+        reflection_points=v.frozen_array(d["reflection_points"]),
+        coverage=ws.coverage(path),
+        iterations=int(path.shape[0]) - 1,
+        mode=m,
+        parameters={
+            "workplace": ws.params(),
+            "robot": robot.params(),
+            "start": list(s),
+            "n": n,
+            "mode": m,
+            "until_reflections": ur,
+        },
+    )

@@ -1,0 +1,181 @@
+"""The complete-coverage planner (paper §6): link contracted candidate trajectories into one path."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _arnold
+from . import _validate as v
+from ._version import __version__
+from .candidates import CandidateSet, Progress, build_candidates
+from .errors import EmptyCandidatesError
+from .robot import ChaoticRobot
+from .workplace import Workplace
+
+
+@dataclass(frozen=True)
+class Section:
+    """One contracted trajectory of a plan."""
+
+    candidate: int
+    """Index of the candidate record used."""
+    start: tuple[float, float]
+    """The candidate's raw start."""
+    n: int
+    """Its iterations."""
+    mapped_start: tuple[float, float]
+    """Its start after the Map, before the contraction."""
+    target: tuple[float, float]
+    """The point it was contracted onto (the previous end)."""
+    factors: tuple[float, float]
+    """Contraction factors ``(kx, ky)`` in [0, 1]."""
+    first_index: int
+    """Row of ``Plan.path`` where the section starts (its join point)."""
+    coverage: float
+    """Coverage of the whole path after this section."""
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned continuous path.
+
+    ``path`` is float64 ``(iterations + 1, 2)``; ``status`` is ``"reached"`` or ``"not reached"``
+    and ``reason`` says why it stopped; ``reached_at`` is the iteration at which the coverage first
+    reached ``target`` (None if never); ``parameters`` echoes everything that made the plan.
+    """
+
+    path: np.ndarray
+    sections: tuple[Section, ...]
+    coverage: float
+    iterations: int
+    status: str
+    reason: str
+    reached_at: int | None
+    length: float
+    target: float
+    parameters: dict[str, Any]
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The report: results, sections and every parameter, JSON-ready."""
+        return {
+            "package": "arnold-ccpp",
+            "version": __version__,
+            "status": self.status,
+            "reason": self.reason,
+            "coverage": self.coverage,
+            "target": self.target,
+            "iterations": self.iterations,
+            "reached_at": self.reached_at,
+            "path_length": self.length,
+            "n_points": int(self.path.shape[0]),
+            "n_sections": len(self.sections),
+            "sections": [
+                {
+                    "candidate": s.candidate,
+                    "raw_start": list(s.start),
+                    "n": s.n,
+                    "mapped_start": list(s.mapped_start),
+                    "target": list(s.target),
+                    "factors": list(s.factors),
+                    "first_index": s.first_index,
+                    "coverage_after": s.coverage,
+                }
+                for s in self.sections
+            ],
+            "parameters": self.parameters,
+        }
+
+
+def plan_coverage(
+    ws: Workplace,
+    robot: ChaoticRobot,
+    start: tuple[float, float] = (10.0, 10.0),
+    target: float = 0.90,
+    candidates: CandidateSet | None = None,
+    *,
+    max_sections: int = 1000,
+    max_iterations: int = 1_000_000,
+    allow_reuse: bool = False,
+    progress: Progress | None = None,
+) -> Plan:
+    """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
+
+    Each round takes the unused candidate whose mapped start is nearest the current end (ties:
+    higher coverage, then lower index), regenerates its trajectory with ``robot``, contracts it
+    onto the end and appends it. Stops at the target, or with status ``"not reached"`` when
+    ``max_sections`` or ``max_iterations`` are used up or no candidate is left.
+
+    ``candidates`` defaults to the paper's set (``build_candidates(robot, ws)``); a given set must
+    have been built with the same ``robot`` and ``ws``.
+    """
+    if not isinstance(ws, Workplace):
+        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    if not isinstance(robot, ChaoticRobot):
+        raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
+    s = ws.check_inside("start", start)
+    tgt = v.fraction("target", target)
+    ms = v.integer("max_sections", max_sections, minimum=1)
+    mi = v.integer("max_iterations", max_iterations, minimum=1)
+    if not isinstance(allow_reuse, bool):
+        raise TypeError(f"allow_reuse must be a bool, got {type(allow_reuse).__name__}")
+    if candidates is None:
+        candidates = build_candidates(robot, ws)
+    elif not isinstance(candidates, CandidateSet):
+        raise TypeError(
+            f"candidates must be an arnold_ccpp.CandidateSet, got {type(candidates).__name__}"
+        )
+    if candidates.robot != robot or candidates.workplace != ws:
+        raise v.ParameterError(
+            "invalid candidates: built with a different robot or workplace; the planner "
+            "regenerates each trajectory with the robot given, so they must match"
+        )
+    if len(candidates) == 0:
+        raise EmptyCandidatesError(
+            "invalid candidates: the set is empty (no start reached the threshold "
+            f"{candidates.threshold}); lower the threshold, widen the start grid or use "
+            "arnold_state='start'"
+        )
+    c = candidates
+    d = _arnold.plan(
+        ws._spec, robot._spec, s, c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,
+        c.coverage.tolist(), tgt, ms, mi, allow_reuse, progress,
+    )  # fmt: skip
+    sections = tuple(
+        Section(
+            candidate=int(d["section_candidate"][i]),
+            start=tuple(map(float, d["section_start"][i])),  # type: ignore[arg-type]
+            n=int(d["section_n"][i]),
+            mapped_start=tuple(map(float, d["section_mapped_start"][i])),  # type: ignore[arg-type]
+            target=tuple(map(float, d["section_target"][i])),  # type: ignore[arg-type]
+            factors=tuple(map(float, d["section_factors"][i])),  # type: ignore[arg-type]
+            first_index=int(d["section_first_index"][i]),
+            coverage=float(d["section_coverage"][i]),
+        )
+        for i in range(len(d["section_n"]))
+    )
+    reached = d["reason"] == "target reached"
+    return Plan(
+        path=v.frozen_array(d["path"]),
+        sections=sections,
+        coverage=float(d["coverage"]),
+        iterations=int(d["iterations"]),
+        status="reached" if reached else "not reached",
+        reason=d["reason"],
+        reached_at=d["reached_at"],
+        length=float(d["length"]),
+        target=tgt,
+        parameters={
+            "workplace": ws.params(),
+            "robot": robot.params(),
+            "start": list(s),
+            "target": tgt,
+            "selection": "nearest",
+            "max_sections": ms,
+            "max_iterations": mi,
+            "allow_reuse": allow_reuse,
+            "candidates": c.params(),
+        },
+    )

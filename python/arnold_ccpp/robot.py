@@ -1,0 +1,154 @@
+"""The chaotic robot (paper Eqs. 1–6): the Arnold flow drives the heading of a constant-speed robot."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from . import _arnold
+from . import _validate as v
+
+Heading = Literal["x", "y", "z"]
+IntegratorName = Literal["heun", "rk4", "euler"]
+ModeName = Literal["exact", "fast"]
+ArnoldStateSpec = Literal["start", "fixed"] | tuple[float, float, float]
+
+#: Most points a trajectory call returns unless ``max_points`` is raised (50 M points = 800 MB).
+DEFAULT_MAX_POINTS = 50_000_000
+
+
+@dataclass(frozen=True)
+class Arnold:
+    """The Arnold (ABC) flow ``x' = A sin z + C cos y``, ``y' = B sin x + A cos z``,
+    ``z' = C sin y + B cos x`` (paper Eq. 1). The defaults are the paper's chaotic (1, 0.5, 0.5)."""
+
+    a: float = 1.0
+    b: float = 0.5
+    c: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("a", "b", "c"):
+            object.__setattr__(self, name, v.real(name, getattr(self, name)))
+
+    def params(self) -> dict[str, Any]:
+        return {"system": "arnold", "a": self.a, "b": self.b, "c": self.c}
+
+
+@dataclass(frozen=True)
+class ChaoticRobot:
+    """The chaotic mobile robot of Eq. 6.
+
+    Parameters
+    ----------
+    system : Arnold
+        The flow whose variable drives the heading.
+    heading : {"z", "x", "y"}
+        Which flow variable is the heading θ (the paper uses z).
+    speed : float
+        Linear speed v > 0 (units per unit time).
+    step : float
+        Integration step h > 0 (time units); one iteration advances time by h.
+    integrator : {"heun", "rk4", "euler"}
+        ``"heun"`` is the paper's second-order Runge–Kutta (Eq. 7) on the whole 5-D state.
+    arnold_state : "start", "fixed" or (x0, y0, z0)
+        How the start point seeds the flow: ``"start"`` uses ``(xr0, yr0, 0)`` (the default, in
+        which the paper's method works), ``"fixed"`` uses the paper's ``(4, 3.5, 0)`` for every
+        start (then every start gives a translated copy of one path), or an explicit triple.
+    mode : {"exact", "fast"}
+        ``"exact"``: std sin/cos, bit-identical to a plain NumPy implementation. ``"fast"``: a
+        vectorised polynomial sincos (where the build supports it); deterministic, but differs from
+        exact in the last bits, which chaos amplifies over long horizons.
+    """
+
+    system: Arnold = field(default_factory=Arnold)
+    heading: Heading = "z"
+    speed: float = 1.0
+    step: float = 0.1
+    integrator: IntegratorName = "heun"
+    arnold_state: ArnoldStateSpec = "start"
+    mode: ModeName = "exact"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.system, Arnold):
+            raise TypeError(
+                f"system must be an arnold_ccpp.Arnold, got {type(self.system).__name__}"
+            )
+        v.choice("heading", self.heading, ("x", "y", "z"))
+        v.choice("integrator", self.integrator, ("heun", "rk4", "euler"))
+        v.choice("mode", self.mode, ("exact", "fast"))
+        object.__setattr__(self, "speed", v.real("speed", self.speed, positive=True))
+        object.__setattr__(self, "step", v.real("step", self.step, positive=True))
+        state = self.arnold_state
+        if isinstance(state, str):
+            v.choice("arnold_state", state, ("start", "fixed"))
+        else:
+            try:
+                items = tuple(state)
+            except TypeError:
+                raise TypeError(
+                    "arnold_state must be 'start', 'fixed' or a triple (x0, y0, z0), got "
+                    f"{type(state).__name__}"
+                ) from None
+            if len(items) != 3:
+                raise v.ParameterError(
+                    f"invalid arnold_state = {state!r}: expected 'start', 'fixed' or (x0, y0, z0)"
+                )
+            state = tuple(v.real(f"arnold_state[{i}]", x) for i, x in enumerate(items))
+            object.__setattr__(self, "arnold_state", state)
+        # Validate once more in Rust, so the two layers cannot disagree.
+        _ = self._spec
+
+    @functools.cached_property
+    def _spec(self) -> _arnold.RobotSpec:
+        s = self.system
+        return _arnold.RobotSpec(
+            s.a, s.b, s.c, self.heading, self.speed, self.step, self.integrator,
+            self.arnold_state, self.mode,
+        )  # fmt: skip
+
+    def params(self) -> dict[str, Any]:
+        """The parameters, for reports (JSON-ready)."""
+        state = self.arnold_state
+        return {
+            **self.system.params(),
+            "heading": self.heading,
+            "speed": self.speed,
+            "step": self.step,
+            "integrator": self.integrator,
+            "arnold_state": state if isinstance(state, str) else list(state),
+            "mode": self.mode,
+        }
+
+    def trajectory(
+        self, start: tuple[float, float], n: int, *, max_points: int = DEFAULT_MAX_POINTS
+    ) -> np.ndarray:
+        """Robot positions after each of ``n`` iterations.
+
+        Returns
+        -------
+        numpy.ndarray
+            float64, shape ``(n + 1, 2)``; row 0 is ``start``.
+
+        Raises
+        ------
+        ParameterError
+            non-finite start, ``n < 1``.
+        LimitError
+            ``n + 1 > max_points``.
+        """
+        s = v.point("start", start)
+        n = v.integer("n", n, minimum=1)
+        mp = v.integer("max_points", max_points, minimum=1)
+        return _arnold.trajectory(self._spec, s, n, mp)
+
+    def states(
+        self, start: tuple[float, float], n: int, *, max_points: int = DEFAULT_MAX_POINTS
+    ) -> np.ndarray:
+        """Full states ``(x, y, z, xr, yr)`` after each of ``n`` iterations: float64 ``(n + 1, 5)``."""
+        s = v.point("start", start)
+        n = v.integer("n", n, minimum=1)
+        mp = v.integer("max_points", max_points, minimum=1)
+        return _arnold.states(self._spec, s, n, mp)

@@ -1,0 +1,106 @@
+"""The workplace Ω = [0, W] × [0, H] on a grid (paper Eqs. 10–12), the Map and the contraction."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _arnold
+from . import _validate as v
+
+
+@dataclass(frozen=True)
+class Contraction:
+    """A contracted path (Eqs. 13–20) and the axis factors ``(kx, ky)`` in [0, 1]."""
+
+    path: np.ndarray
+    factors: tuple[float, float]
+    target: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Workplace:
+    """A ``width × height`` workplace on square cells of side ``cell``.
+
+    Cell ``(ix, iy)`` covers ``[ix·cell, (ix+1)·cell) × [iy·cell, (iy+1)·cell)``; a point on the
+    far edge (``x == width``) belongs to the last cell; points outside Ω are ignored by coverage.
+    If ``width`` is not a multiple of ``cell``, the last column is a partial cell.
+    """
+
+    width: float = 20.0
+    height: float = 20.0
+    cell: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height", "cell"):
+            object.__setattr__(self, name, v.real(name, getattr(self, name), positive=True))
+        _ = self._spec
+
+    @functools.cached_property
+    def _spec(self) -> _arnold.WorkplaceSpec:
+        return _arnold.WorkplaceSpec(self.width, self.height, self.cell)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Grid shape ``(ny, nx)`` (rows, columns), as returned by :meth:`visit_counts`."""
+        return (self._spec.ny, self._spec.nx)
+
+    @property
+    def n_cells(self) -> int:
+        ny, nx = self.shape
+        return ny * nx
+
+    def params(self) -> dict[str, Any]:
+        return {"width": self.width, "height": self.height, "cell": self.cell}
+
+    def contains(self, p: tuple[float, float]) -> bool:
+        x, y = v.point("p", p)
+        return 0.0 <= x <= self.width and 0.0 <= y <= self.height
+
+    def check_inside(self, name: str, p: Any) -> tuple[float, float]:
+        """Validates a point that must lie in Ω (a start or a target)."""
+        x, y = v.point(name, p)
+        if not (0.0 <= x <= self.width and 0.0 <= y <= self.height):
+            raise v.ParameterError(
+                f"invalid {name} = ({x}, {y}): expected a point in "
+                f"[0, {self.width}] x [0, {self.height}]"
+            )
+        return (x, y)
+
+    def compress(self, path: Any) -> np.ndarray:
+        """The Map (SPEC §3): per-axis min–max of the whole path onto Ω.
+
+        ``x' = (x − min x) / (max x − min x) · W`` (likewise y with H); a degenerate axis
+        (max == min) maps to the middle. Returns float64 ``(N, 2)``.
+        """
+        return _arnold.compress(self._spec, v.points("path", path))
+
+    def coverage(self, path: Any) -> float:
+        """Fraction of cells holding at least one point of ``path`` (Eq. 11), in [0, 1]."""
+        return _arnold.coverage(self._spec, v.points("path", path))
+
+    def coverage_curve(self, path: Any) -> np.ndarray:
+        """Coverage after each point, float64 ``(N,)``, computed incrementally (non-decreasing)."""
+        return _arnold.coverage_curve(self._spec, v.points("path", path))
+
+    def visit_counts(self, path: Any) -> np.ndarray:
+        """Points per cell, uint32 ``(ny, nx)``; ``counts[iy, ix]``."""
+        return _arnold.visit_counts(self._spec, v.points("path", path))
+
+    def contraction(self, path: Any, target: tuple[float, float]) -> Contraction:
+        """Contracts a path lying in Ω so its first point lands on ``target`` (Eqs. 13–20).
+
+        Per axis, with start ``s`` and target ``e``: if ``s > e`` the axis is scaled by
+        ``k = e / s`` towards 0, else by ``k = (W − e) / (W − s)`` towards W; ``s == e`` is the
+        identity. The result stays in Ω and row 0 equals ``target`` exactly.
+        """
+        t = self.check_inside("target", target)
+        out, factors = _arnold.contract(self._spec, v.points("path", path), t)
+        return Contraction(path=out, factors=factors, target=t)
+
+    def contract(self, path: Any, target: tuple[float, float]) -> np.ndarray:
+        """The contracted path of :meth:`contraction`: float64 ``(N, 2)``, row 0 == ``target``."""
+        return self.contraction(path, target).path
