@@ -371,7 +371,7 @@ fn candidates_dict<'py>(py: Python<'py>, cands: &[Candidate]) -> PyResult<Bound<
 /// The nearest-candidate planner of §6. Returns a dict (path, sections as arrays, coverage, …).
 #[pyfunction]
 #[pyo3(signature = (ws, robot, start, starts, horizons, mapped_starts, mapped_ends, cand_coverage,
-                    target, max_sections, max_iterations, allow_reuse, progress = None))]
+                    target, max_sections, max_iterations, allow_reuse, min_factor, avoid_walls, progress = None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -387,10 +387,19 @@ fn plan<'py>(
     max_sections: usize,
     max_iterations: usize,
     allow_reuse: bool,
+    min_factor: f64,
+    avoid_walls: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = PlanOptions::new(target, max_sections, max_iterations, allow_reuse)
-        .map_err(|e| to_py_err(py, e))?;
+    let opts = PlanOptions::new(
+        target,
+        max_sections,
+        max_iterations,
+        allow_reuse,
+        min_factor,
+        avoid_walls,
+    )
+    .map_err(|e| to_py_err(py, e))?;
     let (s, ms, me) = (
         points(&starts, "starts")?,
         points(&mapped_starts, "mapped_starts")?,

@@ -160,13 +160,26 @@ def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     from . import _io, plot
+    from . import _validate as v
     from .candidates import build_candidates, start_grid
     from .planner import plan_coverage
 
     robot, ws = _robot_and_ws(args)
+    # Every argument is checked before the search starts, so a typo costs no time.
+    v.fraction("--target", args.target)
+    v.fraction("--threshold", args.threshold)
+    v.integer("--max-sections", args.max_sections, minimum=1)
+    v.integer("--max-iterations", args.max_iterations, minimum=1)
+    if args.threads is not None:
+        v.integer("--threads", args.threads, minimum=1)
+    hs = args.horizons
+    if not hs or hs[0] < 1 or any(b <= a for a, b in zip(hs, hs[1:], strict=False)):
+        raise v.ParameterError(
+            f"invalid --horizons = {hs}: expected strictly increasing integers >= 1"
+        )
+    starts = start_grid(*args.grid)
     out = _prepare_out(args.out, args.force)
     t0 = time.perf_counter()
-    starts = start_grid(*args.grid)
     cands = build_candidates(
         robot, ws, starts, args.horizons, args.threshold, threads=args.threads,
         progress=_progress("candidates (starts)", args.quiet),
@@ -214,9 +227,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_mirror(args: argparse.Namespace) -> int:
     from . import _io, plot
+    from . import _validate as v
     from .mirror import mirror_mapping
 
     robot, ws = _robot_and_ws(args)
+    v.integer("--n", args.n, minimum=1)
+    v.choice("--mirror-mode", args.mirror_mode, ("position", "fold"))
     out = _prepare_out(args.out, args.force)
     run = mirror_mapping(
         ws, robot, tuple(args.start), args.n, args.mirror_mode,

@@ -99,6 +99,8 @@ def plan_coverage(
     max_sections: int = 1000,
     max_iterations: int = 1_000_000,
     allow_reuse: bool = False,
+    min_factor: float = 0.5,
+    avoid_walls: bool = True,
     progress: Progress | None = None,
 ) -> Plan:
     """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
@@ -107,6 +109,14 @@ def plan_coverage(
     higher coverage, then lower index), regenerates its trajectory with ``robot``, contracts it
     onto the end and appends it. Stops at the target, or with status ``"not reached"`` when
     ``max_sections`` or ``max_iterations`` are used up or no candidate is left.
+
+    Where SPEC §6 is silent, the nearest candidate is sought in tiers: first among candidates whose
+    contracted end stays off the walls and whose contraction factors are both >= ``min_factor``
+    (default 0.5), then among those ending off the walls, then among all. Most mapped trajectories
+    end on a wall (the robot drifts, so its end is an extreme of the Map), and a path ending on a
+    wall can only be extended by collapsing that axis onto it (factor 0), so the paper's literal
+    rule (``avoid_walls=False, min_factor=0``) stalls on the paper's candidate set (measured:
+    83.5 % after 300 sections from (10, 10)).
 
     ``candidates`` defaults to the paper's set (``build_candidates(robot, ws)``); a given set must
     have been built with the same ``robot`` and ``ws``.
@@ -119,6 +129,9 @@ def plan_coverage(
     tgt = v.fraction("target", target)
     ms = v.integer("max_sections", max_sections, minimum=1)
     mi = v.integer("max_iterations", max_iterations, minimum=1)
+    mf = v.fraction("min_factor", min_factor)
+    if not isinstance(avoid_walls, bool):
+        raise TypeError(f"avoid_walls must be a bool, got {type(avoid_walls).__name__}")
     if not isinstance(allow_reuse, bool):
         raise TypeError(f"allow_reuse must be a bool, got {type(allow_reuse).__name__}")
     if candidates is None:
@@ -141,7 +154,7 @@ def plan_coverage(
     c = candidates
     d = _arnold.plan(
         ws._spec, robot._spec, s, c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,
-        c.coverage.tolist(), tgt, ms, mi, allow_reuse, progress,
+        c.coverage.tolist(), tgt, ms, mi, allow_reuse, mf, avoid_walls, progress,
     )  # fmt: skip
     sections = tuple(
         Section(
@@ -176,6 +189,8 @@ def plan_coverage(
             "max_sections": ms,
             "max_iterations": mi,
             "allow_reuse": allow_reuse,
+            "min_factor": mf,
+            "avoid_walls": avoid_walls,
             "candidates": c.params(),
         },
     )

@@ -33,6 +33,9 @@ impl StopReason {
     }
 }
 
+/// Default of [`PlanOptions::min_factor`].
+pub const DEFAULT_MIN_FACTOR: f64 = 0.5;
+
 /// Planner settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanOptions {
@@ -44,6 +47,12 @@ pub struct PlanOptions {
     pub max_iterations: usize,
     /// Whether a candidate may be used more than once.
     pub allow_reuse: bool,
+    /// Smallest contraction factor (on either axis) a candidate should need: the nearest candidate
+    /// that satisfies it (and ends off the walls) is preferred; see `nearest`.
+    pub min_factor: f64,
+    /// Prefer candidates whose contracted end is off the walls (see `nearest`); `false` with
+    /// `min_factor = 0` is the paper's literal nearest rule, which stalls on the paper's set.
+    pub avoid_walls: bool,
 }
 
 impl PlanOptions {
@@ -52,8 +61,11 @@ impl PlanOptions {
         max_sections: usize,
         max_iterations: usize,
         allow_reuse: bool,
+        min_factor: f64,
+        avoid_walls: bool,
     ) -> Result<Self> {
         unit_interval("target", target)?;
+        unit_interval("min_factor", min_factor)?;
         if max_sections < 1 {
             return Err(Error::invalid(
                 "max_sections",
@@ -73,6 +85,8 @@ impl PlanOptions {
             max_sections,
             max_iterations,
             allow_reuse,
+            min_factor,
+            avoid_walls,
         })
     }
 }
@@ -84,6 +98,8 @@ impl Default for PlanOptions {
             max_sections: 1000,
             max_iterations: 1_000_000,
             allow_reuse: false,
+            min_factor: DEFAULT_MIN_FACTOR,
+            avoid_walls: true,
         }
     }
 }
@@ -135,24 +151,57 @@ pub fn path_length(path: &[[f64; 2]]) -> f64 {
         .sum()
 }
 
+/// Whether `p` lies on a wall of Ω.
+fn on_wall(ws: &Workplace, p: [f64; 2]) -> bool {
+    p[0] <= 0.0 || p[0] >= ws.width() || p[1] <= 0.0 || p[1] >= ws.height()
+}
+
 /// Index of the unused candidate whose mapped start is nearest `e` (ties: higher coverage, then
-/// lower index).
-fn nearest(cands: &[Candidate], used: &[bool], e: [f64; 2]) -> Option<usize> {
-    let mut best: Option<(f64, f64, usize)> = None;
+/// lower index), in the best tier that has one: tier 0, contraction factors both >= `min_factor`
+/// and the contracted end off the walls; tier 1, the contracted end off the walls; tier 2, any.
+///
+/// Why the end must stay off the walls: most mapped trajectories end on a wall (the robot drifts,
+/// so the end is an extreme of the min–max), and a path that ends on a wall can only be extended
+/// by collapsing that axis onto the wall (SPEC §4, factor 0), so the literal nearest rule stalls.
+fn nearest(
+    ws: &Workplace,
+    cands: &[Candidate],
+    used: &[bool],
+    e: [f64; 2],
+    min_factor: f64,
+    avoid_walls: bool,
+) -> Option<usize> {
+    let (w, h) = (ws.width(), ws.height());
+    let mut best: Option<(u8, f64, f64, usize)> = None;
     for (i, c) in cands.iter().enumerate() {
         if used[i] {
             continue;
         }
         let d = (c.mapped_start[0] - e[0]).powi(2) + (c.mapped_start[1] - e[1]).powi(2);
+        let maps = axis_maps(ws, c.mapped_start, e);
+        let end = [
+            maps[0].apply(c.mapped_end[0], w),
+            maps[1].apply(c.mapped_end[1], h),
+        ];
+        let tier = match (
+            avoid_walls && on_wall(ws, end),
+            maps[0].factor >= min_factor && maps[1].factor >= min_factor,
+        ) {
+            (false, true) => 0,
+            (false, false) => 1,
+            (true, _) => 2,
+        };
         let better = match best {
             None => true,
-            Some((bd, bc, _)) => d < bd || (d == bd && c.coverage > bc),
+            Some((bt, bd, bc, _)) => {
+                tier < bt || (tier == bt && (d < bd || (d == bd && c.coverage > bc)))
+            }
         };
         if better {
-            best = Some((d, c.coverage, i));
+            best = Some((tier, d, c.coverage, i));
         }
     }
-    best.map(|b| b.2)
+    best.map(|b| b.3)
 }
 
 /// Plans a continuous path from `start` with the nearest-candidate rule. Each chosen candidate's
@@ -192,7 +241,7 @@ pub fn plan<F: Flow>(
             return Err(Error::Cancelled);
         }
         let e = *path.last().expect("path starts non-empty");
-        let Some(ci) = nearest(cands, &used, e) else {
+        let Some(ci) = nearest(ws, cands, &used, e, opts.min_factor, opts.avoid_walls) else {
             break StopReason::CandidatesExhausted;
         };
         if !opts.allow_reuse {

@@ -1,0 +1,133 @@
+"""The complete-coverage planner (paper §6) and the mirror-mapping baseline (§7)."""
+
+import arnold_ccpp as ac
+import numpy as np
+import pytest
+
+
+def test_paper_mission_reaches_90_percent(paper_plan, paper_candidates):
+    p = paper_plan
+    assert p.status == "reached" and p.reason == "target reached"
+    assert p.coverage >= 0.90
+    assert len(paper_candidates) > 1000
+    assert p.iterations == len(p.path) - 1 == sum(s.n for s in p.sections)
+    assert p.reached_at is not None and p.reached_at <= p.iterations
+    ws = ac.Workplace()
+    assert ws.coverage(p.path) == p.coverage
+    assert ws.coverage(p.path[: p.reached_at + 1]) >= 0.90 > ws.coverage(p.path[: p.reached_at])
+
+
+def test_plan_invariants(paper_plan, paper_candidates):
+    p, ws = paper_plan, ac.Workplace()
+    assert tuple(p.path[0]) == (10.0, 10.0)
+    assert (p.path >= 0).all() and (p.path[:, 0] <= 20).all() and (p.path[:, 1] <= 20).all()
+    prev_end = (10.0, 10.0)
+    covs = []
+    for s in p.sections:
+        assert tuple(p.path[s.first_index]) == prev_end == s.target
+        assert all(0.0 <= f <= 1.0 for f in s.factors)
+        end = s.first_index + s.n
+        prev_end = tuple(p.path[end])
+        covs.append(s.coverage)
+        assert s.coverage == ws.coverage(p.path[: end + 1])
+        # each section is the contraction of its candidate's regenerated, mapped trajectory
+        raw = paper_candidates.robot.trajectory(s.start, s.n)
+        want = ws.contract(ws.compress(raw), s.target)
+        assert np.array_equal(p.path[s.first_index : end + 1], want)
+        assert tuple(ws.compress(raw)[0]) == s.mapped_start
+    assert covs == sorted(covs)
+    assert len({s.candidate for s in p.sections}) == len(p.sections)  # no reuse by default
+    assert p.length == pytest.approx(np.hypot(*np.diff(p.path, axis=0).T).sum())
+
+
+def test_first_section_is_the_nearest_candidate(paper_plan, paper_candidates):
+    d = np.hypot(*(paper_candidates.mapped_starts - (10.0, 10.0)).T)
+    assert paper_plan.sections[0].candidate == int(np.argmin(d))
+
+
+def test_report_echoes_parameters(paper_plan):
+    r = paper_plan.to_json_dict()
+    assert r["version"] == ac.__version__
+    assert r["parameters"]["robot"]["heading"] == "z"
+    assert r["parameters"]["candidates"]["horizons"] == list(range(800, 2000, 100))
+    assert r["parameters"]["start"] == [10.0, 10.0]
+    assert r["n_sections"] == len(r["sections"]) == len(paper_plan.sections)
+
+
+def test_unreachable_target_is_a_result_not_an_error():
+    robot, ws = ac.ChaoticRobot(), ac.Workplace()
+    cands = ac.build_candidates(robot, ws, ac.start_grid(0, 10, 2.0))
+    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, cands, max_sections=2)
+    assert p.status == "not reached" and p.reason == "max_sections exhausted"
+    assert len(p.sections) == 2
+    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, cands, max_iterations=1000)
+    assert p.status == "not reached" and p.reason == "max_iterations exhausted"
+    few = ac.build_candidates(robot, ws, [[1.0, 1.0]], [800, 900])
+    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, few)
+    assert p.status == "not reached" and p.reason == "candidates used up" and len(p.sections) == 2
+    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, few, max_sections=5, allow_reuse=True)
+    assert len(p.sections) == 5 and p.reason == "max_sections exhausted"
+
+
+def test_target_zero_is_reached_at_the_start():
+    robot, ws = ac.ChaoticRobot(), ac.Workplace()
+    cands = ac.build_candidates(robot, ws, [[1.0, 1.0]], [800])
+    p = ac.plan_coverage(ws, robot, (3.0, 4.0), 0.0, cands)
+    assert p.status == "reached" and p.iterations == 0 and p.path.shape == (1, 2)
+
+
+def test_mirror_position_mode_matches_spec():
+    """SPEC §7: arnold_state fixed, start (10, 10): 20th reflection at n ≈ 422, 11.75 %."""
+    ws = ac.Workplace()
+    run = ac.mirror_mapping(
+        ws, ac.ChaoticRobot(arnold_state="fixed"), (10.0, 10.0), 7121, until_reflections=20
+    )
+    assert run.reflections == 20
+    assert abs(run.iterations - 422) <= 15
+    assert run.coverage == pytest.approx(0.1175, abs=0.01)
+
+
+@pytest.mark.parametrize("mode", ["position", "fold"])
+def test_mirror_stays_inside(mode):
+    ws = ac.Workplace()
+    run = ac.mirror_mapping(ws, ac.ChaoticRobot(), (10.0, 10.0), 3000, mode=mode)
+    assert run.path.shape == (3001, 2)
+    assert (run.path >= 0).all() and (run.path <= 20).all()
+    assert run.reflections == len(run.reflection_steps) == len(run.reflection_points) > 0
+    assert (np.diff(run.reflection_steps) >= 0).all()
+    edge = np.minimum(run.reflection_points, 20 - run.reflection_points).min(axis=1)
+    np.testing.assert_allclose(edge, 0.0, atol=1e-9)
+
+
+def test_mirror_fold_is_the_raw_path_in_the_mirrors():
+    ws, robot = ac.Workplace(), ac.ChaoticRobot()
+    raw = robot.trajectory((10.0, 10.0), 2000)
+    m = np.mod(raw, 40.0)
+    folded = np.where(m > 20.0, 40.0 - m, m)
+    run = ac.mirror_mapping(ws, robot, (10.0, 10.0), 2000, mode="fold")
+    np.testing.assert_allclose(run.path, folded, atol=1e-12)
+    crossings = np.abs(np.diff(np.floor(raw / 20.0), axis=0)).sum()
+    assert run.reflections == crossings
+
+
+def test_position_mode_hugs_the_wall():
+    """The paper's Fig. 16: with the heading kept, about 0.2 reflections per step (paper: n_f =
+    1,500 at n = 7,121); folding the direction too turns the robot back (far fewer)."""
+    ws, robot = ac.Workplace(), ac.ChaoticRobot()
+    run = ac.mirror_mapping(ws, robot, (10.0, 10.0), 7121)
+    assert 0.15 < run.reflections / run.iterations < 0.3
+    fold = ac.mirror_mapping(ws, robot, (10.0, 10.0), 7121, mode="fold")
+    assert fold.reflections * 10 < run.reflections
+
+
+def test_the_literal_nearest_rule_stalls_on_a_wall(paper_candidates):
+    """Why the planner avoids walls: the paper's literal rule ends on x = 20 and stays there."""
+    ws, robot = ac.Workplace(), ac.ChaoticRobot()
+    p = ac.plan_coverage(
+        ws, robot, (10.0, 10.0), 0.9, paper_candidates, min_factor=0.0, avoid_walls=False,
+        max_sections=40,
+    )  # fmt: skip
+    assert p.status == "not reached"
+    later = p.sections[5:]
+    assert all(s.target[0] == 20.0 and s.factors[0] == 0.0 for s in later)
+    assert p.sections[-1].coverage == p.sections[5].coverage

@@ -1,0 +1,86 @@
+"""Hypothesis properties of coverage, the Map and the contraction."""
+
+import arnold_ccpp as ac
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+sizes = st.floats(0.5, 50.0)
+cells = st.floats(0.05, 5.0)
+coords = st.floats(-100.0, 100.0, allow_nan=False)
+
+
+@st.composite
+def workplace_and_path(draw, inside=False):
+    w, h, c = draw(sizes), draw(sizes), draw(cells)
+    if w * h / (c * c) > 1e5:
+        c = float(np.sqrt(w * h / 1e5))
+    n = draw(st.integers(1, 60))
+    if inside:
+        fx = draw(arrays(np.float64, n, elements=st.floats(0.0, 1.0)))
+        fy = draw(arrays(np.float64, n, elements=st.floats(0.0, 1.0)))
+        path = np.column_stack([fx * w, fy * h])
+        path = np.minimum(path, [w, h])
+    else:
+        path = draw(arrays(np.float64, (n, 2), elements=coords))
+    return ac.Workplace(w, h, c), path
+
+
+@given(workplace_and_path())
+def test_coverage_in_unit_interval_and_monotone_in_prefixes(wp):
+    ws, path = wp
+    curve = ws.coverage_curve(path)
+    assert ((0.0 <= curve) & (curve <= 1.0)).all()
+    assert (np.diff(curve) >= 0).all()
+    assert curve[-1] == ws.coverage(path)
+    k = len(path) // 2 + 1
+    assert ws.coverage(path[:k]) == curve[k - 1]
+
+
+@given(workplace_and_path())
+def test_map_spans_the_workplace(wp):
+    ws, path = wp
+    m = ws.compress(path)
+    assert ((m >= 0) & (m <= [ws.width, ws.height])).all()
+    for k, length in enumerate((ws.width, ws.height)):
+        if np.ptp(path[:, k]) > 0:
+            assert m[:, k].min() == 0.0 and m[:, k].max() == length
+        else:
+            assert (m[:, k] == length / 2).all()
+
+
+@given(workplace_and_path(inside=True), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_contraction_lands_on_target_and_stays_inside(wp, tx, ty):
+    ws, path = wp
+    target = (min(tx * ws.width, ws.width), min(ty * ws.height, ws.height))
+    c = ws.contraction(path, target)
+    assert tuple(c.path[0]) == target
+    assert ((c.path >= 0) & (c.path <= [ws.width, ws.height])).all()
+    assert all(0.0 <= f <= 1.0 for f in c.factors)
+    assert np.isfinite(c.path).all()
+
+
+@given(
+    st.one_of(
+        st.floats(allow_nan=True, allow_infinity=True).filter(
+            lambda x: not (np.isfinite(x) and x > 0)
+        ),
+        st.just(0.0),
+    )
+)
+def test_bad_sizes_always_raise_value_error(x):
+    for kwargs in ({"width": x}, {"height": x}, {"cell": x}):
+        try:
+            ac.Workplace(**kwargs)
+        except ValueError as exc:
+            assert next(iter(kwargs)) in str(exc)
+        else:
+            raise AssertionError(f"accepted {kwargs}")
+    for kwargs in ({"speed": x}, {"step": x}):
+        try:
+            ac.ChaoticRobot(**kwargs)
+        except ValueError:
+            pass
+        else:
+            raise AssertionError(f"accepted {kwargs}")

@@ -1,0 +1,104 @@
+"""The package against the independent NumPy reference in ``reference.py``."""
+
+import arnold_ccpp as ac
+import numpy as np
+import pytest
+
+from . import reference as ref
+
+
+@pytest.mark.parametrize("heading", ["z", "x", "y"])
+@pytest.mark.parametrize("integrator", ["heun", "rk4", "euler"])
+@pytest.mark.parametrize("arnold_state", ["start", "fixed", (0.3, -1.2, 2.0)])
+def test_short_trajectory_matches_numpy(heading, integrator, arnold_state):
+    robot = ac.ChaoticRobot(heading=heading, integrator=integrator, arnold_state=arnold_state)
+    got = robot.states((1.0, 1.0), 200)
+    want = ref.states(
+        np.array([[1.0, 1.0]]), 200, heading=heading, integrator=integrator,
+        arnold_state=arnold_state,
+    )[:, 0]  # fmt: skip
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    # Exact mode follows the reference's operation order: equal bit for bit.
+    assert np.array_equal(got, want)
+
+
+def test_trajectory_is_the_position_columns_of_states():
+    robot = ac.ChaoticRobot()
+    assert np.array_equal(robot.trajectory((2.5, 5.0), 300), robot.states((2.5, 5.0), 300)[:, 3:])
+
+
+def test_parameters_reach_the_core():
+    robot = ac.ChaoticRobot(system=ac.Arnold(0.7, 0.9, 1.3), speed=2.0, step=0.05)
+    got = robot.states((3.0, 4.0), 100)
+    want = ref.states(np.array([[3.0, 4.0]]), 100, a=0.7, b=0.9, c=1.3, v=2.0, h=0.05)[:, 0]
+    assert np.array_equal(got, want)
+
+
+@pytest.fixture(scope="module")
+def mapped_paths():
+    robot = ac.ChaoticRobot()
+    return [
+        robot.trajectory(s, n)
+        for s, n in [((1.0, 1.0), 800), ((8.0, 8.0), 400), ((0.0, 0.0), 1900)]
+    ]
+
+
+def test_map_matches_numpy(mapped_paths):
+    ws = ac.Workplace(20.0, 15.0, 1.0)
+    for raw in mapped_paths:
+        assert np.array_equal(ws.compress(raw), ref.compress(raw, 20.0, 15.0))
+
+
+@pytest.mark.parametrize("cell", [1.0, 0.5, 0.7, 3.0])
+def test_coverage_matches_numpy(mapped_paths, cell):
+    ws = ac.Workplace(20.0, 20.0, cell)
+    for raw in mapped_paths:
+        for path in (raw, ws.compress(raw)):  # raw paths leave Ω: outside points are ignored
+            assert ws.coverage(path) == ref.coverage(path, 20.0, 20.0, cell)
+            assert np.array_equal(
+                ws.coverage_curve(path), ref.coverage_curve(path, 20.0, 20.0, cell)
+            )
+            assert np.array_equal(ws.visit_counts(path), ref.visit_counts(path, 20.0, 20.0, cell))
+
+
+@pytest.mark.parametrize(
+    "target", [(11.0, 11.0), (15.0, 16.0), (0.0, 0.0), (20.0, 20.0), (0.0, 20.0)]
+)
+def test_contraction_matches_numpy(mapped_paths, target):
+    ws = ac.Workplace()
+    for raw in mapped_paths:
+        mapped = ws.compress(raw)
+        got = ws.contraction(mapped, target)
+        want, factors = ref.contract(mapped, target)
+        np.testing.assert_allclose(got.path, want, rtol=0, atol=1e-12)
+        assert got.factors == pytest.approx(factors, abs=0)
+        assert tuple(got.path[0]) == target
+
+
+def test_paper_contraction_example():
+    """Fig. 13: start (8, 8), n = 800, contracted to (11, 11) and (15, 16); coverage falls."""
+    ws = ac.Workplace()
+    mapped = ws.compress(ac.ChaoticRobot().trajectory((8.0, 8.0), 800))
+    before = ws.coverage(mapped)
+    for target in [(11.0, 11.0), (15.0, 16.0)]:
+        c = ws.contraction(mapped, target)
+        assert ws.coverage(c.path) <= before
+        assert all(0.0 <= f <= 1.0 for f in c.factors)
+
+
+def test_small_candidate_search_matches_numpy():
+    robot = ac.ChaoticRobot()
+    ws = ac.Workplace()
+    starts = ac.start_grid(0.0, 10.0, 2.5)
+    horizons = [300, 400, 600]
+    cands = ac.build_candidates(robot, ws, starts, horizons, 0.30)
+    want = ref.build_candidates(starts, horizons, 0.30)
+    assert len(want) > 0, "the test needs some selected starts"
+    assert len(want) < len(starts) * len(horizons), "the test needs some rejected starts"
+    assert len(cands) == len(want)
+    for i, (s, n, ms, me, cov) in enumerate(want):
+        assert tuple(cands.starts[i]) == s
+        assert cands.horizons[i] == n
+        assert tuple(cands.mapped_starts[i]) == ms
+        assert tuple(cands.mapped_ends[i]) == me
+        assert cands.coverage[i] == cov
