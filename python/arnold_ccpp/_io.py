@@ -21,7 +21,8 @@ def atomic_write(path: str | os.PathLike[str], *, binary: bool = False) -> Itera
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=os.path.basename(path), dir=folder)
     try:
-        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"newline": ""})) as fh:
+        fh: IO[Any] = os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="")
+        with fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())

@@ -38,7 +38,8 @@ def lyapunov_exponents(
     items = tuple(state)
     if len(items) != 3:
         raise v.ParameterError(f"invalid state = {state!r}: expected a triple (x0, y0, z0)")
-    u = tuple(v.real(f"state[{i}]", x) for i, x in enumerate(items))
+    x0, y0, z0 = (v.real(f"state[{i}]", x) for i, x in enumerate(items))
+    u = (x0, y0, z0)
     out = _arnold.lyapunov_exponents(
         system.a, system.b, system.c, u,
         v.real("step", step, positive=True), v.real("transient", transient, minimum=0.0),

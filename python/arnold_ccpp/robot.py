@@ -96,8 +96,8 @@ class ChaoticRobot:
                 raise v.ParameterError(
                     f"invalid arnold_state = {state!r}: expected 'start', 'fixed' or (x0, y0, z0)"
                 )
-            state = tuple(v.real(f"arnold_state[{i}]", x) for i, x in enumerate(items))
-            object.__setattr__(self, "arnold_state", state)
+            x0, y0, z0 = (v.real(f"arnold_state[{i}]", x) for i, x in enumerate(items))
+            object.__setattr__(self, "arnold_state", (x0, y0, z0))
         # Validate once more in Rust, so the two layers cannot disagree.
         _ = self._spec
 

@@ -1,0 +1,106 @@
+"""Type stubs of the private native module (checked with ``python -m mypy.stubtest``)."""
+
+from collections.abc import Callable
+from typing import Any, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "RobotSpec",
+    "WorkplaceSpec",
+    "build_candidates",
+    "compress",
+    "contract",
+    "coverage",
+    "coverage_curve",
+    "lyapunov_exponents",
+    "mirror_mapping",
+    "plan",
+    "states",
+    "trajectory",
+    "visit_counts",
+]
+
+_F64 = npt.NDArray[np.float64]
+_Progress = Callable[[int, int], object] | None
+
+@final
+class RobotSpec:
+    def __new__(
+        cls,
+        a: float,
+        b: float,
+        c: float,
+        heading: str,
+        speed: float,
+        step: float,
+        integrator: str,
+        arnold_state: str | tuple[float, float, float],
+        mode: str,
+    ) -> RobotSpec: ...
+
+@final
+class WorkplaceSpec:
+    def __new__(cls, width: float, height: float, cell: float) -> WorkplaceSpec: ...
+    @property
+    def nx(self) -> int: ...
+    @property
+    def ny(self) -> int: ...
+
+def trajectory(
+    robot: RobotSpec, start: tuple[float, float], n: int, max_points: int = ...
+) -> _F64: ...
+def states(robot: RobotSpec, start: tuple[float, float], n: int, max_points: int = ...) -> _F64: ...
+def compress(ws: WorkplaceSpec, path: _F64) -> _F64: ...
+def coverage(ws: WorkplaceSpec, path: _F64) -> float: ...
+def coverage_curve(ws: WorkplaceSpec, path: _F64) -> _F64: ...
+def visit_counts(ws: WorkplaceSpec, path: _F64) -> npt.NDArray[np.uint32]: ...
+def contract(
+    ws: WorkplaceSpec, path: _F64, target: tuple[float, float]
+) -> tuple[_F64, tuple[float, float]]: ...
+def build_candidates(
+    robot: RobotSpec,
+    ws: WorkplaceSpec,
+    starts: _F64,
+    horizons: list[int],
+    threshold: float,
+    threads: int | None = None,
+    progress: _Progress = None,
+) -> dict[str, Any]: ...
+def plan(
+    ws: WorkplaceSpec,
+    robot: RobotSpec,
+    start: tuple[float, float],
+    starts: _F64,
+    horizons: list[int],
+    mapped_starts: _F64,
+    mapped_ends: _F64,
+    cand_coverage: list[float],
+    target: float,
+    max_sections: int,
+    max_iterations: int,
+    allow_reuse: bool,
+    min_factor: float,
+    avoid_walls: bool,
+    progress: _Progress = None,
+) -> dict[str, Any]: ...
+def mirror_mapping(
+    ws: WorkplaceSpec,
+    robot: RobotSpec,
+    start: tuple[float, float],
+    n: int,
+    mode: str,
+    until_reflections: int | None = None,
+    max_points: int = ...,
+) -> dict[str, Any]: ...
+def lyapunov_exponents(
+    a: float,
+    b: float,
+    c: float,
+    state: tuple[float, float, float],
+    step: float,
+    transient: float,
+    time: float,
+    renormalize_every: int,
+) -> tuple[float, float, float]: ...
