@@ -163,8 +163,12 @@ impl Workplace {
 #[inline(always)]
 fn map_axis(v: f64, lo: f64, hi: f64, len: f64) -> f64 {
     let span = hi - lo;
-    if span > 0.0 {
+    if span > 0.0 && span <= f64::MAX {
         (v - lo) / span * len
+    } else if span > 0.0 {
+        // `hi - lo` overflowed (finite inputs more than f64::MAX apart): on halves `v - lo` and
+        // the span stay finite, where `inf / inf` would give NaN and a point outside Ω.
+        (v / 2.0 - lo / 2.0) / (hi / 2.0 - lo / 2.0) * len
     } else {
         len / 2.0
     }
