@@ -49,19 +49,26 @@ pub struct MirrorRun {
 }
 
 /// Mirrors `v` into `[0, len]` (repeatedly, for steps longer than the workplace); calls `hit` with
-/// the wall crossed each time.
+/// the wall crossed each time, as a value of the unmirrored `v`: walls `0, -len, -2 len, …` below
+/// Ω, `len, 2 len, …` above it.
 #[inline]
-fn mirror_axis(mut v: f64, len: f64, mut hit: impl FnMut(f64)) -> f64 {
+fn mirror_axis(v: f64, len: f64, mut hit: impl FnMut(f64)) -> f64 {
+    let (mut m, mut hits) = (v, 0.0);
     loop {
-        if v < 0.0 {
-            hit(0.0);
-            v = -v;
-        } else if v > len {
-            hit(len);
-            v = 2.0 * len - v;
+        if m < 0.0 {
+            m = -m;
+        } else if m > len {
+            m = 2.0 * len - m;
         } else {
-            return v;
+            return m;
         }
+        // `0.0 - x` rather than `-x`: the first wall below is +0, not -0.
+        hit(if v < 0.0 {
+            0.0 - hits * len
+        } else {
+            (hits + 1.0) * len
+        });
+        hits += 1.0;
     }
 }
 
@@ -114,7 +121,11 @@ pub fn mirror_mapping<F: Flow>(
                 for k in 0..2 {
                     out[k] = mirror_axis(raw[k], lens[k], |wall| {
                         steps.push(i);
-                        points.push(crossing(prev, raw, k, wall));
+                        // Within one step the mirrored motion is the fold of the raw segment, so
+                        // the crossing is found on that segment and then folded; otherwise a step
+                        // past a corner would report a point outside Ω.
+                        let c = crossing(prev, raw, k, wall);
+                        points.push([fold_axis(c[0], lens[0]), fold_axis(c[1], lens[1])]);
                     });
                 }
                 s[3] = out[0];
