@@ -5,6 +5,7 @@ mod common;
 use std::sync::OnceLock;
 
 use arnold_core::planner::path_length;
+use arnold_core::planner::DEFAULT_MIN_FACTOR;
 use arnold_core::{
     build_candidates, plan, Candidate, Control, Error, Plan, PlanOptions, Robot, Search, StopReason,
 };
@@ -56,17 +57,33 @@ fn check_plan(p: &Plan, cands: &[Candidate], start: [f64; 2], opts: &PlanOptions
         // Continuity: the section starts exactly where the path so far ended.
         assert!(same_bits(s.target, end), "section {k}");
         assert!(same_bits(p.path[s.first_index], end), "section {k}");
-        // The chosen candidate was the nearest unused one (ties: higher coverage).
+        // The chosen candidate was the nearest unused one (ties: higher coverage) in the best
+        // tier: 0 = contracted end off the walls and both factors >= min_factor, 1 = end off the
+        // walls, 2 = any (tiers 0 and 1 merge when avoid_walls is off).
         let c = &cands[s.candidate];
         assert!(same_bits(s.start, c.start) && s.n == c.n);
         assert!(same_bits(s.mapped_start, c.mapped_start));
         let d = |m: [f64; 2]| (m[0] - end[0]).powi(2) + (m[1] - end[1]).powi(2);
-        let best = d(c.mapped_start);
+        let tier = |o: &Candidate| {
+            let one = arnold_core::contract(&ws, &[o.mapped_start, o.mapped_end], end).unwrap();
+            let q = one.path[1];
+            let walled = q[0] <= 0.0 || q[0] >= 20.0 || q[1] <= 0.0 || q[1] >= 20.0;
+            let small = one.factors.iter().any(|&f| f < opts.min_factor);
+            match (opts.avoid_walls && walled, small) {
+                (false, false) => 0,
+                (false, true) => 1,
+                (true, _) => 2,
+            }
+        };
+        let (best_tier, best) = (tier(c), d(c.mapped_start));
         for (j, o) in cands.iter().enumerate() {
             if !used[j] && j != s.candidate {
+                let t = tier(o);
                 assert!(
-                    d(o.mapped_start) > best
-                        || (d(o.mapped_start) == best && o.coverage <= c.coverage),
+                    t > best_tier
+                        || (t == best_tier
+                            && (d(o.mapped_start) > best
+                                || (d(o.mapped_start) == best && o.coverage <= c.coverage))),
                     "section {k}: candidate {j} is nearer than {}",
                     s.candidate
                 );
@@ -133,7 +150,7 @@ fn reaches_ninety_percent_from_the_centre() {
 #[test]
 fn unreachable_target_stops_at_max_sections() {
     let cands = paper_candidates();
-    let opts = PlanOptions::new(1.0, 2, 1_000_000, false).unwrap();
+    let opts = PlanOptions::new(1.0, 2, 1_000_000, false, DEFAULT_MIN_FACTOR, true).unwrap();
     let p = run(cands, &opts);
     assert_eq!(p.reason, StopReason::MaxSections);
     assert_eq!(p.sections.len(), 2);
@@ -145,7 +162,7 @@ fn unreachable_target_stops_at_max_sections() {
 #[test]
 fn max_iterations_stops_after_the_section_that_crosses_it() {
     let cands = paper_candidates();
-    let opts = PlanOptions::new(1.0, 100, 2000, false).unwrap();
+    let opts = PlanOptions::new(1.0, 100, 2000, false, DEFAULT_MIN_FACTOR, true).unwrap();
     let p = run(cands, &opts);
     assert_eq!(p.reason, StopReason::MaxIterations);
     assert!(p.iterations >= 2000);
@@ -157,7 +174,7 @@ fn max_iterations_stops_after_the_section_that_crosses_it() {
 #[test]
 fn candidates_exhausted_and_reuse() {
     let few = &paper_candidates()[..3];
-    let opts = PlanOptions::new(1.0, 100, 1_000_000, false).unwrap();
+    let opts = PlanOptions::new(1.0, 100, 1_000_000, false, DEFAULT_MIN_FACTOR, true).unwrap();
     let p = run(few, &opts);
     assert_eq!(p.reason, StopReason::CandidatesExhausted);
     assert_eq!(p.sections.len(), 3);
@@ -166,7 +183,7 @@ fn candidates_exhausted_and_reuse() {
     assert_eq!(idx, vec![0, 1, 2]);
     check_plan(&p, few, [10.0, 10.0], &opts);
 
-    let reuse = PlanOptions::new(1.0, 7, 1_000_000, true).unwrap();
+    let reuse = PlanOptions::new(1.0, 7, 1_000_000, true, DEFAULT_MIN_FACTOR, true).unwrap();
     let p = run(few, &reuse);
     assert_eq!(p.reason, StopReason::MaxSections);
     assert_eq!(p.sections.len(), 7);
@@ -176,7 +193,7 @@ fn candidates_exhausted_and_reuse() {
 #[test]
 fn trivial_target_is_reached_at_the_start() {
     let cands = paper_candidates();
-    let opts = PlanOptions::new(0.0, 10, 1000, false).unwrap();
+    let opts = PlanOptions::new(0.0, 10, 1000, false, DEFAULT_MIN_FACTOR, true).unwrap();
     let p = run(cands, &opts);
     assert_eq!(p.reason, StopReason::TargetReached);
     assert_eq!(p.reached_at, Some(0));
@@ -188,7 +205,7 @@ fn trivial_target_is_reached_at_the_start() {
 #[test]
 fn other_starts_and_walls() {
     let cands = paper_candidates();
-    let opts = PlanOptions::new(0.6, 50, 100_000, false).unwrap();
+    let opts = PlanOptions::new(0.6, 50, 100_000, false, DEFAULT_MIN_FACTOR, true).unwrap();
     for start in [[0.0, 0.0], [0.0, 20.0], [10.0, 0.0], [3.3, 17.1]] {
         let p = plan(
             &paper_workplace(),
@@ -253,7 +270,7 @@ fn errors() {
         (0.9, 0, 1),
         (0.9, 1, 0),
     ] {
-        let e = PlanOptions::new(t, s, i, false).unwrap_err();
+        let e = PlanOptions::new(t, s, i, false, DEFAULT_MIN_FACTOR, true).unwrap_err();
         let name = match e {
             Error::InvalidParameter { name, .. } => name,
             other => panic!("{other:?}"),
