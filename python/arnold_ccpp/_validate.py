@@ -11,6 +11,9 @@ import numpy as np
 
 from .errors import LimitError, ParameterError
 
+#: Largest integer handed to the core (fits every usize/u64 argument).
+MAX_INT = 2**62
+
 
 def real(name: str, value: Any, *, positive: bool = False, minimum: float | None = None) -> float:
     """A finite real number (bool is rejected); optionally > 0 or >= ``minimum``."""
@@ -41,9 +44,10 @@ def integer(name: str, value: Any, *, minimum: int = 0, maximum: int | None = No
     v = int(value)
     if v < minimum:
         raise ParameterError(f"invalid {name} = {v}: expected an integer >= {minimum}")
-    if maximum is not None and v > maximum:
+    if v > (MAX_INT if maximum is None else maximum):
         raise LimitError(
-            f"{name} = {v} exceeds the limit of {maximum}; raise the limit explicitly if intended"
+            f"{name} = {v} exceeds the limit of {MAX_INT if maximum is None else maximum}; "
+            "raise the limit explicitly if intended"
         )
     return v
 

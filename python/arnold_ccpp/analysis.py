@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _arnold
 from . import _validate as v
-from .robot import Arnold, ChaoticRobot
+from .robot import DEFAULT_MAX_POINTS, Arnold, ChaoticRobot
 from .workplace import Workplace
 
 
@@ -43,7 +43,7 @@ def lyapunov_exponents(
     out = _arnold.lyapunov_exponents(
         system.a, system.b, system.c, u,
         v.real("step", step, positive=True), v.real("transient", transient, minimum=0.0),
-        v.real("time", time, positive=True), v.integer("renormalize_every", renormalize_every, minimum=1),
+        v.real("time", time, positive=True), v.integer("renormalize_every", renormalize_every, minimum=1, maximum=10**9),
     )  # fmt: skip
     return np.asarray(out, dtype=np.float64)
 
@@ -53,6 +53,8 @@ def sensitivity(
 ) -> np.ndarray:
     """Distance between the paths from ``start`` and ``start + delta`` after each iteration:
     float64 ``(n + 1,)`` (the paper's Fig. 3)."""
+    if not isinstance(robot, ChaoticRobot):
+        raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
     s = v.point("start", start)
     d = v.point("delta", delta)
     a = robot.trajectory(s, n)
@@ -67,7 +69,9 @@ def coverage_vs_iterations(
     """Coverage of the trajectory from ``start`` at each horizon in ``ns`` (paper Table 3, Figs.
     6–7). With ``compressed=True`` each horizon's trajectory is Mapped into Ω first (its own
     min–max); otherwise the raw path is measured and points outside Ω are ignored (Fig. 4)."""
-    hs = [v.integer("ns[]", n, minimum=1) for n in ns]
+    if isinstance(ns, str | bytes):
+        raise TypeError("ns must be an iterable of integers")
+    hs = [v.integer("ns[]", n, minimum=1, maximum=DEFAULT_MAX_POINTS - 1) for n in ns]
     if not hs:
         raise v.ParameterError("invalid ns = []: expected at least one horizon")
     full = robot.trajectory(start, max(hs))

@@ -19,6 +19,11 @@ PAPER_HORIZONS = tuple(range(800, 2000, 100))
 PAPER_THRESHOLD = 0.40
 #: Most raw starts one search takes unless ``max_starts`` is raised.
 DEFAULT_MAX_STARTS = 10_000_000
+#: Most (start, horizon) records one search may return unless ``max_records`` is raised
+#: (56 bytes each: 20 M records are 1.1 GB).
+DEFAULT_MAX_RECORDS = 20_000_000
+#: Longest horizon accepted.
+MAX_HORIZON = 100_000_000
 
 Progress = Callable[[int, int], object]
 
@@ -96,6 +101,7 @@ def build_candidates(
     threads: int | None = None,
     progress: Progress | None = None,
     max_starts: int = DEFAULT_MAX_STARTS,
+    max_records: int = DEFAULT_MAX_RECORDS,
 ) -> CandidateSet:
     """Algorithm 1: integrate each raw start once to the largest horizon, Map its first
     ``horizons[0] + 1`` points and, if their coverage reaches ``threshold``, record every horizon
@@ -110,6 +116,7 @@ def build_candidates(
     threshold : coverage in [0, 1] the first horizon must reach (default 0.40).
     threads : rayon threads (None: all cores). The output does not depend on it.
     progress : callable ``progress(done_starts, total_starts)``, called about every 0.1 s.
+    max_starts, max_records : limits checked before any work (raise them explicitly).
 
     Raises
     ------
@@ -126,8 +133,13 @@ def build_candidates(
         v.integer("len(starts)", len(pts), maximum=v.integer("max_starts", max_starts, minimum=1))
     if isinstance(horizons, str | bytes):
         raise TypeError("horizons must be an iterable of integers")
-    hs = tuple(v.integer("horizons[]", h, minimum=1) for h in horizons)
+    hs = tuple(v.integer("horizons[]", h, minimum=1, maximum=MAX_HORIZON) for h in horizons)
     thr = v.fraction("threshold", threshold)
+    v.integer(
+        "records (starts x horizons)",
+        len(pts) * len(hs),
+        maximum=v.integer("max_records", max_records, minimum=1),
+    )
     if threads is not None:
         threads = v.integer("threads", threads, minimum=1, maximum=1024)
     d = _arnold.build_candidates(robot._spec, ws._spec, pts, list(hs), thr, threads, progress)

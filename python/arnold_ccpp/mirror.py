@@ -66,10 +66,10 @@ def mirror_mapping(
     if not isinstance(robot, ChaoticRobot):
         raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
     s = ws.check_inside("start", start)
-    n = v.integer("n", n, minimum=1)
+    mp = v.integer("max_points", max_points, minimum=2)
+    n = v.integer("n", n, minimum=1, maximum=mp - 1)
     m = v.choice("mode", mode, ("position", "fold"))
     ur = None if until_reflections is None else v.integer("until_reflections", until_reflections)
-    mp = v.integer("max_points", max_points, minimum=1)
     d = _arnold.mirror_mapping(ws._spec, robot._spec, s, n, m, ur, mp)
     path = v.frozen_array(d["path"])
     return MirrorRun(

@@ -12,7 +12,7 @@ from . import _validate as v
 from ._version import __version__
 from .candidates import CandidateSet, Progress, build_candidates
 from .errors import EmptyCandidatesError
-from .robot import ChaoticRobot
+from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
 from .workplace import Workplace
 
 
@@ -101,6 +101,7 @@ def plan_coverage(
     allow_reuse: bool = False,
     min_factor: float = 0.5,
     avoid_walls: bool = True,
+    max_points: int = DEFAULT_MAX_POINTS,
     progress: Progress | None = None,
 ) -> Plan:
     """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
@@ -128,7 +129,9 @@ def plan_coverage(
     s = ws.check_inside("start", start)
     tgt = v.fraction("target", target)
     ms = v.integer("max_sections", max_sections, minimum=1)
-    mi = v.integer("max_iterations", max_iterations, minimum=1)
+    # A plan overshoots max_iterations by at most one section, so this bounds the path's memory.
+    mp = v.integer("max_points", max_points, minimum=2)
+    mi = v.integer("max_iterations", max_iterations, minimum=1, maximum=mp - 1)
     mf = v.fraction("min_factor", min_factor)
     if not isinstance(avoid_walls, bool):
         raise TypeError(f"avoid_walls must be a bool, got {type(avoid_walls).__name__}")

@@ -140,8 +140,8 @@ class ChaoticRobot:
             ``n + 1 > max_points``.
         """
         s = v.point("start", start)
-        n = v.integer("n", n, minimum=1)
-        mp = v.integer("max_points", max_points, minimum=1)
+        mp = v.integer("max_points", max_points, minimum=2, maximum=v.MAX_INT)
+        n = v.integer("n", n, minimum=1, maximum=mp - 1)
         return _arnold.trajectory(self._spec, s, n, mp)
 
     def states(
@@ -149,6 +149,6 @@ class ChaoticRobot:
     ) -> np.ndarray:
         """Full states ``(x, y, z, xr, yr)`` after each of ``n`` iterations: float64 ``(n + 1, 5)``."""
         s = v.point("start", start)
-        n = v.integer("n", n, minimum=1)
-        mp = v.integer("max_points", max_points, minimum=1)
+        mp = v.integer("max_points", max_points, minimum=2, maximum=v.MAX_INT)
+        n = v.integer("n", n, minimum=1, maximum=mp - 1)
         return _arnold.states(self._spec, s, n, mp)

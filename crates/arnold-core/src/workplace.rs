@@ -3,8 +3,9 @@
 
 use crate::error::{positive, within_limit, Error, Result};
 
-/// The largest grid accepted (cells); larger grids are a [`Error::TooLarge`].
-pub const MAX_CELLS: u128 = 100_000_000;
+/// The largest grid accepted (cells: 4000 x 4000; 64 MB per coverage grid); larger grids are a
+/// [`Error::TooLarge`].
+pub const MAX_CELLS: u128 = 16_000_000;
 
 /// A rectangular workplace divided into square cells of side `cell`.
 ///

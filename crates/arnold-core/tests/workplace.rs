@@ -258,7 +258,7 @@ fn too_many_cells_is_too_large() {
     let e = Workplace::new(1e5, 1e5, 1.0).unwrap_err();
     assert!(e.to_string().contains("cells"), "{e}");
     // Exactly at the limit is accepted.
-    let ws = Workplace::new(1e4, 1e4, 1.0).unwrap();
+    let ws = Workplace::new(4e3, 4e3, 1.0).unwrap();
     assert_eq!(ws.n_cells() as u128, MAX_CELLS);
 }
 
