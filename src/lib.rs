@@ -217,6 +217,30 @@ impl PyWorkplace {
     }
 }
 
+/// Integrates `robot` from `start` for `n` steps without the GIL: the full states as float64
+/// `(n + 1, 5)` if `full`, else the positions as `(n + 1, 2)`.
+fn integrate<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    start: (f64, f64),
+    n: usize,
+    max_points: u64,
+    full: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    check_points(py, n, max_points)?;
+    let r = &robot.inner;
+    let s = [start.0, start.1];
+    let flat = run_long(py, None, |_| {
+        Ok(if full {
+            r.states(s, n).into_flattened()
+        } else {
+            r.trajectory(s, n).into_flattened()
+        })
+    })?;
+    flat.into_pyarray(py)
+        .reshape([n + 1, if full { 5 } else { 2 }])
+}
+
 /// Robot positions, float64 (n + 1, 2); row 0 is the start.
 #[pyfunction]
 #[pyo3(signature = (robot, start, n, max_points = DEFAULT_MAX_POINTS))]
@@ -227,10 +251,7 @@ fn trajectory<'py>(
     n: usize,
     max_points: u64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    check_points(py, n, max_points)?;
-    let r = robot.inner.clone();
-    let pts = run_long(py, None, move |_| Ok(r.trajectory([start.0, start.1], n)))?;
-    points_out(py, pts)
+    integrate(py, robot, start, n, max_points, false)
 }
 
 /// Full states, float64 (n + 1, 5): x, y, z, xr, yr.
@@ -243,11 +264,7 @@ fn states<'py>(
     n: usize,
     max_points: u64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    check_points(py, n, max_points)?;
-    let r = robot.inner.clone();
-    let rows = run_long(py, None, move |_| Ok(r.states([start.0, start.1], n)))?;
-    let len = rows.len();
-    rows.into_flattened().into_pyarray(py).reshape([len, 5])
+    integrate(py, robot, start, n, max_points, true)
 }
 
 /// The Map: per-axis min–max of the path onto the workplace, float64 (N, 2).

@@ -158,8 +158,29 @@ def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     return robot, ws
 
 
-def _cmd_plan(args: argparse.Namespace) -> int:
+def _finish(
+    out: str | None,
+    ws: Any,
+    path: Any,
+    report: dict[str, Any],
+    title: str,
+    lines: list[str],
+    markers: Any = None,
+) -> None:
+    """Writes path.csv, report.json and plan.png (each atomically, in that order) and prints the
+    summary."""
     from . import _io, plot
+
+    if out:
+        _io.write_path_csv(os.path.join(out, "path.csv"), path)
+        _io.write_json(os.path.join(out, "report.json"), report)
+        ax = plot.plot_path(ws, path, title=title, markers=markers)
+        plot.save_figure(ax, os.path.join(out, "plan.png"))
+        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
+    print("\n".join(lines))
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
     from . import _validate as v
     from .candidates import build_candidates, start_grid
     from .planner import plan_coverage
@@ -212,21 +233,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         )
     if len(p.sections) > 12:
         lines.append(f"    ... {len(p.sections) - 12} more sections in report.json")
-    if out:
-        _io.write_path_csv(os.path.join(out, "path.csv"), p.path)
-        _io.write_json(os.path.join(out, "report.json"), report)
-        ax = plot.plot_path(
-            ws, p.path, title=f"{len(p.sections)} sections, n = {p.iterations}, "
-            f"coverage {p.coverage:.1%}",
-        )  # fmt: skip
-        plot.save_figure(ax, os.path.join(out, "plan.png"))
-        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
-    print("\n".join(lines))
+    title = f"{len(p.sections)} sections, n = {p.iterations}, coverage {p.coverage:.1%}"
+    _finish(out, ws, p.path, report, title, lines)
     return 0
 
 
 def _cmd_mirror(args: argparse.Namespace) -> int:
-    from . import _io, plot
     from . import _validate as v
     from .mirror import mirror_mapping
 
@@ -244,17 +256,11 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
         f"  iterations {run.iterations}, reflections n_f = {run.reflections}, "
         f"coverage {run.coverage:.2%}, {run.reflections / run.iterations:.3f} reflections/step",
     ]
-    if out:
-        _io.write_path_csv(os.path.join(out, "path.csv"), run.path)
-        _io.write_json(os.path.join(out, "report.json"), run.to_json_dict())
-        ax = plot.plot_path(
-            ws, run.path, markers=run.reflection_points,
-            title=f"mirror ({run.mode}): n_f = {run.reflections}, n = {run.iterations}, "
-            f"coverage {run.coverage:.2%}",
-        )  # fmt: skip
-        plot.save_figure(ax, os.path.join(out, "plan.png"))
-        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
-    print("\n".join(lines))
+    title = (
+        f"mirror ({run.mode}): n_f = {run.reflections}, n = {run.iterations}, "
+        f"coverage {run.coverage:.2%}"
+    )
+    _finish(out, ws, run.path, run.to_json_dict(), title, lines, run.reflection_points)
     return 0
 
 
