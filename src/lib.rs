@@ -553,8 +553,8 @@ fn lyapunov_exponents<'py>(
         time,
         renormalize_every,
     };
-    let ex = run_long(py, None, |_| {
-        core::lyapunov_exponents(&flow, [state.0, state.1, state.2], &opts)
+    let ex = run_long(py, None, |control| {
+        core::lyapunov::lyapunov_exponents_with(&flow, [state.0, state.1, state.2], &opts, control)
     })?;
     PyTuple::new(py, ex)
 }

@@ -4,6 +4,7 @@
 
 use nalgebra::Matrix3;
 
+use crate::control::Control;
 use crate::dynamics::Flow;
 use crate::error::{finite, positive, Error, Result};
 use crate::integrate::{Integrator, Rhs};
@@ -84,6 +85,17 @@ pub fn lyapunov_exponents<F: Flow>(
     u0: [f64; 3],
     opts: &LyapunovOptions,
 ) -> Result<[f64; 3]> {
+    lyapunov_exponents_with(flow, u0, opts, &Control::new())
+}
+
+/// [`lyapunov_exponents`] polling `control` at every re-orthonormalisation (cancel, progress in
+/// steps).
+pub fn lyapunov_exponents_with<F: Flow>(
+    flow: &F,
+    u0: [f64; 3],
+    opts: &LyapunovOptions,
+    control: &Control,
+) -> Result<[f64; 3]> {
     opts.validate()?;
     for (name, v) in ["x0", "y0", "z0"].into_iter().zip(u0) {
         finite(name, v)?;
@@ -93,14 +105,18 @@ pub fn lyapunov_exponents<F: Flow>(
     s[..3].copy_from_slice(&u0);
     let mut u = s;
     let transient_steps = (opts.transient / opts.step).round() as usize;
-    for _ in 0..transient_steps {
+    for i in 0..transient_steps {
         Integrator::Rk4.step(&rhs, &mut u, opts.step);
+        if i % 65_536 == 0 && control.is_cancelled() {
+            return Err(Error::Cancelled);
+        }
     }
     s[..3].copy_from_slice(&u[..3]);
     for i in 0..3 {
         s[3 + 4 * i] = 1.0;
     }
     let steps = ((opts.time / opts.step).round() as usize).max(opts.renormalize_every);
+    control.set_total(steps as u64);
     let mut sums = [0.0; 3];
     let mut elapsed = 0.0;
     let mut done = 0;
@@ -111,6 +127,10 @@ pub fn lyapunov_exponents<F: Flow>(
         }
         done += chunk;
         elapsed += chunk as f64 * opts.step;
+        control.advance(chunk as u64);
+        if control.is_cancelled() {
+            return Err(Error::Cancelled);
+        }
         let q = Matrix3::from_row_slice(&s[3..12]);
         let qr = q.qr();
         let (qm, r) = (qr.q(), qr.r());
