@@ -1,4 +1,5 @@
-"""The command line: ``arnold-ccpp plan`` (the paper's mission by default) and ``arnold-ccpp mirror``.
+"""The command line: ``arnold-ccpp plan`` (the paper's mission by default), ``arnold-ccpp mirror``
+and ``arnold-ccpp reproduce`` (the paper's tables and figures beside ours).
 
 Outputs are written atomically; bad arguments exit with status 2 and a one-line message, other
 failures with status 1.
@@ -106,6 +107,13 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--mirror-mode", default="position", help="position or fold")
     m.add_argument("--until-reflections", type=int, default=None,
                    help="stop at this many reflections")  # fmt: skip
+    rp = sub.add_parser("reproduce", help="the paper's tables and figures beside ours (REPORT.md)")
+    rp.add_argument("--out", required=True, help="folder for the report, its JSON and figures/")
+    rp.add_argument("--quick", action="store_true", help="reduced version (coarse grid, seconds)")
+    rp.add_argument("--report", default="REPORT.md",
+                    help="report file name in --out (default REPORT.md; the JSON takes its stem)")  # fmt: skip
+    rp.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
+    rp.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return p
 
 
@@ -258,10 +266,40 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    import shlex
+
+    from . import reproduce
+
+    name = reproduce.check_report_name("--report", args.report)
+    out = _prepare_out(args.out, args.force)
+    assert out is not None
+    cmd = ["arnold-ccpp", "reproduce", "--out", out]
+    cmd += ["--quick"] if args.quick else []
+    cmd += ["--report", name] if name != "REPORT.md" else []
+    command = shlex.join([*cmd, "--force"])
+
+    def log(msg: str) -> None:
+        if not args.quiet:
+            print(msg, file=sys.stderr, flush=True)
+
+    res = reproduce.run(
+        out, quick=args.quick, report=name, command=command, log=log,
+        progress=lambda label: _progress(f"  {label}", args.quiet),
+    )  # fmt: skip
+    stem = os.path.splitext(name)[0]
+    print(
+        f"arnold-ccpp {__version__} reproduce{' (quick)' if args.quick else ''}: wrote "
+        f"{os.path.join(out, name)}, {stem}.json and {len(res['figures'])} figures in "
+        f"{os.path.join(out, 'figures')} ({res['elapsed_s']:.1f} s)"
+    )
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
-    commands = {"plan": _cmd_plan, "mirror": _cmd_mirror}
+    commands = {"plan": _cmd_plan, "mirror": _cmd_mirror, "reproduce": _cmd_reproduce}
     try:
         return commands[args.command](args)
     except (ParameterError, TypeError) as exc:
