@@ -461,8 +461,8 @@ class _Study:
         out["eq8_literal_turn_deg_last_400"] = turn
         pt1 = PAPER["table1"]
         self.p(
-            "Coverage (%) of the mapped trajectory (SPEC §3 Map, point coverage, 20 × 20 cells of "
-            "1) after 800 iterations, heading from x, y or z. The last column is the paper's Eq. 8 "
+            "Coverage (%) of the mapped trajectory (per-axis min–max Map, point coverage, 20 × 20 "
+            "cells of 1) after 800 iterations, heading from x, y or z. The last column is the paper's Eq. 8 "
             "implemented literally (heading z), typos included — **not the model**, shown only to "
             "document the typos (see below)."
         )
@@ -1235,8 +1235,8 @@ class _Study:
             "the robot hugs the wall (about "
             f"{out['fixed']['position'][-1]['per_step']:.2f} reflections per step, "
             f"{_pct(out['fixed']['position'][-1]['near_wall'])} % of points within 1 of the wall). "
-            "Later panels are chaotic horizons of several thousand steps (SPEC §8: two equal Heun "
-            "codings diverge after about 3800 steps), so they cannot be matched across implementations."
+            "Later panels are chaotic horizons of several thousand steps (two algebraically equal "
+            "Heun codings diverge after about 3800 steps), so they cannot be matched across implementations."
         )
 
     # -- summary and closing ----------------------------------------------------------------------
@@ -1499,8 +1499,10 @@ class _Study:
         )
         add(
             last["turns"] < 0,
-            f'Fig. 16, "clockwise along the boundary": the position-mode path turns '
-            f"{last['turns']:+.1f} times around the centre by n_f = 1500 (negative: clockwise).",
+            f'Fig. 16, "clockwise along the boundary": by n_f = 1500 the position-mode path '
+            f'turns {last["turns"]:+.1f} times around the centre with `"fixed"` (the setting '
+            f"that matches n_f = 20), {mir['start']['position'][-1]['turns']:+.1f} with "
+            '`"start"` (negative: clockwise).',
         )
         eq8 = t1["eq8_literal_z"]["fixed"]
         add(
@@ -1514,8 +1516,9 @@ class _Study:
         self.p("\n**Does not match.**\n\n" + "\n".join(f"- {t}" for ok, t in items if not ok))
         self.p(
             "\n**Why.** The paper's code is not published, and its printed scheme (Eq. 8) cannot be "
-            "what produced its tables. SPEC §8 records a search over dynamics, seeding, integrator, "
-            "Map and coverage rule: no combination reproduces Table 1, Table 3 or the §5.2 example "
+            "what produced its tables. The project's earlier search over dynamics, seeding, "
+            "integrator, Map and coverage rule (recorded in its specification) found that no "
+            "combination reproduces Table 1, Table 3 or the §5.2 example "
             "beyond chance. At n ≤ 800 two implementations of the same model still agree (they "
             "diverge after about 3800 steps), so the disagreement there is one of model or seeding, not of rounding. Beyond a "
             "few thousand steps nothing chaotic can be matched across implementations at all. What "
@@ -1576,15 +1579,16 @@ def run(
     head = [
         "# Reproducing Li et al. (2019): the paper's numbers beside ours",
         "",
-        f"Regenerate this file and its figures with one command: `{cmd}`",
+        f"Regenerate this file, `{os.path.splitext(report)[0]}.json` (every number, "
+        f"machine-readable) and `figures/{FIGURE_PREFIX}*.png` with one command: `{cmd}`",
         "",
         f"Written by arnold-ccpp {__version__} "
         f"({'the QUICK version: reduced grid and samples' if quick else 'the full study'}) in "
         f"{elapsed:.0f} s. Paper: Li, Fang, Wang, Xia, Song, *Complete coverage path planning for an "
         "Arnold system based mobile robot to perform specific types of missions*, FITEE 2019. Every "
         "number of ours below is computed by this run through the public API (`arnold_ccpp."
-        "reproduce`); the paper's numbers are quoted as printed. The model and the decisions where "
-        "the paper is open or wrong are in SPEC.md (§1–§8).",
+        "reproduce`); the paper's numbers are quoted as printed. The model, and the decisions where "
+        "the paper is open or wrong, are in the README (*Conventions*).",
         "",
         "Setting unless stated: 20 × 20 workplace, cells of 1, point coverage of the Map (per-axis "
         "min–max) of the trajectory; robot: Arnold (1, 0.5, 0.5), heading z, v = 1, h = 0.1, Heun, "
