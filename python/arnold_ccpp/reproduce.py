@@ -291,7 +291,7 @@ class _Study:
             "regular_seeds": regular,
         }
         rows = [
-            ["paper (h = 0.001, 10,000 iterations)"]
+            ["paper (h = 0.001, 10,000 iterations; its λ2, λ3, λ1, sorted)"]
             + [f"{v:.4e}" for v in paper_sorted]
             + [f"{sum(paper_sorted):.1e}"],
             [f"ours, per unit time (RK4 + QR, step 0.01, T = {t:g} after 100)"]
@@ -304,7 +304,7 @@ class _Study:
             + [f"{v:+.2e}" for v in per_iter]
             + [f"{per_iter.sum():+.1e}"],
         ]
-        self.p(_table(["", "λ1", "λ2", "λ3", "sum"], rows))
+        self.p(_table(["largest first", "λ1", "λ2", "λ3", "sum"], rows))
         ratio = per_iter[0] / paper_sorted[0]
         self.p(
             f"\nOurs from (4, 3.5, 0): largest exponent **{ours[0]:+.4f} per unit time**, the three "
