@@ -259,3 +259,11 @@ def test_out_must_be_a_folder(tmp_path, capsys):
     f.write_text("x")
     assert cli.main(["mirror", "--out", str(f), "--n", "10"]) == 2
     assert "not a folder" in capsys.readouterr().err
+
+
+def test_outputs_get_ordinary_permissions(tmp_path):
+    target = tmp_path / "a.json"
+    _io.write_json(target, {})
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~umask
