@@ -14,8 +14,9 @@ settings.register_profile(
 )
 settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
-import arnold_ccpp as ac  # noqa: E402
 import pytest  # noqa: E402
+
+import arnold_ccpp as ac  # noqa: E402
 
 
 @pytest.fixture(scope="session")

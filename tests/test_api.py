@@ -3,9 +3,10 @@
 import dataclasses
 import threading
 
-import arnold_ccpp as ac
 import numpy as np
 import pytest
+
+import arnold_ccpp as ac
 
 
 def test_public_names():

@@ -5,8 +5,9 @@ import json
 import subprocess
 import sys
 
-import arnold_ccpp as ac
 import pytest
+
+import arnold_ccpp as ac
 from arnold_ccpp.cli import main
 
 

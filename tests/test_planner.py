@@ -1,8 +1,9 @@
 """The complete-coverage planner (paper §6) and the mirror-mapping baseline (§7)."""
 
-import arnold_ccpp as ac
 import numpy as np
 import pytest
+
+import arnold_ccpp as ac
 
 
 def test_paper_mission_reaches_90_percent(paper_plan, paper_candidates):

@@ -1,10 +1,11 @@
 """Hypothesis properties of coverage, the Map and the contraction."""
 
-import arnold_ccpp as ac
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+
+import arnold_ccpp as ac
 
 sizes = st.floats(0.5, 50.0)
 cells = st.floats(0.05, 5.0)

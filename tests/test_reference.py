@@ -1,8 +1,9 @@
 """The package against the independent NumPy reference in ``reference.py``."""
 
-import arnold_ccpp as ac
 import numpy as np
 import pytest
+
+import arnold_ccpp as ac
 
 from . import reference as ref
 

@@ -7,9 +7,10 @@ import json
 import math
 import re
 
-import arnold_ccpp as ac
 import numpy as np
 import pytest
+
+import arnold_ccpp as ac
 from arnold_ccpp import cli, reproduce
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

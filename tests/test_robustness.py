@@ -9,12 +9,13 @@ import textwrap
 import threading
 import time
 
-import arnold_ccpp as ac
 import numpy as np
 import pytest
-from arnold_ccpp import _io, cli
 from hypothesis import given
 from hypothesis import strategies as st
+
+import arnold_ccpp as ac
+from arnold_ccpp import _io, cli
 
 DOCUMENTED = (ac.ArnoldError, ValueError, TypeError)
 
