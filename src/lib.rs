@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use arnold_core as core;
 use core::{
-    candidates::Search, Arnold, ArnoldState, Candidate, Control, Heading, Integrator, MirrorMode,
-    Mode, PlanOptions, Robot, Workplace,
+    candidates::Search, Arnold, ArnoldState, Candidate, Control, Heading, Integrator, Method,
+    MirrorMode, Mode, PlanOptions, Robot, Workplace,
 };
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -279,22 +279,36 @@ fn compress<'py>(
     points_out(py, out)
 }
 
-/// Coverage rate by points, in [0, 1].
+/// Coverage rate in [0, 1] by `method` ("points", "segments" or "footprint" with `radius`).
 #[pyfunction]
-fn coverage(py: Python<'_>, ws: &PyWorkplace, path: PyReadonlyArray2<'_, f64>) -> PyResult<f64> {
+#[pyo3(signature = (ws, path, method = "points", radius = None))]
+fn coverage(
+    py: Python<'_>,
+    ws: &PyWorkplace,
+    path: PyReadonlyArray2<'_, f64>,
+    method: &str,
+    radius: Option<f64>,
+) -> PyResult<f64> {
+    let m = Method::parse(method, radius).map_err(|e| to_py_err(py, e))?;
     let pts = points(&path, "path")?;
-    Ok(py.detach(|| ws.inner.coverage(pts)))
+    Ok(py.detach(|| ws.inner.coverage_by(pts, m)))
 }
 
-/// Coverage after each point, float64 (N,).
+/// Coverage after each point, float64 (N,), by `method`.
 #[pyfunction]
+#[pyo3(signature = (ws, path, method = "points", radius = None))]
 fn coverage_curve<'py>(
     py: Python<'py>,
     ws: &PyWorkplace,
     path: PyReadonlyArray2<'py, f64>,
+    method: &str,
+    radius: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let m = Method::parse(method, radius).map_err(|e| to_py_err(py, e))?;
     let pts = points(&path, "path")?;
-    Ok(py.detach(|| ws.inner.coverage_curve(pts)).into_pyarray(py))
+    Ok(py
+        .detach(|| ws.inner.coverage_curve_by(pts, m))
+        .into_pyarray(py))
 }
 
 /// Visits per cell, uint32 (ny, nx).

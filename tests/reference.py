@@ -159,3 +159,30 @@ def build_candidates(starts, horizons, threshold, w=20.0, h=20.0, cell=1.0, **kw
             first = False
             records.append((tuple(starts[j]), n, tuple(mapped[0]), tuple(mapped[-1]), cov))
     return records
+
+
+def footprint_cells(path, r, w=20.0, h=20.0, cell=1.0, samples=400):
+    """Cells whose closed box lies within ``r`` of the polyline, by dense sampling of each segment.
+
+    Returns (covered, ambiguous): boolean (ny, nx) arrays; ``ambiguous`` marks cells whose sampled
+    distance is within the sampling error of ``r`` (the caller skips them).
+    """
+    nx = max(1, int(np.ceil(w / cell - 1e-9)))
+    ny = max(1, int(np.ceil(h / cell - 1e-9)))
+    path = np.asarray(path, dtype=np.float64)
+    if len(path) == 1:
+        pts, err = path, 0.0
+    else:
+        t = np.linspace(0.0, 1.0, samples)[:, None, None]
+        pts = (path[:-1] + t * (path[1:] - path[:-1])).reshape(-1, 2)
+        err = np.hypot(*np.diff(path, axis=0).T).max() / (samples - 1) / 2
+    x0 = np.arange(nx) * cell
+    y0 = np.arange(ny) * cell
+    x1 = np.minimum(x0 + cell, w)
+    y1 = np.minimum(y0 + cell, h)
+    best = np.full((ny, nx), np.inf)
+    for p in pts:
+        dx = np.maximum(np.maximum(x0 - p[0], 0.0), p[0] - x1)
+        dy = np.maximum(np.maximum(y0 - p[1], 0.0), p[1] - y1)
+        best = np.minimum(best, np.hypot(dx[None, :], dy[:, None]))
+    return best <= r, np.abs(best - r) <= err + 1e-12

@@ -132,6 +132,10 @@ BAD_VALUES = [
         "mode",
     ),
     (lambda: ac.lyapunov_exponents(state=(1.0, 2.0)), "state"),
+    (lambda: ac.Workplace().coverage([[1.0, 1.0]], method="area"), "method"),
+    (lambda: ac.Workplace().coverage([[1.0, 1.0]], method="footprint"), "radius"),
+    (lambda: ac.Workplace().coverage([[1.0, 1.0]], method="footprint", radius=-1.0), "radius"),
+    (lambda: ac.Workplace().coverage_curve([[1.0, 1.0]], radius=1.0), "radius"),
     (lambda: ac.lyapunov_exponents(time=-1.0), "time"),
 ]
 

@@ -85,3 +85,16 @@ def test_bad_sizes_always_raise_value_error(x):
             pass
         else:
             raise AssertionError(f"accepted {kwargs}")
+
+
+@given(workplace_and_path(inside=True), st.floats(0.01, 3.0), st.floats(0.01, 3.0))
+def test_coverage_methods_are_nested(wp, r1, r2):
+    ws, path = wp
+    lo, hi = sorted((r1, r2))
+    points = ws.coverage(path)
+    segments = ws.coverage(path, method="segments")
+    small = ws.coverage(path, method="footprint", radius=lo)
+    large = ws.coverage(path, method="footprint", radius=hi)
+    assert 0.0 <= points <= segments <= small <= large <= 1.0
+    curve = ws.coverage_curve(path, method="footprint", radius=lo)
+    assert (np.diff(curve) >= 0).all() and curve[-1] == small

@@ -103,3 +103,26 @@ def test_small_candidate_search_matches_numpy():
         assert tuple(cands.mapped_starts[i]) == ms
         assert tuple(cands.mapped_ends[i]) == me
         assert cands.coverage[i] == cov
+
+
+@pytest.mark.parametrize("radius", [0.3, 0.5, 1.7])
+def test_footprint_coverage_matches_a_sampled_reference(radius):
+    ws = ac.Workplace(12.0, 9.0, 1.0)
+    path = ws.compress(ac.ChaoticRobot().trajectory((3.0, 3.0), 60))
+    covered, ambiguous = ref.footprint_cells(path, radius, 12.0, 9.0, 1.0)
+    assert not ambiguous.all()
+    # Per-cell truth from the package: footprint coverage of the path with one cell at a time is
+    # not exposed, so compare counts over the cells that are not ambiguous.
+    got = ws.coverage(path, method="footprint", radius=radius) * ws.n_cells
+    lo = (covered & ~ambiguous).sum()
+    hi = (covered | ambiguous).sum()
+    assert lo <= got <= hi
+
+
+def test_segments_coverage_of_a_hand_worked_path():
+    ws = ac.Workplace(4.0, 4.0, 1.0)
+    path = np.array([[0.2, 0.1], [2.9, 1.3]])
+    # y = 0.1 + (x - 0.2) * 1.2 / 2.7 reaches 1 at x = 2.225: cells (0,0), (1,0), (2,0), (2,1)
+    assert ws.coverage(path) == 2 / 16
+    assert ws.coverage(path, method="segments") == 4 / 16
+    assert ws.coverage_curve(path, method="segments").tolist() == [1 / 16, 4 / 16]

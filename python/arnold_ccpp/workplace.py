@@ -4,12 +4,25 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from . import _arnold
 from . import _validate as v
+
+CoverageMethod = Literal["points", "segments", "footprint"]
+
+
+def _method(method: Any, radius: Any) -> tuple[str, float | None]:
+    m = v.choice("method", method, ("points", "segments", "footprint"))
+    if m == "footprint":
+        if radius is None:
+            raise v.ParameterError("invalid radius = None: expected a number > 0 for 'footprint'")
+        return m, v.real("radius", radius, positive=True)
+    if radius is not None:
+        raise v.ParameterError(f"invalid radius = {radius!r}: expected None unless 'footprint'")
+    return m, None
 
 
 @dataclass(frozen=True)
@@ -78,13 +91,26 @@ class Workplace:
         """
         return _arnold.compress(self._spec, v.points("path", path))
 
-    def coverage(self, path: Any) -> float:
-        """Fraction of cells holding at least one point of ``path`` (Eq. 11), in [0, 1]."""
-        return _arnold.coverage(self._spec, v.points("path", path))
+    def coverage(
+        self, path: Any, method: CoverageMethod = "points", radius: float | None = None
+    ) -> float:
+        """Coverage rate of ``path`` in [0, 1].
 
-    def coverage_curve(self, path: Any) -> np.ndarray:
-        """Coverage after each point, float64 ``(N,)``, computed incrementally (non-decreasing)."""
-        return _arnold.coverage_curve(self._spec, v.points("path", path))
+        ``method="points"`` (default, Eq. 11, the paper's numbers): a cell counts once it holds a
+        point; points outside Ω are ignored. ``"segments"``: every (closed) cell that the straight
+        segment between consecutive points passes through. ``"footprint"``: every cell within
+        ``radius`` of the path (a robot or sensor footprint; ``radius`` > 0 required).
+        """
+        m, r = _method(method, radius)
+        return _arnold.coverage(self._spec, v.points("path", path), m, r)
+
+    def coverage_curve(
+        self, path: Any, method: CoverageMethod = "points", radius: float | None = None
+    ) -> np.ndarray:
+        """Coverage after each point, float64 ``(N,)``, computed incrementally (non-decreasing);
+        ``method`` and ``radius`` as in :meth:`coverage`."""
+        m, r = _method(method, radius)
+        return _arnold.coverage_curve(self._spec, v.points("path", path), m, r)
 
     def visit_counts(self, path: Any) -> np.ndarray:
         """Points per cell, uint32 ``(ny, nx)``; ``counts[iy, ix]``."""

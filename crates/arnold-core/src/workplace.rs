@@ -113,24 +113,14 @@ impl Workplace {
     }
 
     /// Coverage rate by points (Eq. 11): the fraction of cells holding at least one point.
-    /// Points outside Ω are ignored.
+    /// Points outside Ω are ignored. Other methods: [`Workplace::coverage_by`].
     pub fn coverage(&self, path: &[[f64; 2]]) -> f64 {
-        let mut grid = Grid::new(self);
-        for &p in path {
-            grid.visit(self, p);
-        }
-        grid.rate()
+        self.coverage_by(path, crate::footprint::Method::Points)
     }
 
     /// Coverage after each point, computed incrementally: `curve[i]` is the coverage of `path[..=i]`.
     pub fn coverage_curve(&self, path: &[[f64; 2]]) -> Vec<f64> {
-        let mut grid = Grid::new(self);
-        path.iter()
-            .map(|&p| {
-                grid.visit(self, p);
-                grid.rate()
-            })
-            .collect()
+        self.coverage_curve_by(path, crate::footprint::Method::Points)
     }
 
     /// Visits per cell, row-major `(ny, nx)`.
