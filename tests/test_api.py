@@ -284,3 +284,15 @@ def test_coverage_vs_iterations():
     assert out["n"].tolist() == [100, 800, 3000]
     full = r.trajectory((10.0, 10.0), 800)
     assert out["coverage"][1] == ws.coverage(ws.compress(full))
+
+
+def test_versions_agree():
+    import pathlib
+    import re
+    import tomllib
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    py = tomllib.loads((root / "pyproject.toml").read_text())["project"]["version"]
+    cargo = tomllib.loads((root / "Cargo.toml").read_text())["workspace"]["package"]["version"]
+    assert py == cargo == ac.__version__
+    assert re.fullmatch(r"\d+\.\d+\.\d+", py)
