@@ -77,7 +77,7 @@ impl Search {
 
 /// Scores the mapped prefixes of one trajectory `traj` (positions, `n_max + 1` rows) and appends a
 /// record per horizon if the first horizon reaches the threshold.
-fn score(
+pub(crate) fn score(
     ws: &Workplace,
     search: &Search,
     traj: &[[f64; 2]],
@@ -156,6 +156,9 @@ pub fn build_candidates<F: Flow>(
         MAX_SEARCH_STEPS,
     )?;
     control.set_total(starts.len() as u64);
+    if let Some(kernel) = robot.fast_kernel() {
+        return crate::fast::search(&kernel, ws, starts, search, threads, control);
+    }
     let blocks: Vec<Vec<Candidate>> = with_threads(threads, || {
         starts
             .par_chunks(BLOCK)

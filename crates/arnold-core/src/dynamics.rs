@@ -15,6 +15,11 @@ pub trait Flow: Sync + Send {
     fn jacobian(&self, u: &[f64; 3]) -> [[f64; 3]; 3];
     /// A short name for reports.
     fn name(&self) -> &'static str;
+    /// `Some` if this flow is the Arnold flow, which [`Mode::Fast`] can integrate with the
+    /// vectorised kernels of [`crate::fast`]; other flows run exact arithmetic in either mode.
+    fn as_arnold(&self) -> Option<&Arnold> {
+        None
+    }
 }
 
 /// The Arnold (ABC) flow, paper Eq. 1: `x' = A sin z + C cos y`, `y' = B sin x + A cos z`,
@@ -70,6 +75,10 @@ impl Flow for Arnold {
 
     fn name(&self) -> &'static str {
         "arnold"
+    }
+
+    fn as_arnold(&self) -> Option<&Arnold> {
+        Some(self)
     }
 }
 
@@ -226,9 +235,21 @@ impl<F: Flow> Robot<F> {
         [x0, y0, z0, start[0], start[1]]
     }
 
-    /// Advances the state `s` by one step of the robot's integrator.
+    /// The fast kernel, if `mode` is [`Mode::Fast`] and the flow is the Arnold flow.
+    pub fn fast_kernel(&self) -> Option<crate::fast::Kernel> {
+        match self.mode {
+            Mode::Fast => crate::fast::Kernel::of(self),
+            Mode::Exact => None,
+        }
+    }
+
+    /// Advances the state `s` by one step of the robot's integrator (in fast mode, one step of
+    /// the fast kernel: see [`crate::fast`]).
     #[inline]
     pub fn advance(&self, s: &mut [f64; 5]) {
+        if let Some(k) = self.fast_kernel() {
+            return k.advance(s);
+        }
         let rhs = RobotRhs {
             flow: &self.flow,
             heading: self.heading.index(),
@@ -245,6 +266,9 @@ impl<F: Flow> Robot<F> {
         n: usize,
         mut visit: impl FnMut(usize, &[f64; 5]),
     ) {
+        if let Some(k) = self.fast_kernel() {
+            return k.for_each_state(start, n, visit);
+        }
         let mut s = self.initial_state(start);
         visit(0, &s);
         for i in 1..=n {

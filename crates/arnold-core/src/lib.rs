@@ -9,13 +9,15 @@
 //! - [`candidates`]: Algorithm 1;
 //! - [`planner`]: section 6;
 //! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
-//! - [`lyapunov`]: the exponents of §2.
+//! - [`lyapunov`]: the exponents of §2;
+//! - [`fast`]: fast mode, vectorised polynomial sincos and the fused block search.
 
 pub mod candidates;
 pub mod contraction;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod fast;
 pub mod integrate;
 pub mod lyapunov;
 pub mod mirror;

@@ -1,0 +1,312 @@
+//! Fast mode ([`Mode::Fast`](crate::integrate::Mode)): the Arnold robot integrated with an own
+//! vectorised polynomial sincos on structure-of-arrays blocks of trajectories, and Algorithm 1 with
+//! integration and binning fused per block.
+//!
+//! # What fast mode covers
+//!
+//! Robots whose flow is the [`Arnold`] flow ([`Flow::as_arnold`]): any coefficients, heading
+//! x/y/z, speed, step, [`ArnoldState`], and all three integrators (Heun, RK4, Euler, each with the
+//! operation order documented in `kernel.rs`). For any other flow `Mode::Fast` is accepted and
+//! behaves exactly like `Mode::Exact`. In fast mode [`Robot::advance`], [`Robot::for_each_state`],
+//! [`Robot::states`], [`Robot::trajectory`], [`Robot::trajectory_into`] and
+//! [`build_candidates`](crate::candidates::build_candidates) (hence the planner and the mirror
+//! baseline, which use them) all follow the same per-step arithmetic, so a trajectory is
+//! bit-identical whether it is computed alone, as any lane of any block, on any thread count or on
+//! any [`Path`]. The Lyapunov analysis evaluates the flow and its Jacobian directly and is always
+//! exact.
+//!
+//! Fast and exact trajectories agree to rounding at short horizons (about 1e-14 after 100 steps)
+//! and then diverge, as any two codings of a chaotic flow do (SPEC §8, §9).
+//!
+//! # Dispatch
+//!
+//! [`active_path`] is [`set_forced_path`] if set, else the environment variable `ARNOLD_SIMD`
+//! (`scalar`, `avx2`, `avx512`, read once), else the best detected path. Every path performs the
+//! same IEEE operations per lane (fused multiply-adds everywhere), so all give the same bits.
+//!
+//! [`Arnold`]: crate::dynamics::Arnold
+//! [`Flow::as_arnold`]: crate::dynamics::Flow::as_arnold
+//! [`ArnoldState`]: crate::dynamics::ArnoldState
+//! [`Robot::advance`]: crate::dynamics::Robot::advance
+//! [`Robot::for_each_state`]: crate::dynamics::Robot::for_each_state
+//! [`Robot::states`]: crate::dynamics::Robot::states
+//! [`Robot::trajectory`]: crate::dynamics::Robot::trajectory
+//! [`Robot::trajectory_into`]: crate::dynamics::Robot::trajectory_into
+
+mod dispatch;
+pub(crate) mod kernel;
+mod math;
+mod search;
+mod simd;
+
+pub use dispatch::{
+    active_path, detected_path, env_path, forced_path, set_forced_path, supported_paths, Path,
+};
+pub(crate) use search::search;
+
+use dispatch::{dispatch, Job};
+use kernel::{mono, Params};
+use simd::Simd;
+
+use crate::dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
+use crate::error::{Error, Result};
+use crate::integrate::Integrator;
+
+/// Trajectories per block of the fused search (two AVX-512 vectors, four AVX2 vectors).
+pub const LANES: usize = 16;
+
+const _: () = assert!(LANES == crate::candidates::BLOCK && LANES.is_multiple_of(8));
+
+/// The fast-mode Arnold robot: everything of a [`Robot<Arnold>`] but its mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kernel {
+    pub flow: Arnold,
+    pub heading: Heading,
+    pub speed: f64,
+    pub step: f64,
+    pub integrator: Integrator,
+    pub arnold_state: ArnoldState,
+}
+
+impl Kernel {
+    /// The fast kernel of `robot` if its flow is the Arnold flow (whatever its mode).
+    pub fn of<F: Flow>(robot: &Robot<F>) -> Option<Kernel> {
+        robot.flow.as_arnold().map(|flow| Kernel {
+            flow: *flow,
+            heading: robot.heading,
+            speed: robot.speed,
+            step: robot.step,
+            integrator: robot.integrator,
+            arnold_state: robot.arnold_state,
+        })
+    }
+
+    fn params(&self) -> Params {
+        Params {
+            a: self.flow.a,
+            b: self.flow.b,
+            c: self.flow.c,
+            speed: self.speed,
+            step: self.step,
+        }
+    }
+
+    /// `(x0, y0, z0, xr0, yr0)` for a robot starting at `start`.
+    pub fn initial_state(&self, start: [f64; 2]) -> [f64; 5] {
+        let [x0, y0, z0] = self.arnold_state.initial(start);
+        [x0, y0, z0, start[0], start[1]]
+    }
+
+    /// One fast step of `u`, on the active path.
+    pub fn advance(&self, u: &mut [f64; 5]) {
+        self.advance_on(active_path(), u)
+    }
+
+    /// One fast step of `u` on `path` (panics if the CPU lacks `path`).
+    pub fn advance_on(&self, path: Path, u: &mut [f64; 5]) {
+        struct J<'a>(Params, Integrator, Heading, &'a mut [f64; 5]);
+        impl Job for J<'_> {
+            type Out = ();
+            #[inline(always)]
+            fn run<S: Simd>(self, s: S) {
+                let J(p, i, h, u) = self;
+                mono!(i, h, advance::<S>(s, &p, u))
+            }
+        }
+        use kernel::advance;
+        dispatch(path, J(self.params(), self.integrator, self.heading, u))
+    }
+
+    /// Calls `visit(i, state)` for the start (i = 0) and each of `n` fast steps.
+    pub fn for_each_state(&self, start: [f64; 2], n: usize, visit: impl FnMut(usize, &[f64; 5])) {
+        self.for_each_state_on(active_path(), start, n, visit)
+    }
+
+    /// [`Kernel::for_each_state`] on `path` (panics if the CPU lacks `path`).
+    pub fn for_each_state_on(
+        &self,
+        path: Path,
+        start: [f64; 2],
+        n: usize,
+        mut visit: impl FnMut(usize, &[f64; 5]),
+    ) {
+        struct J<'a, V>(Params, Integrator, Heading, [f64; 5], usize, &'a mut V);
+        impl<V: FnMut(usize, &[f64; 5])> Job for J<'_, V> {
+            type Out = ();
+            #[inline(always)]
+            fn run<S: Simd>(self, s: S) {
+                let J(p, i, h, init, n, visit) = self;
+                mono!(i, h, single::<S>(s, &p, init, n, visit))
+            }
+        }
+        use kernel::single;
+        let init = self.initial_state(start);
+        dispatch(
+            path,
+            J(
+                self.params(),
+                self.integrator,
+                self.heading,
+                init,
+                n,
+                &mut visit,
+            ),
+        )
+    }
+
+    /// The robot positions, `n + 1` rows, into `out` (cleared first).
+    pub fn trajectory_into(&self, start: [f64; 2], n: usize, out: &mut Vec<[f64; 2]>) {
+        self.trajectory_into_on(active_path(), start, n, out)
+    }
+
+    /// [`Kernel::trajectory_into`] on `path` (panics if the CPU lacks `path`).
+    pub fn trajectory_into_on(
+        &self,
+        path: Path,
+        start: [f64; 2],
+        n: usize,
+        out: &mut Vec<[f64; 2]>,
+    ) {
+        out.clear();
+        out.reserve(n + 1);
+        self.for_each_state_on(path, start, n, |_, u| out.push([u[3], u[4]]));
+    }
+
+    /// Integrates up to [`LANES`] trajectories at once for `n` steps; the positions are written
+    /// row-major into `xs` and `ys` (resized to `(n + 1) · LANES`): step `i` of `starts[l]` is at
+    /// `i · LANES + l`. Lanes past `starts.len()` repeat the last start.
+    pub fn block_into(
+        &self,
+        starts: &[[f64; 2]],
+        n: usize,
+        xs: &mut Vec<f64>,
+        ys: &mut Vec<f64>,
+    ) -> Result<()> {
+        self.block_into_on(active_path(), starts, n, xs, ys)
+    }
+
+    /// [`Kernel::block_into`] on `path`.
+    pub fn block_into_on(
+        &self,
+        path: Path,
+        starts: &[[f64; 2]],
+        n: usize,
+        xs: &mut Vec<f64>,
+        ys: &mut Vec<f64>,
+    ) -> Result<()> {
+        if starts.is_empty() || starts.len() > LANES {
+            return Err(Error::invalid(
+                "starts",
+                format!("{} rows", starts.len()),
+                format!("1 to {LANES} rows"),
+            ));
+        }
+        dispatch::check(path)?;
+        let len = (n + 1)
+            .checked_mul(LANES)
+            .ok_or_else(|| Error::invalid("n", n, "a smaller horizon"))?;
+        xs.resize(len, 0.0);
+        ys.resize(len, 0.0);
+        let init = self.block_init(starts);
+        self.integrate(path, &init, n, xs, ys);
+        Ok(())
+    }
+
+    fn block_init(&self, starts: &[[f64; 2]]) -> [[f64; 5]; LANES] {
+        let last = starts.len() - 1;
+        std::array::from_fn(|l| self.initial_state(starts[l.min(last)]))
+    }
+
+    /// The block integration on `path` (supported), `xs`/`ys` at least `(n + 1) · LANES` long.
+    fn integrate(
+        &self,
+        path: Path,
+        init: &[[f64; 5]; LANES],
+        n: usize,
+        xs: &mut [f64],
+        ys: &mut [f64],
+    ) {
+        struct J<'a>(
+            Params,
+            Integrator,
+            Heading,
+            &'a [[f64; 5]; LANES],
+            usize,
+            &'a mut [f64],
+            &'a mut [f64],
+        );
+        impl Job for J<'_> {
+            type Out = ();
+            #[inline(always)]
+            fn run<S: Simd>(self, s: S) {
+                let J(p, i, h, init, n, xs, ys) = self;
+                mono!(i, h, integrate_block::<S>(s, &p, init, n, xs, ys))
+            }
+        }
+        use kernel::integrate_block;
+        dispatch(
+            path,
+            J(
+                self.params(),
+                self.integrator,
+                self.heading,
+                init,
+                n,
+                xs,
+                ys,
+            ),
+        )
+    }
+}
+
+/// `(sin x, cos x)` by the fast polynomial sincos (active path).
+pub fn sincos(x: f64) -> (f64, f64) {
+    let (mut s, mut c) = ([0.0], [0.0]);
+    sincos_slice(&[x], &mut s, &mut c);
+    (s[0], c[0])
+}
+
+/// Fills `sin[i], cos[i]` with the fast sincos of `x[i]` (active path). Panics if the lengths
+/// differ.
+pub fn sincos_slice(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    sincos_slice_on(active_path(), x, sin, cos)
+}
+
+/// [`sincos_slice`] on `path` (panics if the CPU lacks `path` or the lengths differ).
+pub fn sincos_slice_on(path: Path, x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    assert!(
+        x.len() == sin.len() && x.len() == cos.len(),
+        "lengths differ"
+    );
+    struct J<'a>(&'a [f64], &'a mut [f64], &'a mut [f64]);
+    impl Job for J<'_> {
+        type Out = ();
+        #[inline(always)]
+        fn run<S: Simd>(self, s: S) {
+            let J(x, sn, cs) = self;
+            let l = S::LANES;
+            let full = x.len() / l * l;
+            for ((xc, sc), cc) in x[..full]
+                .chunks_exact(l)
+                .zip(sn[..full].chunks_exact_mut(l))
+                .zip(cs[..full].chunks_exact_mut(l))
+            {
+                let (a, b) = math::sincos(s, s.load(xc));
+                s.store(a, sc);
+                s.store(b, cc);
+            }
+            if full < x.len() {
+                let mut buf = [0.0; 8];
+                let rest = x.len() - full;
+                buf[..rest].copy_from_slice(&x[full..]);
+                let (a, b) = math::sincos(s, s.load(&buf));
+                let (mut sa, mut ca) = ([0.0; 8], [0.0; 8]);
+                s.store(a, &mut sa);
+                s.store(b, &mut ca);
+                sn[full..].copy_from_slice(&sa[..rest]);
+                cs[full..].copy_from_slice(&ca[..rest]);
+            }
+        }
+    }
+    dispatch(path, J(x, sin, cos))
+}

@@ -1,0 +1,492 @@
+//! A minimal SIMD abstraction: one zero-sized token type per instruction set, whose methods are
+//! `#[inline(always)]` wrappers of `std::arch` intrinsics (or plain scalar code).
+//!
+//! The kernels of this module are written once, generic over [`Simd`], and monomorphised inside
+//! `#[target_feature]` functions (see [`super::dispatch`]), so every path performs the same IEEE
+//! operations in the same order on every lane: `add`, `sub`, `mul`, fused `fma`/`fnma` (always
+//! fused, on every path), `min`/`max` with the x86 `minpd`/`maxpd` semantics, and exact bit
+//! manipulations. Results are therefore bit-identical across paths.
+//!
+//! A token can only be obtained where its instruction set is known to be available: [`Scalar`]
+//! anywhere, [`Avx2`] and [`Avx512`] through `unsafe fn new_unchecked`, called by the dispatcher
+//! after runtime detection.
+
+/// The lane-wise operations the fast kernels need.
+pub(crate) trait Simd: Copy {
+    /// Number of f64 lanes of [`Simd::V`].
+    const LANES: usize;
+    /// A vector of `LANES` f64.
+    type V: Copy;
+
+    fn splat(self, x: f64) -> Self::V;
+    /// Loads `src[..LANES]` (panics if `src` is shorter).
+    fn load(self, src: &[f64]) -> Self::V;
+    /// Stores into `dst[..LANES]` (panics if `dst` is shorter).
+    fn store(self, v: Self::V, dst: &mut [f64]);
+    /// Lane 0.
+    fn first(self, v: Self::V) -> f64;
+
+    fn add(self, a: Self::V, b: Self::V) -> Self::V;
+    fn sub(self, a: Self::V, b: Self::V) -> Self::V;
+    fn mul(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `a * b + c` with one rounding.
+    fn fma(self, a: Self::V, b: Self::V, c: Self::V) -> Self::V;
+    /// `c - a * b` with one rounding.
+    fn fnma(self, a: Self::V, b: Self::V, c: Self::V) -> Self::V;
+    /// `if a < b { a } else { b }` (x86 `minpd`: the second operand when unordered or equal).
+    fn min(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `if a > b { a } else { b }` (x86 `maxpd`).
+    fn max(self, a: Self::V, b: Self::V) -> Self::V;
+
+    /// The quadrant fix-up of the sincos: `t` holds `k mod 4` in the two low bits of its mantissa
+    /// (it is `x · 2/π + 1.5·2^52`), `(s, c)` are sin and cos of the reduced argument. Returns
+    /// `(sin x, cos x)`: swap if `k` is odd, negate sin if `k & 2`, negate cos if `(k + 1) & 2`.
+    fn quadrant(self, t: Self::V, s: Self::V, c: Self::V) -> (Self::V, Self::V);
+
+    /// Cell indices of `LANES` points (see [`CellParams`]) into `idx[..LANES]`; returns the bit
+    /// mask of the lanes whose index may differ from the exact Map by rounding (their entries in
+    /// `idx` must then be recomputed exactly by the caller).
+    fn cells(self, x: Self::V, y: Self::V, p: &CellParams<Self::V>, idx: &mut [i32]) -> u32;
+
+    /// Marks in `grid` the cells of rows `rows` of one vector of lanes: lane `j` of row `row` is
+    /// the point `(xs[i], ys[i])`, `i = row · stride + first + j`. `exact(i, j)` must return the
+    /// exact flat index of a point flagged by [`Simd::cells`]. A path may skip the store of an
+    /// index equal to the lane's previous one.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn bin_rows(
+        self,
+        xs: &[f64],
+        ys: &[f64],
+        stride: usize,
+        first: usize,
+        rows: std::ops::Range<usize>,
+        p: &CellParams<Self::V>,
+        grid: &mut [u8],
+        exact: &mut impl FnMut(usize, usize) -> i32,
+    ) {
+        let mut idx = [0i32; 8];
+        for row in rows {
+            let i = row * stride + first;
+            let (x, y) = (self.load(&xs[i..]), self.load(&ys[i..]));
+            let mut amb = self.cells(x, y, p, &mut idx);
+            while amb != 0 {
+                let j = amb.trailing_zeros() as usize;
+                amb &= amb - 1;
+                idx[j] = exact(i + j, j);
+            }
+            for &c in &idx[..Self::LANES] {
+                grid[c as usize] = 1;
+            }
+        }
+    }
+}
+
+/// Per-lane parameters of the fast binning (`super::search`): for axis x (y likewise),
+/// `m = (x − lo_x) · r_x` approximates `mapped_x / cell`, clamped to `[0.5, top_x]` with
+/// `top_x = nx − 0.5`; the cell is `floor(m)`; a lane is flagged when `m` is within `tol` of an
+/// integer. The flat index is `floor(m_y) · nx + floor(m_x) + off`.
+#[derive(Clone, Copy)]
+pub(crate) struct CellParams<V> {
+    pub lo_x: V,
+    pub r_x: V,
+    pub top_x: V,
+    pub lo_y: V,
+    pub r_y: V,
+    pub top_y: V,
+    pub nx: V,
+    pub off: V,
+    pub tol: V,
+    pub half: V,
+}
+
+const SIGN: u64 = 1 << 63;
+
+/// Portable scalar code: one lane.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Scalar;
+
+impl Simd for Scalar {
+    const LANES: usize = 1;
+    type V = f64;
+
+    #[inline(always)]
+    fn splat(self, x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn load(self, src: &[f64]) -> f64 {
+        src[0]
+    }
+    #[inline(always)]
+    fn store(self, v: f64, dst: &mut [f64]) {
+        dst[0] = v;
+    }
+    #[inline(always)]
+    fn first(self, v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn add(self, a: f64, b: f64) -> f64 {
+        a + b
+    }
+    #[inline(always)]
+    fn sub(self, a: f64, b: f64) -> f64 {
+        a - b
+    }
+    #[inline(always)]
+    fn mul(self, a: f64, b: f64) -> f64 {
+        a * b
+    }
+    #[inline(always)]
+    fn fma(self, a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+    #[inline(always)]
+    fn fnma(self, a: f64, b: f64, c: f64) -> f64 {
+        (-a).mul_add(b, c)
+    }
+    #[inline(always)]
+    fn min(self, a: f64, b: f64) -> f64 {
+        if a < b {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn max(self, a: f64, b: f64) -> f64 {
+        if a > b {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn quadrant(self, t: f64, s: f64, c: f64) -> (f64, f64) {
+        let q = t.to_bits();
+        let (s1, c1) = if q & 1 != 0 { (c, s) } else { (s, c) };
+        let sn = f64::from_bits(s1.to_bits() ^ ((q << 62) & SIGN));
+        let cn = f64::from_bits(c1.to_bits() ^ (((q.wrapping_add(1)) << 62) & SIGN));
+        (sn, cn)
+    }
+    #[inline(always)]
+    fn cells(self, x: f64, y: f64, p: &CellParams<f64>, idx: &mut [i32]) -> u32 {
+        let mx = self.min(self.max((x - p.lo_x) * p.r_x, p.half), p.top_x);
+        let my = self.min(self.max((y - p.lo_y) * p.r_y, p.half), p.top_y);
+        let fx = mx.floor();
+        let fy = my.floor();
+        let (ex, ey) = (mx - fx, my - fy);
+        let one = 1.0 - p.tol;
+        let amb = ex < p.tol || ex > one || ey < p.tol || ey > one;
+        idx[0] = (fy * p.nx + fx + p.off) as i32;
+        amb as u32
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) use x86::{Avx2, Avx512};
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{CellParams, Simd, SIGN};
+    use std::arch::x86_64::*;
+
+    /// AVX2 + FMA: 4 lanes.
+    #[derive(Debug, Clone, Copy)]
+    pub(crate) struct Avx2(());
+
+    impl Avx2 {
+        /// # Safety
+        /// The CPU must support `avx2` and `fma`.
+        #[inline(always)]
+        pub(crate) unsafe fn new_unchecked() -> Self {
+            Avx2(())
+        }
+    }
+
+    // SAFETY (every `unsafe` block of this impl): an `Avx2` token exists only if the CPU
+    // supports avx2 and fma; loads and stores go through slices of checked length.
+    impl Simd for Avx2 {
+        const LANES: usize = 4;
+        type V = __m256d;
+
+        #[inline(always)]
+        fn splat(self, x: f64) -> __m256d {
+            unsafe { _mm256_set1_pd(x) }
+        }
+        #[inline(always)]
+        fn load(self, src: &[f64]) -> __m256d {
+            let src = &src[..4];
+            unsafe { _mm256_loadu_pd(src.as_ptr()) }
+        }
+        #[inline(always)]
+        fn store(self, v: __m256d, dst: &mut [f64]) {
+            let dst = &mut dst[..4];
+            unsafe { _mm256_storeu_pd(dst.as_mut_ptr(), v) }
+        }
+        #[inline(always)]
+        fn first(self, v: __m256d) -> f64 {
+            unsafe { _mm256_cvtsd_f64(v) }
+        }
+        #[inline(always)]
+        fn add(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_add_pd(a, b) }
+        }
+        #[inline(always)]
+        fn sub(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_sub_pd(a, b) }
+        }
+        #[inline(always)]
+        fn mul(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_mul_pd(a, b) }
+        }
+        #[inline(always)]
+        fn fma(self, a: __m256d, b: __m256d, c: __m256d) -> __m256d {
+            unsafe { _mm256_fmadd_pd(a, b, c) }
+        }
+        #[inline(always)]
+        fn fnma(self, a: __m256d, b: __m256d, c: __m256d) -> __m256d {
+            unsafe { _mm256_fnmadd_pd(a, b, c) }
+        }
+        #[inline(always)]
+        fn min(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_min_pd(a, b) }
+        }
+        #[inline(always)]
+        fn max(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_max_pd(a, b) }
+        }
+        #[inline(always)]
+        fn quadrant(self, t: __m256d, s: __m256d, c: __m256d) -> (__m256d, __m256d) {
+            unsafe {
+                let tb = _mm256_castpd_si256(t);
+                let one = _mm256_set1_epi64x(1);
+                let sign = _mm256_set1_epi64x(SIGN as i64);
+                // blendv looks at the sign bit only: bit 0 of k moved there.
+                let swap = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(tb));
+                let s1 = _mm256_blendv_pd(s, c, swap);
+                let c1 = _mm256_blendv_pd(c, s, swap);
+                let ss = _mm256_and_si256(_mm256_slli_epi64::<62>(tb), sign);
+                let cs = _mm256_and_si256(_mm256_slli_epi64::<62>(_mm256_add_epi64(tb, one)), sign);
+                (
+                    _mm256_xor_pd(s1, _mm256_castsi256_pd(ss)),
+                    _mm256_xor_pd(c1, _mm256_castsi256_pd(cs)),
+                )
+            }
+        }
+        #[inline(always)]
+        fn cells(self, x: __m256d, y: __m256d, p: &CellParams<__m256d>, idx: &mut [i32]) -> u32 {
+            let idx = &mut idx[..4];
+            unsafe {
+                let mx = _mm256_mul_pd(_mm256_sub_pd(x, p.lo_x), p.r_x);
+                let my = _mm256_mul_pd(_mm256_sub_pd(y, p.lo_y), p.r_y);
+                let mx = _mm256_min_pd(_mm256_max_pd(mx, p.half), p.top_x);
+                let my = _mm256_min_pd(_mm256_max_pd(my, p.half), p.top_y);
+                let fx = _mm256_round_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(mx);
+                let fy = _mm256_round_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(my);
+                let nx = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(mx);
+                let ny = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(my);
+                let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(!SIGN as i64));
+                let dx = _mm256_and_pd(_mm256_sub_pd(mx, nx), abs);
+                let dy = _mm256_and_pd(_mm256_sub_pd(my, ny), abs);
+                let d = _mm256_min_pd(dx, dy);
+                let amb = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d, p.tol)) as u32;
+                let i = _mm256_add_pd(_mm256_fmadd_pd(fy, p.nx, fx), p.off);
+                _mm_storeu_si128(idx.as_mut_ptr() as *mut __m128i, _mm256_cvttpd_epi32(i));
+                amb
+            }
+        }
+    }
+
+    /// [`Simd::bin_rows`] of [`Avx512`], compiled on its own so that its loop keeps its state
+    /// in registers.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma,popcnt")]
+    #[inline(never)]
+    fn bin_rows_avx512(
+        s: Avx512,
+        xs: &[f64],
+        ys: &[f64],
+        stride: usize,
+        first: usize,
+        rows: std::ops::Range<usize>,
+        p: &CellParams<__m512d>,
+        grid: &mut [u8],
+        exact: &mut impl FnMut(usize, usize) -> i32,
+    ) {
+        const CAP: usize = 256;
+        let mut queue = [0i32; CAP + 8];
+        let mut prev = _mm256_set1_epi32(-1);
+        let mut row = rows.start;
+        while row < rows.end {
+            // At most 8 entries per row: a chunk of CAP / 8 rows cannot overflow the queue.
+            let end = rows.end.min(row + CAP / 8);
+            let mut qn = 0usize;
+            for r in row..end {
+                let i = r * stride + first;
+                let (x, y) = (s.load(&xs[i..]), s.load(&ys[i..]));
+                let (mut ii, amb) = s.cell_vec(x, y, p);
+                if amb != 0 {
+                    let mut buf = [0i32; 8];
+                    // SAFETY: `buf` holds 8 i32.
+                    unsafe { _mm256_storeu_si256(buf.as_mut_ptr() as *mut __m256i, ii) };
+                    let mut m = amb as u32;
+                    while m != 0 {
+                        let j = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        buf[j] = exact(i + j, j);
+                    }
+                    // SAFETY: as above.
+                    ii = unsafe { _mm256_loadu_si256(buf.as_ptr() as *const __m256i) };
+                }
+                let changed = _mm256_cmpneq_epi32_mask(ii, prev);
+                prev = ii;
+                let dst = &mut queue[qn..qn + 8];
+                // SAFETY: `dst` holds 8 i32.
+                unsafe {
+                    _mm256_storeu_si256(
+                        dst.as_mut_ptr() as *mut __m256i,
+                        _mm256_maskz_compress_epi32(changed, ii),
+                    )
+                };
+                qn += changed.count_ones() as usize;
+            }
+            for &c in &queue[..qn] {
+                grid[c as usize] = 1;
+            }
+            row = end;
+        }
+    }
+
+    /// AVX-512 (F, DQ, VL) + FMA: 8 lanes.
+    #[derive(Debug, Clone, Copy)]
+    pub(crate) struct Avx512(());
+
+    impl Avx512 {
+        /// Flat cell indices (`floor(m_y) · nx + floor(m_x) + off`) and the flagged lanes.
+        #[inline(always)]
+        fn cell_vec(self, x: __m512d, y: __m512d, p: &CellParams<__m512d>) -> (__m256i, u8) {
+            // SAFETY: the token proves avx512f/dq.
+            unsafe {
+                let mx = _mm512_mul_pd(_mm512_sub_pd(x, p.lo_x), p.r_x);
+                let my = _mm512_mul_pd(_mm512_sub_pd(y, p.lo_y), p.r_y);
+                let mx = _mm512_min_pd(_mm512_max_pd(mx, p.half), p.top_x);
+                let my = _mm512_min_pd(_mm512_max_pd(my, p.half), p.top_y);
+                let fx = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(mx);
+                let fy = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(my);
+                // x − round_nearest(x), exactly (M = 0 fraction bits, nearest, no exceptions).
+                let rx = _mm512_reduce_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(mx);
+                let ry = _mm512_reduce_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(my);
+                let d = _mm512_min_pd(_mm512_abs_pd(rx), _mm512_abs_pd(ry));
+                let amb = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d, p.tol);
+                let i = _mm512_add_pd(_mm512_fmadd_pd(fy, p.nx, fx), p.off);
+                (_mm512_cvttpd_epi32(i), amb)
+            }
+        }
+
+        /// # Safety
+        /// The CPU must support `avx512f`, `avx512dq`, `avx512vl`, `avx2` and `fma`.
+        #[inline(always)]
+        pub(crate) unsafe fn new_unchecked() -> Self {
+            Avx512(())
+        }
+    }
+
+    // SAFETY (every `unsafe` block of this impl): an `Avx512` token exists only if the CPU
+    // supports avx512f/dq/vl, avx2 and fma; loads and stores go through slices of checked length.
+    impl Simd for Avx512 {
+        const LANES: usize = 8;
+        type V = __m512d;
+
+        #[inline(always)]
+        fn splat(self, x: f64) -> __m512d {
+            unsafe { _mm512_set1_pd(x) }
+        }
+        #[inline(always)]
+        fn load(self, src: &[f64]) -> __m512d {
+            let src = &src[..8];
+            unsafe { _mm512_loadu_pd(src.as_ptr()) }
+        }
+        #[inline(always)]
+        fn store(self, v: __m512d, dst: &mut [f64]) {
+            let dst = &mut dst[..8];
+            unsafe { _mm512_storeu_pd(dst.as_mut_ptr(), v) }
+        }
+        #[inline(always)]
+        fn first(self, v: __m512d) -> f64 {
+            unsafe { _mm512_cvtsd_f64(v) }
+        }
+        #[inline(always)]
+        fn add(self, a: __m512d, b: __m512d) -> __m512d {
+            unsafe { _mm512_add_pd(a, b) }
+        }
+        #[inline(always)]
+        fn sub(self, a: __m512d, b: __m512d) -> __m512d {
+            unsafe { _mm512_sub_pd(a, b) }
+        }
+        #[inline(always)]
+        fn mul(self, a: __m512d, b: __m512d) -> __m512d {
+            unsafe { _mm512_mul_pd(a, b) }
+        }
+        #[inline(always)]
+        fn fma(self, a: __m512d, b: __m512d, c: __m512d) -> __m512d {
+            unsafe { _mm512_fmadd_pd(a, b, c) }
+        }
+        #[inline(always)]
+        fn fnma(self, a: __m512d, b: __m512d, c: __m512d) -> __m512d {
+            unsafe { _mm512_fnmadd_pd(a, b, c) }
+        }
+        #[inline(always)]
+        fn min(self, a: __m512d, b: __m512d) -> __m512d {
+            unsafe { _mm512_min_pd(a, b) }
+        }
+        #[inline(always)]
+        fn max(self, a: __m512d, b: __m512d) -> __m512d {
+            unsafe { _mm512_max_pd(a, b) }
+        }
+        #[inline(always)]
+        fn quadrant(self, t: __m512d, s: __m512d, c: __m512d) -> (__m512d, __m512d) {
+            unsafe {
+                let tb = _mm512_castpd_si512(t);
+                let one = _mm512_set1_epi64(1);
+                let sign = _mm512_set1_epi64(SIGN as i64);
+                let swap = _mm512_test_epi64_mask(tb, one);
+                let s1 = _mm512_castpd_si512(_mm512_mask_blend_pd(swap, s, c));
+                let c1 = _mm512_castpd_si512(_mm512_mask_blend_pd(swap, c, s));
+                let ss = _mm512_slli_epi64::<62>(tb);
+                let cs = _mm512_slli_epi64::<62>(_mm512_add_epi64(tb, one));
+                // 0x78: a ^ (b & c)
+                (
+                    _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0x78>(s1, ss, sign)),
+                    _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0x78>(c1, cs, sign)),
+                )
+            }
+        }
+        #[inline(always)]
+        fn cells(self, x: __m512d, y: __m512d, p: &CellParams<__m512d>, idx: &mut [i32]) -> u32 {
+            let idx = &mut idx[..8];
+            let (i, amb) = self.cell_vec(x, y, p);
+            unsafe { _mm256_storeu_si256(idx.as_mut_ptr() as *mut __m256i, i) };
+            amb as u32
+        }
+
+        /// Deduplicates per lane: only indices that differ from the lane's previous one are
+        /// compressed into a queue, then stored into the grid.
+        #[inline(always)]
+        fn bin_rows(
+            self,
+            xs: &[f64],
+            ys: &[f64],
+            stride: usize,
+            first: usize,
+            rows: std::ops::Range<usize>,
+            p: &CellParams<__m512d>,
+            grid: &mut [u8],
+            exact: &mut impl FnMut(usize, usize) -> i32,
+        ) {
+            // SAFETY: the token proves the features of `bin_rows_avx512`.
+            unsafe { bin_rows_avx512(self, xs, ys, stride, first, rows, p, grid, exact) }
+        }
+    }
+}
