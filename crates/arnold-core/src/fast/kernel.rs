@@ -136,42 +136,60 @@ pub(crate) fn step<S: Simd, const I: u8, const H: usize>(
 }
 
 /// Integrates `init.len()` trajectories (a multiple of `S::LANES`, at most [`super::LANES`])
-/// for `n` steps, writing the positions row-major: `xs[i · m + l]`, `ys[i · m + l]` for step `i`
-/// and lane `l`, `m = init.len()`.
+/// for `n` steps, writing the positions lane-major: `xt[l · stride + i]`, `yt[l · stride + i]` for
+/// lane `l` and step `i`. `stride` must be a multiple of 8 and at least `n + 1`; the rows from
+/// `n + 1` to the next multiple of `S::LANES` are overwritten with unspecified values.
+///
+/// The positions of `S::LANES` steps are collected in a small tile (across the lanes, as the
+/// integrator produces them) and transposed into the lane-major rows.
 #[inline(always)]
 pub(crate) fn integrate_block<S: Simd, const I: u8, const H: usize>(
     s: S,
     p: &Params,
     init: &[[f64; 5]],
     n: usize,
-    xs: &mut [f64],
-    ys: &mut [f64],
+    xt: &mut [f64],
+    yt: &mut [f64],
+    stride: usize,
 ) {
     const MAXV: usize = super::LANES;
     let m = init.len();
-    assert!(m <= MAXV && m.is_multiple_of(S::LANES) && m > 0);
-    assert!(xs.len() >= (n + 1) * m && ys.len() >= (n + 1) * m);
-    let nv = m / S::LANES;
+    let l = S::LANES;
+    assert!(m <= MAXV && m.is_multiple_of(l) && m > 0);
+    assert!(stride.is_multiple_of(8) && stride > n);
+    assert!(xt.len() >= m * stride && yt.len() >= m * stride);
+    let nv = m / l;
     let co = Coeffs::new(s, p);
     let mut st = [[s.splat(0.0); 5]; MAXV];
     for (v, sv) in st.iter_mut().enumerate().take(nv) {
         for (c, comp) in sv.iter_mut().enumerate() {
-            let col: [f64; MAXV] = std::array::from_fn(|l| init.get(l).map_or(0.0, |u| u[c]));
-            *comp = s.load(&col[v * S::LANES..]);
+            let col: [f64; MAXV] = std::array::from_fn(|j| init.get(j).map_or(0.0, |u| u[c]));
+            *comp = s.load(&col[v * l..]);
         }
     }
-    for (l, u) in init.iter().enumerate() {
-        xs[l] = u[3];
-        ys[l] = u[4];
+    // Tile rows of MAXV lanes; row `i % l` holds step `i`.
+    let mut tx = [0.0; 8 * MAXV];
+    let mut ty = [0.0; 8 * MAXV];
+    for (j, u) in init.iter().enumerate() {
+        tx[j] = u[3];
+        ty[j] = u[4];
     }
-    let rows = xs[m..(n + 1) * m]
-        .chunks_exact_mut(m)
-        .zip(ys[m..(n + 1) * m].chunks_exact_mut(m));
-    for (xrow, yrow) in rows {
-        for (v, sv) in st.iter_mut().enumerate().take(nv) {
-            step::<S, I, H>(s, &co, sv);
-            s.store(sv[3], &mut xrow[v * S::LANES..]);
-            s.store(sv[4], &mut yrow[v * S::LANES..]);
+    for i in 0..=n {
+        let slot = i % l;
+        if i > 0 {
+            for (v, sv) in st.iter_mut().enumerate().take(nv) {
+                step::<S, I, H>(s, &co, sv);
+                s.store(sv[3], &mut tx[slot * MAXV + v * l..]);
+                s.store(sv[4], &mut ty[slot * MAXV + v * l..]);
+            }
+        }
+        if slot == l - 1 || i == n {
+            let row = i - slot;
+            for v in 0..nv {
+                let lanes = v * l * stride + row;
+                s.transpose(&tx[v * l..], MAXV, &mut xt[lanes..], stride);
+                s.transpose(&ty[v * l..], MAXV, &mut yt[lanes..], stride);
+            }
         }
     }
 }

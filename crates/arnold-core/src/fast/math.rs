@@ -60,12 +60,9 @@ pub(crate) fn sincos<S: Simd>(s: S, x: S::V) -> (S::V, S::V) {
     let q = s.fma(q, z, s.splat(C3));
     let q = s.fma(q, z, s.splat(C2));
     let q = s.fma(q, z, s.splat(C1));
-    // w = 1 − z/2 rounded, and its rounding error e (exact: 1 − w is exact by Sterbenz and the
-    // error of an addition is representable), folded back in as fdlibm's k_cos does.
-    let (half, one) = (s.splat(0.5), s.splat(1.0));
-    let w = s.fnma(half, z, one);
-    let e = s.fnma(half, z, s.sub(one, w));
-    let cos = s.add(w, s.fma(s.mul(z, z), q, e));
+    // cos r = 1 − (z/2 − z² Q): the bracket (< 0.31) is rounded once, then 1 − it.
+    let u = s.fnma(s.mul(z, z), q, s.mul(s.splat(0.5), z));
+    let cos = s.sub(s.splat(1.0), u);
 
     s.quadrant(t, sin, cos)
 }

@@ -172,16 +172,17 @@ impl Kernel {
         self.for_each_state_on(path, start, n, |_, u| out.push([u[3], u[4]]));
     }
 
-    /// Integrates up to [`LANES`] trajectories at once for `n` steps; the positions are written
-    /// row-major into `xs` and `ys` (resized to `(n + 1) · LANES`): step `i` of `starts[l]` is at
-    /// `i · LANES + l`. Lanes past `starts.len()` repeat the last start.
+    /// Integrates up to [`LANES`] trajectories at once for `n` steps. The positions are written
+    /// lane-major into `xs` and `ys` (resized to `LANES · stride`): step `i` of `starts[l]` is at
+    /// `l · stride + i`, with `stride` (returned) = `n + 1` rounded up to a multiple of 8; the
+    /// padding rows hold unspecified values. Lanes past `starts.len()` repeat the last start.
     pub fn block_into(
         &self,
         starts: &[[f64; 2]],
         n: usize,
         xs: &mut Vec<f64>,
         ys: &mut Vec<f64>,
-    ) -> Result<()> {
+    ) -> Result<usize> {
         self.block_into_on(active_path(), starts, n, xs, ys)
     }
 
@@ -193,7 +194,7 @@ impl Kernel {
         n: usize,
         xs: &mut Vec<f64>,
         ys: &mut Vec<f64>,
-    ) -> Result<()> {
+    ) -> Result<usize> {
         if starts.is_empty() || starts.len() > LANES {
             return Err(Error::invalid(
                 "starts",
@@ -202,14 +203,12 @@ impl Kernel {
             ));
         }
         dispatch::check(path)?;
-        let len = (n + 1)
-            .checked_mul(LANES)
-            .ok_or_else(|| Error::invalid("n", n, "a smaller horizon"))?;
-        xs.resize(len, 0.0);
-        ys.resize(len, 0.0);
+        let stride = stride_for(n).ok_or_else(|| Error::invalid("n", n, "a smaller horizon"))?;
+        xs.resize(LANES * stride, 0.0);
+        ys.resize(LANES * stride, 0.0);
         let init = self.block_init(starts);
-        self.integrate(path, &init, n, xs, ys);
-        Ok(())
+        self.integrate(path, &init, n, xs, ys, stride);
+        Ok(stride)
     }
 
     fn block_init(&self, starts: &[[f64; 2]]) -> [[f64; 5]; LANES] {
@@ -217,7 +216,7 @@ impl Kernel {
         std::array::from_fn(|l| self.initial_state(starts[l.min(last)]))
     }
 
-    /// The block integration on `path` (supported), `xs`/`ys` at least `(n + 1) · LANES` long.
+    /// The block integration on `path` (supported) into lane-major rows of `stride`.
     fn integrate(
         &self,
         path: Path,
@@ -225,6 +224,7 @@ impl Kernel {
         n: usize,
         xs: &mut [f64],
         ys: &mut [f64],
+        stride: usize,
     ) {
         struct J<'a>(
             Params,
@@ -234,13 +234,14 @@ impl Kernel {
             usize,
             &'a mut [f64],
             &'a mut [f64],
+            usize,
         );
         impl Job for J<'_> {
             type Out = ();
             #[inline(always)]
             fn run<S: Simd>(self, s: S) {
-                let J(p, i, h, init, n, xs, ys) = self;
-                mono!(i, h, integrate_block::<S>(s, &p, init, n, xs, ys))
+                let J(p, i, h, init, n, xs, ys, stride) = self;
+                mono!(i, h, integrate_block::<S>(s, &p, init, n, xs, ys, stride))
             }
         }
         use kernel::integrate_block;
@@ -254,9 +255,16 @@ impl Kernel {
                 n,
                 xs,
                 ys,
+                stride,
             ),
         )
     }
+}
+
+/// Rows per lane of a block of `n` steps: `n + 1` rounded up to a multiple of 8.
+pub(crate) fn stride_for(n: usize) -> Option<usize> {
+    let rows = n.checked_add(1)?.div_ceil(8).checked_mul(8)?;
+    rows.checked_mul(LANES).map(|_| rows)
 }
 
 /// `(sin x, cos x)` by the fast polynomial sincos (active path).

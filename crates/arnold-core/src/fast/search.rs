@@ -1,21 +1,33 @@
-//! Algorithm 1 in fast mode: per rayon task, one block of [`LANES`] starts is integrated at once
-//! (structure of arrays, positions kept for the block only: `(n_max + 1) · LANES · 2` f64), then
-//! every horizon is mapped and binned with SIMD across the lanes.
+//! Algorithm 1 in fast mode. Per rayon task, one block of [`LANES`] starts is integrated at once
+//! (structure of arrays across the lanes); the integrator transposes its output into one row of
+//! positions per lane, so only the block's positions are kept (`LANES · (n_max + 1) · 2` f64, about
+//! 490 KB for the paper's search). Then each lane is scored: per horizon its prefix bounds, the Map
+//! and the grid coverage, with SIMD along the trajectory (8 consecutive points per AVX-512 vector).
+//! A horizon whose prefix has the bounds of the previous one only bins its new points.
 //!
-//! The binning gives exactly the cells of [`Workplace::map_point`] + [`Workplace::cell_index`]
-//! (the Map with its division), without dividing: per axis, `m = (x − lo) · r` with
-//! `r = len / (span · cell)` differs from the exact `((x − lo) / span · len) / cell` by at most six
-//! roundings, below `(n + 1) · 2^−50` (`n` cells on the axis, `m ≤ n`). Clamped to
-//! `[0.5, n − 0.5]`, `floor(m)` is the exact index unless `m` lies within `tol = (n + 1) · 2^−48`
-//! of an integer; such (rare) points are flagged and recomputed with the exact formula. Lanes whose
-//! bounds are degenerate or not finite, and grids over [`SMALL_GRID`] cells, are scored by the
-//! reference code of [`crate::candidates`] on the fast trajectory. Covered cells are marked in one
-//! byte grid per lane and counted per horizon.
+//! # Exactness of the binning
+//!
+//! The cells are exactly those of [`Workplace::map_point`] + [`Workplace::cell_index`] (the Map
+//! with its division), found without dividing. Per axis (`n` cells, length `len`, cell side
+//! `cell`, prefix bounds `lo`, `hi`, `span = hi − lo`, `u = 2^−53`), the exact path computes
+//! `m = fl(fl(fl(fl(x − lo) / span) · len) / cell)` (four roundings of `T = (x − lo) · R`,
+//! `R = len / (span · cell)`), the fast one `m' = fma(x, r, −c)` with `r = fl(len / fl(span · cell))`
+//! and `c = fl(lo · r)`, which is `T (1 + ε_r) − lo · r · δ` rounded once (`|ε_r| ≤ 2u`,
+//! `|δ| ≤ u`). Since `T ≤ n (1 + 10^−9)`, `|m' − m| ≤ u (7.01 n + 1.01 |c|)`. Both are clamped to
+//! `[0.5, n − 0.5]` (which does not change `min(floor(·), n − 1)`), and the flat index is taken as
+//! `trunc(fma(floor(m'_y), nx, m'_x))`, whose one rounding (an ulp of `n_cells` at most) can only
+//! matter within that distance of an integer. So the fast index is exact unless `m'_x` or `m'_y`
+//! lies within `tol = (n_cells + |c_x| + |c_y| + 1) · 2^−46` of an integer; such points (rare: the
+//! chance is about `2 · tol`) are flagged and recomputed with the exact formula.
+//!
+//! Lanes that are not finite, whose bounds are degenerate (`span` not normal) or whose `tol`
+//! exceeds [`MAX_TOL`], and grids over [`SMALL_GRID`] cells, are scored by the reference code of
+//! [`crate::candidates`] on the fast trajectory.
 
 use rayon::prelude::*;
 
 use super::dispatch::{active_path, dispatch, Job, Path};
-use super::simd::{CellParams, Simd};
+use super::simd::{CellGrid, CellParams, Simd, GRID_BYTES};
 use super::{Kernel, LANES};
 use crate::candidates::{score, with_threads, Candidate, Search, BLOCK};
 use crate::control::Control;
@@ -23,36 +35,29 @@ use crate::error::{Error, Result};
 use crate::workplace::{Bounds, Grid, Workplace};
 
 /// Largest grid (cells) binned by the fused SIMD code.
-pub(crate) const SMALL_GRID: usize = 1 << 14;
+pub(crate) const SMALL_GRID: usize = GRID_BYTES - 1;
 
 /// Per-worker buffers, reused from block to block.
 pub(crate) struct Scratch {
-    xs: Vec<f64>,
-    ys: Vec<f64>,
-    /// `LANES` regions of `n_cells + 1` bytes; the last byte of a region is a trash cell.
-    grid: Vec<u8>,
-    /// Horizon-major: `[k · LANES + l]`.
-    bounds: Vec<Bounds>,
-    cover: Vec<f64>,
+    /// Lane-major positions: `[l · rows + i]`, `rows` = `n_max + 1` rounded up to 8.
+    xt: Vec<f64>,
+    yt: Vec<f64>,
+    rows: usize,
+    /// One byte per cell plus a trash cell (`None` for grids over [`SMALL_GRID`] cells).
+    grid: Option<Box<CellGrid>>,
     traj: Vec<[f64; 2]>,
     reference: Option<Grid>,
 }
 
 impl Scratch {
     pub(crate) fn new(ws: &Workplace, search: &Search) -> Self {
-        let rows = search.n_max() + 1;
-        let h = search.horizons.len();
-        let grid = if ws.n_cells() <= SMALL_GRID {
-            vec![0; LANES * (ws.n_cells() + 1)]
-        } else {
-            Vec::new()
-        };
+        let rows = super::stride_for(search.n_max()).expect("validated search size");
+        let grid = (ws.n_cells() <= SMALL_GRID).then(|| Box::new([0; GRID_BYTES]));
         Scratch {
-            xs: vec![0.0; rows * LANES],
-            ys: vec![0.0; rows * LANES],
+            xt: vec![0.0; rows * LANES],
+            yt: vec![0.0; rows * LANES],
+            rows,
             grid,
-            bounds: vec![Bounds::EMPTY; h * LANES],
-            cover: vec![0.0; h * LANES],
             traj: Vec::new(),
             reference: None,
         }
@@ -106,7 +111,7 @@ pub(crate) fn score_block(
     assert!(!block.is_empty() && block.len() <= LANES);
     let n_max = search.n_max();
     let init = kernel.block_init(block);
-    kernel.integrate(path, &init, n_max, &mut sc.xs, &mut sc.ys);
+    kernel.integrate(path, &init, n_max, &mut sc.xt, &mut sc.yt, sc.rows);
     dispatch(
         path,
         ScoreJob {
@@ -138,49 +143,145 @@ impl Job for ScoreJob<'_> {
             sc,
             out,
         } = self;
-        prefix_bounds(s, search, sc);
-        let slow = classify(ws, search, nb, sc);
-        bin(s, ws, search, nb, &slow, sc);
-        emit(ws, search, nb, &slow, sc, out);
-    }
-}
-
-/// The per-lane bounds of every horizon's prefix, by SIMD min/max across the lanes.
-#[inline(always)]
-fn prefix_bounds<S: Simd>(s: S, search: &Search, sc: &mut Scratch) {
-    let l = S::LANES;
-    for v in 0..LANES / l {
-        let mut lx = s.splat(f64::INFINITY);
-        let mut hx = s.splat(f64::NEG_INFINITY);
-        let mut ly = lx;
-        let mut hy = hx;
-        let mut upto = 0;
-        for (k, &n) in search.horizons.iter().enumerate() {
-            for row in upto..=n {
-                let i = row * LANES + v * l;
-                let x = s.load(&sc.xs[i..]);
-                let y = s.load(&sc.ys[i..]);
-                lx = s.min(lx, x);
-                hx = s.max(hx, x);
-                ly = s.min(ly, y);
-                hy = s.max(hy, y);
-            }
-            upto = n + 1;
-            let mut buf = [[0.0; 8]; 4];
-            s.store(lx, &mut buf[0]);
-            s.store(hx, &mut buf[1]);
-            s.store(ly, &mut buf[2]);
-            s.store(hy, &mut buf[3]);
-            #[allow(clippy::needless_range_loop)]
-            for j in 0..l {
-                sc.bounds[k * LANES + v * l + j] = Bounds {
-                    min: [buf[0][j], buf[2][j]],
-                    max: [buf[1][j], buf[3][j]],
-                };
+        let last = search.n_max();
+        for l in 0..nb {
+            let r = l * sc.rows..(l + 1) * sc.rows;
+            let (x, y) = (&sc.xt[r.clone()], &sc.yt[r]);
+            let mark = out.len();
+            let finite = x[last].is_finite() && y[last].is_finite();
+            let fast = match sc.grid.as_deref_mut() {
+                Some(grid) if finite => score_lane(s, ws, search, x, y, grid, out),
+                _ => false,
+            };
+            if !fast {
+                out.truncate(mark);
+                sc.traj.clear();
+                sc.traj.extend((0..=last).map(|i| [x[i], y[i]]));
+                let grid = sc.reference.get_or_insert_with(|| Grid::new(ws));
+                score(ws, search, &sc.traj, grid, out);
             }
         }
     }
 }
+
+/// Per-axis min and max of `x[a..=b]`, `y[a..=b]` folded into `bd` (SIMD; the values equal those of
+/// [`Bounds::include`], up to the sign of a zero).
+#[inline(always)]
+fn fold_bounds<S: Simd>(s: S, x: &[f64], y: &[f64], a: usize, b: usize, bd: &mut Bounds) {
+    let l = S::LANES;
+    let mut i = a;
+    if b + 1 - a >= l {
+        let (mut lx, mut hx) = (s.splat(bd.min[0]), s.splat(bd.max[0]));
+        let (mut ly, mut hy) = (s.splat(bd.min[1]), s.splat(bd.max[1]));
+        while i + l <= b + 1 {
+            let (xv, yv) = (s.load(&x[i..]), s.load(&y[i..]));
+            lx = s.min(lx, xv);
+            hx = s.max(hx, xv);
+            ly = s.min(ly, yv);
+            hy = s.max(hy, yv);
+            i += l;
+        }
+        let mut buf = [[0.0; 8]; 4];
+        for (v, out) in [lx, hx, ly, hy].into_iter().zip(buf.iter_mut()) {
+            s.store(v, out);
+        }
+        let [lox, hix, loy, hiy] = buf;
+        for j in 0..l {
+            bd.include([lox[j], loy[j]]);
+            bd.include([hix[j], hiy[j]]);
+        }
+    }
+    for (&xk, &yk) in x[i..=b].iter().zip(&y[i..=b]) {
+        bd.include([xk, yk]);
+    }
+}
+
+/// Scores one trajectory (`x`, `y`: `n_max + 1` finite positions, and padding) like
+/// [`crate::candidates`]'s reference code; returns `false`, maybe after appending some records,
+/// if a lane needs the reference code (degenerate or huge bounds).
+#[inline(always)]
+fn score_lane<S: Simd>(
+    s: S,
+    ws: &Workplace,
+    search: &Search,
+    x: &[f64],
+    y: &[f64],
+    grid: &mut CellGrid,
+    out: &mut Vec<Candidate>,
+) -> bool {
+    let g = ws.n_cells();
+    let (nx, ny) = (ws.nx() as f64, ws.ny() as f64);
+    let start = [x[0], y[0]];
+    let mut bounds = Bounds::EMPTY;
+    let mut binned: Option<(Bounds, usize)> = None;
+    let mut upto = 0;
+    for (k, &n) in search.horizons.iter().enumerate() {
+        fold_bounds(s, x, y, upto, n, &mut bounds);
+        upto = n + 1;
+        let mut b = bounds;
+        if b.min.contains(&0.0) || b.max.contains(&0.0) {
+            // Bit-identical to the reference fold, signed zeros included.
+            b = Bounds::EMPTY;
+            for i in 0..=n {
+                b.include([x[i], y[i]]);
+            }
+        }
+        let (Some(rx), Some(ry)) = (
+            axis_rate(b.min[0], b.max[0], ws.width(), ws.cell()),
+            axis_rate(b.min[1], b.max[1], ws.height(), ws.cell()),
+        ) else {
+            return false;
+        };
+        // Same bounds as the binned prefix: only the new points need binning.
+        let from = match binned {
+            Some((pb, m)) if pb == b => m + 1,
+            _ => {
+                grid[..=g].fill(0);
+                0
+            }
+        };
+        let (cx, cy) = (b.min[0] * rx, b.min[1] * ry);
+        let tol = tolerance(g, cx, cy);
+        if tol.is_nan() || tol >= MAX_TOL {
+            return false;
+        }
+        let p = CellParams {
+            r_x: s.splat(rx),
+            c_x: s.splat(cx),
+            top_x: s.splat(nx - 0.5),
+            r_y: s.splat(ry),
+            c_y: s.splat(cy),
+            top_y: s.splat(ny - 0.5),
+            nx: s.splat(nx),
+            tol: s.splat(tol),
+            half: s.splat(0.5),
+        };
+        bin_range(s, ws, &b, x, y, from, n, &p, grid);
+        binned = Some((b, n));
+        let covered = grid[..g].iter().map(|&c| c as usize).sum::<usize>();
+        let coverage = covered as f64 / g as f64;
+        if k == 0 && coverage < search.threshold {
+            return true;
+        }
+        out.push(Candidate {
+            start,
+            n,
+            mapped_start: ws.map_point(&b, start),
+            mapped_end: ws.map_point(&b, [x[n], y[n]]),
+            coverage,
+        });
+    }
+    true
+}
+
+/// Flagging distance of the fast binning (see the module documentation).
+fn tolerance(n_cells: usize, cx: f64, cy: f64) -> f64 {
+    (n_cells as f64 + cx.abs() + cy.abs() + 1.0) * (2.0f64).powi(-46)
+}
+
+/// Above this flagging distance a lane is left to the reference code (its coordinates are huge
+/// compared with its extent).
+const MAX_TOL: f64 = 1e-6;
 
 /// `len / (span · cell)` if the fast binning is exact for this axis, else `None`.
 fn axis_rate(lo: f64, hi: f64, len: f64, cell: f64) -> Option<f64> {
@@ -191,150 +292,42 @@ fn axis_rate(lo: f64, hi: f64, len: f64, cell: f64) -> Option<f64> {
         .then_some(r)
 }
 
-/// Marks the lanes that the reference code must score, and makes the bounds bit-identical to
-/// [`Bounds::of`] (the SIMD min/max may differ from `f64::min` in the sign of a zero only).
-fn classify(ws: &Workplace, search: &Search, nb: usize, sc: &mut Scratch) -> [bool; LANES] {
-    let mut slow = [true; LANES];
-    let small = !sc.grid.is_empty();
-    let last = search.n_max() * LANES;
-    for (l, sl) in slow.iter_mut().enumerate().take(nb) {
-        let finite = sc.xs[last + l].is_finite() && sc.ys[last + l].is_finite();
-        *sl = !(small && finite);
-        if *sl {
-            continue;
-        }
-        for (k, &n) in search.horizons.iter().enumerate() {
-            let b = &mut sc.bounds[k * LANES + l];
-            if b.min.contains(&0.0) || b.max.contains(&0.0) {
-                let mut exact = Bounds::EMPTY;
-                for row in 0..=n {
-                    exact.include([sc.xs[row * LANES + l], sc.ys[row * LANES + l]]);
-                }
-                *b = exact;
-            }
-            let ok = axis_rate(b.min[0], b.max[0], ws.width(), ws.cell()).is_some()
-                && axis_rate(b.min[1], b.max[1], ws.height(), ws.cell()).is_some();
-            if !ok {
-                *sl = true;
-                break;
-            }
-        }
-    }
-    slow
-}
-
-/// Coverage of every horizon of the fast lanes that are still alive.
+/// Marks the cells of points `a..=b`: whole vectors, the last one overlapping (repeating points
+/// of the prefix changes nothing); prefixes shorter than a vector are padded with their last point.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn bin<S: Simd>(
+fn bin_range<S: Simd>(
     s: S,
     ws: &Workplace,
-    search: &Search,
-    nb: usize,
-    slow: &[bool; LANES],
-    sc: &mut Scratch,
+    bd: &Bounds,
+    x: &[f64],
+    y: &[f64],
+    a: usize,
+    b: usize,
+    p: &CellParams<S::V>,
+    grid: &mut CellGrid,
 ) {
     let l = S::LANES;
-    let g = ws.n_cells();
-    let region = g + 1;
-    let (nx, ny) = (ws.nx() as f64, ws.ny() as f64);
-    let tol = (nx.max(ny) + 1.0) * (2.0f64).powi(-48);
-    let mut alive: [bool; LANES] = std::array::from_fn(|i| i < nb && !slow[i]);
-    for (k, &n) in search.horizons.iter().enumerate() {
-        if k == 1 {
-            for (i, a) in alive.iter_mut().enumerate() {
-                *a = *a && sc.cover[i] >= search.threshold;
-            }
-        }
-        if !alive.iter().any(|&a| a) {
-            break;
-        }
-        let bounds = &sc.bounds[k * LANES..(k + 1) * LANES];
-        for v in 0..LANES / l {
-            let lanes = v * l..(v + 1) * l;
-            if !alive[lanes.clone()].iter().any(|&a| a) {
-                continue;
-            }
-            let mut par = [[0.0; 8]; 5];
-            for (j, lane) in lanes.clone().enumerate() {
-                par[4][j] = (lane * region) as f64;
-                if alive[lane] {
-                    let b = &bounds[lane];
-                    par[0][j] = b.min[0];
-                    par[1][j] =
-                        axis_rate(b.min[0], b.max[0], ws.width(), ws.cell()).expect("classified");
-                    par[2][j] = b.min[1];
-                    par[3][j] =
-                        axis_rate(b.min[1], b.max[1], ws.height(), ws.cell()).expect("classified");
-                }
-            }
-            let p = CellParams {
-                lo_x: s.load(&par[0]),
-                r_x: s.load(&par[1]),
-                top_x: s.splat(nx - 0.5),
-                lo_y: s.load(&par[2]),
-                r_y: s.load(&par[3]),
-                top_y: s.splat(ny - 0.5),
-                nx: s.splat(nx),
-                off: s.load(&par[4]),
-                tol: s.splat(tol),
-                half: s.splat(0.5),
-            };
-            let first = v * l;
-            let (xs, ys) = (&sc.xs[..], &sc.ys[..]);
-            let mut exact = |i: usize, j: usize| {
-                let lane = first + j;
-                let cell = ws
-                    .cell_index(ws.map_point(&bounds[lane], [xs[i], ys[i]]))
-                    .unwrap_or(g);
-                (lane * region + cell) as i32
-            };
-            s.bin_rows(xs, ys, LANES, first, 0..n + 1, &p, &mut sc.grid, &mut exact);
-        }
-        for (lane, &a) in alive.iter().enumerate() {
-            if a {
-                let r = &sc.grid[lane * region..lane * region + g];
-                let covered = r.iter().map(|&b| b as usize).sum::<usize>();
-                sc.cover[k * LANES + lane] = covered as f64 / g as f64;
-            }
-        }
-        sc.grid.fill(0);
+    let trash = ws.n_cells();
+    let exact_at = |i: usize| {
+        ws.cell_index(ws.map_point(bd, [x[i], y[i]]))
+            .unwrap_or(trash) as i32
+    };
+    if b + 1 < l {
+        // Points before `a` are in the prefix too: binning them again changes nothing.
+        let (mut xb, mut yb) = ([x[b]; 8], [y[b]; 8]);
+        xb[..=b].copy_from_slice(&x[..=b]);
+        yb[..=b].copy_from_slice(&y[..=b]);
+        let mut exact = |i: usize| exact_at(i.min(b));
+        s.bin_run(&xb[..l], &yb[..l], p, grid, &mut exact);
+        return;
     }
-}
-
-/// Appends the records of the block in start order.
-fn emit(
-    ws: &Workplace,
-    search: &Search,
-    nb: usize,
-    slow: &[bool; LANES],
-    sc: &mut Scratch,
-    out: &mut Vec<Candidate>,
-) {
-    for (l, &is_slow) in slow.iter().enumerate().take(nb) {
-        let start = [sc.xs[l], sc.ys[l]];
-        if is_slow {
-            sc.traj.clear();
-            for row in 0..=search.n_max() {
-                sc.traj
-                    .push([sc.xs[row * LANES + l], sc.ys[row * LANES + l]]);
-            }
-            let grid = sc.reference.get_or_insert_with(|| Grid::new(ws));
-            score(ws, search, &sc.traj, grid, out);
-            continue;
-        }
-        if sc.cover[l] < search.threshold {
-            continue;
-        }
-        for (k, &n) in search.horizons.iter().enumerate() {
-            let b = &sc.bounds[k * LANES + l];
-            let end = [sc.xs[n * LANES + l], sc.ys[n * LANES + l]];
-            out.push(Candidate {
-                start,
-                n,
-                mapped_start: ws.map_point(b, start),
-                mapped_end: ws.map_point(b, end),
-                coverage: sc.cover[k * LANES + l],
-            });
-        }
+    let full = (b + 1 - a) / l * l;
+    let mut exact = |i: usize| exact_at(a + i);
+    s.bin_run(&x[a..a + full], &y[a..a + full], p, grid, &mut exact);
+    if a + full <= b {
+        let t = b + 1 - l;
+        let mut exact = |i: usize| exact_at(t + i);
+        s.bin_run(&x[t..=b], &y[t..=b], p, grid, &mut exact);
     }
 }

@@ -48,59 +48,72 @@ pub(crate) trait Simd: Copy {
     /// `idx` must then be recomputed exactly by the caller).
     fn cells(self, x: Self::V, y: Self::V, p: &CellParams<Self::V>, idx: &mut [i32]) -> u32;
 
-    /// Marks in `grid` the cells of rows `rows` of one vector of lanes: lane `j` of row `row` is
-    /// the point `(xs[i], ys[i])`, `i = row · stride + first + j`. `exact(i, j)` must return the
-    /// exact flat index of a point flagged by [`Simd::cells`]. A path may skip the store of an
-    /// index equal to the lane's previous one.
-    #[allow(clippy::too_many_arguments)]
+    /// Marks in `grid` the cells of the points `(x[i], y[i])` of one trajectory, `x.len()` a
+    /// multiple of `LANES` (one vector holds `LANES` consecutive points). `exact(i)` must return
+    /// the exact flat index of a point flagged by [`Simd::cells`]. A path may skip the store of an
+    /// index equal to the previous point's.
     #[inline(always)]
-    fn bin_rows(
+    fn bin_run(
         self,
-        xs: &[f64],
-        ys: &[f64],
-        stride: usize,
-        first: usize,
-        rows: std::ops::Range<usize>,
+        x: &[f64],
+        y: &[f64],
         p: &CellParams<Self::V>,
-        grid: &mut [u8],
-        exact: &mut impl FnMut(usize, usize) -> i32,
+        grid: &mut CellGrid,
+        exact: &mut impl FnMut(usize) -> i32,
     ) {
         let mut idx = [0i32; 8];
-        for row in rows {
-            let i = row * stride + first;
-            let (x, y) = (self.load(&xs[i..]), self.load(&ys[i..]));
-            let mut amb = self.cells(x, y, p, &mut idx);
+        let l = Self::LANES;
+        for (c, (xc, yc)) in x.chunks_exact(l).zip(y.chunks_exact(l)).enumerate() {
+            let mut amb = self.cells(self.load(xc), self.load(yc), p, &mut idx);
             while amb != 0 {
                 let j = amb.trailing_zeros() as usize;
                 amb &= amb - 1;
-                idx[j] = exact(i + j, j);
+                idx[j] = exact(c * l + j);
             }
-            for &c in &idx[..Self::LANES] {
-                grid[c as usize] = 1;
+            for &i in &idx[..l] {
+                grid[i as usize & GRID_MASK] = 1;
+            }
+        }
+    }
+
+    /// Transposes a `LANES × LANES` tile: `dst[j · dst_stride + i] = src[i · src_stride + j]`.
+    #[inline(always)]
+    fn transpose(self, src: &[f64], src_stride: usize, dst: &mut [f64], dst_stride: usize) {
+        let l = Self::LANES;
+        for i in 0..l {
+            for j in 0..l {
+                dst[j * dst_stride + i] = src[i * src_stride + j];
             }
         }
     }
 }
 
-/// Per-lane parameters of the fast binning (`super::search`): for axis x (y likewise),
-/// `m = (x − lo_x) · r_x` approximates `mapped_x / cell`, clamped to `[0.5, top_x]` with
-/// `top_x = nx − 0.5`; the cell is `floor(m)`; a lane is flagged when `m` is within `tol` of an
-/// integer. The flat index is `floor(m_y) · nx + floor(m_x) + off`.
+/// Parameters of the fast binning of one trajectory prefix (`super::search`), broadcast: for
+/// axis x (y likewise) `m_x = fma(x, r_x, −c_x)` approximates `mapped_x / cell` (`c_x = lo_x · r_x`),
+/// clamped to `[0.5, top_x]` with `top_x = nx − 0.5`. The flat index is
+/// `trunc(fma(floor(m_y), nx, m_x))` `= floor(m_y) · nx + floor(m_x)`; a point is flagged when
+/// `m_x` or `m_y` lies within `tol` of an integer (then either formula may be off by one).
 #[derive(Clone, Copy)]
 pub(crate) struct CellParams<V> {
-    pub lo_x: V,
     pub r_x: V,
+    pub c_x: V,
     pub top_x: V,
-    pub lo_y: V,
     pub r_y: V,
+    pub c_y: V,
     pub top_y: V,
     pub nx: V,
-    pub off: V,
     pub tol: V,
     pub half: V,
 }
 
 const SIGN: u64 = 1 << 63;
+
+/// Bytes of the covered-cell grid of the fast binning: a power of two, so that masking an index
+/// (a no-op for the indices produced, all below `n_cells + 1 ≤ GRID_BYTES`) proves it in bounds.
+pub(crate) const GRID_BYTES: usize = 1 << 14;
+pub(crate) const GRID_MASK: usize = GRID_BYTES - 1;
+/// One byte per cell (1: covered), then the trash cell `n_cells`.
+pub(crate) type CellGrid = [u8; GRID_BYTES];
 
 /// Portable scalar code: one lane.
 #[derive(Debug, Clone, Copy)]
@@ -172,14 +185,11 @@ impl Simd for Scalar {
     }
     #[inline(always)]
     fn cells(self, x: f64, y: f64, p: &CellParams<f64>, idx: &mut [i32]) -> u32 {
-        let mx = self.min(self.max((x - p.lo_x) * p.r_x, p.half), p.top_x);
-        let my = self.min(self.max((y - p.lo_y) * p.r_y, p.half), p.top_y);
-        let fx = mx.floor();
-        let fy = my.floor();
-        let (ex, ey) = (mx - fx, my - fy);
-        let one = 1.0 - p.tol;
-        let amb = ex < p.tol || ex > one || ey < p.tol || ey > one;
-        idx[0] = (fy * p.nx + fx + p.off) as i32;
+        let mx = self.min(self.max(x.mul_add(p.r_x, -p.c_x), p.half), p.top_x);
+        let my = self.min(self.max(y.mul_add(p.r_y, -p.c_y), p.half), p.top_y);
+        let near = |m: f64| (m - m.round_ties_even()).abs();
+        let amb = near(mx).min(near(my)) < p.tol;
+        idx[0] = my.floor().mul_add(p.nx, mx) as i32;
         amb as u32
     }
 }
@@ -189,7 +199,7 @@ pub(crate) use x86::{Avx2, Avx512};
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{CellParams, Simd, SIGN};
+    use super::{CellGrid, CellParams, Simd, GRID_MASK, SIGN};
     use std::arch::x86_64::*;
 
     /// AVX2 + FMA: 4 lanes.
@@ -279,11 +289,10 @@ mod x86 {
         fn cells(self, x: __m256d, y: __m256d, p: &CellParams<__m256d>, idx: &mut [i32]) -> u32 {
             let idx = &mut idx[..4];
             unsafe {
-                let mx = _mm256_mul_pd(_mm256_sub_pd(x, p.lo_x), p.r_x);
-                let my = _mm256_mul_pd(_mm256_sub_pd(y, p.lo_y), p.r_y);
+                let mx = _mm256_fmsub_pd(x, p.r_x, p.c_x);
+                let my = _mm256_fmsub_pd(y, p.r_y, p.c_y);
                 let mx = _mm256_min_pd(_mm256_max_pd(mx, p.half), p.top_x);
                 let my = _mm256_min_pd(_mm256_max_pd(my, p.half), p.top_y);
-                let fx = _mm256_round_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(mx);
                 let fy = _mm256_round_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(my);
                 let nx = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(mx);
                 let ny = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(my);
@@ -292,41 +301,39 @@ mod x86 {
                 let dy = _mm256_and_pd(_mm256_sub_pd(my, ny), abs);
                 let d = _mm256_min_pd(dx, dy);
                 let amb = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d, p.tol)) as u32;
-                let i = _mm256_add_pd(_mm256_fmadd_pd(fy, p.nx, fx), p.off);
+                let i = _mm256_fmadd_pd(fy, p.nx, mx);
                 _mm_storeu_si128(idx.as_mut_ptr() as *mut __m128i, _mm256_cvttpd_epi32(i));
                 amb
             }
         }
     }
 
-    /// [`Simd::bin_rows`] of [`Avx512`], compiled on its own so that its loop keeps its state
-    /// in registers.
-    #[allow(clippy::too_many_arguments)]
+    /// [`Simd::bin_run`] of [`Avx512`], compiled on its own so that its loop keeps its state in
+    /// registers. Consecutive points mostly share a cell: only indices that differ from the
+    /// previous point's are compressed into a queue, which is then stored into the grid.
     #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma,popcnt")]
     #[inline(never)]
-    fn bin_rows_avx512(
+    fn bin_run_avx512(
         s: Avx512,
-        xs: &[f64],
-        ys: &[f64],
-        stride: usize,
-        first: usize,
-        rows: std::ops::Range<usize>,
+        x: &[f64],
+        y: &[f64],
         p: &CellParams<__m512d>,
-        grid: &mut [u8],
-        exact: &mut impl FnMut(usize, usize) -> i32,
+        grid: &mut CellGrid,
+        exact: &mut impl FnMut(usize) -> i32,
     ) {
         const CAP: usize = 256;
         let mut queue = [0i32; CAP + 8];
         let mut prev = _mm256_set1_epi32(-1);
-        let mut row = rows.start;
-        while row < rows.end {
-            // At most 8 entries per row: a chunk of CAP / 8 rows cannot overflow the queue.
-            let end = rows.end.min(row + CAP / 8);
+        let chunks = x.len() / 8;
+        let mut c0 = 0;
+        while c0 < chunks {
+            // At most 8 entries per chunk: CAP / 8 chunks cannot overflow the queue.
+            let c1 = chunks.min(c0 + CAP / 8);
             let mut qn = 0usize;
-            for r in row..end {
-                let i = r * stride + first;
-                let (x, y) = (s.load(&xs[i..]), s.load(&ys[i..]));
-                let (mut ii, amb) = s.cell_vec(x, y, p);
+            for c in c0..c1 {
+                let i = c * 8;
+                let (xv, yv) = (s.load(&x[i..]), s.load(&y[i..]));
+                let (mut ii, amb) = s.cell_vec(xv, yv, p);
                 if amb != 0 {
                     let mut buf = [0i32; 8];
                     // SAFETY: `buf` holds 8 i32.
@@ -335,12 +342,14 @@ mod x86 {
                     while m != 0 {
                         let j = m.trailing_zeros() as usize;
                         m &= m - 1;
-                        buf[j] = exact(i + j, j);
+                        buf[j] = exact(i + j);
                     }
                     // SAFETY: as above.
                     ii = unsafe { _mm256_loadu_si256(buf.as_ptr() as *const __m256i) };
                 }
-                let changed = _mm256_cmpneq_epi32_mask(ii, prev);
+                // [prev[7], ii[0], …, ii[6]]: each point's predecessor.
+                let before = _mm256_alignr_epi32::<7>(ii, prev);
+                let changed = _mm256_cmpneq_epi32_mask(ii, before);
                 prev = ii;
                 let dst = &mut queue[qn..qn + 8];
                 // SAFETY: `dst` holds 8 i32.
@@ -353,9 +362,50 @@ mod x86 {
                 qn += changed.count_ones() as usize;
             }
             for &c in &queue[..qn] {
-                grid[c as usize] = 1;
+                grid[c as usize & GRID_MASK] = 1;
             }
-            row = end;
+            c0 = c1;
+        }
+    }
+
+    /// [`Simd::transpose`] of [`Avx512`]: an 8 × 8 tile in registers.
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma,popcnt")]
+    fn transpose_avx512(s: Avx512, src: &[f64], ss: usize, dst: &mut [f64], ds: usize) {
+        let r: [__m512d; 8] = std::array::from_fn(|i| s.load(&src[i * ss..]));
+        // Pairs of rows interleaved: t[2k] = (r[2k][0], r[2k+1][0], r[2k][2], r[2k+1][2], …).
+        let t = [
+            _mm512_unpacklo_pd(r[0], r[1]),
+            _mm512_unpackhi_pd(r[0], r[1]),
+            _mm512_unpacklo_pd(r[2], r[3]),
+            _mm512_unpackhi_pd(r[2], r[3]),
+            _mm512_unpacklo_pd(r[4], r[5]),
+            _mm512_unpackhi_pd(r[4], r[5]),
+            _mm512_unpacklo_pd(r[6], r[7]),
+            _mm512_unpackhi_pd(r[6], r[7]),
+        ];
+        // 128-bit blocks: 0x88 takes blocks (0, 2) of each source, 0xdd blocks (1, 3).
+        let u = [
+            _mm512_shuffle_f64x2::<0x88>(t[0], t[2]),
+            _mm512_shuffle_f64x2::<0x88>(t[1], t[3]),
+            _mm512_shuffle_f64x2::<0xdd>(t[0], t[2]),
+            _mm512_shuffle_f64x2::<0xdd>(t[1], t[3]),
+            _mm512_shuffle_f64x2::<0x88>(t[4], t[6]),
+            _mm512_shuffle_f64x2::<0x88>(t[5], t[7]),
+            _mm512_shuffle_f64x2::<0xdd>(t[4], t[6]),
+            _mm512_shuffle_f64x2::<0xdd>(t[5], t[7]),
+        ];
+        let o = [
+            _mm512_shuffle_f64x2::<0x88>(u[0], u[4]),
+            _mm512_shuffle_f64x2::<0x88>(u[1], u[5]),
+            _mm512_shuffle_f64x2::<0x88>(u[2], u[6]),
+            _mm512_shuffle_f64x2::<0x88>(u[3], u[7]),
+            _mm512_shuffle_f64x2::<0xdd>(u[0], u[4]),
+            _mm512_shuffle_f64x2::<0xdd>(u[1], u[5]),
+            _mm512_shuffle_f64x2::<0xdd>(u[2], u[6]),
+            _mm512_shuffle_f64x2::<0xdd>(u[3], u[7]),
+        ];
+        for (j, v) in o.into_iter().enumerate() {
+            s.store(v, &mut dst[j * ds..]);
         }
     }
 
@@ -364,23 +414,23 @@ mod x86 {
     pub(crate) struct Avx512(());
 
     impl Avx512 {
-        /// Flat cell indices (`floor(m_y) · nx + floor(m_x) + off`) and the flagged lanes.
+        /// Flat cell indices (see [`CellParams`]) and the flagged lanes.
         #[inline(always)]
         fn cell_vec(self, x: __m512d, y: __m512d, p: &CellParams<__m512d>) -> (__m256i, u8) {
             // SAFETY: the token proves avx512f/dq.
             unsafe {
-                let mx = _mm512_mul_pd(_mm512_sub_pd(x, p.lo_x), p.r_x);
-                let my = _mm512_mul_pd(_mm512_sub_pd(y, p.lo_y), p.r_y);
+                let mx = _mm512_fmsub_pd(x, p.r_x, p.c_x);
+                let my = _mm512_fmsub_pd(y, p.r_y, p.c_y);
                 let mx = _mm512_min_pd(_mm512_max_pd(mx, p.half), p.top_x);
                 let my = _mm512_min_pd(_mm512_max_pd(my, p.half), p.top_y);
-                let fx = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(mx);
                 let fy = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(my);
-                // x − round_nearest(x), exactly (M = 0 fraction bits, nearest, no exceptions).
+                // m − round_nearest(m), exactly (M = 0 fraction bits, nearest, no exceptions).
                 let rx = _mm512_reduce_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(mx);
                 let ry = _mm512_reduce_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(my);
-                let d = _mm512_min_pd(_mm512_abs_pd(rx), _mm512_abs_pd(ry));
+                // 0b1010: the smaller absolute value, sign cleared.
+                let d = _mm512_range_pd::<0b1010>(rx, ry);
                 let amb = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d, p.tol);
-                let i = _mm512_add_pd(_mm512_fmadd_pd(fy, p.nx, fx), p.off);
+                let i = _mm512_fmadd_pd(fy, p.nx, mx);
                 (_mm512_cvttpd_epi32(i), amb)
             }
         }
@@ -471,22 +521,23 @@ mod x86 {
             amb as u32
         }
 
-        /// Deduplicates per lane: only indices that differ from the lane's previous one are
-        /// compressed into a queue, then stored into the grid.
         #[inline(always)]
-        fn bin_rows(
+        fn bin_run(
             self,
-            xs: &[f64],
-            ys: &[f64],
-            stride: usize,
-            first: usize,
-            rows: std::ops::Range<usize>,
+            x: &[f64],
+            y: &[f64],
             p: &CellParams<__m512d>,
-            grid: &mut [u8],
-            exact: &mut impl FnMut(usize, usize) -> i32,
+            grid: &mut CellGrid,
+            exact: &mut impl FnMut(usize) -> i32,
         ) {
-            // SAFETY: the token proves the features of `bin_rows_avx512`.
-            unsafe { bin_rows_avx512(self, xs, ys, stride, first, rows, p, grid, exact) }
+            // SAFETY: the token proves the features of `bin_run_avx512`.
+            unsafe { bin_run_avx512(self, x, y, p, grid, exact) }
+        }
+
+        #[inline(always)]
+        fn transpose(self, src: &[f64], src_stride: usize, dst: &mut [f64], dst_stride: usize) {
+            // SAFETY: the token proves the features of `transpose_avx512`.
+            unsafe { transpose_avx512(self, src, src_stride, dst, dst_stride) }
         }
     }
 }
