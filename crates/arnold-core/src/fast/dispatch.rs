@@ -133,12 +133,14 @@ fn decode(v: u8) -> Option<Path> {
 /// or unset: none), read once. A value that is unknown or not supported by this CPU is ignored.
 pub fn env_path() -> Option<Path> {
     static ENV: OnceLock<Option<Path>> = OnceLock::new();
-    *ENV.get_or_init(|| {
-        std::env::var("ARNOLD_SIMD")
-            .ok()
-            .and_then(|v| Path::parse(v.trim()).ok())
-            .filter(|p| p.is_supported())
-    })
+    *ENV.get_or_init(|| parse_env(std::env::var("ARNOLD_SIMD").ok().as_deref()))
+}
+
+/// The meaning of a value of `ARNOLD_SIMD` (see [`env_path`]).
+pub(crate) fn parse_env(value: Option<&str>) -> Option<Path> {
+    value
+        .and_then(|v| Path::parse(v.trim()).ok())
+        .filter(|p| p.is_supported())
 }
 
 /// Forces every later fast-mode computation of the process onto `path` (`None`: back to

@@ -318,3 +318,6 @@ pub fn sincos_slice_on(path: Path, x: &[f64], sin: &mut [f64], cos: &mut [f64]) 
     }
     dispatch(path, J(x, sin, cos))
 }
+
+#[cfg(test)]
+mod tests;

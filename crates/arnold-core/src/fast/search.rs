@@ -331,3 +331,34 @@ fn bin_range<S: Simd>(
         s.bin_run(&x[t..=b], &y[t..=b], p, grid, &mut exact);
     }
 }
+
+/// [`score_lane`] of one trajectory (`n_max + 1` finite points) on `path`, for the unit tests:
+/// `None` if the fast code defers to the reference.
+#[cfg(test)]
+pub(crate) fn score_lane_for_tests(
+    path: Path,
+    ws: &Workplace,
+    search: &Search,
+    traj: &[[f64; 2]],
+) -> Option<Vec<Candidate>> {
+    struct J<'a>(&'a Workplace, &'a Search, &'a [f64], &'a [f64]);
+    impl Job for J<'_> {
+        type Out = Option<Vec<Candidate>>;
+        #[inline(always)]
+        fn run<S: Simd>(self, s: S) -> Self::Out {
+            let J(ws, search, x, y) = self;
+            let mut grid = Box::new([0u8; GRID_BYTES]);
+            let mut out = Vec::new();
+            score_lane(s, ws, search, x, y, &mut grid, &mut out).then_some(out)
+        }
+    }
+    let rows = super::stride_for(search.n_max()).unwrap();
+    assert_eq!(traj.len(), search.n_max() + 1);
+    let mut x = vec![0.0; rows];
+    let mut y = vec![0.0; rows];
+    for (i, p) in traj.iter().enumerate() {
+        x[i] = p[0];
+        y[i] = p[1];
+    }
+    dispatch(path, J(ws, search, &x, &y))
+}
