@@ -123,7 +123,7 @@ fn sincos_max_error_against_std() {
 fn sincos_is_bit_identical_on_every_path() {
     let mut rng = Rng(11);
     let x: Vec<f64> = (0..100_003)
-        .map(|i| (rng.next() - 0.5) * 10f64.powi((i % 9) as i32 - 2))
+        .map(|i| (rng.next() - 0.5) * 10f64.powi(i % 9 - 2))
         .collect();
     let reference = {
         let (mut s, mut c) = (vec![0.0; x.len()], vec![0.0; x.len()]);
