@@ -10,7 +10,7 @@
 //!   `k4 = f(fma(h, k3, u))`, `u ← fma(h/6, fma(2, k2 + k3, k1 + k4), u)`.
 //! - Euler: `u ← fma(h, f(u), u)`.
 
-use super::math::sincos;
+use super::math::sincos_k;
 use super::simd::Simd;
 
 pub(crate) const HEUN: u8 = 0;
@@ -78,59 +78,84 @@ macro_rules! mono {
 }
 pub(crate) use mono;
 
+/// A state per component, for `K` vectors of lanes: `u[c][k]`.
+pub(crate) type States<V, const K: usize> = [[V; K]; 5];
+
 #[inline(always)]
-fn rhs<S: Simd, const H: usize>(s: S, p: &Coeffs<S::V>, u: &[S::V; 5]) -> [S::V; 5] {
-    let (sx, cx) = sincos(s, u[0]);
-    let (sy, cy) = sincos(s, u[1]);
-    let (sz, cz) = sincos(s, u[2]);
+fn rhs<S: Simd, const H: usize, const K: usize>(
+    s: S,
+    p: &Coeffs<S::V>,
+    u: &States<S::V, K>,
+) -> States<S::V, K> {
+    let (sx, cx) = sincos_k(s, u[0]);
+    let (sy, cy) = sincos_k(s, u[1]);
+    let (sz, cz) = sincos_k(s, u[2]);
     let (st, ct) = match H {
         0 => (sx, cx),
         1 => (sy, cy),
         _ => (sz, cz),
     };
-    [
-        s.fma(p.a, sz, s.mul(p.c, cy)),
-        s.fma(p.b, sx, s.mul(p.a, cz)),
-        s.fma(p.c, sy, s.mul(p.b, cx)),
-        s.mul(p.v, ct),
-        s.mul(p.v, st),
-    ]
+    // (Loops, not closures: a closure that is not inlined would lose the target features.)
+    let mut f = [sx; 5];
+    for k in 0..K {
+        f[0][k] = s.fma(p.a, sz[k], s.mul(p.c, cy[k]));
+        f[1][k] = s.fma(p.b, sx[k], s.mul(p.a, cz[k]));
+        f[2][k] = s.fma(p.c, sy[k], s.mul(p.b, cx[k]));
+        f[3][k] = s.mul(p.v, ct[k]);
+        f[4][k] = s.mul(p.v, st[k]);
+    }
+    f
 }
 
-/// One step of integrator `I` with heading `H` on a vector of states.
+/// `fma(h, f, u)` component-wise.
 #[inline(always)]
-pub(crate) fn step<S: Simd, const I: u8, const H: usize>(
+fn axpy<S: Simd, const K: usize>(
+    s: S,
+    h: S::V,
+    f: &States<S::V, K>,
+    u: &States<S::V, K>,
+) -> States<S::V, K> {
+    let mut out = *u;
+    for c in 0..5 {
+        for k in 0..K {
+            out[c][k] = s.fma(h, f[c][k], u[c][k]);
+        }
+    }
+    out
+}
+
+/// One step of integrator `I` with heading `H` on `K` vectors of states.
+#[inline(always)]
+pub(crate) fn step<S: Simd, const I: u8, const H: usize, const K: usize>(
     s: S,
     p: &Coeffs<S::V>,
-    u: &mut [S::V; 5],
+    u: &mut States<S::V, K>,
 ) {
     match I {
         HEUN => {
-            let f = rhs::<S, H>(s, p, u);
-            let u1: [S::V; 5] = std::array::from_fn(|i| s.fma(p.h, f[i], u[i]));
-            let g = rhs::<S, H>(s, p, &u1);
-            for i in 0..5 {
-                u[i] = s.fma(p.h2, s.add(f[i], g[i]), u[i]);
+            let f = rhs::<S, H, K>(s, p, u);
+            let g = rhs::<S, H, K>(s, p, &axpy(s, p.h, &f, u));
+            for c in 0..5 {
+                for k in 0..K {
+                    u[c][k] = s.fma(p.h2, s.add(f[c][k], g[c][k]), u[c][k]);
+                }
             }
         }
         RK4 => {
-            let k1 = rhs::<S, H>(s, p, u);
-            let t: [S::V; 5] = std::array::from_fn(|i| s.fma(p.h2, k1[i], u[i]));
-            let k2 = rhs::<S, H>(s, p, &t);
-            let t: [S::V; 5] = std::array::from_fn(|i| s.fma(p.h2, k2[i], u[i]));
-            let k3 = rhs::<S, H>(s, p, &t);
-            let t: [S::V; 5] = std::array::from_fn(|i| s.fma(p.h, k3[i], u[i]));
-            let k4 = rhs::<S, H>(s, p, &t);
-            for i in 0..5 {
-                let sum = s.fma(p.two, s.add(k2[i], k3[i]), s.add(k1[i], k4[i]));
-                u[i] = s.fma(p.h6, sum, u[i]);
+            let k1 = rhs::<S, H, K>(s, p, u);
+            let k2 = rhs::<S, H, K>(s, p, &axpy(s, p.h2, &k1, u));
+            let k3 = rhs::<S, H, K>(s, p, &axpy(s, p.h2, &k2, u));
+            let k4 = rhs::<S, H, K>(s, p, &axpy(s, p.h, &k3, u));
+            for c in 0..5 {
+                for k in 0..K {
+                    let sum = s.fma(p.two, s.add(k2[c][k], k3[c][k]), s.add(k1[c][k], k4[c][k]));
+                    u[c][k] = s.fma(p.h6, sum, u[c][k]);
+                }
             }
         }
         _ => {
-            let f = rhs::<S, H>(s, p, u);
-            for i in 0..5 {
-                u[i] = s.fma(p.h, f[i], u[i]);
-            }
+            let f = rhs::<S, H, K>(s, p, u);
+            *u = axpy(s, p.h, &f, u);
         }
     }
 }
@@ -146,49 +171,71 @@ pub(crate) fn step<S: Simd, const I: u8, const H: usize>(
 pub(crate) fn integrate_block<S: Simd, const I: u8, const H: usize>(
     s: S,
     p: &Params,
-    init: &[[f64; 5]],
+    init: &[[f64; 5]; super::LANES],
     n: usize,
     xt: &mut [f64],
     yt: &mut [f64],
     stride: usize,
 ) {
-    const MAXV: usize = super::LANES;
-    let m = init.len();
-    let l = S::LANES;
-    assert!(m <= MAXV && m.is_multiple_of(l) && m > 0);
-    assert!(stride.is_multiple_of(8) && stride > n);
-    assert!(xt.len() >= m * stride && yt.len() >= m * stride);
-    let nv = m / l;
-    let co = Coeffs::new(s, p);
-    let mut st = [[s.splat(0.0); 5]; MAXV];
-    for (v, sv) in st.iter_mut().enumerate().take(nv) {
-        for (c, comp) in sv.iter_mut().enumerate() {
-            let col: [f64; MAXV] = std::array::from_fn(|j| init.get(j).map_or(0.0, |u| u[c]));
-            *comp = s.load(&col[v * l..]);
+    // All the block's vectors advance together (K = LANES / S::LANES, a constant per path).
+    match S::LANES {
+        8 => integrate_k::<S, I, H, 2>(s, p, init, n, xt, yt, stride),
+        4 => integrate_k::<S, I, H, 4>(s, p, init, n, xt, yt, stride),
+        _ => {
+            assert_eq!(S::LANES, 1);
+            integrate_k::<S, I, H, { super::LANES }>(s, p, init, n, xt, yt, stride)
         }
     }
-    // Tile rows of MAXV lanes; row `i % l` holds step `i`.
-    let mut tx = [0.0; 8 * MAXV];
-    let mut ty = [0.0; 8 * MAXV];
-    for (j, u) in init.iter().enumerate() {
-        tx[j] = u[3];
-        ty[j] = u[4];
+}
+
+#[inline(always)]
+fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
+    s: S,
+    p: &Params,
+    init: &[[f64; 5]; super::LANES],
+    n: usize,
+    xt: &mut [f64],
+    yt: &mut [f64],
+    stride: usize,
+) {
+    const M: usize = super::LANES;
+    let l = S::LANES;
+    assert_eq!(K * l, M);
+    assert!(stride.is_multiple_of(8) && stride > n);
+    assert!(xt.len() >= M * stride && yt.len() >= M * stride);
+    let co = Coeffs::new(s, p);
+    let mut u: States<S::V, K> = [[s.splat(0.0); K]; 5];
+    for (c, uc) in u.iter_mut().enumerate() {
+        let mut col = [0.0; M];
+        for (j, v) in init.iter().enumerate() {
+            col[j] = v[c];
+        }
+        for (k, uck) in uc.iter_mut().enumerate() {
+            *uck = s.load(&col[k * l..]);
+        }
+    }
+    // Tile rows of M lanes; row `i % l` holds step `i`.
+    let mut tx = [0.0; 8 * M];
+    let mut ty = [0.0; 8 * M];
+    for (j, v) in init.iter().enumerate() {
+        tx[j] = v[3];
+        ty[j] = v[4];
     }
     for i in 0..=n {
         let slot = i % l;
         if i > 0 {
-            for (v, sv) in st.iter_mut().enumerate().take(nv) {
-                step::<S, I, H>(s, &co, sv);
-                s.store(sv[3], &mut tx[slot * MAXV + v * l..]);
-                s.store(sv[4], &mut ty[slot * MAXV + v * l..]);
+            step::<S, I, H, K>(s, &co, &mut u);
+            for k in 0..K {
+                s.store(u[3][k], &mut tx[slot * M + k * l..]);
+                s.store(u[4][k], &mut ty[slot * M + k * l..]);
             }
         }
         if slot == l - 1 || i == n {
             let row = i - slot;
-            for v in 0..nv {
-                let lanes = v * l * stride + row;
-                s.transpose(&tx[v * l..], MAXV, &mut xt[lanes..], stride);
-                s.transpose(&ty[v * l..], MAXV, &mut yt[lanes..], stride);
+            for k in 0..K {
+                let lanes = k * l * stride + row;
+                s.transpose(&tx[k * l..], M, &mut xt[lanes..], stride);
+                s.transpose(&ty[k * l..], M, &mut yt[lanes..], stride);
             }
         }
     }
@@ -205,11 +252,18 @@ pub(crate) fn single<S: Simd, const I: u8, const H: usize>(
     visit: &mut impl FnMut(usize, &[f64; 5]),
 ) {
     let co = Coeffs::new(s, p);
-    let mut u = init.map(|x| s.splat(x));
+    let mut u: States<S::V, 1> = [[s.splat(0.0)]; 5];
+    for c in 0..5 {
+        u[c][0] = s.splat(init[c]);
+    }
     visit(0, &init);
+    let mut out = init;
     for i in 1..=n {
-        step::<S, I, H>(s, &co, &mut u);
-        visit(i, &u.map(|v| s.first(v)));
+        step::<S, I, H, 1>(s, &co, &mut u);
+        for c in 0..5 {
+            out[c] = s.first(u[c][0]);
+        }
+        visit(i, &out);
     }
 }
 
@@ -217,7 +271,12 @@ pub(crate) fn single<S: Simd, const I: u8, const H: usize>(
 #[inline(always)]
 pub(crate) fn advance<S: Simd, const I: u8, const H: usize>(s: S, p: &Params, u: &mut [f64; 5]) {
     let co = Coeffs::new(s, p);
-    let mut v = u.map(|x| s.splat(x));
-    step::<S, I, H>(s, &co, &mut v);
-    *u = v.map(|x| s.first(x));
+    let mut v: States<S::V, 1> = [[s.splat(0.0)]; 5];
+    for c in 0..5 {
+        v[c][0] = s.splat(u[c]);
+    }
+    step::<S, I, H, 1>(s, &co, &mut v);
+    for c in 0..5 {
+        u[c] = s.first(v[c][0]);
+    }
 }

@@ -41,28 +41,53 @@ const C6: f64 = f64::from_bits(0xbda8fae9be8838d4);
 /// `(sin x, cos x)` lane-wise.
 #[inline(always)]
 pub(crate) fn sincos<S: Simd>(s: S, x: S::V) -> (S::V, S::V) {
-    let t = s.fma(x, s.splat(FRAC_2_PI), s.splat(MAGIC));
-    let k = s.sub(t, s.splat(MAGIC));
-    let r = s.fnma(k, s.splat(PIO2_1), x);
-    let r = s.fnma(k, s.splat(PIO2_2), r);
-    let r = s.fnma(k, s.splat(PIO2_3), r);
-    let z = s.mul(r, r);
+    let ([sin], [cos]) = sincos_k(s, [x]);
+    (sin, cos)
+}
 
-    let p = s.fma(s.splat(S6), z, s.splat(S5));
-    let p = s.fma(p, z, s.splat(S4));
-    let p = s.fma(p, z, s.splat(S3));
-    let p = s.fma(p, z, s.splat(S2));
-    let p = s.fma(p, z, s.splat(S1));
-    let sin = s.fma(s.mul(r, z), p, r);
+/// [`sincos`] of `K` vectors at once, operation by operation (the independent chains interleave,
+/// which the out-of-order core needs to fill its pipelines); every lane sees the same operations.
+#[inline(always)]
+pub(crate) fn sincos_k<S: Simd, const K: usize>(s: S, x: [S::V; K]) -> ([S::V; K], [S::V; K]) {
+    // One operation on each of the K vectors.
+    // (Loops, not closures: a closure that is not inlined would lose the target features.)
+    let zero = [s.splat(0.0); K];
+    macro_rules! each {
+        (|$i:ident| $e:expr) => {{
+            let mut v = zero;
+            for $i in 0..K {
+                v[$i] = $e;
+            }
+            v
+        }};
+    }
+    let c = |v: f64| s.splat(v);
+    let t = each!(|i| s.fma(x[i], c(FRAC_2_PI), c(MAGIC)));
+    let k = each!(|i| s.sub(t[i], c(MAGIC)));
+    let r = each!(|i| s.fnma(k[i], c(PIO2_1), x[i]));
+    let r = each!(|i| s.fnma(k[i], c(PIO2_2), r[i]));
+    let r = each!(|i| s.fnma(k[i], c(PIO2_3), r[i]));
+    let z = each!(|i| s.mul(r[i], r[i]));
 
-    let q = s.fma(s.splat(C6), z, s.splat(C5));
-    let q = s.fma(q, z, s.splat(C4));
-    let q = s.fma(q, z, s.splat(C3));
-    let q = s.fma(q, z, s.splat(C2));
-    let q = s.fma(q, z, s.splat(C1));
+    let p = each!(|i| s.fma(c(S6), z[i], c(S5)));
+    let p = each!(|i| s.fma(p[i], z[i], c(S4)));
+    let p = each!(|i| s.fma(p[i], z[i], c(S3)));
+    let p = each!(|i| s.fma(p[i], z[i], c(S2)));
+    let p = each!(|i| s.fma(p[i], z[i], c(S1)));
+    let sin = each!(|i| s.fma(s.mul(r[i], z[i]), p[i], r[i]));
+
+    let q = each!(|i| s.fma(c(C6), z[i], c(C5)));
+    let q = each!(|i| s.fma(q[i], z[i], c(C4)));
+    let q = each!(|i| s.fma(q[i], z[i], c(C3)));
+    let q = each!(|i| s.fma(q[i], z[i], c(C2)));
+    let q = each!(|i| s.fma(q[i], z[i], c(C1)));
     // cos r = 1 − (z/2 − z² Q): the bracket (< 0.31) is rounded once, then 1 − it.
-    let u = s.fnma(s.mul(z, z), q, s.mul(s.splat(0.5), z));
-    let cos = s.sub(s.splat(1.0), u);
+    let u = each!(|i| s.fnma(s.mul(z[i], z[i]), q[i], s.mul(c(0.5), z[i])));
+    let cos = each!(|i| s.sub(c(1.0), u[i]));
 
-    s.quadrant(t, sin, cos)
+    let (mut so, mut co) = (zero, zero);
+    for i in 0..K {
+        (so[i], co[i]) = s.quadrant(t[i], sin[i], cos[i]);
+    }
+    (so, co)
 }

@@ -371,7 +371,10 @@ mod x86 {
     /// [`Simd::transpose`] of [`Avx512`]: an 8 × 8 tile in registers.
     #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma,popcnt")]
     fn transpose_avx512(s: Avx512, src: &[f64], ss: usize, dst: &mut [f64], ds: usize) {
-        let r: [__m512d; 8] = std::array::from_fn(|i| s.load(&src[i * ss..]));
+        let mut r = [_mm512_setzero_pd(); 8];
+        for (i, ri) in r.iter_mut().enumerate() {
+            *ri = s.load(&src[i * ss..]);
+        }
         // Pairs of rows interleaved: t[2k] = (r[2k][0], r[2k+1][0], r[2k][2], r[2k+1][2], …).
         let t = [
             _mm512_unpacklo_pd(r[0], r[1]),
