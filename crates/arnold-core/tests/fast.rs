@@ -99,6 +99,7 @@ fn sincos_max_error_against_std() {
     let mut rng = Rng(7);
     let mut x: Vec<f64> = (0..2_000_000).map(|_| (rng.next() - 0.5) * 20.0).collect();
     x.extend((0..1_000_000).map(|_| (rng.next() - 0.5) * 2e6));
+    x.extend((0..100_000).map(|_| (rng.next() - 0.5) * 2e9));
     x.extend((0..200_000).map(|i| (i as f64 - 1e5) * std::f64::consts::FRAC_PI_4));
     x.extend((0..200_000).map(|_| (rng.next() - 0.5) * 1e-3));
     let (mut s, mut c) = (vec![0.0; x.len()], vec![0.0; x.len()]);

@@ -1,17 +1,21 @@
 //! A vectorised f64 sincos: Cody–Waite reduction by π/2 with a three-part split of π/2 (each part
-//! applied with a fused multiply-add), then minimax polynomials for sin and cos on [−π/4, π/4]
-//! and the quadrant fix-up.
+//! applied with a fused multiply-add), minimax polynomials for sin and cos on [−π/4, π/4], and the
+//! quadrant fix-up. Both results of a lane come from one reduction.
 //!
 //! - Reduction: `k = round(x · 2/π)` by the `1.5·2^52` magic-number trick (which also leaves
 //!   `k mod 4` in the low mantissa bits), `r = ((x − k·P1) − k·P2) − k·P3`. With P1 the double
-//!   nearest π/2 the first FMA is exact for `|k| < 2^51`, so `r` is accurate to about one ulp up
-//!   to `|x| ≈ 3·10^15`; beyond that the trick breaks and results are meaningless (not NaN-safe
-//!   either: use std there). Non-finite `x` gives NaN.
-//! - Polynomials: the fdlibm kernels (`k_sin.c`, `k_cos.c`, Sun Microsystems 1993, "freely
-//!   granted"), whose minimax error on |r| ≤ π/4 is below 2^−58:
-//!   `sin r ≈ r + r³ (S1 + z S2 + … + z⁵ S6)`, `cos r ≈ 1 − z/2 + z² (C1 + … + z⁵ C6)`, `z = r²`.
+//!   nearest π/2 the first FMA is exact for `|k| < 2^51`, and P1 + P2 + P3 is π/2 to about 160
+//!   bits, so `r` is accurate to about one ulp for `|x|` up to about 3·10^15. Beyond that the
+//!   magic-number rounding fails and the result is meaningless (std is needed there; the Arnold
+//!   flow never gets close). A non-finite `x` gives NaN.
+//! - Polynomials: the coefficients of the fdlibm kernels (`k_sin.c`, `k_cos.c`, Sun Microsystems
+//!   1993, "freely granted"), minimax on |r| ≤ π/4 with an error below 2^−58:
+//!   `sin r = r + r·z·(S1 + z S2 + … + z⁵ S6)` and `cos r = 1 − (z/2 − z²·(C1 + … + z⁵ C6))`,
+//!   `z = r²`, the bracket of cos (below 0.31) rounded once before `1 − ·`.
 //!
-//! Measured (tests/fast.rs): max |error| against std below 1.2e-16 for |x| ≤ 1e6.
+//! Measured (tests/fast.rs): max |fast − std| = 1.11e-16 (one ulp of values below 1) over
+//! 3.5 million arguments with |x| up to 1e9; against correctly rounded values (mpmath) the worst
+//! seen was 1.26 ulp, std's 0.50 ulp.
 
 use super::simd::Simd;
 

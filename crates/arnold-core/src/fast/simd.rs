@@ -321,19 +321,14 @@ mod x86 {
         grid: &mut CellGrid,
         exact: &mut impl FnMut(usize) -> i32,
     ) {
-        const CAP: usize = 256;
+        // Points per batch; a batch queues at most one index per point.
+        const CAP: usize = 1024;
         let mut queue = [0i32; CAP + 8];
         let mut prev = _mm256_set1_epi32(-1);
-        let chunks = x.len() / 8;
-        let mut c0 = 0;
-        while c0 < chunks {
-            // At most 8 entries per chunk: CAP / 8 chunks cannot overflow the queue.
-            let c1 = chunks.min(c0 + CAP / 8);
+        for (b, (xb, yb)) in x.chunks(CAP).zip(y.chunks(CAP)).enumerate() {
             let mut qn = 0usize;
-            for c in c0..c1 {
-                let i = c * 8;
-                let (xv, yv) = (s.load(&x[i..]), s.load(&y[i..]));
-                let (mut ii, amb) = s.cell_vec(xv, yv, p);
+            for (c, (xc, yc)) in xb.chunks_exact(8).zip(yb.chunks_exact(8)).enumerate() {
+                let (mut ii, amb) = s.cell_vec(s.load(xc), s.load(yc), p);
                 if amb != 0 {
                     let mut buf = [0i32; 8];
                     // SAFETY: `buf` holds 8 i32.
@@ -342,7 +337,7 @@ mod x86 {
                     while m != 0 {
                         let j = m.trailing_zeros() as usize;
                         m &= m - 1;
-                        buf[j] = exact(i + j);
+                        buf[j] = exact(b * CAP + c * 8 + j);
                     }
                     // SAFETY: as above.
                     ii = unsafe { _mm256_loadu_si256(buf.as_ptr() as *const __m256i) };
@@ -351,7 +346,8 @@ mod x86 {
                 let before = _mm256_alignr_epi32::<7>(ii, prev);
                 let changed = _mm256_cmpneq_epi32_mask(ii, before);
                 prev = ii;
-                let dst = &mut queue[qn..qn + 8];
+                // qn ≤ 8 c ≤ CAP − 8 here, so the mask changes nothing but proves the bounds.
+                let dst = &mut queue[qn & (CAP - 1)..][..8];
                 // SAFETY: `dst` holds 8 i32.
                 unsafe {
                     _mm256_storeu_si256(
@@ -361,10 +357,16 @@ mod x86 {
                 };
                 qn += changed.count_ones() as usize;
             }
-            for &c in &queue[..qn] {
-                grid[c as usize & GRID_MASK] = 1;
+            // Stores four at a time; the last entry is repeated up to a multiple of four.
+            if qn > 0 {
+                let last = queue[qn - 1];
+                queue[qn..qn + 3].fill(last);
             }
-            c0 = c1;
+            for q in queue[..qn.div_ceil(4) * 4].chunks_exact(4) {
+                for &c in q {
+                    grid[c as usize & GRID_MASK] = 1;
+                }
+            }
         }
     }
 
