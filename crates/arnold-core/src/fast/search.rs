@@ -52,7 +52,7 @@ pub(crate) struct Scratch {
 impl Scratch {
     pub(crate) fn new(ws: &Workplace, search: &Search) -> Self {
         let rows = super::stride_for(search.n_max()).expect("validated search size");
-        let grid = (ws.n_cells() <= SMALL_GRID).then(|| Box::new([0; GRID_BYTES]));
+        let grid = (ws.n_cells() <= SMALL_GRID).then(CellGrid::new);
         Scratch {
             xt: vec![0.0; rows * LANES],
             yt: vec![0.0; rows * LANES],
@@ -214,13 +214,23 @@ fn score_lane<S: Simd>(
     let start = [x[0], y[0]];
     let mut bounds = Bounds::EMPTY;
     let mut binned: Option<(Bounds, usize)> = None;
+    let mut negative_zero: Option<bool> = None;
     let mut upto = 0;
     for (k, &n) in search.horizons.iter().enumerate() {
         fold_bounds(s, x, y, upto, n, &mut bounds);
         upto = n + 1;
         let mut b = bounds;
-        if b.min.contains(&0.0) || b.max.contains(&0.0) {
-            // Bit-identical to the reference fold, signed zeros included.
+        // The SIMD min/max equal `f64::min`/`max` except perhaps for the sign of a zero result,
+        // which can only differ if a coordinate is −0: then refold as the reference does.
+        if (b.min.contains(&0.0) || b.max.contains(&0.0))
+            && *negative_zero.get_or_insert_with(|| {
+                let last = search.n_max();
+                x[..=last]
+                    .iter()
+                    .chain(&y[..=last])
+                    .any(|v| v.to_bits() == NEG_ZERO)
+            })
+        {
             b = Bounds::EMPTY;
             for i in 0..=n {
                 b.include([x[i], y[i]]);
@@ -236,7 +246,7 @@ fn score_lane<S: Simd>(
         let from = match binned {
             Some((pb, m)) if pb == b => m + 1,
             _ => {
-                grid[..=g].fill(0);
+                grid.cells[..=g].fill(0);
                 0
             }
         };
@@ -258,7 +268,7 @@ fn score_lane<S: Simd>(
         };
         bin_range(s, ws, &b, x, y, from, n, &p, grid);
         binned = Some((b, n));
-        let covered = grid[..g].iter().map(|&c| c as usize).sum::<usize>();
+        let covered = grid.cells[..g].iter().map(|&c| c as usize).sum::<usize>();
         let coverage = covered as f64 / g as f64;
         if k == 0 && coverage < search.threshold {
             return true;
@@ -273,6 +283,8 @@ fn score_lane<S: Simd>(
     }
     true
 }
+
+const NEG_ZERO: u64 = 1 << 63;
 
 /// Flagging distance of the fast binning (see the module documentation).
 fn tolerance(n_cells: usize, cx: f64, cy: f64) -> f64 {
@@ -347,7 +359,7 @@ pub(crate) fn score_lane_for_tests(
         #[inline(always)]
         fn run<S: Simd>(self, s: S) -> Self::Out {
             let J(ws, search, x, y) = self;
-            let mut grid = Box::new([0u8; GRID_BYTES]);
+            let mut grid = CellGrid::new();
             let mut out = Vec::new();
             score_lane(s, ws, search, x, y, &mut grid, &mut out).then_some(out)
         }

@@ -71,7 +71,7 @@ pub(crate) trait Simd: Copy {
                 idx[j] = exact(c * l + j);
             }
             for &i in &idx[..l] {
-                grid[i as usize & GRID_MASK] = 1;
+                grid.cells[i as usize & GRID_MASK] = 1;
             }
         }
     }
@@ -112,8 +112,24 @@ const SIGN: u64 = 1 << 63;
 /// (a no-op for the indices produced, all below `n_cells + 1 ≤ GRID_BYTES`) proves it in bounds.
 pub(crate) const GRID_BYTES: usize = 1 << 14;
 pub(crate) const GRID_MASK: usize = GRID_BYTES - 1;
-/// One byte per cell (1: covered), then the trash cell `n_cells`.
-pub(crate) type CellGrid = [u8; GRID_BYTES];
+/// Capacity of the index queue of [`CellGrid`] (a power of two).
+pub(crate) const QUEUE: usize = 1024;
+
+/// The covered cells of the fast binning, and a scratch queue of cell indices.
+pub(crate) struct CellGrid {
+    /// One byte per cell (1: covered), then the trash cell `n_cells`.
+    pub cells: [u8; GRID_BYTES],
+    pub queue: [i32; QUEUE + 8],
+}
+
+impl CellGrid {
+    pub(crate) fn new() -> Box<CellGrid> {
+        Box::new(CellGrid {
+            cells: [0; GRID_BYTES],
+            queue: [0; QUEUE + 8],
+        })
+    }
+}
 
 /// Portable scalar code: one lane.
 #[derive(Debug, Clone, Copy)]
@@ -199,7 +215,7 @@ pub(crate) use x86::{Avx2, Avx512};
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{CellGrid, CellParams, Simd, GRID_MASK, SIGN};
+    use super::{CellGrid, CellParams, Simd, GRID_MASK, QUEUE, SIGN};
     use std::arch::x86_64::*;
 
     /// AVX2 + FMA: 4 lanes.
@@ -322,8 +338,8 @@ mod x86 {
         exact: &mut impl FnMut(usize) -> i32,
     ) {
         // Points per batch; a batch queues at most one index per point.
-        const CAP: usize = 1024;
-        let mut queue = [0i32; CAP + 8];
+        const CAP: usize = QUEUE;
+        let CellGrid { cells, queue } = grid;
         let mut prev = _mm256_set1_epi32(-1);
         for (b, (xb, yb)) in x.chunks(CAP).zip(y.chunks(CAP)).enumerate() {
             let mut qn = 0usize;
@@ -364,7 +380,7 @@ mod x86 {
             }
             for q in queue[..qn.div_ceil(4) * 4].chunks_exact(4) {
                 for &c in q {
-                    grid[c as usize & GRID_MASK] = 1;
+                    cells[c as usize & GRID_MASK] = 1;
                 }
             }
         }
