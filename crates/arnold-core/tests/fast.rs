@@ -461,3 +461,15 @@ fn forcing_a_path_is_checked() {
     assert!(fast::supported_paths().contains(&Path::Scalar));
     assert!(fast::detected_path().is_supported());
 }
+
+/// Every record of the paper's full fast search equals the Map and coverage of its fast single
+/// trajectory (run with `--release -- --ignored`).
+#[test]
+#[ignore]
+fn search_records_equal_the_single_fast_trajectories_paper() {
+    let starts: Vec<[f64; 2]> = (0..=100)
+        .flat_map(|i| (0..=100).map(move |j| [i as f64 * 0.1, j as f64 * 0.1]))
+        .collect();
+    let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
+    check_against_single(&fast_robot(), &ws, &starts, &Search::paper());
+}

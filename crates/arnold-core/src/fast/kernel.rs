@@ -162,11 +162,13 @@ pub(crate) fn step<S: Simd, const I: u8, const H: usize, const K: usize>(
 
 /// Integrates `init.len()` trajectories (a multiple of `S::LANES`, at most [`super::LANES`])
 /// for `n` steps, writing the positions lane-major: `xt[l · stride + i]`, `yt[l · stride + i]` for
-/// lane `l` and step `i`. `stride` must be a multiple of 8 and at least `n + 1`; the rows from
-/// `n + 1` to the next multiple of `S::LANES` are overwritten with unspecified values.
+/// lane `l` and step `i`, and the same rounded to f32 into `xt32`, `yt32` unless they are empty.
+/// `stride` must be a multiple of 8 and at least `n + 1`; the rows from `n + 1` to the next
+/// multiple of `S::LANES` are overwritten with unspecified values.
 ///
 /// The positions of `S::LANES` steps are collected in a small tile (across the lanes, as the
 /// integrator produces them) and transposed into the lane-major rows.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn integrate_block<S: Simd, const I: u8, const H: usize>(
     s: S,
@@ -175,19 +177,22 @@ pub(crate) fn integrate_block<S: Simd, const I: u8, const H: usize>(
     n: usize,
     xt: &mut [f64],
     yt: &mut [f64],
+    xt32: &mut [f32],
+    yt32: &mut [f32],
     stride: usize,
 ) {
     // All the block's vectors advance together (K = LANES / S::LANES, a constant per path).
     match S::LANES {
-        8 => integrate_k::<S, I, H, 2>(s, p, init, n, xt, yt, stride),
-        4 => integrate_k::<S, I, H, 4>(s, p, init, n, xt, yt, stride),
+        8 => integrate_k::<S, I, H, 2>(s, p, init, n, xt, yt, xt32, yt32, stride),
+        4 => integrate_k::<S, I, H, 4>(s, p, init, n, xt, yt, xt32, yt32, stride),
         _ => {
             assert_eq!(S::LANES, 1);
-            integrate_k::<S, I, H, { super::LANES }>(s, p, init, n, xt, yt, stride)
+            integrate_k::<S, I, H, { super::LANES }>(s, p, init, n, xt, yt, xt32, yt32, stride)
         }
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
     s: S,
@@ -196,6 +201,8 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
     n: usize,
     xt: &mut [f64],
     yt: &mut [f64],
+    xt32: &mut [f32],
+    yt32: &mut [f32],
     stride: usize,
 ) {
     const M: usize = super::LANES;
@@ -203,6 +210,8 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
     assert_eq!(K * l, M);
     assert!(stride.is_multiple_of(8) && stride > n);
     assert!(xt.len() >= M * stride && yt.len() >= M * stride);
+    let f32s = !xt32.is_empty();
+    assert!(!f32s || (xt32.len() >= M * stride && yt32.len() >= M * stride));
     let co = Coeffs::new(s, p);
     let mut u: States<S::V, K> = [[s.splat(0.0); K]; 5];
     for (c, uc) in u.iter_mut().enumerate() {
@@ -234,8 +243,13 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
             let row = i - slot;
             for k in 0..K {
                 let lanes = k * l * stride + row;
-                s.transpose(&tx[k * l..], M, &mut xt[lanes..], stride);
-                s.transpose(&ty[k * l..], M, &mut yt[lanes..], stride);
+                let (x32, y32): (&mut [f32], &mut [f32]) = if f32s {
+                    (&mut xt32[lanes..], &mut yt32[lanes..])
+                } else {
+                    (&mut [], &mut [])
+                };
+                s.transpose(&tx[k * l..], M, &mut xt[lanes..], x32, stride);
+                s.transpose(&ty[k * l..], M, &mut yt[lanes..], y32, stride);
             }
         }
     }

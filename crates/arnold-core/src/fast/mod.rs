@@ -81,7 +81,7 @@ impl Kernel {
         })
     }
 
-    fn params(&self) -> Params {
+    pub(crate) fn params(&self) -> Params {
         Params {
             a: self.flow.a,
             b: self.flow.b,
@@ -211,7 +211,7 @@ impl Kernel {
         Ok(stride)
     }
 
-    fn block_init(&self, starts: &[[f64; 2]]) -> [[f64; 5]; LANES] {
+    pub(crate) fn block_init(&self, starts: &[[f64; 2]]) -> [[f64; 5]; LANES] {
         let last = starts.len() - 1;
         std::array::from_fn(|l| self.initial_state(starts[l.min(last)]))
     }
@@ -241,7 +241,11 @@ impl Kernel {
             #[inline(always)]
             fn run<S: Simd>(self, s: S) {
                 let J(p, i, h, init, n, xs, ys, stride) = self;
-                mono!(i, h, integrate_block::<S>(s, &p, init, n, xs, ys, stride))
+                mono!(
+                    i,
+                    h,
+                    integrate_block::<S>(s, &p, init, n, xs, ys, &mut [], &mut [], stride)
+                )
             }
         }
         use kernel::integrate_block;

@@ -1,8 +1,8 @@
 //! Algorithm 1 in fast mode. Per rayon task, one block of [`LANES`] starts is integrated at once
 //! (structure of arrays across the lanes); the integrator transposes its output into one row of
-//! positions per lane, so only the block's positions are kept (`LANES · (n_max + 1) · 2` f64, about
-//! 490 KB for the paper's search). Then each lane is scored: per horizon its prefix bounds, the Map
-//! and the grid coverage, with SIMD along the trajectory (8 consecutive points per AVX-512 vector).
+//! positions per lane, so only the block's positions are kept (`LANES · (n_max + 1) · 2` f64 and
+//! as many f32, about 730 KB per worker for the paper's search). Then each lane is scored: per horizon its prefix bounds, the Map
+//! and the grid coverage, with SIMD along the trajectory (consecutive points in one vector).
 //! A horizon whose prefix has the bounds of the previous one only bins its new points.
 //!
 //! # Exactness of the binning
@@ -20,6 +20,12 @@
 //! lies within `tol = (n_cells + |c_x| + |c_y| + 1) · 2^−46` of an integer; such points (rare: the
 //! chance is about `2 · tol`) are flagged and recomputed with the exact formula.
 //!
+//! On AVX-512 the integrator also keeps f32 copies of the positions, and prefixes of at least 16
+//! points are binned from them, 16 per vector, with the same scheme in f32 and a wider flagging
+//! distance (see [`params32`]; for the paper's workplace about 1 to 2 % of the vectors hold a
+//! flagged point, resolved exactly from the f64 positions). Where that distance would be too wide
+//! (grids of more than about 2,000 cells) the f64 binning is used.
+//!
 //! Lanes that are not finite, whose bounds are degenerate (`span` not normal) or whose `tol`
 //! exceeds [`MAX_TOL`], and grids over [`SMALL_GRID`] cells, are scored by the reference code of
 //! [`crate::candidates`] on the fast trajectory.
@@ -27,7 +33,8 @@
 use rayon::prelude::*;
 
 use super::dispatch::{active_path, dispatch, Job, Path};
-use super::simd::{CellGrid, CellParams, Simd, GRID_BYTES};
+use super::kernel::{integrate_block, mono};
+use super::simd::{CellGrid, CellParams, CellParams32, Simd, GRID_BYTES};
 use super::{Kernel, LANES};
 use crate::candidates::{score, with_threads, Candidate, Search, BLOCK};
 use crate::control::Control;
@@ -42,6 +49,9 @@ pub(crate) struct Scratch {
     /// Lane-major positions: `[l · rows + i]`, `rows` = `n_max + 1` rounded up to 8.
     xt: Vec<f64>,
     yt: Vec<f64>,
+    /// The same rounded to f32 (for the 16-wide binning of AVX-512).
+    xt32: Vec<f32>,
+    yt32: Vec<f32>,
     rows: usize,
     /// One byte per cell plus a trash cell (`None` for grids over [`SMALL_GRID`] cells).
     grid: Option<Box<CellGrid>>,
@@ -56,6 +66,8 @@ impl Scratch {
         Scratch {
             xt: vec![0.0; rows * LANES],
             yt: vec![0.0; rows * LANES],
+            xt32: vec![0.0; rows * LANES],
+            yt32: vec![0.0; rows * LANES],
             rows,
             grid,
             traj: Vec::new(),
@@ -109,12 +121,11 @@ pub(crate) fn score_block(
     out: &mut Vec<Candidate>,
 ) {
     assert!(!block.is_empty() && block.len() <= LANES);
-    let n_max = search.n_max();
-    let init = kernel.block_init(block);
-    kernel.integrate(path, &init, n_max, &mut sc.xt, &mut sc.yt, sc.rows);
     dispatch(
         path,
         ScoreJob {
+            kernel,
+            init: kernel.block_init(block),
             ws,
             search,
             nb: block.len(),
@@ -125,6 +136,8 @@ pub(crate) fn score_block(
 }
 
 struct ScoreJob<'a> {
+    kernel: &'a Kernel,
+    init: [[f64; 5]; LANES],
     ws: &'a Workplace,
     search: &'a Search,
     nb: usize,
@@ -137,6 +150,8 @@ impl Job for ScoreJob<'_> {
     #[inline(always)]
     fn run<S: Simd>(self, s: S) {
         let ScoreJob {
+            kernel,
+            init,
             ws,
             search,
             nb,
@@ -144,13 +159,33 @@ impl Job for ScoreJob<'_> {
             out,
         } = self;
         let last = search.n_max();
+        let rows = sc.rows;
+        // f32 copies of the positions only where the path bins from them.
+        let (xt32, yt32): (&mut [f32], &mut [f32]) = if S::BIN32 {
+            (&mut sc.xt32, &mut sc.yt32)
+        } else {
+            (&mut [], &mut [])
+        };
+        let p = kernel.params();
+        mono!(
+            kernel.integrator,
+            kernel.heading,
+            integrate_block::<S>(s, &p, &init, last, &mut sc.xt, &mut sc.yt, xt32, yt32, rows)
+        );
         for l in 0..nb {
-            let r = l * sc.rows..(l + 1) * sc.rows;
-            let (x, y) = (&sc.xt[r.clone()], &sc.yt[r]);
+            let r = l * rows..(l + 1) * rows;
+            let (x, y) = (&sc.xt[r.clone()], &sc.yt[r.clone()]);
+            let (x32, y32) = if S::BIN32 {
+                (&sc.xt32[r.clone()], &sc.yt32[r])
+            } else {
+                (&[][..], &[][..])
+            };
             let mark = out.len();
             let finite = x[last].is_finite() && y[last].is_finite();
             let fast = match sc.grid.as_deref_mut() {
-                Some(grid) if finite => score_lane(s, ws, search, x, y, grid, out),
+                Some(grid) if finite => {
+                    score_lane(s, ws, search, Lane { x, y, x32, y32 }, grid, out)
+                }
                 _ => false,
             };
             if !fast {
@@ -162,6 +197,16 @@ impl Job for ScoreJob<'_> {
             }
         }
     }
+}
+
+/// One trajectory's positions (`n_max + 1` rows and padding), and their f32 copies (empty on
+/// paths without f32 binning).
+#[derive(Clone, Copy)]
+struct Lane<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    x32: &'a [f32],
+    y32: &'a [f32],
 }
 
 /// Per-axis min and max of `x[a..=b]`, `y[a..=b]` folded into `bd` (SIMD; the values equal those of
@@ -204,11 +249,11 @@ fn score_lane<S: Simd>(
     s: S,
     ws: &Workplace,
     search: &Search,
-    x: &[f64],
-    y: &[f64],
+    lane: Lane<'_>,
     grid: &mut CellGrid,
     out: &mut Vec<Candidate>,
 ) -> bool {
+    let Lane { x, y, x32, .. } = lane;
     let g = ws.n_cells();
     let (nx, ny) = (ws.nx() as f64, ws.ny() as f64);
     let start = [x[0], y[0]];
@@ -266,7 +311,12 @@ fn score_lane<S: Simd>(
             tol: s.splat(tol),
             half: s.splat(0.5),
         };
-        bin_range(s, ws, &b, x, y, from, n, &p, grid);
+        match params32(&b, [rx, ry], [cx, cy], ws) {
+            Some(p32) if !x32.is_empty() && n + 1 >= 16 => {
+                bin_range32(s, ws, &b, lane, from, n, &p32, grid)
+            }
+            _ => bin_range(s, ws, &b, x, y, from, n, &p, grid),
+        }
         binned = Some((b, n));
         let covered = grid.cells[..g].iter().map(|&c| c as usize).sum::<usize>();
         let coverage = covered as f64 / g as f64;
@@ -294,6 +344,69 @@ fn tolerance(n_cells: usize, cx: f64, cy: f64) -> f64 {
 /// Above this flagging distance a lane is left to the reference code (its coordinates are huge
 /// compared with its extent).
 const MAX_TOL: f64 = 1e-6;
+
+/// The parameters of the f32 binning, if its flagging distance is small enough.
+///
+/// Error bound (`v = 2^−24`, `u = 2^−53`): the f32 copy of a coordinate is `x (1 + α)`, and
+/// `r`, `c` are rounded to f32 (`β`, `γ ≤ v`), so `fma32(x32, r32, −c32)` is
+/// `T (1 + ε_r) + x·r·(α + β) − c·γ` rounded once more (`T` as in the module documentation).
+/// With `|x·r| ≤ |c| + T` and `T ≤ n`, it is within `2^−21.9 (n + |c|)` of `T`, hence within
+/// `2^−21.8 (n + |c|)` of the exact `m`; the flat index's f32 fma adds at most an ulp of
+/// `n_cells`, `n_cells · 2^−23`. `tol = (n + |c_x| + |c_y| + n_cells + 1) · 2^−21` covers both.
+fn params32(b: &Bounds, r: [f64; 2], c: [f64; 2], ws: &Workplace) -> Option<CellParams32> {
+    let n = ws.nx().max(ws.ny()) as f64;
+    let tol = (n + c[0].abs() + c[1].abs() + ws.n_cells() as f64 + 1.0) * (2.0f64).powi(-21);
+    let small = |v: f64| v.abs() <= 1e30;
+    let r32 = [r[0] as f32, r[1] as f32];
+    let c32 = [c[0] as f32, c[1] as f32];
+    let ok = b.min.iter().chain(&b.max).all(|&v| small(v))
+        // (Magnitudes below 1e30 keep the absolute error of subnormal f32 values negligible.)
+        && r32.iter().all(|v| v.is_normal() && *v < 1e30)
+        && c32.iter().all(|v| v.abs() < 1e30)
+        && tol < MAX_TOL32;
+    ok.then(|| CellParams32 {
+        r_x: r32[0],
+        c_x: c32[0],
+        top_x: (ws.nx() as f64 - 0.5) as f32,
+        r_y: r32[1],
+        c_y: c32[1],
+        top_y: (ws.ny() as f64 - 0.5) as f32,
+        nx: ws.nx() as f32,
+        tol: tol as f32,
+    })
+}
+
+/// Above this flagging distance the f32 binning would flag too many points.
+const MAX_TOL32: f64 = 1e-3;
+
+/// [`bin_range`] from the f32 copies, 16 points per vector (`b + 1 ≥ 16`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn bin_range32<S: Simd>(
+    s: S,
+    ws: &Workplace,
+    bd: &Bounds,
+    lane: Lane<'_>,
+    a: usize,
+    b: usize,
+    p: &CellParams32,
+    grid: &mut CellGrid,
+) {
+    let Lane { x, y, x32, y32 } = lane;
+    let trash = ws.n_cells();
+    let exact_at = |i: usize| {
+        ws.cell_index(ws.map_point(bd, [x[i], y[i]]))
+            .unwrap_or(trash) as i32
+    };
+    let full = (b + 1 - a) / 16 * 16;
+    let mut exact = |i: usize| exact_at(a + i);
+    s.bin_run32(&x32[a..a + full], &y32[a..a + full], p, grid, &mut exact);
+    if a + full <= b {
+        let t = b + 1 - 16;
+        let mut exact = |i: usize| exact_at(t + i);
+        s.bin_run32(&x32[t..=b], &y32[t..=b], p, grid, &mut exact);
+    }
+}
 
 /// `len / (span · cell)` if the fast binning is exact for this axis, else `None`.
 fn axis_rate(lo: f64, hi: f64, len: f64, cell: f64) -> Option<f64> {
@@ -361,7 +474,21 @@ pub(crate) fn score_lane_for_tests(
             let J(ws, search, x, y) = self;
             let mut grid = CellGrid::new();
             let mut out = Vec::new();
-            score_lane(s, ws, search, x, y, &mut grid, &mut out).then_some(out)
+            let (x32, y32): (Vec<f32>, Vec<f32>) = if S::BIN32 {
+                (
+                    x.iter().map(|&v| v as f32).collect(),
+                    y.iter().map(|&v| v as f32).collect(),
+                )
+            } else {
+                (Vec::new(), Vec::new())
+            };
+            let lane = Lane {
+                x,
+                y,
+                x32: &x32,
+                y32: &y32,
+            };
+            score_lane(s, ws, search, lane, &mut grid, &mut out).then_some(out)
         }
     }
     let rows = super::stride_for(search.n_max()).unwrap();

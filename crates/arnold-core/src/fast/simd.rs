@@ -76,15 +76,46 @@ pub(crate) trait Simd: Copy {
         }
     }
 
-    /// Transposes a `LANES × LANES` tile: `dst[j · dst_stride + i] = src[i · src_stride + j]`.
+    /// Transposes a `LANES × LANES` tile: `dst[j · stride + i] = src[i · src_stride + j]`, and
+    /// likewise into `dst32` rounded to f32 unless `dst32` is empty.
     #[inline(always)]
-    fn transpose(self, src: &[f64], src_stride: usize, dst: &mut [f64], dst_stride: usize) {
+    fn transpose(
+        self,
+        src: &[f64],
+        src_stride: usize,
+        dst: &mut [f64],
+        dst32: &mut [f32],
+        stride: usize,
+    ) {
         let l = Self::LANES;
         for i in 0..l {
             for j in 0..l {
-                dst[j * dst_stride + i] = src[i * src_stride + j];
+                dst[j * stride + i] = src[i * src_stride + j];
             }
         }
+        if !dst32.is_empty() {
+            for i in 0..l {
+                for j in 0..l {
+                    dst32[j * stride + i] = src[i * src_stride + j] as f32;
+                }
+            }
+        }
+    }
+
+    /// Whether [`Simd::bin_run32`] is implemented (and worth it) on this path.
+    const BIN32: bool = false;
+
+    /// [`Simd::bin_run`] on f32 copies of the positions (`x.len()` a multiple of 16), with the
+    /// parameters of [`CellParams32`]; `exact(i)` must return the exact flat index of point `i`.
+    fn bin_run32(
+        self,
+        _x: &[f32],
+        _y: &[f32],
+        _p: &CellParams32,
+        _grid: &mut CellGrid,
+        _exact: &mut impl FnMut(usize) -> i32,
+    ) {
+        unreachable!("no f32 binning on this path")
     }
 }
 
@@ -106,6 +137,19 @@ pub(crate) struct CellParams<V> {
     pub half: V,
 }
 
+/// [`CellParams`] in f32, for 16 points per AVX-512 vector (`super::search` bounds the error).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CellParams32 {
+    pub r_x: f32,
+    pub c_x: f32,
+    pub top_x: f32,
+    pub r_y: f32,
+    pub c_y: f32,
+    pub top_y: f32,
+    pub nx: f32,
+    pub tol: f32,
+}
+
 const SIGN: u64 = 1 << 63;
 
 /// Bytes of the covered-cell grid of the fast binning: a power of two, so that masking an index
@@ -119,14 +163,14 @@ pub(crate) const QUEUE: usize = 1024;
 pub(crate) struct CellGrid {
     /// One byte per cell (1: covered), then the trash cell `n_cells`.
     pub cells: [u8; GRID_BYTES],
-    pub queue: [i32; QUEUE + 8],
+    pub queue: [i32; QUEUE + 16],
 }
 
 impl CellGrid {
     pub(crate) fn new() -> Box<CellGrid> {
         Box::new(CellGrid {
             cells: [0; GRID_BYTES],
-            queue: [0; QUEUE + 8],
+            queue: [0; QUEUE + 16],
         })
     }
 }
@@ -215,7 +259,7 @@ pub(crate) use x86::{Avx2, Avx512};
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{CellGrid, CellParams, Simd, GRID_MASK, QUEUE, SIGN};
+    use super::{CellGrid, CellParams, CellParams32, Simd, GRID_MASK, QUEUE, SIGN};
     use std::arch::x86_64::*;
 
     /// AVX2 + FMA: 4 lanes.
@@ -386,9 +430,99 @@ mod x86 {
         }
     }
 
+    /// [`Simd::bin_run32`] of [`Avx512`]: [`bin_run_avx512`] with 16 f32 points per vector.
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma,popcnt")]
+    #[inline(never)]
+    fn bin_run32_avx512(
+        x: &[f32],
+        y: &[f32],
+        p: &CellParams32,
+        grid: &mut CellGrid,
+        exact: &mut impl FnMut(usize) -> i32,
+    ) {
+        const CAP: usize = QUEUE;
+        let CellGrid { cells, queue } = grid;
+        let (rx, cx, tx) = (
+            _mm512_set1_ps(p.r_x),
+            _mm512_set1_ps(p.c_x),
+            _mm512_set1_ps(p.top_x),
+        );
+        let (ry, cy, ty) = (
+            _mm512_set1_ps(p.r_y),
+            _mm512_set1_ps(p.c_y),
+            _mm512_set1_ps(p.top_y),
+        );
+        let (nx, tol, half) = (
+            _mm512_set1_ps(p.nx),
+            _mm512_set1_ps(p.tol),
+            _mm512_set1_ps(0.5),
+        );
+        let mut prev = _mm512_set1_epi32(-1);
+        for (b, (xb, yb)) in x.chunks(CAP).zip(y.chunks(CAP)).enumerate() {
+            let mut qn = 0usize;
+            for (c, (xc, yc)) in xb.chunks_exact(16).zip(yb.chunks_exact(16)).enumerate() {
+                let (xc, yc) = (&xc[..16], &yc[..16]);
+                // SAFETY: `xc` and `yc` hold 16 f32.
+                let (xv, yv) =
+                    unsafe { (_mm512_loadu_ps(xc.as_ptr()), _mm512_loadu_ps(yc.as_ptr())) };
+                let mx = _mm512_min_ps(_mm512_max_ps(_mm512_fmsub_ps(xv, rx, cx), half), tx);
+                let my = _mm512_min_ps(_mm512_max_ps(_mm512_fmsub_ps(yv, ry, cy), half), ty);
+                let fy = _mm512_roundscale_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(my);
+                let ex = _mm512_reduce_ps::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(mx);
+                let ey = _mm512_reduce_ps::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(my);
+                let d = _mm512_range_ps::<0b1010>(ex, ey);
+                let amb = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(d, tol);
+                let mut ii = _mm512_cvttps_epi32(_mm512_fmadd_ps(fy, nx, mx));
+                if amb != 0 {
+                    let mut buf = [0i32; 16];
+                    // SAFETY: `buf` holds 16 i32.
+                    unsafe { _mm512_storeu_si512(buf.as_mut_ptr() as *mut __m512i, ii) };
+                    let mut m = amb as u32;
+                    while m != 0 {
+                        let j = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        buf[j] = exact(b * CAP + c * 16 + j);
+                    }
+                    // SAFETY: as above.
+                    ii = unsafe { _mm512_loadu_si512(buf.as_ptr() as *const __m512i) };
+                }
+                // [prev[15], ii[0], …, ii[14]]: each point's predecessor.
+                let before = _mm512_alignr_epi32::<15>(ii, prev);
+                let changed = _mm512_cmpneq_epi32_mask(ii, before);
+                prev = ii;
+                // qn ≤ 16 c ≤ CAP − 16 here, so the mask changes nothing but proves the bounds.
+                let dst = &mut queue[qn & (CAP - 1)..][..16];
+                // SAFETY: `dst` holds 16 i32.
+                unsafe {
+                    _mm512_storeu_si512(
+                        dst.as_mut_ptr() as *mut __m512i,
+                        _mm512_maskz_compress_epi32(changed, ii),
+                    )
+                };
+                qn += changed.count_ones() as usize;
+            }
+            if qn > 0 {
+                let last = queue[qn - 1];
+                queue[qn..qn + 3].fill(last);
+            }
+            for q in queue[..qn.div_ceil(4) * 4].chunks_exact(4) {
+                for &c in q {
+                    cells[c as usize & GRID_MASK] = 1;
+                }
+            }
+        }
+    }
+
     /// [`Simd::transpose`] of [`Avx512`]: an 8 × 8 tile in registers.
     #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma,popcnt")]
-    fn transpose_avx512(s: Avx512, src: &[f64], ss: usize, dst: &mut [f64], ds: usize) {
+    fn transpose_avx512(
+        s: Avx512,
+        src: &[f64],
+        ss: usize,
+        dst: &mut [f64],
+        dst32: &mut [f32],
+        ds: usize,
+    ) {
         let mut r = [_mm512_setzero_pd(); 8];
         for (i, ri) in r.iter_mut().enumerate() {
             *ri = s.load(&src[i * ss..]);
@@ -427,6 +561,13 @@ mod x86 {
         ];
         for (j, v) in o.into_iter().enumerate() {
             s.store(v, &mut dst[j * ds..]);
+        }
+        if !dst32.is_empty() {
+            for (j, v) in o.into_iter().enumerate() {
+                let d = &mut dst32[j * ds..][..8];
+                // SAFETY: `d` holds 8 f32.
+                unsafe { _mm256_storeu_ps(d.as_mut_ptr(), _mm512_cvtpd_ps(v)) };
+            }
         }
     }
 
@@ -556,9 +697,31 @@ mod x86 {
         }
 
         #[inline(always)]
-        fn transpose(self, src: &[f64], src_stride: usize, dst: &mut [f64], dst_stride: usize) {
+        fn transpose(
+            self,
+            src: &[f64],
+            src_stride: usize,
+            dst: &mut [f64],
+            dst32: &mut [f32],
+            stride: usize,
+        ) {
             // SAFETY: the token proves the features of `transpose_avx512`.
-            unsafe { transpose_avx512(self, src, src_stride, dst, dst_stride) }
+            unsafe { transpose_avx512(self, src, src_stride, dst, dst32, stride) }
+        }
+
+        const BIN32: bool = true;
+
+        #[inline(always)]
+        fn bin_run32(
+            self,
+            x: &[f32],
+            y: &[f32],
+            p: &CellParams32,
+            grid: &mut CellGrid,
+            exact: &mut impl FnMut(usize) -> i32,
+        ) {
+            // SAFETY: the token proves the features of `bin_run32_avx512`.
+            unsafe { bin_run32_avx512(x, y, p, grid, exact) }
         }
     }
 }

@@ -29,10 +29,16 @@ fn transpose_matches_the_naive_one_on_every_path() {
             let (ss, ds) = (13, 11);
             let src: Vec<f64> = (0..l * ss).map(|i| i as f64 * 0.5 - 3.0).collect();
             let mut dst = vec![f64::NAN; l * ds];
-            s.transpose(&src, ss, &mut dst, ds);
+            let mut dst32 = vec![f32::NAN; l * ds];
+            s.transpose(&src, ss, &mut dst, &mut [], ds);
+            s.transpose(&src, ss, &mut dst, &mut dst32, ds);
             for i in 0..l {
                 for j in 0..l {
                     assert_eq!(dst[j * ds + i].to_bits(), src[i * ss + j].to_bits());
+                    assert_eq!(
+                        dst32[j * ds + i].to_bits(),
+                        (src[i * ss + j] as f32).to_bits()
+                    );
                 }
             }
         }
