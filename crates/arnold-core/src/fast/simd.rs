@@ -515,6 +515,7 @@ mod x86 {
 
     /// [`Simd::transpose`] of [`Avx512`]: an 8 × 8 tile in registers.
     #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma,popcnt")]
+    #[inline]
     fn transpose_avx512(
         s: Avx512,
         src: &[f64],
