@@ -9,13 +9,16 @@
 //! - [`candidates`]: Algorithm 1;
 //! - [`planner`]: section 6;
 //! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
-//! - [`lyapunov`]: the exponents of §2.
+//! - [`lyapunov`]: the exponents of §2;
+//! - [`footprint`]: coverage by segments and by a footprint radius;
+//! - [`fast`]: fast mode, vectorised polynomial sincos and the fused block search.
 
 pub mod candidates;
 pub mod contraction;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod fast;
 pub mod footprint;
 pub mod integrate;
 pub mod lyapunov;

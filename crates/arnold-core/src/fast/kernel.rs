@@ -1,0 +1,296 @@
+//! The Arnold robot's right-hand side and one-step methods on vectors of states
+//! (structure of arrays: one vector per state component, one lane per trajectory).
+//!
+//! Operation order of fast mode (every lane, every path):
+//! - `f(u)`: `(sx, cx) = sincos(x)`, likewise y and z; `f0 = fma(A, sz, C·cy)`,
+//!   `f1 = fma(B, sx, A·cz)`, `f2 = fma(C, sy, B·cx)`, `f3 = v·cos θ`, `f4 = v·sin θ` (θ's sin and
+//!   cos are the ones already computed for x, y or z).
+//! - Heun: `u1 = fma(h, f(u), u)`, `u ← fma(h/2, f(u) + f(u1), u)`.
+//! - RK4: `k1 = f(u)`, `k2 = f(fma(h/2, k1, u))`, `k3 = f(fma(h/2, k2, u))`,
+//!   `k4 = f(fma(h, k3, u))`, `u ← fma(h/6, fma(2, k2 + k3, k1 + k4), u)`.
+//! - Euler: `u ← fma(h, f(u), u)`.
+
+use super::math::sincos_k;
+use super::simd::Simd;
+
+pub(crate) const HEUN: u8 = 0;
+pub(crate) const RK4: u8 = 1;
+pub(crate) const EULER: u8 = 2;
+
+/// Scalar parameters of the robot (see [`super::Kernel`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Params {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+    pub speed: f64,
+    pub step: f64,
+}
+
+/// The parameters broadcast to vectors.
+#[derive(Clone, Copy)]
+pub(crate) struct Coeffs<V> {
+    a: V,
+    b: V,
+    c: V,
+    v: V,
+    h: V,
+    h2: V,
+    h6: V,
+    two: V,
+}
+
+impl<V: Copy> Coeffs<V> {
+    #[inline(always)]
+    pub(crate) fn new<S: Simd<V = V>>(s: S, p: &Params) -> Self {
+        Coeffs {
+            a: s.splat(p.a),
+            b: s.splat(p.b),
+            c: s.splat(p.c),
+            v: s.splat(p.speed),
+            h: s.splat(p.step),
+            h2: s.splat(p.step * 0.5),
+            h6: s.splat(p.step / 6.0),
+            two: s.splat(2.0),
+        }
+    }
+}
+
+/// Expands to a `match` on `(integrator, heading)` calling `$f::<$s, I, H>(args)` with the matching
+/// const parameters, so the hot loops are compiled once per combination.
+macro_rules! mono {
+    ($integrator:expr, $heading:expr, $f:ident::<$s:ty>($($arg:expr),* $(,)?)) => {{
+        use $crate::dynamics::Heading as Hd;
+        use $crate::integrate::Integrator as In;
+        use $crate::fast::kernel::{EULER, HEUN, RK4};
+        match ($integrator, $heading) {
+            (In::Heun, Hd::X) => $f::<$s, HEUN, 0>($($arg),*),
+            (In::Heun, Hd::Y) => $f::<$s, HEUN, 1>($($arg),*),
+            (In::Heun, Hd::Z) => $f::<$s, HEUN, 2>($($arg),*),
+            (In::Rk4, Hd::X) => $f::<$s, RK4, 0>($($arg),*),
+            (In::Rk4, Hd::Y) => $f::<$s, RK4, 1>($($arg),*),
+            (In::Rk4, Hd::Z) => $f::<$s, RK4, 2>($($arg),*),
+            (In::Euler, Hd::X) => $f::<$s, EULER, 0>($($arg),*),
+            (In::Euler, Hd::Y) => $f::<$s, EULER, 1>($($arg),*),
+            (In::Euler, Hd::Z) => $f::<$s, EULER, 2>($($arg),*),
+        }
+    }};
+}
+pub(crate) use mono;
+
+/// A state per component, for `K` vectors of lanes: `u[c][k]`.
+pub(crate) type States<V, const K: usize> = [[V; K]; 5];
+
+#[inline(always)]
+fn rhs<S: Simd, const H: usize, const K: usize>(
+    s: S,
+    p: &Coeffs<S::V>,
+    u: &States<S::V, K>,
+) -> States<S::V, K> {
+    let (sx, cx) = sincos_k(s, u[0]);
+    let (sy, cy) = sincos_k(s, u[1]);
+    let (sz, cz) = sincos_k(s, u[2]);
+    let (st, ct) = match H {
+        0 => (sx, cx),
+        1 => (sy, cy),
+        _ => (sz, cz),
+    };
+    // (Loops, not closures: a closure that is not inlined would lose the target features.)
+    let mut f = [sx; 5];
+    for k in 0..K {
+        f[0][k] = s.fma(p.a, sz[k], s.mul(p.c, cy[k]));
+        f[1][k] = s.fma(p.b, sx[k], s.mul(p.a, cz[k]));
+        f[2][k] = s.fma(p.c, sy[k], s.mul(p.b, cx[k]));
+        f[3][k] = s.mul(p.v, ct[k]);
+        f[4][k] = s.mul(p.v, st[k]);
+    }
+    f
+}
+
+/// `fma(h, f, u)` component-wise.
+#[inline(always)]
+fn axpy<S: Simd, const K: usize>(
+    s: S,
+    h: S::V,
+    f: &States<S::V, K>,
+    u: &States<S::V, K>,
+) -> States<S::V, K> {
+    let mut out = *u;
+    for c in 0..5 {
+        for k in 0..K {
+            out[c][k] = s.fma(h, f[c][k], u[c][k]);
+        }
+    }
+    out
+}
+
+/// One step of integrator `I` with heading `H` on `K` vectors of states.
+#[inline(always)]
+pub(crate) fn step<S: Simd, const I: u8, const H: usize, const K: usize>(
+    s: S,
+    p: &Coeffs<S::V>,
+    u: &mut States<S::V, K>,
+) {
+    match I {
+        HEUN => {
+            let f = rhs::<S, H, K>(s, p, u);
+            let g = rhs::<S, H, K>(s, p, &axpy(s, p.h, &f, u));
+            for c in 0..5 {
+                for k in 0..K {
+                    u[c][k] = s.fma(p.h2, s.add(f[c][k], g[c][k]), u[c][k]);
+                }
+            }
+        }
+        RK4 => {
+            let k1 = rhs::<S, H, K>(s, p, u);
+            let k2 = rhs::<S, H, K>(s, p, &axpy(s, p.h2, &k1, u));
+            let k3 = rhs::<S, H, K>(s, p, &axpy(s, p.h2, &k2, u));
+            let k4 = rhs::<S, H, K>(s, p, &axpy(s, p.h, &k3, u));
+            for c in 0..5 {
+                for k in 0..K {
+                    let sum = s.fma(p.two, s.add(k2[c][k], k3[c][k]), s.add(k1[c][k], k4[c][k]));
+                    u[c][k] = s.fma(p.h6, sum, u[c][k]);
+                }
+            }
+        }
+        _ => {
+            let f = rhs::<S, H, K>(s, p, u);
+            *u = axpy(s, p.h, &f, u);
+        }
+    }
+}
+
+/// Integrates `init.len()` trajectories (a multiple of `S::LANES`, at most [`super::LANES`])
+/// for `n` steps, writing the positions lane-major: `xt[l · stride + i]`, `yt[l · stride + i]` for
+/// lane `l` and step `i`, and the same rounded to f32 into `xt32`, `yt32` unless they are empty.
+/// `stride` must be a multiple of 8 and at least `n + 1`; the rows from `n + 1` to the next
+/// multiple of `S::LANES` are overwritten with unspecified values.
+///
+/// The positions of `S::LANES` steps are collected in a small tile (across the lanes, as the
+/// integrator produces them) and transposed into the lane-major rows.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn integrate_block<S: Simd, const I: u8, const H: usize>(
+    s: S,
+    p: &Params,
+    init: &[[f64; 5]; super::LANES],
+    n: usize,
+    xt: &mut [f64],
+    yt: &mut [f64],
+    xt32: &mut [f32],
+    yt32: &mut [f32],
+    stride: usize,
+) {
+    // All the block's vectors advance together (K = LANES / S::LANES, a constant per path).
+    match S::LANES {
+        8 => integrate_k::<S, I, H, 2>(s, p, init, n, xt, yt, xt32, yt32, stride),
+        4 => integrate_k::<S, I, H, 4>(s, p, init, n, xt, yt, xt32, yt32, stride),
+        _ => {
+            assert_eq!(S::LANES, 1);
+            integrate_k::<S, I, H, { super::LANES }>(s, p, init, n, xt, yt, xt32, yt32, stride)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
+    s: S,
+    p: &Params,
+    init: &[[f64; 5]; super::LANES],
+    n: usize,
+    xt: &mut [f64],
+    yt: &mut [f64],
+    xt32: &mut [f32],
+    yt32: &mut [f32],
+    stride: usize,
+) {
+    const M: usize = super::LANES;
+    let l = S::LANES;
+    assert_eq!(K * l, M);
+    assert!(stride.is_multiple_of(8) && stride > n);
+    assert!(xt.len() >= M * stride && yt.len() >= M * stride);
+    let f32s = !xt32.is_empty();
+    assert!(!f32s || (xt32.len() >= M * stride && yt32.len() >= M * stride));
+    let co = Coeffs::new(s, p);
+    let mut u: States<S::V, K> = [[s.splat(0.0); K]; 5];
+    for (c, uc) in u.iter_mut().enumerate() {
+        let mut col = [0.0; M];
+        for (j, v) in init.iter().enumerate() {
+            col[j] = v[c];
+        }
+        for (k, uck) in uc.iter_mut().enumerate() {
+            *uck = s.load(&col[k * l..]);
+        }
+    }
+    // Tile rows of M lanes; row `i % l` holds step `i`.
+    let mut tx = [0.0; 8 * M];
+    let mut ty = [0.0; 8 * M];
+    for (j, v) in init.iter().enumerate() {
+        tx[j] = v[3];
+        ty[j] = v[4];
+    }
+    for i in 0..=n {
+        let slot = i % l;
+        if i > 0 {
+            step::<S, I, H, K>(s, &co, &mut u);
+            for k in 0..K {
+                s.store(u[3][k], &mut tx[slot * M + k * l..]);
+                s.store(u[4][k], &mut ty[slot * M + k * l..]);
+            }
+        }
+        if slot == l - 1 || i == n {
+            let row = i - slot;
+            for k in 0..K {
+                let lanes = k * l * stride + row;
+                let (x32, y32): (&mut [f32], &mut [f32]) = if f32s {
+                    (&mut xt32[lanes..], &mut yt32[lanes..])
+                } else {
+                    (&mut [], &mut [])
+                };
+                s.transpose(&tx[k * l..], M, &mut xt[lanes..], x32, stride);
+                s.transpose(&ty[k * l..], M, &mut yt[lanes..], y32, stride);
+            }
+        }
+    }
+}
+
+/// One trajectory in lane 0 of a vector (all lanes compute the same): calls `visit(i, state)` for
+/// the start and each of `n` steps.
+#[inline(always)]
+pub(crate) fn single<S: Simd, const I: u8, const H: usize>(
+    s: S,
+    p: &Params,
+    init: [f64; 5],
+    n: usize,
+    visit: &mut impl FnMut(usize, &[f64; 5]),
+) {
+    let co = Coeffs::new(s, p);
+    let mut u: States<S::V, 1> = [[s.splat(0.0)]; 5];
+    for c in 0..5 {
+        u[c][0] = s.splat(init[c]);
+    }
+    visit(0, &init);
+    let mut out = init;
+    for i in 1..=n {
+        step::<S, I, H, 1>(s, &co, &mut u);
+        for c in 0..5 {
+            out[c] = s.first(u[c][0]);
+        }
+        visit(i, &out);
+    }
+}
+
+/// One step of one state.
+#[inline(always)]
+pub(crate) fn advance<S: Simd, const I: u8, const H: usize>(s: S, p: &Params, u: &mut [f64; 5]) {
+    let co = Coeffs::new(s, p);
+    let mut v: States<S::V, 1> = [[s.splat(0.0)]; 5];
+    for c in 0..5 {
+        v[c][0] = s.splat(u[c]);
+    }
+    step::<S, I, H, 1>(s, &co, &mut v);
+    for c in 0..5 {
+        u[c] = s.first(v[c][0]);
+    }
+}
