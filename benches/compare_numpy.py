@@ -60,8 +60,9 @@ def numpy_algorithm1(starts, horizons, threshold, w=20.0, h=20.0, cell=1.0, chun
             mapped = np.where(span > 0, mapped, np.array([w, h])[:, None] / 2.0)
             ix = np.minimum((mapped[:, 0] / cell).astype(np.int64), nx - 1)
             iy = np.minimum((mapped[:, 1] / cell).astype(np.int64), ny - 1)
-            idx = np.sort(iy * nx + ix, axis=0)
-            cov = ((np.diff(idx, axis=0) != 0).sum(axis=0) + 1) / (nx * ny)
+            seen = np.zeros((k, nx * ny), dtype=bool)
+            seen[np.arange(k)[None, :], iy * nx + ix] = True
+            cov = seen.sum(axis=1) / (nx * ny)
             if j == 0:
                 keep = cov >= threshold
             for q in np.flatnonzero(keep):
