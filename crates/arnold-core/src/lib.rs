@@ -8,6 +8,7 @@
 //! - [`contraction`]: Eqs. 13–20;
 //! - [`candidates`]: Algorithm 1;
 //! - [`planner`]: section 6;
+//! - [`greedy`]: coverage-aware selection of the next candidate (beyond the paper);
 //! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
 //! - [`lyapunov`]: the exponents of §2.
 
@@ -16,6 +17,7 @@ pub mod contraction;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod greedy;
 pub mod integrate;
 pub mod lyapunov;
 pub mod mirror;
@@ -27,8 +29,9 @@ pub use contraction::{contract, Contracted};
 pub use control::Control;
 pub use dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
 pub use error::{Error, Result};
+pub use greedy::{GreedyOptions, Scoring, Selection};
 pub use integrate::{Integrator, Mode, Rhs};
 pub use lyapunov::{lyapunov_exponents, LyapunovOptions};
 pub use mirror::{mirror_mapping, MirrorMode, MirrorRun};
-pub use planner::{plan, Plan, PlanOptions, Section, StopReason};
+pub use planner::{plan, plan_with, Plan, PlanOptions, Section, StopReason};
 pub use workplace::{Bounds, Grid, Workplace};

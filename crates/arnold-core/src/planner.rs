@@ -1,12 +1,14 @@
 //! The complete-coverage planner (paper §6, SPEC §6): repeatedly take the candidate whose mapped
 //! start is nearest the current end, contract it onto the end, append it, until the target
-//! coverage is reached.
+//! coverage is reached. [`plan_with`] also offers the coverage-aware [`Selection::Greedy`]
+//! (see [`crate::greedy`]) and candidate sets that mix headings.
 
 use crate::candidates::Candidate;
 use crate::contraction::{axis_maps, contract_into};
 use crate::control::Control;
-use crate::dynamics::{Flow, Robot};
+use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::{unit_interval, Error, Result};
+use crate::greedy::{self, Selection};
 use crate::workplace::{Grid, Workplace};
 
 /// Why a plan stopped.
@@ -96,6 +98,11 @@ pub struct Section {
     /// The candidate's raw start and horizon.
     pub start: [f64; 2],
     pub n: usize,
+    /// The heading the candidate was scored (and is regenerated) with.
+    pub heading: Heading,
+    /// Iterations appended: `n`, or fewer when the greedy selection cut the section short (the
+    /// cut point is then the next end).
+    pub used: usize,
     /// The candidate's mapped start (before contraction).
     pub mapped_start: [f64; 2],
     /// The point it was contracted onto (the previous end).
@@ -114,7 +121,7 @@ pub struct Plan {
     pub path: Vec<[f64; 2]>,
     pub sections: Vec<Section>,
     pub coverage: f64,
-    /// Total iterations: the sum of the sections' horizons (`path.len() - 1`).
+    /// Total iterations: the sum of the sections' `used` iterations (`path.len() - 1`).
     pub iterations: usize,
     /// Iteration at which the coverage first reached the target.
     pub reached_at: Option<usize>,
@@ -137,7 +144,7 @@ pub fn path_length(path: &[[f64; 2]]) -> f64 {
 
 /// Index of the unused candidate whose mapped start is nearest `e` (ties: higher coverage, then
 /// lower index).
-fn nearest(cands: &[Candidate], used: &[bool], e: [f64; 2]) -> Option<usize> {
+pub(crate) fn nearest(cands: &[Candidate], used: &[bool], e: [f64; 2]) -> Option<usize> {
     let mut best: Option<(f64, f64, usize)> = None;
     for (i, c) in cands.iter().enumerate() {
         if used[i] {
@@ -157,7 +164,7 @@ fn nearest(cands: &[Candidate], used: &[bool], e: [f64; 2]) -> Option<usize> {
 
 /// Plans a continuous path from `start` with the nearest-candidate rule. Each chosen candidate's
 /// trajectory is regenerated with `robot` (which must be the robot that built `cands`).
-pub fn plan<F: Flow>(
+pub fn plan<F: Flow + Clone>(
     ws: &Workplace,
     robot: &Robot<F>,
     start: [f64; 2],
@@ -165,10 +172,50 @@ pub fn plan<F: Flow>(
     opts: &PlanOptions,
     control: &Control,
 ) -> Result<Plan> {
+    plan_with(
+        ws,
+        robot,
+        start,
+        cands,
+        None,
+        opts,
+        &Selection::Nearest,
+        control,
+    )
+}
+
+/// Plans a continuous path from `start` with the given selection strategy.
+///
+/// `headings[i]`, if given, is the heading record `i` was scored with: its trajectory is
+/// regenerated with `robot` but that heading, so one candidate set may mix headings (the paper's
+/// future work 3). `None` uses `robot.heading` for every record.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_with<F: Flow + Clone>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    start: [f64; 2],
+    cands: &[Candidate],
+    headings: Option<&[Heading]>,
+    opts: &PlanOptions,
+    selection: &Selection,
+    control: &Control,
+) -> Result<Plan> {
     ws.check_inside("start", start)?;
     if cands.is_empty() {
         return Err(Error::EmptyCandidates);
     }
+    if let Some(h) = headings {
+        if h.len() != cands.len() {
+            return Err(Error::invalid(
+                "headings",
+                format!("{} entries", h.len()),
+                format!("one per candidate record ({})", cands.len()),
+            ));
+        }
+    }
+    selection.validate()?;
+    let robots = greedy::Robots::new(robot);
+    let heading_of = |i: usize| headings.map_or(robot.heading, |h| h[i]);
     let mut used = vec![false; cands.len()];
     let mut grid = Grid::new(ws);
     let mut path = vec![start];
@@ -177,6 +224,7 @@ pub fn plan<F: Flow>(
     let mut sections = Vec::new();
     let mut raw = Vec::new();
     let mut iterations = 0usize;
+    let mut scratch = greedy::Scratch::default();
     control.set_total(opts.max_sections as u64);
     let reason = loop {
         if reached_at.is_some() {
@@ -192,29 +240,46 @@ pub fn plan<F: Flow>(
             return Err(Error::Cancelled);
         }
         let e = *path.last().expect("path starts non-empty");
-        let Some(ci) = nearest(cands, &used, e) else {
+        let choice = match selection {
+            Selection::Nearest => nearest(cands, &used, e).map(|ci| (ci, cands[ci].n)),
+            Selection::Greedy(g) => greedy::choose(
+                ws,
+                &robots,
+                cands,
+                &heading_of,
+                &used,
+                &grid,
+                e,
+                g,
+                &mut scratch,
+            ),
+        };
+        let Some((ci, n_used)) = choice else {
             break StopReason::CandidatesExhausted;
         };
         if !opts.allow_reuse {
             used[ci] = true;
         }
         let c = &cands[ci];
-        robot.trajectory_into(c.start, c.n, &mut raw);
+        let heading = heading_of(ci);
+        robots.get(heading).trajectory_into(c.start, c.n, &mut raw);
         let mapped = ws.compress(&raw);
         let maps = axis_maps(ws, mapped[0], e);
         let first_index = path.len() - 1;
         path.pop();
-        contract_into(ws, &mapped, e, &maps, &mut path);
+        contract_into(ws, &mapped[..=n_used], e, &maps, &mut path);
         for (i, &p) in path.iter().enumerate().skip(first_index + 1) {
             if grid.visit(ws, p) && reached_at.is_none() && grid.rate() >= opts.target {
                 reached_at = Some(i);
             }
         }
-        iterations += c.n;
+        iterations += n_used;
         sections.push(Section {
             candidate: ci,
             start: c.start,
             n: c.n,
+            heading,
+            used: n_used,
             mapped_start: mapped[0],
             target: e,
             factors: [maps[0].factor, maps[1].factor],

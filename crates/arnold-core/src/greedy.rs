@@ -1,0 +1,799 @@
+//! Coverage-aware candidate selection: look at the `k` candidates whose mapped start is nearest the
+//! current end, contract each onto it, and take the one that adds the most new cells per unit of
+//! path length (or per iteration), cut short where its marginal gain falls.
+//!
+//! The cut: along a contracted candidate `q_0 = e, q_1, …, q_n`, let `G(j)` be the cells that
+//! `q_1..=q_j` cover for the first time and `L(j)` the length of `q_0..=q_j`. The section keeps the
+//! prefix `j*` that maximises the average rate `G(j) / L(j)` over `j ≥ min_section`; there the
+//! marginal rate has fallen to the average, and beyond it every further stretch of the candidate
+//! would lower the average. `q_{j*}` is the next end, so the path stays continuous. Cut points
+//! closer than `margin` to a wall are not allowed. Without cutting, `j* = n`.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use rayon::prelude::*;
+
+use crate::candidates::Candidate;
+use crate::contraction::axis_maps;
+use crate::dynamics::{Flow, Heading, Robot};
+use crate::error::{Error, Result};
+use crate::workplace::{Bounds, Grid, Workplace};
+
+/// What a greedy section is scored by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scoring {
+    /// New cells per unit of path length.
+    Length,
+    /// New cells per iteration.
+    Iterations,
+    /// New cells per unit of `length + cost · iterations`: each iteration costs `cost` units of
+    /// length on top of its own length (`cost = 0` is `Length`; large `cost` tends to `Iterations`).
+    /// The default, with `cost = 0.05`.
+    Mixed(f64),
+}
+
+impl Scoring {
+    /// Parses `"length"`, `"iterations"` or `"mixed"` (with the iteration cost `cost`).
+    pub fn parse(s: &str, cost: f64) -> Result<Self> {
+        match s {
+            "length" => Ok(Scoring::Length),
+            "iterations" => Ok(Scoring::Iterations),
+            "mixed" => {
+                if cost.is_finite() && cost >= 0.0 {
+                    Ok(Scoring::Mixed(cost))
+                } else {
+                    Err(Error::invalid(
+                        "iteration_cost",
+                        cost,
+                        "a finite number >= 0",
+                    ))
+                }
+            }
+            _ => Err(Error::invalid(
+                "scoring",
+                format!("{s:?}"),
+                "one of \"length\", \"iterations\", \"mixed\"",
+            )),
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Scoring::Length => "length",
+            Scoring::Iterations => "iterations",
+            Scoring::Mixed(_) => "mixed",
+        }
+    }
+}
+
+/// Settings of the greedy selection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GreedyOptions {
+    /// How many of the nearest unused candidates are evaluated per section.
+    pub k: usize,
+    /// The shortest section kept when cutting, in iterations (a candidate with fewer iterations
+    /// is kept whole).
+    pub min_section: usize,
+    pub scoring: Scoring,
+    /// Whether a section may be cut short.
+    pub cut: bool,
+    /// A cut point must lie at least this far (length units) from every wall. An end on a wall
+    /// would make the next contraction collapse that axis (SPEC §4: `e == 0 < s` maps the whole
+    /// trajectory onto the wall), and the planner could stall there.
+    pub margin: f64,
+}
+
+impl Default for GreedyOptions {
+    fn default() -> Self {
+        GreedyOptions {
+            k: 400,
+            min_section: 10,
+            scoring: Scoring::Mixed(0.05),
+            cut: true,
+            margin: 0.5,
+        }
+    }
+}
+
+impl GreedyOptions {
+    pub fn validate(&self) -> Result<()> {
+        if self.k < 1 {
+            return Err(Error::invalid("k", self.k, "an integer >= 1"));
+        }
+        if self.min_section < 1 {
+            return Err(Error::invalid(
+                "min_section",
+                self.min_section,
+                "an integer >= 1",
+            ));
+        }
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return Err(Error::invalid(
+                "margin",
+                self.margin,
+                "a finite number >= 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// How the planner picks the next candidate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Selection {
+    /// The paper's rule: the unused candidate whose mapped start is nearest the end, appended whole.
+    Nearest,
+    /// Coverage-aware: see the module documentation.
+    Greedy(GreedyOptions),
+}
+
+impl Selection {
+    /// Parses `"nearest"` or `"greedy"` (with `greedy`), validated.
+    pub fn parse(name: &str, greedy: GreedyOptions) -> Result<Self> {
+        let s = match name {
+            "nearest" => Selection::Nearest,
+            "greedy" => Selection::Greedy(greedy),
+            _ => {
+                return Err(Error::invalid(
+                    "selection",
+                    format!("{name:?}"),
+                    "one of \"nearest\", \"greedy\"",
+                ))
+            }
+        };
+        s.validate()?;
+        Ok(s)
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Selection::Nearest => Ok(()),
+            Selection::Greedy(g) => g.validate(),
+        }
+    }
+
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Selection::Nearest => "nearest",
+            Selection::Greedy(_) => "greedy",
+        }
+    }
+}
+
+/// One robot per heading variable, all otherwise equal to a base robot: the planner regenerates
+/// each record with the heading that scored it.
+#[derive(Debug, Clone)]
+pub struct Robots<F: Flow> {
+    by_heading: [Robot<F>; 3],
+}
+
+impl<F: Flow + Clone> Robots<F> {
+    pub fn new(base: &Robot<F>) -> Self {
+        let with = |heading| Robot {
+            heading,
+            ..base.clone()
+        };
+        Robots {
+            by_heading: [with(Heading::X), with(Heading::Y), with(Heading::Z)],
+        }
+    }
+}
+
+impl<F: Flow> Robots<F> {
+    pub fn get(&self, heading: Heading) -> &Robot<F> {
+        &self.by_heading[heading.index()]
+    }
+}
+
+/// Buffers reused between sections.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    near: Vec<usize>,
+}
+
+/// A candidate in the `k`-nearest heap: ordered by distance, then higher coverage, then index
+/// (the planner's tie rule), so the heap's top is the worst kept.
+#[derive(Debug, Clone, Copy)]
+struct Near {
+    d: f64,
+    coverage: f64,
+    index: usize,
+}
+
+impl Ord for Near {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.d
+            .total_cmp(&o.d)
+            .then(o.coverage.total_cmp(&self.coverage))
+            .then(self.index.cmp(&o.index))
+    }
+}
+impl PartialOrd for Near {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl PartialEq for Near {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Near {}
+
+/// Indices of the `k` unused candidates whose mapped start is nearest `e`, nearest first (ties:
+/// higher coverage, then lower index), into `out`.
+pub fn k_nearest(cands: &[Candidate], used: &[bool], e: [f64; 2], k: usize, out: &mut Vec<usize>) {
+    let mut heap: BinaryHeap<Near> = BinaryHeap::with_capacity(k + 1);
+    for (index, c) in cands.iter().enumerate() {
+        if used[index] {
+            continue;
+        }
+        let d = (c.mapped_start[0] - e[0]).powi(2) + (c.mapped_start[1] - e[1]).powi(2);
+        let item = Near {
+            d,
+            coverage: c.coverage,
+            index,
+        };
+        if heap.len() < k {
+            heap.push(item);
+        } else if item < *heap.peek().expect("k >= 1") {
+            heap.pop();
+            heap.push(item);
+        }
+    }
+    out.clear();
+    out.extend(heap.into_sorted_vec().into_iter().map(|x| x.index));
+}
+
+/// The evaluation of one candidate contracted onto the current end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// Iterations kept (the cut point).
+    pub used: usize,
+    /// New cells the kept prefix covers.
+    pub gain: usize,
+    /// Its length.
+    pub length: f64,
+    /// `gain` per unit of the scoring's cost.
+    pub score: f64,
+    /// For a transit (when nothing near adds a cell): the smallest distance, in cells, from an
+    /// allowed cut point to an uncovered cell, and the cut point reaching it.
+    pub reach: Option<(u32, usize)>,
+}
+
+/// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` against the
+/// covered cells of `grid`; `seen` is a scratch grid. See the module documentation for the cut.
+/// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_to_free`])
+/// it also finds the allowed cut point nearest an uncovered cell.
+pub fn evaluate(
+    ws: &Workplace,
+    mapped: impl Iterator<Item = [f64; 2]>,
+    e: [f64; 2],
+    grid: &Grid,
+    seen: &mut Grid,
+    dist: Option<&[u32]>,
+    opts: &GreedyOptions,
+) -> Evaluation {
+    let mut mapped = mapped;
+    let mut best = Evaluation {
+        used: 0,
+        gain: 0,
+        length: 0.0,
+        score: 0.0,
+        reach: None,
+    };
+    let Some(first) = mapped.next() else {
+        return best;
+    };
+    let maps = axis_maps(ws, first, e);
+    let (w, h) = (ws.width(), ws.height());
+    seen.clear();
+    let (mut gain, mut length, mut prev) = (0usize, 0.0f64, e);
+    let (mut have_best, mut reach) = (false, None::<(u32, usize)>);
+    let mut last = best;
+    for (j, p) in mapped.enumerate() {
+        let j = j + 1;
+        let q = [maps[0].apply(p[0], w), maps[1].apply(p[1], h)];
+        length += (q[0] - prev[0]).hypot(q[1] - prev[1]);
+        prev = q;
+        let cell = ws.cell_index(q);
+        if let Some(i) = cell {
+            if !grid.is_covered(i) && seen.visit_index(i) {
+                gain += 1;
+            }
+        }
+        let denom = match opts.scoring {
+            Scoring::Length => length,
+            Scoring::Iterations => j as f64,
+            Scoring::Mixed(cost) => length + cost * j as f64,
+        };
+        last = Evaluation {
+            used: j,
+            gain,
+            length,
+            score: if denom > 0.0 {
+                gain as f64 / denom
+            } else {
+                0.0
+            },
+            reach: None,
+        };
+        let inside = q[0] >= opts.margin
+            && q[0] <= w - opts.margin
+            && q[1] >= opts.margin
+            && q[1] <= h - opts.margin;
+        if opts.cut && j >= opts.min_section && inside {
+            if !have_best || last.score > best.score {
+                best = last;
+                have_best = true;
+            }
+            if let (Some(d), Some(i)) = (dist, cell) {
+                if reach.is_none_or(|(r, _)| d[i] < r) {
+                    reach = Some((d[i], j));
+                }
+            }
+        }
+    }
+    if !have_best {
+        // Uncut, or shorter than min_section: the whole candidate.
+        best = last;
+        if let (Some(d), Some(i)) = (dist, ws.cell_index(prev)) {
+            reach = Some((d[i], last.used));
+        }
+    }
+    best.reach = reach;
+    best
+}
+
+/// Per cell, the distance (in cells, 8-neighbour steps, i.e. Chebyshev) to the nearest uncovered
+/// cell of `grid`; `u32::MAX` everywhere if every cell is covered.
+pub fn distance_to_free(ws: &Workplace, grid: &Grid) -> Vec<u32> {
+    let (nx, ny) = (ws.nx(), ws.ny());
+    let mut dist = vec![u32::MAX; nx * ny];
+    let mut queue = std::collections::VecDeque::new();
+    for (i, d) in dist.iter_mut().enumerate() {
+        if !grid.is_covered(i) {
+            *d = 0;
+            queue.push_back(i);
+        }
+    }
+    while let Some(i) = queue.pop_front() {
+        let (ix, iy) = (i % nx, i / nx);
+        for jy in iy.saturating_sub(1)..=(iy + 1).min(ny - 1) {
+            for jx in ix.saturating_sub(1)..=(ix + 1).min(nx - 1) {
+                let j = jy * nx + jx;
+                if dist[j] == u32::MAX {
+                    dist[j] = dist[i] + 1;
+                    queue.push_back(j);
+                }
+            }
+        }
+    }
+    dist
+}
+
+/// Evaluates the candidates `idx` in parallel (the output order is `idx`'s, whatever the threads).
+#[allow(clippy::too_many_arguments)]
+fn evaluate_all<F: Flow>(
+    ws: &Workplace,
+    robots: &Robots<F>,
+    cands: &[Candidate],
+    heading_of: &(dyn Fn(usize) -> Heading + Sync),
+    idx: &[usize],
+    grid: &Grid,
+    e: [f64; 2],
+    dist: Option<&[u32]>,
+    opts: &GreedyOptions,
+) -> Vec<Evaluation> {
+    idx.par_iter()
+        .map_init(
+            || (Vec::new(), Grid::new(ws)),
+            |(traj, seen), &ci| {
+                let c = &cands[ci];
+                robots
+                    .get(heading_of(ci))
+                    .trajectory_into(c.start, c.n, traj);
+                let b = Bounds::of(traj);
+                let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
+                evaluate(ws, mapped, e, grid, seen, dist, opts)
+            },
+        )
+        .collect()
+}
+
+/// The greedy choice at end `e`: `(candidate index, iterations to keep)`, or `None` when no
+/// unused candidate is left.
+///
+/// If no candidate among the `k` nearest adds a cell, the section is a transit: the candidate
+/// (cut where allowed) whose end comes nearest an uncovered cell, if nearer than `e` is; failing
+/// that, `k` is doubled and the search repeated. If no unused candidate helps, the nearest is
+/// taken whole.
+#[allow(clippy::too_many_arguments)]
+pub fn choose<F: Flow>(
+    ws: &Workplace,
+    robots: &Robots<F>,
+    cands: &[Candidate],
+    heading_of: &(dyn Fn(usize) -> Heading + Sync),
+    used: &[bool],
+    grid: &Grid,
+    e: [f64; 2],
+    opts: &GreedyOptions,
+    scratch: &mut Scratch,
+) -> Option<(usize, usize)> {
+    let mut k = opts.k;
+    let mut from = 0usize;
+    let mut dist: Option<Vec<u32>> = None;
+    loop {
+        k_nearest(cands, used, e, k, &mut scratch.near);
+        let near = &scratch.near;
+        let first = *near.first()?;
+        let evals = evaluate_all(
+            ws,
+            robots,
+            cands,
+            heading_of,
+            &near[from..],
+            grid,
+            e,
+            dist.as_deref(),
+            opts,
+        );
+        let mut best: Option<(usize, Evaluation)> = None;
+        for (&ci, ev) in near[from..].iter().zip(&evals) {
+            if ev.gain > 0 && best.is_none_or(|(_, b)| ev.score > b.score) {
+                best = Some((ci, *ev));
+            }
+        }
+        if let Some((ci, ev)) = best {
+            return Some((ci, ev.used));
+        }
+        match &dist {
+            None => {
+                // Nothing near adds a cell: score the same candidates again as transits.
+                dist = Some(distance_to_free(ws, grid));
+                continue;
+            }
+            Some(d) => {
+                let here = ws.cell_index(e).map_or(u32::MAX, |i| d[i]);
+                let mut transit: Option<(u32, usize, usize)> = None;
+                for (&ci, ev) in near[from..].iter().zip(&evals) {
+                    if let Some((r, j)) = ev.reach {
+                        if r < here && transit.is_none_or(|(tr, _, _)| r < tr) {
+                            transit = Some((r, ci, j));
+                        }
+                    }
+                }
+                if let Some((_, ci, j)) = transit {
+                    return Some((ci, j));
+                }
+            }
+        }
+        if near.len() < k {
+            // Every unused candidate was scored and none helps.
+            return Some((first, cands[first].n));
+        }
+        from = near.len();
+        k = k.saturating_mul(2);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::candidates::{build_candidates, Search};
+    use crate::control::Control;
+    use crate::planner::{plan, plan_with, PlanOptions};
+
+    fn line() -> Vec<[f64; 2]> {
+        vec![[0.5, 0.5], [1.5, 0.5], [2.5, 0.5], [3.5, 0.5]]
+    }
+
+    fn opts(scoring: Scoring, min_section: usize, cut: bool, margin: f64) -> GreedyOptions {
+        GreedyOptions {
+            k: 10,
+            min_section,
+            scoring,
+            cut,
+            margin,
+        }
+    }
+
+    /// A 4 × 1 strip with the first `covered` cells covered.
+    fn strip(covered: usize) -> (Workplace, Grid, Grid) {
+        let ws = Workplace::new(4.0, 1.0, 1.0).unwrap();
+        let mut grid = Grid::new(&ws);
+        for i in 0..covered {
+            grid.visit_index(i);
+        }
+        let seen = Grid::new(&ws);
+        (ws, grid, seen)
+    }
+
+    /// [`evaluate`] of the straight line `line()` from (0.5, 0.5) on `strip(covered)`.
+    fn eval_line(covered: usize, o: &GreedyOptions) -> Evaluation {
+        let (ws, grid, mut seen) = strip(covered);
+        evaluate(
+            &ws,
+            line().into_iter(),
+            [0.5, 0.5],
+            &grid,
+            &mut seen,
+            None,
+            o,
+        )
+    }
+
+    #[test]
+    fn evaluate_keeps_the_prefix_with_the_best_rate() {
+        // Cells 0 and 1 covered: G(j) = 0, 1, 2 and L(j) = 1, 2, 3 → rates 0, 1/2, 2/3.
+        let o = opts(Scoring::Length, 1, true, 0.0);
+        let ev = eval_line(2, &o);
+        assert_eq!((ev.used, ev.gain), (3, 2));
+        assert!((ev.length - 3.0).abs() < 1e-12);
+        assert!((ev.score - 2.0 / 3.0).abs() < 1e-12);
+        // Only cell 0 covered: rates 1, 1, 1; the earliest best is kept.
+        let ev = eval_line(1, &o);
+        assert_eq!((ev.used, ev.gain), (1, 1));
+        // min_section 2: the best allowed prefix is j = 2.
+        let ev = eval_line(1, &opts(Scoring::Length, 2, true, 0.0));
+        assert_eq!((ev.used, ev.gain), (2, 2));
+    }
+
+    #[test]
+    fn evaluate_scorings_and_whole_sections() {
+        // Mixed(1): cost L + j = 2j → rates 0, 1/4, 1/3.
+        let ev = eval_line(2, &opts(Scoring::Mixed(1.0), 1, true, 0.0));
+        assert_eq!(ev.used, 3);
+        assert!((ev.score - 1.0 / 3.0).abs() < 1e-12);
+        let ev = eval_line(2, &opts(Scoring::Iterations, 1, true, 0.0));
+        assert!((ev.score - 2.0 / 3.0).abs() < 1e-12);
+        // No cut, or no cut point far enough from the walls (y = 0.5 < 0.6): the whole candidate.
+        for o in [
+            opts(Scoring::Length, 1, false, 0.0),
+            opts(Scoring::Length, 1, true, 0.6),
+        ] {
+            let ev = eval_line(1, &o);
+            assert_eq!((ev.used, ev.gain), (3, 3));
+        }
+    }
+
+    #[test]
+    fn evaluate_counts_a_cell_once_and_finds_the_reach() {
+        let (ws, grid, mut seen) = strip(1);
+        let back = vec![[0.5, 0.5], [1.5, 0.5], [1.6, 0.5], [0.5, 0.5], [2.5, 0.5]];
+        let dist = [0, 1, 2, 3];
+        let o = opts(Scoring::Iterations, 1, true, 0.0);
+        let ev = evaluate(
+            &ws,
+            back.into_iter(),
+            [0.5, 0.5],
+            &grid,
+            &mut seen,
+            Some(&dist),
+            &o,
+        );
+        // Gains 1, 1, 1, 2 over j = 1..=4: best rate 1 at j = 1; the cut nearest a free cell
+        // (distance 0) is j = 3, back in cell 0.
+        assert_eq!((ev.used, ev.gain), (1, 1));
+        assert_eq!(ev.reach, Some((0, 3)));
+    }
+
+    #[test]
+    fn distance_to_free_is_chebyshev() {
+        let ws = Workplace::new(3.0, 3.0, 1.0).unwrap();
+        let mut grid = Grid::new(&ws);
+        for i in 0..9 {
+            if i != 0 {
+                grid.visit_index(i);
+            }
+        }
+        assert_eq!(
+            distance_to_free(&ws, &grid),
+            vec![0, 1, 2, 1, 1, 2, 2, 2, 2]
+        );
+        grid.visit_index(0);
+        assert!(distance_to_free(&ws, &grid).iter().all(|&d| d == u32::MAX));
+    }
+
+    #[test]
+    fn k_nearest_orders_by_distance_then_coverage_then_index() {
+        let c = |x: f64, coverage: f64| Candidate {
+            start: [0.0, 0.0],
+            n: 1,
+            mapped_start: [x, 0.0],
+            mapped_end: [0.0, 0.0],
+            coverage,
+        };
+        let cands = [
+            c(3.0, 0.5),
+            c(1.0, 0.4),
+            c(1.0, 0.6),
+            c(2.0, 0.5),
+            c(1.0, 0.6),
+        ];
+        let mut out = Vec::new();
+        k_nearest(&cands, &[false; 5], [0.0, 0.0], 4, &mut out);
+        assert_eq!(out, vec![2, 4, 1, 3]);
+        let used = [false, false, true, false, false];
+        k_nearest(&cands, &used, [0.0, 0.0], 10, &mut out);
+        assert_eq!(out, vec![4, 1, 3, 0]);
+    }
+
+    #[test]
+    fn options_are_validated() {
+        assert!(Scoring::parse("mixed", -1.0).is_err());
+        assert!(Scoring::parse("area", 0.0).is_err());
+        assert_eq!(Scoring::parse("mixed", 0.5).unwrap(), Scoring::Mixed(0.5));
+        let bad = [
+            GreedyOptions {
+                k: 0,
+                ..GreedyOptions::default()
+            },
+            GreedyOptions {
+                min_section: 0,
+                ..GreedyOptions::default()
+            },
+            GreedyOptions {
+                margin: f64::NAN,
+                ..GreedyOptions::default()
+            },
+        ];
+        for o in bad {
+            assert!(Selection::parse("greedy", o).is_err());
+            assert!(Selection::parse("nearest", o).is_ok());
+        }
+        assert!(Selection::parse("best", GreedyOptions::default()).is_err());
+    }
+
+    /// A small mixed-heading candidate set on the paper's workplace.
+    fn setup() -> (Workplace, Robot, Vec<Candidate>, Vec<Heading>) {
+        let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
+        let robot = Robot::default();
+        let starts: Vec<[f64; 2]> = (0..11)
+            .flat_map(|i| (0..11).map(move |j| [i as f64, j as f64]))
+            .collect();
+        let search = Search::new(vec![100, 200, 300], 0.0).unwrap();
+        let (mut cands, mut heads) = (Vec::new(), Vec::new());
+        for h in [Heading::Z, Heading::X] {
+            let r = Robot {
+                heading: h,
+                ..robot.clone()
+            };
+            let c = build_candidates(&r, &ws, &starts, &search, Some(1), &Control::new()).unwrap();
+            heads.extend(std::iter::repeat_n(h, c.len()));
+            cands.extend(c);
+        }
+        (ws, robot, cands, heads)
+    }
+
+    /// Plans on the set of [`setup`] from `start` to `target` with `sel`.
+    fn run(
+        start: [f64; 2],
+        target: f64,
+        heads: Option<&[Heading]>,
+        sel: &Selection,
+    ) -> Result<crate::planner::Plan> {
+        let (ws, robot, cands, _) = setup();
+        let opts = PlanOptions::new(target, 200, 100_000, false).unwrap();
+        plan_with(
+            &ws,
+            &robot,
+            start,
+            &cands,
+            heads,
+            &opts,
+            sel,
+            &Control::new(),
+        )
+    }
+
+    fn greedy(k: usize) -> Selection {
+        Selection::Greedy(GreedyOptions {
+            k,
+            ..GreedyOptions::default()
+        })
+    }
+
+    #[test]
+    fn greedy_plans_are_continuous_inside_and_join_exactly() {
+        let (ws, robot, _, heads) = setup();
+        let p = run([10.0, 10.0], 0.8, Some(&heads), &greedy(60)).unwrap();
+        assert!(p.reached_at.is_some(), "{:?}", p.reason);
+        assert_eq!(p.path[0], [10.0, 10.0]);
+        assert!(p.path.iter().all(|&q| ws.contains(q)));
+        assert_eq!(p.iterations + 1, p.path.len());
+        assert_eq!(
+            p.sections.iter().map(|s| s.used).sum::<usize>(),
+            p.iterations
+        );
+        assert!(
+            p.sections.iter().any(|s| s.used < s.n),
+            "no section was cut"
+        );
+        let mut prev_cov = 0.0;
+        for (k, s) in p.sections.iter().enumerate() {
+            // Joins are exact: the section starts on the previous end, bit for bit.
+            assert_eq!(p.path[s.first_index], s.target);
+            let end = s.first_index + s.used;
+            if let Some(next) = p.sections.get(k + 1) {
+                assert_eq!(next.first_index, end);
+                assert_eq!(next.target, p.path[end]);
+                // A cut end keeps its distance from the walls.
+                if s.used < s.n {
+                    let q = p.path[end];
+                    assert!(q[0] >= 0.5 && q[0] <= 19.5 && q[1] >= 0.5 && q[1] <= 19.5);
+                }
+            }
+            assert!(s.coverage_after >= prev_cov);
+            prev_cov = s.coverage_after;
+            // The section is the record regenerated with its own heading, Mapped and contracted.
+            assert_eq!(s.heading, heads[s.candidate]);
+            let r = Robot {
+                heading: s.heading,
+                ..robot.clone()
+            };
+            let raw = r.trajectory(s.start, s.n);
+            let mapped = ws.compress(&raw);
+            let maps = axis_maps(&ws, mapped[0], s.target);
+            let mut expect = Vec::new();
+            crate::contraction::contract_into(
+                &ws,
+                &mapped[..=s.used],
+                s.target,
+                &maps,
+                &mut expect,
+            );
+            assert_eq!(&p.path[s.first_index..=end], &expect[..]);
+            // Continuity: each step is at most the robot's step v·h, stretched by the Map and
+            // shrunk by the contraction, per axis.
+            let b = Bounds::of(&raw);
+            let vh = robot.speed * robot.step;
+            let lim = [
+                s.factors[0] * vh * 20.0 / (b.max[0] - b.min[0]) + 1e-9,
+                s.factors[1] * vh * 20.0 / (b.max[1] - b.min[1]) + 1e-9,
+            ];
+            for w in p.path[s.first_index..=end].windows(2) {
+                assert!((w[1][0] - w[0][0]).abs() <= lim[0]);
+                assert!((w[1][1] - w[0][1]).abs() <= lim[1]);
+            }
+        }
+        assert_eq!(prev_cov, p.coverage);
+        // The coverage curve of the path never decreases.
+        let curve = ws.coverage_curve(&p.path);
+        assert!(curve.windows(2).all(|w| w[1] >= w[0]));
+        assert_eq!(*curve.last().unwrap(), p.coverage);
+    }
+
+    #[test]
+    fn nearest_through_plan_with_is_the_paper_planner() {
+        let (ws, robot, cands, _) = setup();
+        let opts = PlanOptions::new(0.6, 200, 100_000, false).unwrap();
+        let a = plan(&ws, &robot, [10.0, 10.0], &cands, &opts, &Control::new()).unwrap();
+        let heads = vec![robot.heading; cands.len()];
+        let b = run([10.0, 10.0], 0.6, Some(&heads), &Selection::Nearest).unwrap();
+        assert_eq!(a, b);
+        assert!(a.sections.iter().all(|s| s.used == s.n));
+    }
+
+    #[test]
+    fn headings_must_match_the_records() {
+        let r = run([10.0, 10.0], 0.9, Some(&[Heading::Z; 3]), &greedy(10));
+        assert!(matches!(
+            r,
+            Err(Error::InvalidParameter {
+                name: "headings",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn a_start_on_a_wall_does_not_stall_the_greedy_planner() {
+        // From a corner every nearby contraction collapses both axes; the transit and the
+        // doubling of k must still find a way out.
+        let (_, _, _, heads) = setup();
+        let p = run([20.0, 20.0], 0.5, Some(&heads), &greedy(20)).unwrap();
+        assert!(p.reached_at.is_some(), "{:?} at {}", p.reason, p.coverage);
+    }
+}
