@@ -8,11 +8,12 @@ use std::time::Duration;
 
 use arnold_core as core;
 use core::{
-    candidates::Search, Arnold, ArnoldState, Candidate, Control, Heading, Integrator, MirrorMode,
-    Mode, PlanOptions, Robot, Workplace,
+    candidates::Search, Arnold, ArnoldState, Candidate, Control, GreedyOptions, Heading,
+    Integrator, MirrorMode, Mode, PlanOptions, Robot, Scoring, Selection, Workplace,
 };
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
@@ -368,10 +369,33 @@ fn candidates_dict<'py>(py: Python<'py>, cands: &[Candidate]) -> PyResult<Bound<
     Ok(d)
 }
 
-/// The nearest-candidate planner of §6. Returns a dict (path, sections as arrays, coverage, …).
+/// Counts as an int64 array.
+fn ints<'py>(py: Python<'py>, it: impl Iterator<Item = usize>) -> Bound<'py, PyArray1<i64>> {
+    it.map(|x| x as i64).collect::<Vec<_>>().into_pyarray(py)
+}
+
+/// Heading codes of the bindings: 0 = x, 1 = y, 2 = z (the Python layer converts).
+fn heading_from_code(code: u8) -> core::Result<Heading> {
+    match code {
+        0 => Ok(Heading::X),
+        1 => Ok(Heading::Y),
+        2 => Ok(Heading::Z),
+        _ => Err(core::Error::invalid(
+            "headings[]",
+            code,
+            "0 (x), 1 (y) or 2 (z)",
+        )),
+    }
+}
+
+/// The planner of §6 with the selection strategy `selection` ("nearest": the paper's; "greedy":
+/// coverage-aware). `headings` (uint8 codes, one per record) regenerates each record with its own
+/// heading. Returns a dict (path, sections as arrays, coverage, …).
 #[pyfunction]
 #[pyo3(signature = (ws, robot, start, starts, horizons, mapped_starts, mapped_ends, cand_coverage,
-                    target, max_sections, max_iterations, allow_reuse, progress = None))]
+                    target, max_sections, max_iterations, allow_reuse, progress = None,
+                    headings = None, selection = "nearest", k = 400, min_section = 10,
+                    scoring = "mixed", iteration_cost = 0.05, cut = true, margin = 0.5))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -388,9 +412,40 @@ fn plan<'py>(
     max_iterations: usize,
     allow_reuse: bool,
     progress: Option<Py<PyAny>>,
+    headings: Option<PyReadonlyArray1<'py, u8>>,
+    selection: &str,
+    k: usize,
+    min_section: usize,
+    scoring: &str,
+    iteration_cost: f64,
+    cut: bool,
+    margin: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = PlanOptions::new(target, max_sections, max_iterations, allow_reuse)
         .map_err(|e| to_py_err(py, e))?;
+    let sel = Scoring::parse(scoring, iteration_cost)
+        .and_then(|scoring| {
+            let greedy = GreedyOptions {
+                k,
+                min_section,
+                scoring,
+                cut,
+                margin,
+            };
+            Selection::parse(selection, greedy)
+        })
+        .map_err(|e| to_py_err(py, e))?;
+    let heads: Option<Vec<Heading>> = match &headings {
+        None => None,
+        Some(h) => Some(
+            h.as_slice()
+                .map_err(|_| PyTypeError::new_err("headings must be C-contiguous"))?
+                .iter()
+                .map(|&c| heading_from_code(c))
+                .collect::<core::Result<_>>()
+                .map_err(|e| to_py_err(py, e))?,
+        ),
+    };
     let (s, ms, me) = (
         points(&starts, "starts")?,
         points(&mapped_starts, "mapped_starts")?,
@@ -413,7 +468,16 @@ fn plan<'py>(
         .collect();
     let (r, w) = (&robot.inner, &ws.inner);
     let p = run_long(py, progress, |control| {
-        core::plan(w, r, [start.0, start.1], &cands, &opts, control)
+        core::plan_with(
+            w,
+            r,
+            [start.0, start.1],
+            &cands,
+            heads.as_deref(),
+            &opts,
+            &sel,
+            control,
+        )
     })?;
     let d = PyDict::new(py);
     let length = p.length();
@@ -441,6 +505,11 @@ fn plan<'py>(
             .collect::<Vec<_>>()
             .into_pyarray(py),
     )?;
+    d.set_item(
+        "section_heading",
+        sec.iter().map(|x| x.heading.as_str()).collect::<Vec<_>>(),
+    )?;
+    d.set_item("section_used", ints(py, sec.iter().map(|x| x.used)))?;
     d.set_item(
         "section_mapped_start",
         points_out(py, sec.iter().map(|x| x.mapped_start).collect())?,

@@ -16,10 +16,14 @@ True
 from ._version import __version__
 from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .candidates import (
+    GREEDY_HEADINGS,
+    GREEDY_HORIZONS,
     PAPER_HORIZONS,
     PAPER_THRESHOLD,
     CandidateSet,
     build_candidates,
+    concat_candidates,
+    greedy_candidates,
     start_grid,
 )
 from .errors import (
@@ -36,6 +40,8 @@ from .robot import Arnold, ChaoticRobot
 from .workplace import Contraction, Workplace
 
 __all__ = [
+    "GREEDY_HEADINGS",
+    "GREEDY_HORIZONS",
     "PAPER_HORIZONS",
     "PAPER_THRESHOLD",
     "Arnold",
@@ -54,7 +60,9 @@ __all__ = [
     "Workplace",
     "__version__",
     "build_candidates",
+    "concat_candidates",
     "coverage_vs_iterations",
+    "greedy_candidates",
     "lyapunov_exponents",
     "mirror_mapping",
     "plan_coverage",

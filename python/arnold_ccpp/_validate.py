@@ -48,6 +48,13 @@ def integer(name: str, value: Any, *, minimum: int = 0, maximum: int | None = No
     return v
 
 
+def boolean(name: str, value: Any) -> bool:
+    """A bool (NumPy's too); anything else is a TypeError."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be a bool, got {type(value).__name__}")
+    return bool(value)
+
+
 def choice(name: str, value: Any, options: Iterable[str]) -> str:
     """One of a few strings."""
     opts = tuple(options)

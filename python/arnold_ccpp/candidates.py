@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -17,6 +18,11 @@ from .workplace import Workplace
 PAPER_HORIZONS = tuple(range(800, 2000, 100))
 #: The paper's threshold on the first horizon's coverage.
 PAPER_THRESHOLD = 0.40
+#: Horizons of :func:`greedy_candidates`: 100 to 800 step 100. Short horizons are Mapped with a
+#: larger stretch, so they cover more cells per iteration; the greedy planner cuts sections anyway.
+GREEDY_HORIZONS = tuple(range(100, 900, 100))
+#: Headings of :func:`greedy_candidates` (the paper's future work 3: z and x together).
+GREEDY_HEADINGS = ("z", "x")
 #: Most raw starts one search takes unless ``max_starts`` is raised.
 DEFAULT_MAX_STARTS = 10_000_000
 
@@ -55,6 +61,9 @@ class CandidateSet:
     coverage : (k,) float64 — coverage of the record's own mapped trajectory.
     robot, workplace : what the set was built with (the planner regenerates trajectories with them).
     threshold, search_horizons, n_starts : the search parameters.
+    headings : (k,) str — the heading each record was scored with; the planner regenerates each
+        record with ``robot`` but this heading, so one set may mix headings (see
+        :func:`concat_candidates`). Defaults to ``robot.heading`` for every record.
     """
 
     starts: np.ndarray
@@ -67,9 +76,33 @@ class CandidateSet:
     threshold: float
     search_horizons: tuple[int, ...]
     n_starts: int
+    headings: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.headings is None:
+            heads = np.full(len(self), self.robot.heading, dtype="<U1")
+        else:
+            heads = np.asarray(self.headings, dtype="<U1")
+            if heads.shape != (len(self),):
+                raise v.ParameterError(
+                    f"invalid headings with shape {heads.shape}: expected ({len(self)},)"
+                )
+            bad = set(np.unique(heads).tolist()) - {"x", "y", "z"}
+            if bad:
+                raise v.ParameterError(f"invalid headings {sorted(bad)}: expected 'x', 'y', 'z'")
+        object.__setattr__(self, "headings", v.frozen_array(heads))
 
     def __len__(self) -> int:
         return int(self.horizons.shape[0])
+
+    @property
+    def heading_set(self) -> tuple[str, ...]:
+        """The distinct headings of the records, sorted."""
+        return tuple(sorted(set(np.unique(self.headings).tolist())))
+
+    def heading_codes(self) -> np.ndarray:
+        """The headings as uint8 codes 0 = x, 1 = y, 2 = z (what the Rust core takes)."""
+        return (self.headings.astype("S1").view(np.uint8) - ord("x")).astype(np.uint8)
 
     @property
     def n_selected(self) -> int:
@@ -83,7 +116,52 @@ class CandidateSet:
             "threshold": self.threshold,
             "records": len(self),
             "selected_starts": self.n_selected,
+            "headings": list(self.heading_set),
         }
+
+
+def _same_but_heading(a: ChaoticRobot, b: ChaoticRobot) -> bool:
+    return dataclasses.replace(a, heading=b.heading) == b
+
+
+def concat_candidates(*sets: CandidateSet) -> CandidateSet:
+    """One candidate set from several built on the same workplace with the same search parameters
+    by robots that differ at most in their heading (the paper's future work 3: mixing headings x
+    and z). Records keep their order and their heading; ``robot`` is the first set's, and the
+    planner regenerates each record with its own heading. ``n_starts`` adds up.
+    """
+    if not sets:
+        raise v.ParameterError("invalid sets: expected at least one CandidateSet")
+    for c in sets:
+        if not isinstance(c, CandidateSet):
+            raise TypeError(f"sets must be arnold_ccpp.CandidateSet, got {type(c).__name__}")
+    first = sets[0]
+    for c in sets[1:]:
+        if c.workplace != first.workplace:
+            raise v.ParameterError("invalid sets: built on different workplaces")
+        if not _same_but_heading(c.robot, first.robot):
+            raise v.ParameterError(
+                "invalid sets: built with robots that differ in more than the heading"
+            )
+        if c.search_horizons != first.search_horizons or c.threshold != first.threshold:
+            raise v.ParameterError("invalid sets: built with different horizons or thresholds")
+
+    def cat(name: str) -> np.ndarray:
+        return v.frozen_array(np.concatenate([getattr(c, name) for c in sets]))
+
+    return CandidateSet(
+        starts=cat("starts"),
+        horizons=cat("horizons"),
+        mapped_starts=cat("mapped_starts"),
+        mapped_ends=cat("mapped_ends"),
+        coverage=cat("coverage"),
+        robot=first.robot,
+        workplace=first.workplace,
+        threshold=first.threshold,
+        search_horizons=first.search_horizons,
+        n_starts=sum(c.n_starts for c in sets),
+        headings=np.concatenate([c.headings for c in sets]),
+    )
 
 
 def build_candidates(
@@ -96,6 +174,7 @@ def build_candidates(
     threads: int | None = None,
     progress: Progress | None = None,
     max_starts: int = DEFAULT_MAX_STARTS,
+    headings: Iterable[str] | None = None,
 ) -> CandidateSet:
     """Algorithm 1: integrate each raw start once to the largest horizon, Map its first
     ``horizons[0] + 1`` points and, if their coverage reaches ``threshold``, record every horizon
@@ -110,6 +189,9 @@ def build_candidates(
     threshold : coverage in [0, 1] the first horizon must reach (default 0.40).
     threads : rayon threads (None: all cores). The output does not depend on it.
     progress : callable ``progress(done_starts, total_starts)``, called about every 0.1 s.
+    headings : iterable of "x", "y", "z", or None
+        Build one set per heading (``robot`` with that heading) and concatenate them
+        (:func:`concat_candidates`); ``None`` is ``robot.heading`` alone.
 
     Raises
     ------
@@ -130,6 +212,29 @@ def build_candidates(
     thr = v.fraction("threshold", threshold)
     if threads is not None:
         threads = v.integer("threads", threads, minimum=1, maximum=1024)
+    if headings is not None:
+        if isinstance(headings, str | bytes):
+            raise TypeError("headings must be an iterable of 'x', 'y', 'z', e.g. ('z', 'x')")
+        heads = tuple(v.choice("headings[]", h, ("x", "y", "z")) for h in headings)
+        if not heads:
+            raise v.ParameterError("invalid headings = (): expected at least one heading")
+        if len(set(heads)) != len(heads):
+            raise v.ParameterError(f"invalid headings = {heads}: expected distinct headings")
+        return concat_candidates(
+            *(
+                build_candidates(
+                    dataclasses.replace(robot, heading=h),
+                    ws,
+                    pts,
+                    hs,
+                    thr,
+                    threads=threads,
+                    progress=progress,
+                    max_starts=max_starts,
+                )  # fmt: skip
+                for h in heads
+            )
+        )
     d = _arnold.build_candidates(robot._spec, ws._spec, pts, list(hs), thr, threads, progress)
     return CandidateSet(
         starts=v.frozen_array(d["starts"]),
@@ -143,3 +248,26 @@ def build_candidates(
         search_horizons=hs,
         n_starts=len(pts),
     )
+
+
+def greedy_candidates(
+    robot: ChaoticRobot,
+    ws: Workplace,
+    starts: Any = None,
+    *,
+    headings: Iterable[str] = GREEDY_HEADINGS,
+    horizons: Iterable[int] = GREEDY_HORIZONS,
+    threshold: float = 0.0,
+    threads: int | None = None,
+    progress: Progress | None = None,
+    max_starts: int = DEFAULT_MAX_STARTS,
+) -> CandidateSet:
+    """The default candidate set of the greedy planner: the paper's start grid
+    (``start_grid(0, 10, 0.1)``, or ``starts``) searched with headings z and x, horizons 100 to 800
+    and no threshold (the greedy planner scores every record against the path so far). Denser
+    grids, such as ``start_grid(0, 10, 0.0316)`` (100,489 starts), work the same way.
+    """
+    return build_candidates(
+        robot, ws, starts, horizons, threshold, threads=threads, progress=progress,
+        max_starts=max_starts, headings=headings,
+    )  # fmt: skip

@@ -3,17 +3,26 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from . import _arnold
 from . import _validate as v
 from ._version import __version__
-from .candidates import CandidateSet, Progress, build_candidates
+from .candidates import (
+    CandidateSet,
+    Progress,
+    _same_but_heading,
+    build_candidates,
+    greedy_candidates,
+)
 from .errors import EmptyCandidatesError
 from .robot import ChaoticRobot
 from .workplace import Workplace
+
+SelectionName = Literal["nearest", "greedy"]
+ScoringName = Literal["length", "iterations", "mixed"]
 
 
 @dataclass(frozen=True)
@@ -36,6 +45,10 @@ class Section:
     """Row of ``Plan.path`` where the section starts (its join point)."""
     coverage: float
     """Coverage of the whole path after this section."""
+    heading: str
+    """The heading the candidate was scored and regenerated with."""
+    used: int
+    """Iterations appended: ``n``, or fewer when the greedy selection cut the section short."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +90,8 @@ class Plan:
                     "candidate": s.candidate,
                     "raw_start": list(s.start),
                     "n": s.n,
+                    "heading": s.heading,
+                    "used": s.used,
                     "mapped_start": list(s.mapped_start),
                     "target": list(s.target),
                     "factors": list(s.factors),
@@ -100,16 +115,36 @@ def plan_coverage(
     max_iterations: int = 1_000_000,
     allow_reuse: bool = False,
     progress: Progress | None = None,
+    selection: SelectionName = "nearest",
+    k: int = 400,
+    min_section: int = 10,
+    scoring: ScoringName = "mixed",
+    iteration_cost: float = 0.05,
+    cut: bool = True,
+    margin: float = 0.5,
 ) -> Plan:
     """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
 
-    Each round takes the unused candidate whose mapped start is nearest the current end (ties:
-    higher coverage, then lower index), regenerates its trajectory with ``robot``, contracts it
-    onto the end and appends it. Stops at the target, or with status ``"not reached"`` when
-    ``max_sections`` or ``max_iterations`` are used up or no candidate is left.
+    Each round picks an unused candidate, regenerates its trajectory with ``robot`` (and the
+    record's own heading), contracts it onto the current end and appends it. Stops at the target,
+    or with status ``"not reached"`` when ``max_sections`` or ``max_iterations`` are used up or no
+    candidate is left.
 
-    ``candidates`` defaults to the paper's set (``build_candidates(robot, ws)``); a given set must
-    have been built with the same ``robot`` and ``ws``.
+    ``selection="nearest"`` (the paper's): the candidate whose mapped start is nearest the end
+    (ties: higher coverage, then lower index), appended whole.
+
+    ``selection="greedy"`` (coverage-aware): the ``k`` unused candidates nearest the end are each
+    contracted onto it and scored by the new cells they cover per unit of cost; ``scoring`` is
+    ``"length"`` (path length), ``"iterations"`` or ``"mixed"`` (``length + iteration_cost ·
+    iterations``). With ``cut`` a section keeps only the prefix with the best score, at least
+    ``min_section`` iterations long and ending at least ``margin`` from every wall; its last point
+    is the next end, so the path stays continuous. If none of the ``k`` adds a cell, the section
+    is a transit towards the nearest uncovered cell (``k`` doubling until one helps).
+
+    ``candidates`` defaults to the paper's set (``build_candidates(robot, ws)``) for ``"nearest"``
+    and to :func:`greedy_candidates` (headings z and x, short horizons) for ``"greedy"``. A given
+    set must have been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes
+    headings).
     """
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
@@ -121,13 +156,26 @@ def plan_coverage(
     mi = v.integer("max_iterations", max_iterations, minimum=1)
     if not isinstance(allow_reuse, bool):
         raise TypeError(f"allow_reuse must be a bool, got {type(allow_reuse).__name__}")
+    sel = v.choice("selection", selection, ("nearest", "greedy"))
+    greedy = {
+        "k": v.integer("k", k, minimum=1),
+        "min_section": v.integer("min_section", min_section, minimum=1),
+        "scoring": v.choice("scoring", scoring, ("length", "iterations", "mixed")),
+        "iteration_cost": v.real("iteration_cost", iteration_cost, minimum=0.0),
+        "cut": v.boolean("cut", cut),
+        "margin": v.real("margin", margin, minimum=0.0),
+    }
     if candidates is None:
-        candidates = build_candidates(robot, ws)
+        candidates = (
+            build_candidates(robot, ws) if sel == "nearest" else greedy_candidates(robot, ws)
+        )
     elif not isinstance(candidates, CandidateSet):
         raise TypeError(
             f"candidates must be an arnold_ccpp.CandidateSet, got {type(candidates).__name__}"
         )
-    if candidates.robot != robot or candidates.workplace != ws:
+    mixed = len(candidates.heading_set) > 1
+    same_robot = _same_but_heading(candidates.robot, robot) if mixed else candidates.robot == robot
+    if not same_robot or candidates.workplace != ws:
         raise v.ParameterError(
             "invalid candidates: built with a different robot or workplace; the planner "
             "regenerates each trajectory with the robot given, so they must match"
@@ -141,7 +189,9 @@ def plan_coverage(
     c = candidates
     d = _arnold.plan(
         ws._spec, robot._spec, s, c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,
-        c.coverage.tolist(), tgt, ms, mi, allow_reuse, progress,
+        c.coverage.tolist(), tgt, ms, mi, allow_reuse, progress, c.heading_codes(), sel,
+        greedy["k"], greedy["min_section"], greedy["scoring"], greedy["iteration_cost"],
+        greedy["cut"], greedy["margin"],
     )  # fmt: skip
     sections = tuple(
         Section(
@@ -153,6 +203,8 @@ def plan_coverage(
             factors=tuple(map(float, d["section_factors"][i])),  # type: ignore[arg-type]
             first_index=int(d["section_first_index"][i]),
             coverage=float(d["section_coverage"][i]),
+            heading=str(d["section_heading"][i]),
+            used=int(d["section_used"][i]),
         )
         for i in range(len(d["section_n"]))
     )
@@ -172,7 +224,8 @@ def plan_coverage(
             "robot": robot.params(),
             "start": list(s),
             "target": tgt,
-            "selection": "nearest",
+            "selection": sel,
+            **({"greedy": greedy} if sel == "greedy" else {}),
             "max_sections": ms,
             "max_iterations": mi,
             "allow_reuse": allow_reuse,

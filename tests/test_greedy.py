@@ -1,0 +1,179 @@
+"""Selection strategies of plan_coverage: invariants of every strategy, the greedy cut, candidate
+sets that mix headings."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import arnold_ccpp as ac
+import numpy as np
+import pytest
+
+WS = ac.Workplace(20.0, 20.0, 1.0)
+ROBOT = ac.ChaoticRobot()
+
+
+@pytest.fixture(scope="module")
+def mixed() -> ac.CandidateSet:
+    """A small set with headings z and x: 121 starts, horizons 100–300, no threshold."""
+    return ac.build_candidates(
+        ROBOT, WS, ac.start_grid(0, 10, 1.0), (100, 200, 300), 0.0, headings=("z", "x")
+    )
+
+
+def robot_step_bound(robot: ac.ChaoticRobot, raw: np.ndarray, factors: tuple[float, float]):
+    """Per axis, the longest step a section can make: the robot's step v·h, stretched by the Map
+    of its raw trajectory and shrunk by the contraction."""
+    span = raw.max(axis=0) - raw.min(axis=0)
+    vh = robot.speed * robot.step
+    return np.asarray(factors) * vh * np.array([WS.width, WS.height]) / span
+
+
+def check_invariants(p: ac.Plan) -> None:
+    path = p.path
+    assert path.shape == (p.iterations + 1, 2)
+    assert tuple(path[0]) == tuple(p.parameters["start"])
+    # Inside the workplace.
+    assert np.all(path >= 0) and np.all(path[:, 0] <= WS.width) and np.all(path[:, 1] <= WS.height)
+    # Coverage never decreases, and the report agrees with the path.
+    curve = WS.coverage_curve(path)
+    assert np.all(np.diff(curve) >= 0)
+    assert curve[-1] == p.coverage
+    if p.reached_at is not None:
+        assert curve[p.reached_at] >= p.target > curve[p.reached_at - 1]
+    assert sum(s.used for s in p.sections) == p.iterations
+    prev = 0.0
+    for k, s in enumerate(p.sections):
+        end = s.first_index + s.used
+        # Joins are exact: each section starts on the previous end, bit for bit.
+        assert tuple(path[s.first_index]) == s.target
+        if k + 1 < len(p.sections):
+            nxt = p.sections[k + 1]
+            assert nxt.first_index == end
+            assert nxt.target == tuple(path[end])
+        assert s.coverage >= prev
+        prev = s.coverage
+        # The section is its record regenerated with the record's own heading, Mapped,
+        # contracted onto the previous end and cut after `used` iterations.
+        r = dataclasses.replace(ROBOT, heading=s.heading)
+        raw = r.trajectory(s.start, s.n)
+        expect = WS.contract(WS.compress(raw), s.target)[: s.used + 1]
+        np.testing.assert_array_equal(path[s.first_index : end + 1], expect)
+        # Continuous: consecutive points within the robot's step after Map and contraction.
+        steps = np.abs(np.diff(path[s.first_index : end + 1], axis=0))
+        assert np.all(steps <= robot_step_bound(r, raw, s.factors) + 1e-9)
+
+
+@pytest.mark.parametrize("selection", ["nearest", "greedy"])
+def test_each_strategy_keeps_the_invariants(mixed: ac.CandidateSet, selection: str) -> None:
+    p = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.7, mixed, selection=selection, k=40)
+    assert p.status == "reached"
+    assert p.parameters["selection"] == selection
+    check_invariants(p)
+
+
+def test_greedy_cuts_sections_and_ends_them_off_the_walls(mixed: ac.CandidateSet) -> None:
+    p = ac.plan_coverage(WS, ROBOT, (3.0, 15.0), 0.8, mixed, selection="greedy", k=40, margin=1.0)
+    check_invariants(p)
+    cut = [s for s in p.sections[:-1] if s.used < s.n]
+    assert cut, "no section was cut"
+    for s in cut:
+        end = p.path[s.first_index + s.used]
+        assert 1.0 <= end[0] <= 19.0 and 1.0 <= end[1] <= 19.0
+        assert s.used >= 10  # min_section
+    assert {s.heading for s in p.sections} <= {"x", "z"}
+
+
+def test_greedy_without_cut_appends_whole_candidates(mixed: ac.CandidateSet) -> None:
+    for scoring in ("length", "iterations", "mixed"):
+        p = ac.plan_coverage(
+            WS, ROBOT, (10.0, 10.0), 0.6, mixed, selection="greedy", k=20, cut=False,
+            scoring=scoring,
+        )  # fmt: skip
+        check_invariants(p)
+        assert all(s.used == s.n for s in p.sections)
+        assert p.parameters["greedy"]["scoring"] == scoring
+
+
+def test_greedy_beats_nearest_on_the_same_set(mixed: ac.CandidateSet) -> None:
+    kw = {"target": 0.8, "candidates": mixed, "max_iterations": 50_000}
+    near = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), **kw)
+    greedy = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), selection="greedy", **kw)
+    assert greedy.reached_at is not None
+    assert near.reached_at is None or greedy.reached_at < near.reached_at
+
+
+def test_nearest_is_the_default_and_appends_whole_candidates(mixed: ac.CandidateSet) -> None:
+    z_only = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 1.0), (100, 200, 300), 0.0)
+    p = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, z_only)
+    assert p.parameters["selection"] == "nearest" and "greedy" not in p.parameters
+    assert all(s.used == s.n and s.heading == "z" for s in p.sections)
+    report = p.to_json_dict()
+    assert report["sections"][0]["used"] == p.sections[0].n
+    assert report["sections"][0]["heading"] == "z"
+
+
+def test_concat_candidates_keeps_records_and_headings() -> None:
+    starts = ac.start_grid(0, 10, 2.0)
+    z = ac.build_candidates(ROBOT, WS, starts, (100, 200), 0.0)
+    x = ac.build_candidates(dataclasses.replace(ROBOT, heading="x"), WS, starts, (100, 200), 0.0)
+    both = ac.concat_candidates(z, x)
+    assert len(both) == len(z) + len(x)
+    assert both.n_starts == z.n_starts + x.n_starts
+    assert both.heading_set == ("x", "z")
+    assert list(both.headings) == ["z"] * len(z) + ["x"] * len(x)
+    np.testing.assert_array_equal(both.mapped_starts, np.vstack([z.mapped_starts, x.mapped_starts]))
+    np.testing.assert_array_equal(both.heading_codes()[[0, -1]], [2, 0])
+    same = ac.build_candidates(ROBOT, WS, starts, (100, 200), 0.0, headings=("z", "x"))
+    np.testing.assert_array_equal(same.mapped_ends, both.mapped_ends)
+    assert same.params()["headings"] == ["x", "z"]
+    with pytest.raises(ac.ParameterError, match="more than the heading"):
+        ac.concat_candidates(z, ac.build_candidates(dataclasses.replace(ROBOT, speed=2.0), WS,
+                                                    starts, (100, 200), 0.0))  # fmt: skip
+    with pytest.raises(ac.ParameterError, match="workplaces"):
+        ac.concat_candidates(
+            z, ac.build_candidates(ROBOT, ac.Workplace(10, 10), starts, (100, 200), 0.0)
+        )
+    with pytest.raises(ac.ParameterError, match="horizons"):
+        ac.concat_candidates(z, ac.build_candidates(ROBOT, WS, starts, (100, 300), 0.0))
+    with pytest.raises(ac.ParameterError, match="distinct"):
+        ac.build_candidates(ROBOT, WS, starts, (100,), 0.0, headings=("z", "z"))
+    with pytest.raises(TypeError):
+        ac.build_candidates(ROBOT, WS, starts, (100,), 0.0, headings="zx")
+
+
+def test_robot_check_allows_the_heading_to_differ_only_for_mixed_sets(mixed) -> None:
+    x_robot = dataclasses.replace(ROBOT, heading="x")
+    p = ac.plan_coverage(WS, x_robot, (10.0, 10.0), 0.3, mixed, selection="greedy", k=10)
+    assert p.status == "reached"
+    z_only = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 2.0), (100,), 0.0)
+    with pytest.raises(ac.ParameterError, match="different robot"):
+        ac.plan_coverage(WS, x_robot, (10.0, 10.0), 0.3, z_only)
+    with pytest.raises(ac.ParameterError, match="different robot"):
+        ac.plan_coverage(WS, dataclasses.replace(ROBOT, step=0.05), (10.0, 10.0), 0.3, mixed)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error"),
+    [
+        ({"selection": "best"}, ac.ParameterError),
+        ({"k": 0}, ac.ParameterError),
+        ({"min_section": 0}, ac.ParameterError),
+        ({"scoring": "area"}, ac.ParameterError),
+        ({"iteration_cost": -1.0}, ac.ParameterError),
+        ({"margin": -0.5}, ac.ParameterError),
+        ({"cut": "yes"}, TypeError),
+        ({"k": 2.5}, TypeError),
+    ],
+)
+def test_bad_greedy_parameters(mixed: ac.CandidateSet, kwargs: dict, error: type) -> None:
+    with pytest.raises(error):
+        ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, mixed, **{"selection": "greedy", **kwargs})
+
+
+def test_headings_are_validated() -> None:
+    z = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 5.0), (100,), 0.0)
+    with pytest.raises(ac.ParameterError, match="headings"):
+        dataclasses.replace(z, headings=np.array(["q"] * len(z)))
+    with pytest.raises(ac.ParameterError, match="shape"):
+        dataclasses.replace(z, headings=np.array(["z"]))
