@@ -1,0 +1,101 @@
+"""Non-chaotic baselines on the same workplace: a random walk at the robot's speed and a
+boustrophedon sweep (the predictable optimum). Each returns a path (float64 ``(N, 2)`` inside Ω)
+with one point per iteration, so :func:`arnold_ccpp.metrics.measure` treats them like any planner.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _validate as v
+from .metrics import resample
+from .workplace import Workplace
+
+#: Most iterations a baseline runs unless ``max_iterations`` is raised.
+DEFAULT_MAX_ITERATIONS = 200_000
+
+
+def until_target(ws: Workplace, path: np.ndarray, target: float) -> np.ndarray:
+    """``path`` up to (and including) the point where its coverage first reaches ``target``;
+    the whole path if it never does."""
+    curve = ws.coverage_curve(path)
+    hit = np.flatnonzero(curve >= v.fraction("target", target))
+    return path if len(hit) == 0 else path[: int(hit[0]) + 1]
+
+
+def _fold(u: np.ndarray, length: float) -> np.ndarray:
+    """Mirrors ``u`` into ``[0, length]`` (specular reflection at both walls)."""
+    m = np.mod(u, 2.0 * length)
+    return np.where(m > length, 2.0 * length - m, m)
+
+
+def random_walk(
+    ws: Workplace,
+    start: tuple[float, float] = (10.0, 10.0),
+    *,
+    speed: float = 1.0,
+    step: float = 0.1,
+    turn: float = 1.0,
+    seed: int = 0,
+    target: float | None = 0.90,
+    max_iterations: int = DEFAULT_MAX_ITERATIONS,
+) -> np.ndarray:
+    """A correlated random walk at constant speed: every iteration moves ``speed · step`` along
+    the heading, and the heading diffuses, ``θ ← θ + turn · √step · N(0, 1)`` (``turn`` in rad per
+    √time; the initial heading is uniform). The walls reflect specularly. It stops once the
+    coverage reaches ``target`` (``None``: runs ``max_iterations``), or after ``max_iterations``.
+    Deterministic for a given ``seed``.
+    """
+    if not isinstance(ws, Workplace):
+        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    x0, y0 = ws.check_inside("start", start)
+    ds = v.real("speed", speed, positive=True) * v.real("step", step, positive=True)
+    sigma = v.real("turn", turn, minimum=0.0) * np.sqrt(step)
+    n = v.integer("max_iterations", max_iterations, minimum=1)
+    rng = np.random.default_rng(v.integer("seed", seed))
+    theta = rng.uniform(0.0, 2.0 * np.pi) + np.concatenate(
+        [[0.0], np.cumsum(sigma * rng.standard_normal(n - 1))]
+    )
+    # The unfolded walk, then mirrored into Ω: the same law as reflecting at every wall.
+    x = np.concatenate([[x0], x0 + np.cumsum(ds * np.cos(theta))])
+    y = np.concatenate([[y0], y0 + np.cumsum(ds * np.sin(theta))])
+    path = np.column_stack([_fold(x, ws.width), _fold(y, ws.height)])
+    return path if target is None else until_target(ws, path, target)
+
+
+def sweep_lanes(ws: Workplace, start: tuple[float, float]) -> np.ndarray:
+    """The vertices of a boustrophedon from ``start``: straight to the lane start in the corner
+    nearest ``start``, then lanes along x through the centres of the rows of cells, joined at the
+    ends by one-cell steps. float64 ``(V, 2)``."""
+    sx, sy = ws.check_inside("start", start)
+    ny, _ = ws.shape
+    half = ws.cell / 2.0
+    lo_x, hi_x = min(half, ws.width / 2), max(ws.width - half, ws.width / 2)
+    rows = np.minimum((np.arange(ny) + 0.5) * ws.cell, ws.height - min(half, ws.height / 2))
+    verts = [(sx, sy)]
+    for j, y in enumerate(rows):
+        a, b = (lo_x, hi_x) if j % 2 == 0 else (hi_x, lo_x)
+        verts += [(a, y), (b, y)]
+    lanes = np.asarray(verts[1:], dtype=np.float64)
+    # Start from the corner nearest the start: mirror the sweep.
+    if sx > ws.width / 2:
+        lanes[:, 0] = ws.width - lanes[:, 0]
+    if sy > ws.height / 2:
+        lanes[:, 1] = ws.height - lanes[:, 1]
+    return np.vstack([[sx, sy], lanes])
+
+
+def boustrophedon(
+    ws: Workplace,
+    start: tuple[float, float] = (10.0, 10.0),
+    *,
+    speed: float = 1.0,
+    step: float = 0.1,
+    target: float | None = 0.90,
+) -> np.ndarray:
+    """The boustrophedon sweep of :func:`sweep_lanes` walked at ``speed · step`` per iteration
+    (the last point is the last sample before the sweep's end). Stops once the coverage reaches
+    ``target`` (``None``: the whole sweep)."""
+    ds = v.real("speed", speed, positive=True) * v.real("step", step, positive=True)
+    path = resample(sweep_lanes(ws, start), ds)
+    return path if target is None else until_target(ws, path, target)
