@@ -1,4 +1,5 @@
-"""The command line: ``arnold-ccpp plan`` (the paper's mission by default) and ``arnold-ccpp mirror``.
+"""The command line: ``arnold-ccpp plan`` (the paper's mission by default), ``arnold-ccpp mirror``
+and ``arnold-ccpp compare`` (every planner under the same metrics).
 
 Outputs are written atomically; bad arguments exit with status 2 and a one-line message, other
 failures with status 1.
@@ -106,6 +107,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--mirror-mode", default="position", help="position or fold")
     m.add_argument("--until-reflections", type=int, default=None,
                    help="stop at this many reflections")  # fmt: skip
+    from .compare import add_parser as add_compare
+
+    add_compare(sub, _add_common)
     return p
 
 
@@ -242,10 +246,17 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import run_cli
+
+    robot, ws = _robot_and_ws(args)
+    return run_cli(args, robot, ws, _prepare_out(args.out, args.force))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
-    commands = {"plan": _cmd_plan, "mirror": _cmd_mirror}
+    commands = {"plan": _cmd_plan, "mirror": _cmd_mirror, "compare": _cmd_compare}
     try:
         return commands[args.command](args)
     except (ParameterError, TypeError) as exc:

@@ -104,6 +104,26 @@ class Plan:
         }
 
 
+_GREEDY_CHECKS: dict[str, Any] = {
+    "k": lambda x: v.integer("k", x, minimum=1),
+    "min_section": lambda x: v.integer("min_section", x, minimum=1),
+    "scoring": lambda x: v.choice("scoring", x, ("length", "iterations", "mixed")),
+    "iteration_cost": lambda x: v.real("iteration_cost", x, minimum=0.0),
+    "cut": lambda x: v.boolean("cut", x),
+    "margin": lambda x: v.real("margin", x, minimum=0.0),
+}
+
+
+def greedy_options(options: dict[str, Any]) -> dict[str, Any]:
+    """Validates options of the greedy selection (any of the keyword arguments of
+    :func:`plan_coverage` named ``k``, ``min_section``, ``scoring``, ``iteration_cost``, ``cut``,
+    ``margin``); returns them normalised."""
+    unknown = sorted(set(options) - _GREEDY_CHECKS.keys())
+    if unknown:
+        raise TypeError(f"unknown greedy options {unknown}: expected {sorted(_GREEDY_CHECKS)}")
+    return {name: _GREEDY_CHECKS[name](x) for name, x in options.items()}
+
+
 def plan_coverage(
     ws: Workplace,
     robot: ChaoticRobot,
@@ -157,14 +177,10 @@ def plan_coverage(
     if not isinstance(allow_reuse, bool):
         raise TypeError(f"allow_reuse must be a bool, got {type(allow_reuse).__name__}")
     sel = v.choice("selection", selection, ("nearest", "greedy"))
-    greedy = {
-        "k": v.integer("k", k, minimum=1),
-        "min_section": v.integer("min_section", min_section, minimum=1),
-        "scoring": v.choice("scoring", scoring, ("length", "iterations", "mixed")),
-        "iteration_cost": v.real("iteration_cost", iteration_cost, minimum=0.0),
-        "cut": v.boolean("cut", cut),
-        "margin": v.real("margin", margin, minimum=0.0),
-    }
+    greedy = greedy_options(
+        {"k": k, "min_section": min_section, "scoring": scoring, "iteration_cost": iteration_cost,
+         "cut": cut, "margin": margin}
+    )  # fmt: skip
     if candidates is None:
         candidates = (
             build_candidates(robot, ws) if sel == "nearest" else greedy_candidates(robot, ws)
