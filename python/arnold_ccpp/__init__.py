@@ -15,6 +15,7 @@ True
 
 from ._version import __version__
 from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
+from .baselines import boustrophedon, random_walk
 from .candidates import (
     GREEDY_HEADINGS,
     GREEDY_HORIZONS,
@@ -26,6 +27,7 @@ from .candidates import (
     greedy_candidates,
     start_grid,
 )
+from .compare import Comparison
 from .errors import (
     ArnoldError,
     CancelledError,
@@ -34,6 +36,7 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section, plan_coverage
 from .robot import Arnold, ChaoticRobot
@@ -48,10 +51,12 @@ __all__ = [
     "ArnoldError",
     "CancelledError",
     "CandidateSet",
+    "Comparison",
     "ChaoticRobot",
     "Contraction",
     "EmptyCandidatesError",
     "LimitError",
+    "Metrics",
     "MirrorRun",
     "NonFiniteError",
     "ParameterError",
@@ -59,13 +64,16 @@ __all__ = [
     "Section",
     "Workplace",
     "__version__",
+    "boustrophedon",
     "build_candidates",
     "concat_candidates",
     "coverage_vs_iterations",
     "greedy_candidates",
     "lyapunov_exponents",
+    "measure",
     "mirror_mapping",
     "plan_coverage",
+    "random_walk",
     "sensitivity",
     "start_grid",
 ]
