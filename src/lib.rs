@@ -9,7 +9,7 @@ use std::time::Duration;
 use arnold_core as core;
 use core::{
     candidates::Search, Arnold, ArnoldState, Candidate, Control, GreedyOptions, Heading,
-    Integrator, MirrorMode, Mode, PlanOptions, Robot, Scoring, Selection, Workplace,
+    Integrator, Method, MirrorMode, Mode, PlanOptions, Robot, Scoring, Selection, Workplace,
 };
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
@@ -218,6 +218,30 @@ impl PyWorkplace {
     }
 }
 
+/// Integrates `robot` from `start` for `n` steps without the GIL: the full states as float64
+/// `(n + 1, 5)` if `full`, else the positions as `(n + 1, 2)`.
+fn integrate<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    start: (f64, f64),
+    n: usize,
+    max_points: u64,
+    full: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    check_points(py, n, max_points)?;
+    let r = &robot.inner;
+    let s = [start.0, start.1];
+    let flat = run_long(py, None, |_| {
+        Ok(if full {
+            r.states(s, n).into_flattened()
+        } else {
+            r.trajectory(s, n).into_flattened()
+        })
+    })?;
+    flat.into_pyarray(py)
+        .reshape([n + 1, if full { 5 } else { 2 }])
+}
+
 /// Robot positions, float64 (n + 1, 2); row 0 is the start.
 #[pyfunction]
 #[pyo3(signature = (robot, start, n, max_points = DEFAULT_MAX_POINTS))]
@@ -228,10 +252,7 @@ fn trajectory<'py>(
     n: usize,
     max_points: u64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    check_points(py, n, max_points)?;
-    let r = robot.inner.clone();
-    let pts = run_long(py, None, move |_| Ok(r.trajectory([start.0, start.1], n)))?;
-    points_out(py, pts)
+    integrate(py, robot, start, n, max_points, false)
 }
 
 /// Full states, float64 (n + 1, 5): x, y, z, xr, yr.
@@ -244,11 +265,7 @@ fn states<'py>(
     n: usize,
     max_points: u64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    check_points(py, n, max_points)?;
-    let r = robot.inner.clone();
-    let rows = run_long(py, None, move |_| Ok(r.states([start.0, start.1], n)))?;
-    let len = rows.len();
-    rows.into_flattened().into_pyarray(py).reshape([len, 5])
+    integrate(py, robot, start, n, max_points, true)
 }
 
 /// The Map: per-axis min–max of the path onto the workplace, float64 (N, 2).
@@ -263,22 +280,36 @@ fn compress<'py>(
     points_out(py, out)
 }
 
-/// Coverage rate by points, in [0, 1].
+/// Coverage rate in [0, 1] by `method` ("points", "segments" or "footprint" with `radius`).
 #[pyfunction]
-fn coverage(py: Python<'_>, ws: &PyWorkplace, path: PyReadonlyArray2<'_, f64>) -> PyResult<f64> {
+#[pyo3(signature = (ws, path, method = "points", radius = None))]
+fn coverage(
+    py: Python<'_>,
+    ws: &PyWorkplace,
+    path: PyReadonlyArray2<'_, f64>,
+    method: &str,
+    radius: Option<f64>,
+) -> PyResult<f64> {
+    let m = Method::parse(method, radius).map_err(|e| to_py_err(py, e))?;
     let pts = points(&path, "path")?;
-    Ok(py.detach(|| ws.inner.coverage(pts)))
+    Ok(py.detach(|| ws.inner.coverage_by(pts, m)))
 }
 
-/// Coverage after each point, float64 (N,).
+/// Coverage after each point, float64 (N,), by `method`.
 #[pyfunction]
+#[pyo3(signature = (ws, path, method = "points", radius = None))]
 fn coverage_curve<'py>(
     py: Python<'py>,
     ws: &PyWorkplace,
     path: PyReadonlyArray2<'py, f64>,
+    method: &str,
+    radius: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let m = Method::parse(method, radius).map_err(|e| to_py_err(py, e))?;
     let pts = points(&path, "path")?;
-    Ok(py.detach(|| ws.inner.coverage_curve(pts)).into_pyarray(py))
+    Ok(py
+        .detach(|| ws.inner.coverage_curve_by(pts, m))
+        .into_pyarray(py))
 }
 
 /// Visits per cell, uint32 (ny, nx).
@@ -393,9 +424,10 @@ fn heading_from_code(code: u8) -> core::Result<Heading> {
 /// heading. Returns a dict (path, sections as arrays, coverage, …).
 #[pyfunction]
 #[pyo3(signature = (ws, robot, start, starts, horizons, mapped_starts, mapped_ends, cand_coverage,
-                    target, max_sections, max_iterations, allow_reuse, progress = None,
-                    headings = None, selection = "nearest", k = 400, min_section = 10,
-                    scoring = "mixed", iteration_cost = 0.05, cut = true, margin = 0.5))]
+                    target, max_sections, max_iterations, allow_reuse, min_factor, avoid_walls,
+                    progress = None, headings = None, selection = "nearest", k = 400,
+                    min_section = 10, scoring = "mixed", iteration_cost = 0.05, cut = true,
+                    margin = 0.5))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -411,6 +443,8 @@ fn plan<'py>(
     max_sections: usize,
     max_iterations: usize,
     allow_reuse: bool,
+    min_factor: f64,
+    avoid_walls: bool,
     progress: Option<Py<PyAny>>,
     headings: Option<PyReadonlyArray1<'py, u8>>,
     selection: &str,
@@ -421,8 +455,15 @@ fn plan<'py>(
     cut: bool,
     margin: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = PlanOptions::new(target, max_sections, max_iterations, allow_reuse)
-        .map_err(|e| to_py_err(py, e))?;
+    let opts = PlanOptions::new(
+        target,
+        max_sections,
+        max_iterations,
+        allow_reuse,
+        min_factor,
+        avoid_walls,
+    )
+    .map_err(|e| to_py_err(py, e))?;
     let sel = Scoring::parse(scoring, iteration_cost)
         .and_then(|scoring| {
             let greedy = GreedyOptions {
@@ -596,8 +637,8 @@ fn lyapunov_exponents<'py>(
         time,
         renormalize_every,
     };
-    let ex = run_long(py, None, |_| {
-        core::lyapunov_exponents(&flow, [state.0, state.1, state.2], &opts)
+    let ex = run_long(py, None, |control| {
+        core::lyapunov::lyapunov_exponents_with(&flow, [state.0, state.1, state.2], &opts, control)
     })?;
     PyTuple::new(py, ex)
 }

@@ -6,8 +6,9 @@ import csv
 import json
 import os
 
-import arnold_ccpp as ac
 import pytest
+
+import arnold_ccpp as ac
 from arnold_ccpp import cli
 from arnold_ccpp import compare as C
 
@@ -70,6 +71,9 @@ def test_cli(tmp_path, capsys) -> None:
     # A non-empty folder needs --force; a bad option is a usage error.
     assert cli.main(args) == cli.EXIT_USAGE
     assert cli.main([*args[:3], "--scoring", "area", "--force", *args[3:]]) == cli.EXIT_USAGE
+    fresh = tmp_path / "never"
+    assert cli.main(["compare", "--out", str(fresh), "--k", "0"]) == cli.EXIT_USAGE
+    assert not fresh.exists()  # checked before the folder is made
 
 
 def test_greedy_options_are_checked_before_any_work() -> None:

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import dataclasses
 
-import arnold_ccpp as ac
 import numpy as np
 import pytest
+
+import arnold_ccpp as ac
 
 WS = ac.Workplace(20.0, 20.0, 1.0)
 ROBOT = ac.ChaoticRobot()

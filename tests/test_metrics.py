@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 
-import arnold_ccpp as ac
 import numpy as np
 import pytest
+
+import arnold_ccpp as ac
 from arnold_ccpp import baselines as B
 from arnold_ccpp import metrics as M
 

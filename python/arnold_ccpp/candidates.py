@@ -5,13 +5,13 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from . import _arnold
 from . import _validate as v
-from .robot import ChaoticRobot
+from .robot import ChaoticRobot, Heading
 from .workplace import Workplace
 
 #: The paper's horizons: 800 to 1900 step 100.
@@ -25,6 +25,11 @@ GREEDY_HORIZONS = tuple(range(100, 900, 100))
 GREEDY_HEADINGS = ("z", "x")
 #: Most raw starts one search takes unless ``max_starts`` is raised.
 DEFAULT_MAX_STARTS = 10_000_000
+#: Most (start, horizon) records one search may return unless ``max_records`` is raised
+#: (56 bytes each: 20 M records are 1.1 GB).
+DEFAULT_MAX_RECORDS = 20_000_000
+#: Longest horizon accepted.
+MAX_HORIZON = 100_000_000
 
 Progress = Callable[[int, int], object]
 
@@ -95,14 +100,18 @@ class CandidateSet:
     def __len__(self) -> int:
         return int(self.horizons.shape[0])
 
+    def _heads(self) -> np.ndarray:
+        assert self.headings is not None  # filled in by __post_init__
+        return self.headings
+
     @property
     def heading_set(self) -> tuple[str, ...]:
         """The distinct headings of the records, sorted."""
-        return tuple(sorted(set(np.unique(self.headings).tolist())))
+        return tuple(sorted(set(np.unique(self._heads()).tolist())))
 
     def heading_codes(self) -> np.ndarray:
         """The headings as uint8 codes 0 = x, 1 = y, 2 = z (what the Rust core takes)."""
-        return (self.headings.astype("S1").view(np.uint8) - ord("x")).astype(np.uint8)
+        return (self._heads().astype("S1").view(np.uint8) - ord("x")).astype(np.uint8)
 
     @property
     def n_selected(self) -> int:
@@ -160,7 +169,7 @@ def concat_candidates(*sets: CandidateSet) -> CandidateSet:
         threshold=first.threshold,
         search_horizons=first.search_horizons,
         n_starts=sum(c.n_starts for c in sets),
-        headings=np.concatenate([c.headings for c in sets]),
+        headings=np.concatenate([c._heads() for c in sets]),
     )
 
 
@@ -174,6 +183,7 @@ def build_candidates(
     threads: int | None = None,
     progress: Progress | None = None,
     max_starts: int = DEFAULT_MAX_STARTS,
+    max_records: int = DEFAULT_MAX_RECORDS,
     headings: Iterable[str] | None = None,
 ) -> CandidateSet:
     """Algorithm 1: integrate each raw start once to the largest horizon, Map its first
@@ -189,6 +199,7 @@ def build_candidates(
     threshold : coverage in [0, 1] the first horizon must reach (default 0.40).
     threads : rayon threads (None: all cores). The output does not depend on it.
     progress : callable ``progress(done_starts, total_starts)``, called about every 0.1 s.
+    max_starts, max_records : limits checked before any work (raise them explicitly).
     headings : iterable of "x", "y", "z", or None
         Build one set per heading (``robot`` with that heading) and concatenate them
         (:func:`concat_candidates`); ``None`` is ``robot.heading`` alone.
@@ -208,14 +219,19 @@ def build_candidates(
         v.integer("len(starts)", len(pts), maximum=v.integer("max_starts", max_starts, minimum=1))
     if isinstance(horizons, str | bytes):
         raise TypeError("horizons must be an iterable of integers")
-    hs = tuple(v.integer("horizons[]", h, minimum=1) for h in horizons)
+    hs = tuple(v.integer("horizons[]", h, minimum=1, maximum=MAX_HORIZON) for h in horizons)
     thr = v.fraction("threshold", threshold)
+    v.integer(
+        "records (starts x horizons)",
+        len(pts) * len(hs),
+        maximum=v.integer("max_records", max_records, minimum=1),
+    )
     if threads is not None:
         threads = v.integer("threads", threads, minimum=1, maximum=1024)
     if headings is not None:
         if isinstance(headings, str | bytes):
             raise TypeError("headings must be an iterable of 'x', 'y', 'z', e.g. ('z', 'x')")
-        heads = tuple(v.choice("headings[]", h, ("x", "y", "z")) for h in headings)
+        heads = tuple(cast(Heading, v.choice("headings[]", h, ("x", "y", "z"))) for h in headings)
         if not heads:
             raise v.ParameterError("invalid headings = (): expected at least one heading")
         if len(set(heads)) != len(heads):
@@ -231,6 +247,7 @@ def build_candidates(
                     threads=threads,
                     progress=progress,
                     max_starts=max_starts,
+                    max_records=max_records,
                 )  # fmt: skip
                 for h in heads
             )

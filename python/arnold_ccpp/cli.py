@@ -1,5 +1,6 @@
-"""The command line: ``arnold-ccpp plan`` (the paper's mission by default), ``arnold-ccpp mirror``
-and ``arnold-ccpp compare`` (every planner under the same metrics).
+"""The command line: ``arnold-ccpp plan`` (the paper's mission by default), ``arnold-ccpp mirror``,
+``arnold-ccpp reproduce`` (the paper's tables and figures beside ours) and ``arnold-ccpp compare``
+(every planner under the same metrics).
 
 Outputs are written atomically; bad arguments exit with status 2 and a one-line message, other
 failures with status 1.
@@ -107,6 +108,13 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--mirror-mode", default="position", help="position or fold")
     m.add_argument("--until-reflections", type=int, default=None,
                    help="stop at this many reflections")  # fmt: skip
+    rp = sub.add_parser("reproduce", help="the paper's tables and figures beside ours (REPORT.md)")
+    rp.add_argument("--out", required=True, help="folder for the report, its JSON and figures/")
+    rp.add_argument("--quick", action="store_true", help="reduced version (coarse grid, seconds)")
+    rp.add_argument("--report", default="REPORT.md",
+                    help="report file name in --out (default REPORT.md; the JSON takes its stem)")  # fmt: skip
+    rp.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
+    rp.add_argument("--quiet", action="store_true", help="no progress on stderr")
     from .compare import add_parser as add_compare
 
     add_compare(sub, _add_common)
@@ -162,15 +170,49 @@ def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     return robot, ws
 
 
-def _cmd_plan(args: argparse.Namespace) -> int:
+def _finish(
+    out: str | None,
+    ws: Any,
+    path: Any,
+    report: dict[str, Any],
+    title: str,
+    lines: list[str],
+    markers: Any = None,
+) -> None:
+    """Writes path.csv, report.json and plan.png (each atomically, in that order) and prints the
+    summary."""
     from . import _io, plot
+
+    if out:
+        _io.write_path_csv(os.path.join(out, "path.csv"), path)
+        _io.write_json(os.path.join(out, "report.json"), report)
+        ax = plot.plot_path(ws, path, title=title, markers=markers)
+        plot.save_figure(ax, os.path.join(out, "plan.png"))
+        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
+    print("\n".join(lines))
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from . import _validate as v
     from .candidates import build_candidates, start_grid
     from .planner import plan_coverage
 
     robot, ws = _robot_and_ws(args)
+    # Every argument is checked before the search starts, so a typo costs no time.
+    v.fraction("--target", args.target)
+    v.fraction("--threshold", args.threshold)
+    v.integer("--max-sections", args.max_sections, minimum=1)
+    v.integer("--max-iterations", args.max_iterations, minimum=1)
+    if args.threads is not None:
+        v.integer("--threads", args.threads, minimum=1)
+    hs = args.horizons
+    if not hs or hs[0] < 1 or any(b <= a for a, b in zip(hs, hs[1:], strict=False)):
+        raise v.ParameterError(
+            f"invalid --horizons = {hs}: expected strictly increasing integers >= 1"
+        )
+    starts = start_grid(*args.grid)
     out = _prepare_out(args.out, args.force)
     t0 = time.perf_counter()
-    starts = start_grid(*args.grid)
     cands = build_candidates(
         robot, ws, starts, args.horizons, args.threshold, threads=args.threads,
         progress=_progress("candidates (starts)", args.quiet),
@@ -203,24 +245,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         )
     if len(p.sections) > 12:
         lines.append(f"    ... {len(p.sections) - 12} more sections in report.json")
-    if out:
-        _io.write_path_csv(os.path.join(out, "path.csv"), p.path)
-        _io.write_json(os.path.join(out, "report.json"), report)
-        ax = plot.plot_path(
-            ws, p.path, title=f"{len(p.sections)} sections, n = {p.iterations}, "
-            f"coverage {p.coverage:.1%}",
-        )  # fmt: skip
-        plot.save_figure(ax, os.path.join(out, "plan.png"))
-        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
-    print("\n".join(lines))
+    title = f"{len(p.sections)} sections, n = {p.iterations}, coverage {p.coverage:.1%}"
+    _finish(out, ws, p.path, report, title, lines)
     return 0
 
 
 def _cmd_mirror(args: argparse.Namespace) -> int:
-    from . import _io, plot
+    from . import _validate as v
     from .mirror import mirror_mapping
 
     robot, ws = _robot_and_ws(args)
+    v.integer("--n", args.n, minimum=1)
+    v.choice("--mirror-mode", args.mirror_mode, ("position", "fold"))
     out = _prepare_out(args.out, args.force)
     run = mirror_mapping(
         ws, robot, tuple(args.start), args.n, args.mirror_mode,
@@ -232,17 +268,41 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
         f"  iterations {run.iterations}, reflections n_f = {run.reflections}, "
         f"coverage {run.coverage:.2%}, {run.reflections / run.iterations:.3f} reflections/step",
     ]
-    if out:
-        _io.write_path_csv(os.path.join(out, "path.csv"), run.path)
-        _io.write_json(os.path.join(out, "report.json"), run.to_json_dict())
-        ax = plot.plot_path(
-            ws, run.path, markers=run.reflection_points,
-            title=f"mirror ({run.mode}): n_f = {run.reflections}, n = {run.iterations}, "
-            f"coverage {run.coverage:.2%}",
-        )  # fmt: skip
-        plot.save_figure(ax, os.path.join(out, "plan.png"))
-        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
-    print("\n".join(lines))
+    title = (
+        f"mirror ({run.mode}): n_f = {run.reflections}, n = {run.iterations}, "
+        f"coverage {run.coverage:.2%}"
+    )
+    _finish(out, ws, run.path, run.to_json_dict(), title, lines, run.reflection_points)
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    import shlex
+
+    from . import reproduce
+
+    name = reproduce.check_report_name("--report", args.report)
+    out = _prepare_out(args.out, args.force)
+    assert out is not None
+    cmd = ["arnold-ccpp", "reproduce", "--out", out]
+    cmd += ["--quick"] if args.quick else []
+    cmd += ["--report", name] if name != "REPORT.md" else []
+    command = shlex.join([*cmd, "--force"])
+
+    def log(msg: str) -> None:
+        if not args.quiet:
+            print(msg, file=sys.stderr, flush=True)
+
+    res = reproduce.run(
+        out, quick=args.quick, report=name, command=command, log=log,
+        progress=lambda label: _progress(f"  {label}", args.quiet),
+    )  # fmt: skip
+    stem = os.path.splitext(name)[0]
+    print(
+        f"arnold-ccpp {__version__} reproduce{' (quick)' if args.quick else ''}: wrote "
+        f"{os.path.join(out, name)}, {stem}.json and {len(res['figures'])} figures in "
+        f"{os.path.join(out, 'figures')} ({res['elapsed_s']:.1f} s)"
+    )
     return 0
 
 
@@ -250,13 +310,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import run_cli
 
     robot, ws = _robot_and_ws(args)
-    return run_cli(args, robot, ws, _prepare_out(args.out, args.force))
+    return run_cli(args, robot, ws, lambda: _prepare_out(args.out, args.force))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
-    commands = {"plan": _cmd_plan, "mirror": _cmd_mirror, "compare": _cmd_compare}
+    commands = {
+        "plan": _cmd_plan,
+        "mirror": _cmd_mirror,
+        "reproduce": _cmd_reproduce,
+        "compare": _cmd_compare,
+    }
     try:
         return commands[args.command](args)
     except (ParameterError, TypeError) as exc:

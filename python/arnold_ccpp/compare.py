@@ -375,7 +375,7 @@ def plot_curves(c: Comparison) -> Any:
     _, axes = _figure(1, 2, (12, 5))
     left, right = axes[0]
     tgt = c.parameters["target"]
-    reached = [r.metrics.length_to_target for r in c.mission if r.metrics.reached]
+    reached = [x for r in c.mission if (x := r.metrics.length_to_target) is not None]
     xmax = 1.15 * max(reached) if reached else max(r.metrics.length for r in c.mission)
     for r in c.mission:
         m = r.metrics
@@ -472,21 +472,30 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
     g.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
 
 
-def run_cli(args: argparse.Namespace, robot: ChaoticRobot, ws: Workplace, out: str | None) -> int:
-    """Runs ``compare`` for the CLI; prints the Markdown report."""
+def run_cli(
+    args: argparse.Namespace,
+    robot: ChaoticRobot,
+    ws: Workplace,
+    prepare_out: Callable[[], str | None],
+) -> int:
+    """Runs ``compare`` for the CLI (``prepare_out`` makes the output folder once the arguments
+    are checked); prints the Markdown report."""
 
     def say(msg: str) -> None:
         if not args.quiet:
             print(f"compare: {msg}", file=sys.stderr, flush=True)
 
+    greedy = check_greedy_options(
+        {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
+         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin}
+    )  # fmt: skip
+    out = prepare_out()
     c = compare(
         ws, robot, tuple(args.start), args.target, n_random=args.random_starts, seed=args.seed,
         spacing=args.spacing, horizon=args.horizon, nearest_grid=tuple(args.nearest_grid),
         greedy_grid=tuple(args.greedy_grid),
         greedy_headings=tuple(h.strip() for h in args.greedy_headings.split(",")),
-        greedy_options={"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
-                        "iteration_cost": args.iteration_cost, "cut": not args.no_cut,
-                        "margin": args.margin},
+        greedy_options=greedy,
         max_iterations=args.max_iterations, baseline_iterations=args.baseline_iterations,
         threads=args.threads, progress=say,
     )  # fmt: skip

@@ -147,11 +147,11 @@ def hit_rates(ws: Workplace, samples: np.ndarray, lookahead: int) -> tuple[float
     for t in ts.tolist():
         if t >= m:
             a, b = cl[t - m], cl[t]
-            row = table.setdefault(a, {})
-            c, _ = row.get(b, (0, 0))
-            row[b] = (c + 1, t)
-        row = table.get(cl[t])
-        pred = max(row.items(), key=lambda kv: kv[1])[0] if row else cl[t]
+            learnt = table.setdefault(a, {})
+            c, _ = learnt.get(b, (0, 0))
+            learnt[b] = (c + 1, t)
+        seen = table.get(cl[t])
+        pred = max(seen.items(), key=lambda kv: kv[1])[0] if seen else cl[t]
         hits += pred == cl[t + m]
     return velocity, hits / len(ts), len(ts)
 

@@ -18,7 +18,7 @@ from .candidates import (
     greedy_candidates,
 )
 from .errors import EmptyCandidatesError
-from .robot import ChaoticRobot
+from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
 from .workplace import Workplace
 
 SelectionName = Literal["nearest", "greedy"]
@@ -134,6 +134,9 @@ def plan_coverage(
     max_sections: int = 1000,
     max_iterations: int = 1_000_000,
     allow_reuse: bool = False,
+    min_factor: float = 0.5,
+    avoid_walls: bool = True,
+    max_points: int = DEFAULT_MAX_POINTS,
     progress: Progress | None = None,
     selection: SelectionName = "nearest",
     k: int = 400,
@@ -151,7 +154,14 @@ def plan_coverage(
     candidate is left.
 
     ``selection="nearest"`` (the paper's): the candidate whose mapped start is nearest the end
-    (ties: higher coverage, then lower index), appended whole.
+    (ties: higher coverage, then lower index), appended whole. Where SPEC §6 is silent, the nearest
+    candidate is sought in tiers: first among candidates whose contracted end stays off the walls
+    and whose contraction factors are both >= ``min_factor`` (default 0.5), then among those ending
+    off the walls, then among all. Most mapped trajectories end on a wall (the robot drifts, so its
+    end is an extreme of the Map), and a path ending on a wall can only be extended by collapsing
+    that axis onto it (factor 0), so the paper's literal rule (``avoid_walls=False,
+    min_factor=0``) stalls on the paper's candidate set (measured: 83.5 % after 300 sections from
+    (10, 10)).
 
     ``selection="greedy"`` (coverage-aware): the ``k`` unused candidates nearest the end are each
     contracted onto it and scored by the new cells they cover per unit of cost; ``scoring`` is
@@ -173,7 +183,12 @@ def plan_coverage(
     s = ws.check_inside("start", start)
     tgt = v.fraction("target", target)
     ms = v.integer("max_sections", max_sections, minimum=1)
-    mi = v.integer("max_iterations", max_iterations, minimum=1)
+    # A plan overshoots max_iterations by at most one section, so this bounds the path's memory.
+    mp = v.integer("max_points", max_points, minimum=2)
+    mi = v.integer("max_iterations", max_iterations, minimum=1, maximum=mp - 1)
+    mf = v.fraction("min_factor", min_factor)
+    if not isinstance(avoid_walls, bool):
+        raise TypeError(f"avoid_walls must be a bool, got {type(avoid_walls).__name__}")
     if not isinstance(allow_reuse, bool):
         raise TypeError(f"allow_reuse must be a bool, got {type(allow_reuse).__name__}")
     sel = v.choice("selection", selection, ("nearest", "greedy"))
@@ -205,9 +220,9 @@ def plan_coverage(
     c = candidates
     d = _arnold.plan(
         ws._spec, robot._spec, s, c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,
-        c.coverage.tolist(), tgt, ms, mi, allow_reuse, progress, c.heading_codes(), sel,
-        greedy["k"], greedy["min_section"], greedy["scoring"], greedy["iteration_cost"],
-        greedy["cut"], greedy["margin"],
+        c.coverage.tolist(), tgt, ms, mi, allow_reuse, mf, avoid_walls, progress,
+        c.heading_codes(), sel, greedy["k"], greedy["min_section"], greedy["scoring"],
+        greedy["iteration_cost"], greedy["cut"], greedy["margin"],
     )  # fmt: skip
     sections = tuple(
         Section(
@@ -245,6 +260,8 @@ def plan_coverage(
             "max_sections": ms,
             "max_iterations": mi,
             "allow_reuse": allow_reuse,
+            "min_factor": mf,
+            "avoid_walls": avoid_walls,
             "candidates": c.params(),
         },
     )

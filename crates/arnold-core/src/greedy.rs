@@ -80,7 +80,9 @@ pub struct GreedyOptions {
     pub cut: bool,
     /// A cut point must lie at least this far (length units) from every wall. An end on a wall
     /// would make the next contraction collapse that axis (SPEC §4: `e == 0 < s` maps the whole
-    /// trajectory onto the wall), and the planner could stall there.
+    /// trajectory onto the wall), and the planner could stall there. (This plays the part of the
+    /// nearest rule's `PlanOptions::avoid_walls` and `min_factor`, which the greedy selection does
+    /// not use.)
     pub margin: f64,
 }
 
@@ -675,7 +677,12 @@ mod tests {
         sel: &Selection,
     ) -> Result<crate::planner::Plan> {
         let (ws, robot, cands, _) = setup();
-        let opts = PlanOptions::new(target, 200, 100_000, false).unwrap();
+        let opts = PlanOptions {
+            target,
+            max_sections: 200,
+            max_iterations: 100_000,
+            ..PlanOptions::default()
+        };
         plan_with(
             &ws,
             &robot,
@@ -768,7 +775,12 @@ mod tests {
     #[test]
     fn nearest_through_plan_with_is_the_paper_planner() {
         let (ws, robot, cands, _) = setup();
-        let opts = PlanOptions::new(0.6, 200, 100_000, false).unwrap();
+        let opts = PlanOptions {
+            target: 0.6,
+            max_sections: 200,
+            max_iterations: 100_000,
+            ..PlanOptions::default()
+        };
         let a = plan(&ws, &robot, [10.0, 10.0], &cands, &opts, &Control::new()).unwrap();
         let heads = vec![robot.heading; cands.len()];
         let b = run([10.0, 10.0], 0.6, Some(&heads), &Selection::Nearest).unwrap();

@@ -3,8 +3,9 @@
 
 use crate::error::{positive, within_limit, Error, Result};
 
-/// The largest grid accepted (cells); larger grids are a [`Error::TooLarge`].
-pub const MAX_CELLS: u128 = 100_000_000;
+/// The largest grid accepted (cells: 4000 x 4000; 64 MB per coverage grid); larger grids are a
+/// [`Error::TooLarge`].
+pub const MAX_CELLS: u128 = 16_000_000;
 
 /// A rectangular workplace divided into square cells of side `cell`.
 ///
@@ -112,24 +113,14 @@ impl Workplace {
     }
 
     /// Coverage rate by points (Eq. 11): the fraction of cells holding at least one point.
-    /// Points outside Ω are ignored.
+    /// Points outside Ω are ignored. Other methods: [`Workplace::coverage_by`].
     pub fn coverage(&self, path: &[[f64; 2]]) -> f64 {
-        let mut grid = Grid::new(self);
-        for &p in path {
-            grid.visit(self, p);
-        }
-        grid.rate()
+        self.coverage_by(path, crate::footprint::Method::Points)
     }
 
     /// Coverage after each point, computed incrementally: `curve[i]` is the coverage of `path[..=i]`.
     pub fn coverage_curve(&self, path: &[[f64; 2]]) -> Vec<f64> {
-        let mut grid = Grid::new(self);
-        path.iter()
-            .map(|&p| {
-                grid.visit(self, p);
-                grid.rate()
-            })
-            .collect()
+        self.coverage_curve_by(path, crate::footprint::Method::Points)
     }
 
     /// Visits per cell, row-major `(ny, nx)`.
@@ -163,8 +154,12 @@ impl Workplace {
 #[inline(always)]
 fn map_axis(v: f64, lo: f64, hi: f64, len: f64) -> f64 {
     let span = hi - lo;
-    if span > 0.0 {
+    if span > 0.0 && span <= f64::MAX {
         (v - lo) / span * len
+    } else if span > 0.0 {
+        // `hi - lo` overflowed (finite inputs more than f64::MAX apart): on halves `v - lo` and
+        // the span stay finite, where `inf / inf` would give NaN and a point outside Ω.
+        (v / 2.0 - lo / 2.0) / (hi / 2.0 - lo / 2.0) * len
     } else {
         len / 2.0
     }
