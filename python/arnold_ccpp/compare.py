@@ -1,7 +1,9 @@
 """``arnold-ccpp compare``: every planner on one mission, under the same metrics.
 
-Planners: the greedy (coverage-aware) planner, the paper's nearest-candidate planner, mirror
-mapping in both modes, a random walk at the robot's speed and a boustrophedon sweep. Each runs on
+Planners: the greedy (coverage-aware) planner; the nearest-candidate planner on the paper's
+candidate set (``plan_coverage``'s defaults: the paper's rule, sought in tiers that keep the end
+off the walls, since the literal rule stalls there); mirror mapping in both modes; a random walk
+at the robot's speed; a boustrophedon sweep. Each runs on
 the mission (default: the paper's, 20 × 20, start (10, 10), target 90 %) and from ``n_random``
 starts drawn uniformly in the workplace from a fixed seed; the table gives the mission's values
 and the medians over the random starts, and checks the targets of issue 6.
@@ -41,7 +43,7 @@ from .robot import ChaoticRobot
 from .workplace import Workplace
 
 GREEDY = "greedy"
-NEAREST = "nearest (paper)"
+NEAREST = "nearest"
 MIRROR_POSITION = "mirror (position)"
 MIRROR_FOLD = "mirror (fold)"
 RANDOM_WALK = "random walk"
@@ -159,7 +161,7 @@ def compare(
     opts = check_greedy_options(dict(greedy_options or {}))
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
-    say("candidates: nearest (paper's set)")
+    say("candidates: the paper's set (nearest)")
     near_set = build_candidates(
         robot, ws, start_grid(*nearest_grid), PAPER_HORIZONS, PAPER_THRESHOLD, threads=threads
     )
