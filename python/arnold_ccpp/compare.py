@@ -443,6 +443,9 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
     """The ``compare`` subcommand's arguments."""
     p = sub.add_parser("compare", help="every planner on one mission, under the same metrics")
     add_common(p)
+    for action in p._actions:  # the shared --out help names the plan command's files
+        if action.dest == "out":
+            action.help = "folder for compare.md, compare.csv, report.json, coverage.png, paths.png"
     g = p.add_argument_group("comparison")
     g.add_argument("--target", type=float, default=0.90, help="coverage to reach (default 0.90)")
     g.add_argument("--random-starts", type=int, default=20,
