@@ -23,6 +23,7 @@ __all__ = [
 ]
 
 _F64 = npt.NDArray[np.float64]
+_U8 = npt.NDArray[np.uint8]
 _Progress = Callable[[int, int], object] | None
 
 @final
@@ -88,6 +89,14 @@ def plan(
     min_factor: float,
     avoid_walls: bool,
     progress: _Progress = None,
+    headings: _U8 | None = None,
+    selection: str = "nearest",
+    k: int = 400,
+    min_section: int = 10,
+    scoring: str = "mixed",
+    iteration_cost: float = 0.05,
+    cut: bool = True,
+    margin: float = 0.5,
 ) -> dict[str, Any]: ...
 def mirror_mapping(
     ws: WorkplaceSpec,

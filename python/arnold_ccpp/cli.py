@@ -1,5 +1,6 @@
-"""The command line: ``arnold-ccpp plan`` (the paper's mission by default), ``arnold-ccpp mirror``
-and ``arnold-ccpp reproduce`` (the paper's tables and figures beside ours).
+"""The command line: ``arnold-ccpp plan`` (the paper's mission by default), ``arnold-ccpp mirror``,
+``arnold-ccpp reproduce`` (the paper's tables and figures beside ours) and ``arnold-ccpp compare``
+(every planner under the same metrics).
 
 Outputs are written atomically; bad arguments exit with status 2 and a one-line message, other
 failures with status 1.
@@ -114,6 +115,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="report file name in --out (default REPORT.md; the JSON takes its stem)")  # fmt: skip
     rp.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
     rp.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    from .compare import add_parser as add_compare
+
+    add_compare(sub, _add_common)
     return p
 
 
@@ -302,10 +306,22 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import run_cli
+
+    robot, ws = _robot_and_ws(args)
+    return run_cli(args, robot, ws, lambda: _prepare_out(args.out, args.force))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
-    commands = {"plan": _cmd_plan, "mirror": _cmd_mirror, "reproduce": _cmd_reproduce}
+    commands = {
+        "plan": _cmd_plan,
+        "mirror": _cmd_mirror,
+        "reproduce": _cmd_reproduce,
+        "compare": _cmd_compare,
+    }
     try:
         return commands[args.command](args)
     except (ParameterError, TypeError) as exc:
