@@ -18,11 +18,24 @@
 //! Fast and exact trajectories agree to rounding at short horizons (about 1e-14 after 100 steps)
 //! and then diverge, as any two codings of a chaotic flow do (SPEC §8, §9).
 //!
+//! # Layout
+//!
+//! The search hands rayon blocks of [`LANES`] = 16 starts. A block is integrated as
+//! `16 / lanes` vectors (two on AVX-512, four on AVX2, sixteen scalars), advanced together
+//! operation by operation so that their dependency chains interleave; the state is structure of
+//! arrays (one vector per component). Every 8 steps the positions are transposed in registers into
+//! one row per trajectory (f64, plus an f32 copy on AVX-512), which is all the block keeps. Each
+//! trajectory is then scored horizon by horizon with SIMD along its points (see `search.rs` for
+//! why the division-free binning gives exactly the cells of the Map). A single trajectory
+//! ([`Robot::trajectory`] and friends) runs the same step on one vector whose lanes all hold it.
+//!
 //! # Dispatch
 //!
 //! [`active_path`] is [`set_forced_path`] if set, else the environment variable `ARNOLD_SIMD`
-//! (`scalar`, `avx2`, `avx512`, read once), else the best detected path. Every path performs the
-//! same IEEE operations per lane (fused multiply-adds everywhere), so all give the same bits.
+//! (`scalar`, `avx2`, `avx512`, read once; unknown or unsupported values are ignored), else the
+//! best path [`is_x86_feature_detected!`] finds. Every path performs the same IEEE operations per
+//! lane (fused multiply-adds everywhere: `f64::mul_add` on the scalar path, a library call where
+//! the CPU lacks FMA), so all give the same bits.
 //!
 //! [`Arnold`]: crate::dynamics::Arnold
 //! [`Flow::as_arnold`]: crate::dynamics::Flow::as_arnold

@@ -7,9 +7,17 @@
 //! fused, on every path), `min`/`max` with the x86 `minpd`/`maxpd` semantics, and exact bit
 //! manipulations. Results are therefore bit-identical across paths.
 //!
+//! The binning primitives (`cells`, `bin_run`, `bin_run32`) are the exception: they produce
+//! integers that are exact by construction (see `search.rs`), so each path may compute them its
+//! own way.
+//!
 //! A token can only be obtained where its instruction set is known to be available: [`Scalar`]
 //! anywhere, [`Avx2`] and [`Avx512`] through `unsafe fn new_unchecked`, called by the dispatcher
 //! after runtime detection.
+//!
+//! Generic kernels use plain loops rather than closures (`array::from_fn`, `map`) around these
+//! methods: a closure that LLVM does not inline is compiled without the target features, and every
+//! intrinsic inside it becomes a function call.
 
 /// The lane-wise operations the fast kernels need.
 pub(crate) trait Simd: Copy {
