@@ -12,8 +12,9 @@ use crate::error::{Error, Result};
 /// only in speed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Path {
-    /// Portable scalar code (fused multiply-adds through `f64::mul_add`, which is a slow library
-    /// call on CPUs without FMA, but exact).
+    /// Portable scalar code: fused multiply-adds through `f64::mul_add`, compiled to the FMA
+    /// instruction where the CPU has it and otherwise a library call (exact, but then fast mode
+    /// is slower than exact mode).
     Scalar,
     /// AVX2 + FMA, 4 lanes.
     Avx2,
@@ -72,9 +73,9 @@ impl std::fmt::Display for Path {
     }
 }
 
-/// `(avx2 + fma, avx512 f/dq/vl + avx2 + fma)`, detected once.
-fn features() -> (bool, bool) {
-    static F: OnceLock<(bool, bool)> = OnceLock::new();
+/// `(avx2 + fma + popcnt, avx512 f/dq/vl + the former, fma)`, detected once.
+fn features() -> (bool, bool, bool) {
+    static F: OnceLock<(bool, bool, bool)> = OnceLock::new();
     *F.get_or_init(|| {
         #[cfg(target_arch = "x86_64")]
         {
@@ -85,11 +86,11 @@ fn features() -> (bool, bool) {
                 && is_x86_feature_detected!("avx512f")
                 && is_x86_feature_detected!("avx512dq")
                 && is_x86_feature_detected!("avx512vl");
-            (avx2, avx512)
+            (avx2, avx512, is_x86_feature_detected!("fma"))
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            (false, false)
+            (false, false, false)
         }
     })
 }
@@ -97,8 +98,8 @@ fn features() -> (bool, bool) {
 /// The fastest path this CPU supports.
 pub fn detected_path() -> Path {
     match features() {
-        (_, true) => Path::Avx512,
-        (true, false) => Path::Avx2,
+        (_, true, _) => Path::Avx512,
+        (true, false, _) => Path::Avx2,
         _ => Path::Scalar,
     }
 }
@@ -200,6 +201,10 @@ pub(crate) trait Job {
 pub(crate) fn dispatch<J: Job>(path: Path, job: J) -> J::Out {
     assert!(path.is_supported(), "simd path {path} is not supported");
     match path {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: fma was detected. (The same code, with `f64::mul_add` inlined as an instruction
+        // rather than a call of the library's fma: the same results, faster.)
+        Path::Scalar if features().2 => unsafe { x86::run_scalar_fma(job) },
         Path::Scalar => job.run(Scalar),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the assert above checked avx2 and fma.
@@ -215,7 +220,12 @@ pub(crate) fn dispatch<J: Job>(path: Path, job: J) -> J::Out {
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::Job;
-    use crate::fast::simd::{Avx2, Avx512};
+    use crate::fast::simd::{Avx2, Avx512, Scalar};
+
+    #[target_feature(enable = "fma")]
+    pub(super) fn run_scalar_fma<J: Job>(job: J) -> J::Out {
+        job.run(Scalar)
+    }
 
     #[target_feature(enable = "avx2,fma,popcnt")]
     pub(super) fn run_avx2<J: Job>(job: J) -> J::Out {

@@ -218,3 +218,45 @@ fn degenerate_and_signed_zero_lanes() {
         }
     }
 }
+
+#[test]
+fn scalar_code_without_the_fma_instruction_gives_the_same_bits() {
+    use super::simd::Scalar;
+    // `Scalar` run directly, outside any `#[target_feature]` function: `f64::mul_add` is the
+    // library's fma here, the FMA instruction under the dispatcher.
+    struct J<'a>(&'a [f64], &'a mut Vec<f64>);
+    impl Job for J<'_> {
+        type Out = ();
+        #[inline(always)]
+        fn run<S: Simd>(self, s: S) {
+            for &x in self.0 {
+                let mut v = [0.0; 8];
+                let (a, b) = super::math::sincos(s, s.splat(x));
+                s.store(a, &mut v[..]);
+                self.1.push(v[0]);
+                s.store(b, &mut v[..]);
+                self.1.push(v[0]);
+            }
+        }
+    }
+    let mut rng = Rng(5);
+    let x: Vec<f64> = (0..20_000).map(|_| (rng.next() - 0.5) * 1e4).collect();
+    let (mut plain, mut dispatched) = (Vec::new(), Vec::new());
+    J(&x, &mut plain).run(Scalar);
+    dispatch(Path::Scalar, J(&x, &mut dispatched));
+    assert!(plain
+        .iter()
+        .zip(&dispatched)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+
+    let robot = crate::dynamics::Robot::default();
+    let k = super::Kernel::of(&robot).unwrap();
+    let mut u = k.initial_state([2.0, 3.0]);
+    let mut v = u;
+    let p = k.params();
+    for _ in 0..500 {
+        super::kernel::advance::<Scalar, { super::kernel::HEUN }, 2>(Scalar, &p, &mut u);
+        k.advance_on(Path::Scalar, &mut v);
+        assert_eq!(u.map(f64::to_bits), v.map(f64::to_bits));
+    }
+}
