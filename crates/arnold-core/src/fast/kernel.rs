@@ -56,24 +56,29 @@ impl<V: Copy> Coeffs<V> {
     }
 }
 
-/// Expands to a `match` on `(integrator, heading)` calling `$f::<$s, I, H>(args)` with the matching
-/// const parameters, so the hot loops are compiled once per combination.
+/// `mono!(integrator, heading, |I, H| body)` evaluates `body` with the consts `I` (one of
+/// [`HEUN`], [`RK4`], [`EULER`]) and `H` (the heading index) matching the runtime values, so that
+/// each combination is compiled, and dispatched, on its own.
 macro_rules! mono {
-    ($integrator:expr, $heading:expr, $f:ident::<$s:ty>($($arg:expr),* $(,)?)) => {{
+    ($integrator:expr, $heading:expr, |$i:ident, $h:ident| $body:expr) => {{
         use $crate::dynamics::Heading as Hd;
         use $crate::integrate::Integrator as In;
-        use $crate::fast::kernel::{EULER, HEUN, RK4};
         match ($integrator, $heading) {
-            (In::Heun, Hd::X) => $f::<$s, HEUN, 0>($($arg),*),
-            (In::Heun, Hd::Y) => $f::<$s, HEUN, 1>($($arg),*),
-            (In::Heun, Hd::Z) => $f::<$s, HEUN, 2>($($arg),*),
-            (In::Rk4, Hd::X) => $f::<$s, RK4, 0>($($arg),*),
-            (In::Rk4, Hd::Y) => $f::<$s, RK4, 1>($($arg),*),
-            (In::Rk4, Hd::Z) => $f::<$s, RK4, 2>($($arg),*),
-            (In::Euler, Hd::X) => $f::<$s, EULER, 0>($($arg),*),
-            (In::Euler, Hd::Y) => $f::<$s, EULER, 1>($($arg),*),
-            (In::Euler, Hd::Z) => $f::<$s, EULER, 2>($($arg),*),
+            (In::Heun, Hd::X) => mono!(@ $i = HEUN, $h = 0, $body),
+            (In::Heun, Hd::Y) => mono!(@ $i = HEUN, $h = 1, $body),
+            (In::Heun, Hd::Z) => mono!(@ $i = HEUN, $h = 2, $body),
+            (In::Rk4, Hd::X) => mono!(@ $i = RK4, $h = 0, $body),
+            (In::Rk4, Hd::Y) => mono!(@ $i = RK4, $h = 1, $body),
+            (In::Rk4, Hd::Z) => mono!(@ $i = RK4, $h = 2, $body),
+            (In::Euler, Hd::X) => mono!(@ $i = EULER, $h = 0, $body),
+            (In::Euler, Hd::Y) => mono!(@ $i = EULER, $h = 1, $body),
+            (In::Euler, Hd::Z) => mono!(@ $i = EULER, $h = 2, $body),
         }
+    }};
+    (@ $i:ident = $iv:ident, $h:ident = $hv:expr, $body:expr) => {{
+        const $i: u8 = $crate::fast::kernel::$iv;
+        const $h: usize = $hv;
+        $body
     }};
 }
 pub(crate) use mono;

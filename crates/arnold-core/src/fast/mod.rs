@@ -117,17 +117,19 @@ impl Kernel {
 
     /// One fast step of `u` on `path` (panics if the CPU lacks `path`).
     pub fn advance_on(&self, path: Path, u: &mut [f64; 5]) {
-        struct J<'a>(Params, Integrator, Heading, &'a mut [f64; 5]);
-        impl Job for J<'_> {
+        struct J<'a, const I: u8, const H: usize>(Params, &'a mut [f64; 5]);
+        impl<const I: u8, const H: usize> Job for J<'_, I, H> {
             type Out = ();
             #[inline(always)]
             fn run<S: Simd>(self, s: S) {
-                let J(p, i, h, u) = self;
-                mono!(i, h, advance::<S>(s, &p, u))
+                kernel::advance::<S, I, H>(s, &self.0, self.1)
             }
         }
-        use kernel::advance;
-        dispatch(path, J(self.params(), self.integrator, self.heading, u))
+        let p = self.params();
+        mono!(self.integrator, self.heading, |I, H| dispatch(
+            path,
+            J::<I, H>(p, u)
+        ))
     }
 
     /// Calls `visit(i, state)` for the start (i = 0) and each of `n` fast steps.
@@ -143,28 +145,21 @@ impl Kernel {
         n: usize,
         mut visit: impl FnMut(usize, &[f64; 5]),
     ) {
-        struct J<'a, V>(Params, Integrator, Heading, [f64; 5], usize, &'a mut V);
-        impl<V: FnMut(usize, &[f64; 5])> Job for J<'_, V> {
+        struct J<'a, V, const I: u8, const H: usize>(Params, [f64; 5], usize, &'a mut V);
+        impl<V: FnMut(usize, &[f64; 5]), const I: u8, const H: usize> Job for J<'_, V, I, H> {
             type Out = ();
             #[inline(always)]
             fn run<S: Simd>(self, s: S) {
-                let J(p, i, h, init, n, visit) = self;
-                mono!(i, h, single::<S>(s, &p, init, n, visit))
+                let J(p, init, n, visit) = self;
+                kernel::single::<S, I, H>(s, &p, init, n, visit)
             }
         }
-        use kernel::single;
-        let init = self.initial_state(start);
-        dispatch(
+        let (p, init) = (self.params(), self.initial_state(start));
+        let visit = &mut visit;
+        mono!(self.integrator, self.heading, |I, H| dispatch(
             path,
-            J(
-                self.params(),
-                self.integrator,
-                self.heading,
-                init,
-                n,
-                &mut visit,
-            ),
-        )
+            J::<_, I, H>(p, init, n, visit)
+        ))
     }
 
     /// The robot positions, `n + 1` rows, into `out` (cleared first).
@@ -239,42 +234,27 @@ impl Kernel {
         ys: &mut [f64],
         stride: usize,
     ) {
-        struct J<'a>(
+        struct J<'a, const I: u8, const H: usize>(
             Params,
-            Integrator,
-            Heading,
             &'a [[f64; 5]; LANES],
             usize,
             &'a mut [f64],
             &'a mut [f64],
             usize,
         );
-        impl Job for J<'_> {
+        impl<const I: u8, const H: usize> Job for J<'_, I, H> {
             type Out = ();
             #[inline(always)]
             fn run<S: Simd>(self, s: S) {
-                let J(p, i, h, init, n, xs, ys, stride) = self;
-                mono!(
-                    i,
-                    h,
-                    integrate_block::<S>(s, &p, init, n, xs, ys, &mut [], &mut [], stride)
-                )
+                let J(p, init, n, xs, ys, stride) = self;
+                kernel::integrate_block::<S, I, H>(s, &p, init, n, xs, ys, &mut [], &mut [], stride)
             }
         }
-        use kernel::integrate_block;
-        dispatch(
+        let p = self.params();
+        mono!(self.integrator, self.heading, |I, H| dispatch(
             path,
-            J(
-                self.params(),
-                self.integrator,
-                self.heading,
-                init,
-                n,
-                xs,
-                ys,
-                stride,
-            ),
-        )
+            J::<I, H>(p, init, n, xs, ys, stride)
+        ))
     }
 }
 

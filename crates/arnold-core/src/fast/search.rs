@@ -33,7 +33,7 @@
 use rayon::prelude::*;
 
 use super::dispatch::{active_path, dispatch, Job, Path};
-use super::kernel::{integrate_block, mono};
+use super::kernel::{integrate_block, mono, Params};
 use super::simd::{CellGrid, CellParams, CellParams32, Simd, GRID_BYTES};
 use super::{Kernel, LANES};
 use crate::candidates::{score, with_threads, Candidate, Search, BLOCK};
@@ -121,22 +121,24 @@ pub(crate) fn score_block(
     out: &mut Vec<Candidate>,
 ) {
     assert!(!block.is_empty() && block.len() <= LANES);
-    dispatch(
+    let (params, init) = (kernel.params(), kernel.block_init(block));
+    mono!(kernel.integrator, kernel.heading, |I, H| dispatch(
         path,
-        ScoreJob {
-            kernel,
-            init: kernel.block_init(block),
+        ScoreJob::<I, H> {
+            params,
+            init,
             ws,
             search,
             nb: block.len(),
             sc,
             out,
         },
-    );
+    ));
 }
 
-struct ScoreJob<'a> {
-    kernel: &'a Kernel,
+/// Integration (integrator `I`, heading `H`) and scoring of one block.
+struct ScoreJob<'a, const I: u8, const H: usize> {
+    params: Params,
     init: [[f64; 5]; LANES],
     ws: &'a Workplace,
     search: &'a Search,
@@ -145,12 +147,12 @@ struct ScoreJob<'a> {
     out: &'a mut Vec<Candidate>,
 }
 
-impl Job for ScoreJob<'_> {
+impl<const I: u8, const H: usize> Job for ScoreJob<'_, I, H> {
     type Out = ();
     #[inline(always)]
     fn run<S: Simd>(self, s: S) {
         let ScoreJob {
-            kernel,
+            params,
             init,
             ws,
             search,
@@ -166,12 +168,8 @@ impl Job for ScoreJob<'_> {
         } else {
             (&mut [], &mut [])
         };
-        let p = kernel.params();
-        mono!(
-            kernel.integrator,
-            kernel.heading,
-            integrate_block::<S>(s, &p, &init, last, &mut sc.xt, &mut sc.yt, xt32, yt32, rows)
-        );
+        let (xt, yt) = (&mut sc.xt[..], &mut sc.yt[..]);
+        integrate_block::<S, I, H>(s, &params, &init, last, xt, yt, xt32, yt32, rows);
         for l in 0..nb {
             let r = l * rows..(l + 1) * rows;
             let (x, y) = (&sc.xt[r.clone()], &sc.yt[r.clone()]);
