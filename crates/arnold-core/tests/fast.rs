@@ -425,6 +425,7 @@ fn fast_changes_few_coverages_small() {
     // 441 starts on [0, 10]² step 0.5, the paper's horizons.
     let starts = grid_starts(0.5, 21);
     let (changed, total) = changed_fraction(&starts, (800..=1900).step_by(100).collect());
+    eprintln!("fast vs exact: {changed} of {total} coverage values changed");
     assert!(
         changed * 200 <= total,
         "{changed} of {total} coverages changed"
