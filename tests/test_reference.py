@@ -8,19 +8,23 @@ import arnold_ccpp as ac
 from . import reference as ref
 
 
+@pytest.mark.parametrize("mode", ["exact", "fast"])
 @pytest.mark.parametrize("heading", ["z", "x", "y"])
 @pytest.mark.parametrize("integrator", ["heun", "rk4", "euler"])
 @pytest.mark.parametrize("arnold_state", ["start", "fixed", (0.3, -1.2, 2.0)])
-def test_short_trajectory_matches_numpy(heading, integrator, arnold_state):
-    robot = ac.ChaoticRobot(heading=heading, integrator=integrator, arnold_state=arnold_state)
+def test_short_trajectory_matches_numpy(heading, integrator, arnold_state, mode):
+    robot = ac.ChaoticRobot(
+        heading=heading, integrator=integrator, arnold_state=arnold_state, mode=mode
+    )
     got = robot.states((1.0, 1.0), 200)
     want = ref.states(
         np.array([[1.0, 1.0]]), 200, heading=heading, integrator=integrator,
         arnold_state=arnold_state,
     )[:, 0]  # fmt: skip
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
-    # Exact mode follows the reference's operation order: equal bit for bit.
-    assert np.array_equal(got, want)
+    if mode == "exact":
+        # Exact mode follows the reference's operation order: equal bit for bit.
+        assert np.array_equal(got, want)
 
 
 def test_trajectory_is_the_position_columns_of_states():
@@ -29,7 +33,7 @@ def test_trajectory_is_the_position_columns_of_states():
 
 
 def test_parameters_reach_the_core():
-    robot = ac.ChaoticRobot(system=ac.Arnold(0.7, 0.9, 1.3), speed=2.0, step=0.05)
+    robot = ac.ChaoticRobot(system=ac.Arnold(0.7, 0.9, 1.3), speed=2.0, step=0.05, mode="exact")
     got = robot.states((3.0, 4.0), 100)
     want = ref.states(np.array([[3.0, 4.0]]), 100, a=0.7, b=0.9, c=1.3, v=2.0, h=0.05)[:, 0]
     assert np.array_equal(got, want)
@@ -87,8 +91,23 @@ def test_paper_contraction_example():
         assert all(0.0 <= f <= 1.0 for f in c.factors)
 
 
+def test_fast_mode_changes_few_candidate_coverages():
+    ws, starts = ac.Workplace(), ac.start_grid(0.0, 10.0, 0.5)
+    exact = ac.build_candidates(ac.ChaoticRobot(mode="exact"), ws, starts)
+    fast = ac.build_candidates(ac.ChaoticRobot(mode="fast"), ws, starts)
+
+    def records(c):
+        keys = zip(map(tuple, c.starts), c.horizons.tolist(), strict=True)
+        return dict(zip(keys, c.coverage, strict=True))
+
+    e, f = records(exact), records(fast)
+    keys = e.keys() | f.keys()
+    changed = sum(e.get(k) != f.get(k) for k in keys)
+    assert changed <= 0.005 * len(keys)  # issue 3: at most 0.5 %
+
+
 def test_small_candidate_search_matches_numpy():
-    robot = ac.ChaoticRobot()
+    robot = ac.ChaoticRobot(mode="exact")
     ws = ac.Workplace()
     starts = ac.start_grid(0.0, 10.0, 2.5)
     horizons = [300, 400, 600]

@@ -61,7 +61,7 @@ def test_table1_agrees_with_the_api(study):
     ws = ac.Workplace(20.0, 20.0, 1.0)
     for k, seed in enumerate(("start", "fixed")):
         for hd in ("x", "y", "z"):
-            robot = ac.ChaoticRobot(heading=hd, arnold_state=seed)
+            robot = ac.ChaoticRobot(heading=hd, arnold_state=seed, mode=reproduce.MODE)
             api = [ws.coverage(ws.compress(robot.trajectory((i, i), 800))) for i in range(10)]
             assert res["table1"][seed][hd] == api
         for i in range(10):
@@ -99,7 +99,7 @@ def test_lyapunov_agrees_with_the_api(study):
 def test_mirror_agrees_with_the_api(study):
     _, text, res = study
     ws = ac.Workplace(20.0, 20.0, 1.0)
-    robot = ac.ChaoticRobot(arnold_state="fixed")
+    robot = ac.ChaoticRobot(arnold_state="fixed", mode=reproduce.MODE)
     run = ac.mirror_mapping(ws, robot, (10.0, 10.0), 1_000_000, "position", until_reflections=20)
     d = res["mirror"]["fixed"]["position"][0]
     assert (d["nf"], d["reflections"], d["n"], d["coverage"]) == (
@@ -113,7 +113,7 @@ def test_plan_agrees_with_the_api(study):
     _, text, res = study
     cfg = reproduce.config(quick=True)
     ws = ac.Workplace(20.0, 20.0, 1.0)
-    robot = ac.ChaoticRobot()
+    robot = ac.ChaoticRobot(mode=reproduce.MODE)
     cands = ac.build_candidates(robot, ws, ac.start_grid(0.0, 10.0, cfg.grid_step), cfg.horizons)
     runs = [d for d in res["plan"]["runs"] if d["arnold_state"] == "start"]
     assert {d["rule"] for d in runs} == {"literal", "package"}
@@ -138,7 +138,9 @@ def test_table3_n200_and_curves(study):
     assert t3["n200"]["random_points_expected"] == pytest.approx(expected)
     assert t3["n200"]["best_random_state"] < 0.4625
     ws = ac.Workplace(20.0, 20.0, 1.0)
-    api = ac.coverage_vs_iterations(ac.ChaoticRobot(), ws, (10.0, 10.0), reproduce.TABLE3_N)
+    api = ac.coverage_vs_iterations(
+        ac.ChaoticRobot(mode=reproduce.MODE), ws, (10.0, 10.0), reproduce.TABLE3_N
+    )
     assert t3["start"]["table3"] == api["coverage"].tolist()
     # "fixed": the curves from (10, 10) and (3, 3) are identical (translations).
     assert t3["fixed"]["curves"]["(10, 10)"] == t3["fixed"]["curves"]["(3, 3)"]

@@ -74,7 +74,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     r.add_argument("--integrator", default="heun", help="heun, rk4 or euler (default heun)")
     r.add_argument("--arnold-state", type=_arnold_state, default="start",
                    help="start, fixed or X0,Y0,Z0 (default start)")  # fmt: skip
-    r.add_argument("--mode", default="exact", help="sin/cos evaluation: exact or fast")
+    r.add_argument("--mode", default="fast", help="sin/cos evaluation: fast (default) or exact")
     o = p.add_argument_group("output")
     o.add_argument("--out", help="folder to write path.csv, report.json and plan.png into")
     o.add_argument("--force", action="store_true", help="write into a non-empty --out folder")

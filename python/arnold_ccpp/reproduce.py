@@ -35,6 +35,8 @@ ProgressFactory = Callable[[str], Callable[[int, int], None] | None]
 
 Seeding = Literal["start", "fixed"]
 SEEDINGS: tuple[Seeding, ...] = ("start", "fixed")
+#: The study uses exact sin/cos, so its numbers are those of a plain NumPy implementation.
+MODE = "exact"
 HEADINGS: tuple[Literal["x", "y", "z"], ...] = ("x", "y", "z")
 FIGURE_PREFIX = "repro-"
 #: The paper's start points of Tables 1–2: (0, 0) to (9, 9).
@@ -194,7 +196,7 @@ class _Study:
         self.log = log
         self.progress = progress or (lambda label: None)
         self.ws = Workplace(20.0, 20.0, 1.0)
-        self.robots = {s: ChaoticRobot(arnold_state=s) for s in SEEDINGS}
+        self.robots = {s: ChaoticRobot(arnold_state=s, mode=MODE) for s in SEEDINGS}
         self.res: dict[str, Any] = {}
         self.md: list[str] = []
         self.figures: list[str] = []
@@ -234,7 +236,7 @@ class _Study:
     # -- the items ------------------------------------------------------------------------------
     def phase_portrait(self) -> None:
         self.h(2, "Fig. 1 — phase portrait of the Arnold flow")
-        robot = ChaoticRobot(arnold_state=(4.0, 3.5, 0.0))
+        robot = ChaoticRobot(arnold_state=(4.0, 3.5, 0.0), mode=MODE)
         s = robot.states((0.0, 0.0), 2000)[:, :3]
         lo, hi = s.min(axis=0), s.max(axis=0)
         self.res["fig1"] = {"min": lo.tolist(), "max": hi.tolist(), "n": 2000, "step": 0.1}
@@ -440,7 +442,7 @@ class _Study:
         for seed in SEEDINGS:
             out[seed] = {}
             for hd in HEADINGS:
-                robot = ChaoticRobot(heading=hd, arnold_state=seed)
+                robot = ChaoticRobot(heading=hd, arnold_state=seed, mode=MODE)
                 out[seed][hd] = [
                     ws.coverage(ws.compress(robot.trajectory(s, 800))) for s in TABLE1_STARTS
                 ]
@@ -735,7 +737,7 @@ class _Study:
         rng = np.random.default_rng(0)
         best = 0.0
         for _ in range(cfg.random_states):
-            robot = ChaoticRobot(arnold_state=tuple(rng.uniform(0.0, 2 * math.pi, 3)))
+            robot = ChaoticRobot(arnold_state=tuple(rng.uniform(0.0, 2 * math.pi, 3)), mode=MODE)
             best = max(best, ws.coverage(ws.compress(robot.trajectory((10.0, 10.0), 200))))
         out["n200"] = {
             "random_points_expected": expected,

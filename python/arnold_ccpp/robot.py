@@ -57,10 +57,15 @@ class ChaoticRobot:
         How the start point seeds the flow: ``"start"`` uses ``(xr0, yr0, 0)`` (the default, in
         which the paper's method works), ``"fixed"`` uses the paper's ``(4, 3.5, 0)`` for every
         start (then every start gives a translated copy of one path), or an explicit triple.
-    mode : {"exact", "fast"}
-        ``"exact"``: std sin/cos, bit-identical to a plain NumPy implementation. ``"fast"``: a
-        vectorised polynomial sincos (where the build supports it); deterministic, but differs from
-        exact in the last bits, which chaos amplifies over long horizons.
+    mode : {"fast", "exact"}
+        ``"fast"`` (default): the package's own vectorised sincos (max error 1.1e-16) on
+        structure-of-arrays blocks with runtime AVX-512 / AVX2 / portable dispatch; about 18x
+        faster for Algorithm 1, and bit-identical on every dispatch path, thread count and machine
+        (it does not depend on the platform's libm). ``"exact"``: std sin/cos in the operation
+        order of a plain NumPy implementation, bit-identical to NumPy on the same platform. The
+        two agree to ~1e-14 over 100 steps; chaos amplifies the last-bit differences later
+        (0.1 % of the paper's candidate coverages differ). A candidate set remembers its robot, so
+        a plan always regenerates candidates in the mode that scored them.
     """
 
     system: Arnold = field(default_factory=Arnold)
@@ -69,7 +74,7 @@ class ChaoticRobot:
     step: float = 0.1
     integrator: IntegratorName = "heun"
     arnold_state: ArnoldStateSpec = "start"
-    mode: ModeName = "exact"
+    mode: ModeName = "fast"
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, Arnold):
