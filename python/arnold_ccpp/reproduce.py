@@ -27,7 +27,7 @@ from .candidates import PAPER_HORIZONS, PAPER_THRESHOLD, CandidateSet, build_can
 from .errors import EmptyCandidatesError, ParameterError
 from .mirror import mirror_mapping
 from .planner import Plan, plan_coverage
-from .robot import ChaoticRobot
+from .robot import ChaoticRobot, ModeName
 from .workplace import Workplace
 
 Log = Callable[[str], None]
@@ -36,7 +36,7 @@ ProgressFactory = Callable[[str], Callable[[int, int], None] | None]
 Seeding = Literal["start", "fixed"]
 SEEDINGS: tuple[Seeding, ...] = ("start", "fixed")
 #: The study uses exact sin/cos, so its numbers are those of a plain NumPy implementation.
-MODE = "exact"
+MODE: ModeName = "exact"
 HEADINGS: tuple[Literal["x", "y", "z"], ...] = ("x", "y", "z")
 FIGURE_PREFIX = "repro-"
 #: The paper's start points of Tables 1–2: (0, 0) to (9, 9).
