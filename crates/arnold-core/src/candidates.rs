@@ -159,24 +159,41 @@ pub fn build_candidates<F: Flow>(
     if let Some(kernel) = robot.fast_kernel() {
         return crate::fast::search(&kernel, ws, starts, search, threads, control);
     }
+    for_blocks(
+        starts,
+        threads,
+        control,
+        || (Grid::new(ws), Vec::with_capacity(n_max + 1)),
+        |(grid, traj), block, out| {
+            for &s in block {
+                robot.trajectory_into(s, n_max, traj);
+                score(ws, search, traj, grid, out);
+            }
+        },
+    )
+}
+
+/// Runs `score_block(scratch, block, out)` over blocks of [`BLOCK`] starts on `threads` rayon
+/// threads, one `scratch` per worker, polling `control` per block; the records come back in
+/// block order, so the output does not depend on the thread count.
+pub(crate) fn for_blocks<S>(
+    starts: &[[f64; 2]],
+    threads: Option<usize>,
+    control: &Control,
+    scratch: impl Fn() -> S + Sync + Send,
+    score_block: impl Fn(&mut S, &[[f64; 2]], &mut Vec<Candidate>) + Sync + Send,
+) -> Result<Vec<Candidate>> {
     let blocks: Vec<Vec<Candidate>> = with_threads(threads, || {
         starts
             .par_chunks(BLOCK)
-            .map_init(
-                || (Grid::new(ws), Vec::with_capacity(n_max + 1)),
-                |(grid, traj), block| {
-                    let mut out = Vec::new();
-                    if control.is_cancelled() {
-                        return out;
-                    }
-                    for &s in block {
-                        robot.trajectory_into(s, n_max, traj);
-                        score(ws, search, traj, grid, &mut out);
-                    }
+            .map_init(scratch, |sc, block| {
+                let mut out = Vec::new();
+                if !control.is_cancelled() {
+                    score_block(sc, block, &mut out);
                     control.advance(block.len() as u64);
-                    out
-                },
-            )
+                }
+                out
+            })
             .collect()
     })?;
     if control.is_cancelled() {

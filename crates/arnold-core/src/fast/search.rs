@@ -30,15 +30,13 @@
 //! exceeds [`MAX_TOL`], and grids over [`SMALL_GRID`] cells, are scored by the reference code of
 //! [`crate::candidates`] on the fast trajectory.
 
-use rayon::prelude::*;
-
 use super::dispatch::{active_path, dispatch, Job, Path};
 use super::kernel::{integrate_block, mono, Params};
 use super::simd::{CellGrid, CellParams, CellParams32, Simd, GRID_BYTES};
 use super::{Kernel, LANES};
-use crate::candidates::{score, with_threads, Candidate, Search, BLOCK};
+use crate::candidates::{for_blocks, score, Candidate, Search};
 use crate::control::Control;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::workplace::{Bounds, Grid, Workplace};
 
 /// Largest grid (cells) binned by the fused SIMD code.
@@ -87,27 +85,13 @@ pub(crate) fn search(
     control: &Control,
 ) -> Result<Vec<Candidate>> {
     let path = active_path();
-    let blocks: Vec<Vec<Candidate>> = with_threads(threads, || {
-        starts
-            .par_chunks(BLOCK)
-            .map_init(
-                || Scratch::new(ws, search),
-                |sc, block| {
-                    let mut out = Vec::new();
-                    if control.is_cancelled() {
-                        return out;
-                    }
-                    score_block(path, kernel, ws, search, block, sc, &mut out);
-                    control.advance(block.len() as u64);
-                    out
-                },
-            )
-            .collect()
-    })?;
-    if control.is_cancelled() {
-        return Err(Error::Cancelled);
-    }
-    Ok(blocks.into_iter().flatten().collect())
+    for_blocks(
+        starts,
+        threads,
+        control,
+        || Scratch::new(ws, search),
+        |sc, block, out| score_block(path, kernel, ws, search, block, sc, out),
+    )
 }
 
 /// Integrates and scores up to [`LANES`] starts, appending their records in start order.
