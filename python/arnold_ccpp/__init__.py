@@ -3,7 +3,8 @@
 The chaotic planner of Li, Fang, Wang, Xia and Song (FITEE 2019): an Arnold-flow chaotic robot,
 the Map of its trajectories into the workplace, candidate sets (Algorithm 1), the contraction
 transformation that links trajectories into one continuous path, the complete-coverage planner and
-the mirror-mapping baseline, with a Rust core. See ``SPEC.md`` conventions in the README.
+the mirror-mapping baseline, with a Rust core. The README states the conventions chosen where
+the paper is silent or wrong.
 
 >>> import arnold_ccpp as ac
 >>> robot = ac.ChaoticRobot()
