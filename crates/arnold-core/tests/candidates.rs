@@ -7,20 +7,7 @@ use arnold_core::candidates::MAX_SEARCH_STEPS;
 use arnold_core::{
     build_candidates, ArnoldState, Candidate, Control, Error, Heading, Robot, Search,
 };
-use common::{paper_workplace, same_bits, start_grid};
-
-fn bits(c: &Candidate) -> [u64; 8] {
-    [
-        c.start[0].to_bits(),
-        c.start[1].to_bits(),
-        c.n as u64,
-        c.mapped_start[0].to_bits(),
-        c.mapped_start[1].to_bits(),
-        c.mapped_end[0].to_bits(),
-        c.mapped_end[1].to_bits(),
-        c.coverage.to_bits(),
-    ]
-}
+use common::{bits, paper_workplace, same_bits, start_grid};
 
 /// The 21 x 21 start grid on [0, 10]^2 (step 0.5) with the paper's horizons and threshold.
 fn paper_search(threads: Option<usize>) -> Vec<Candidate> {

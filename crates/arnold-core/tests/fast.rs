@@ -2,6 +2,8 @@
 //! thread counts, consistency of the fused search with single trajectories, and agreement with
 //! exact mode.
 
+mod common;
+
 use std::sync::Mutex;
 
 use arnold_core::fast::{self, Kernel, Path};
@@ -9,6 +11,7 @@ use arnold_core::{
     build_candidates, plan, Arnold, ArnoldState, Candidate, Control, Flow, Heading, Integrator,
     Mode, PlanOptions, Robot, Search, Workplace,
 };
+use common::bits;
 
 /// Serialises the tests that force a SIMD path (a process-global setting).
 static FORCED: Mutex<()> = Mutex::new(());
@@ -45,19 +48,6 @@ fn grid_starts(step: f64, count: usize) -> Vec<[f64; 2]> {
     (0..count)
         .flat_map(|i| (0..count).map(move |j| [i as f64 * step, j as f64 * step]))
         .collect()
-}
-
-fn bits(c: &Candidate) -> [u64; 8] {
-    [
-        c.start[0].to_bits(),
-        c.start[1].to_bits(),
-        c.n as u64,
-        c.mapped_start[0].to_bits(),
-        c.mapped_start[1].to_bits(),
-        c.mapped_end[0].to_bits(),
-        c.mapped_end[1].to_bits(),
-        c.coverage.to_bits(),
-    ]
 }
 
 fn all_bits(cs: &[Candidate]) -> Vec<[u64; 8]> {

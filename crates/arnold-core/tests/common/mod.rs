@@ -2,7 +2,7 @@
 //! file uses every helper).
 #![allow(dead_code)]
 
-use arnold_core::{Robot, Workplace};
+use arnold_core::{Candidate, Robot, Workplace};
 
 /// The paper's workplace: 20 x 20 with unit cells (400 cells).
 pub fn paper_workplace() -> Workplace {
@@ -49,4 +49,18 @@ pub fn same_bits(a: [f64; 2], b: [f64; 2]) -> bool {
 /// Whether `p` lies in the closed rectangle `[0, w] x [0, h]` (independent of `Workplace`).
 pub fn in_rect(p: [f64; 2], w: f64, h: f64) -> bool {
     p[0] >= 0.0 && p[0] <= w && p[1] >= 0.0 && p[1] <= h
+}
+
+/// Every field of a candidate record as bits, for bit-for-bit comparisons.
+pub fn bits(c: &Candidate) -> [u64; 8] {
+    [
+        c.start[0].to_bits(),
+        c.start[1].to_bits(),
+        c.n as u64,
+        c.mapped_start[0].to_bits(),
+        c.mapped_start[1].to_bits(),
+        c.mapped_end[0].to_bits(),
+        c.mapped_end[1].to_bits(),
+        c.coverage.to_bits(),
+    ]
 }
