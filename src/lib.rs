@@ -29,6 +29,7 @@ fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
         core::Error::TooLarge { .. } => "LimitError",
         core::Error::EmptyCandidates => "EmptyCandidatesError",
         core::Error::NonFinite { .. } => "NonFiniteError",
+        core::Error::OutOfMemory { .. } => "LimitError",
         core::Error::Cancelled => "CancelledError",
     };
     let msg = err.to_string();
@@ -44,7 +45,9 @@ fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
 
 /// Runs `work` without the GIL on a worker thread while this thread polls for Ctrl-C
 /// (`check_signals`) and reports progress to `progress(done, total)` about every 100 ms.
-/// A signal or a failing callback cancels the work and is re-raised.
+/// A signal or a failing callback cancels the work and is re-raised. The work runs on the
+/// core's fork-safe thread pool (`arnold_core::pool`), so a child made by `os.fork` or
+/// `multiprocessing` after a parallel call gets a pool of its own instead of hanging.
 fn run_long<T: Send>(
     py: Python<'_>,
     progress: Option<Py<PyAny>>,
@@ -57,7 +60,9 @@ fn run_long<T: Send>(
             let (tx, rx) = mpsc::channel::<()>();
             let control = &control;
             let handle = scope.spawn(move || {
-                let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(control)));
+                let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    core::pool::install(None, || work(control)).and_then(|r| r)
+                }));
                 let _ = tx.send(());
                 out
             });
@@ -231,11 +236,13 @@ fn integrate<'py>(
     check_points(py, n, max_points)?;
     let r = &robot.inner;
     let s = [start.0, start.1];
-    let flat = run_long(py, None, |_| {
+    let flat = run_long(py, None, |control| {
         Ok(if full {
-            r.states(s, n).into_flattened()
+            r.try_states(s, n, control)?.into_flattened()
         } else {
-            r.trajectory(s, n).into_flattened()
+            let mut out = Vec::new();
+            r.try_trajectory_into(s, n, control, &mut out)?;
+            out.into_flattened()
         })
     })?;
     flat.into_pyarray(py)
@@ -345,8 +352,10 @@ fn contract<'py>(
 }
 
 /// Algorithm 1. Returns a dict of arrays: starts, horizons, mapped_starts, mapped_ends, coverage.
+/// `max_memory` (bytes) bounds the working memory of the search.
 #[pyfunction]
-#[pyo3(signature = (robot, ws, starts, horizons, threshold, threads = None, progress = None))]
+#[pyo3(signature = (robot, ws, starts, horizons, threshold, threads = None, progress = None,
+                    max_memory = None))]
 #[allow(clippy::too_many_arguments)]
 fn build_candidates<'py>(
     py: Python<'py>,
@@ -357,8 +366,12 @@ fn build_candidates<'py>(
     threshold: f64,
     threads: Option<usize>,
     progress: Option<Py<PyAny>>,
+    max_memory: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let search = Search::new(horizons, threshold).map_err(|e| to_py_err(py, e))?;
+    let mut search = Search::new(horizons, threshold).map_err(|e| to_py_err(py, e))?;
+    if let Some(m) = max_memory {
+        search.max_memory = m as u128;
+    }
     let pts = points(&starts, "starts")?;
     let (r, w) = (&robot.inner, &ws.inner);
     let cands = run_long(py, progress, |control| {
@@ -598,8 +611,18 @@ fn mirror_mapping<'py>(
     check_points(py, n, max_points)?;
     let mode = MirrorMode::parse(mode).map_err(|e| to_py_err(py, e))?;
     let (r, w) = (&robot.inner, &ws.inner);
-    let run = run_long(py, None, |_| {
-        core::mirror_mapping(w, r, [start.0, start.1], n, mode, until_reflections)
+    let max_reflections = usize::try_from(max_points).unwrap_or(usize::MAX);
+    let run = run_long(py, None, |control| {
+        core::mirror::mirror_mapping_with(
+            w,
+            r,
+            [start.0, start.1],
+            n,
+            mode,
+            until_reflections,
+            max_reflections,
+            control,
+        )
     })?;
     let d = PyDict::new(py);
     d.set_item("path", points_out(py, run.path)?)?;

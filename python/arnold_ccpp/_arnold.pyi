@@ -72,6 +72,7 @@ def build_candidates(
     threshold: float,
     threads: int | None = None,
     progress: _Progress = None,
+    max_memory: int | None = None,
 ) -> dict[str, Any]: ...
 def plan(
     ws: WorkplaceSpec,

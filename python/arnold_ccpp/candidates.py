@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any, cast
@@ -30,8 +32,20 @@ DEFAULT_MAX_STARTS = 10_000_000
 DEFAULT_MAX_RECORDS = 20_000_000
 #: Longest horizon accepted.
 MAX_HORIZON = 100_000_000
+#: Default budget of a search's working memory in bytes (2 GiB; ``max_memory`` raises it): per
+#: thread, the positions of one trajectory (16 bytes per step) or, in fast mode, of a block of
+#: 16 (at most 64 MiB), and a coverage grid.
+DEFAULT_MAX_MEMORY = 2 << 30
 
 Progress = Callable[[int, int], object]
+
+
+def _range_len(r: range) -> int:
+    """``len(r)``, also beyond ``sys.maxsize`` (where ``len`` raises OverflowError)."""
+    try:
+        return len(r)
+    except OverflowError:
+        return max(0, (r.stop - r.start + r.step - (1 if r.step > 0 else -1)) // r.step)
 
 
 def start_grid(
@@ -47,8 +61,17 @@ def start_grid(
     step = v.real("step", step, positive=True)
     if hi < lo:
         raise v.ParameterError(f"invalid hi = {hi}: expected hi >= lo = {lo}")
-    per_axis = int(np.floor((hi - lo) / step + 1e-9)) + 1
-    v.integer("start grid size", per_axis * per_axis, minimum=1, maximum=max_starts)
+    limit = v.integer("max_starts", max_starts, minimum=1)
+    # In floating point first: (hi - lo) / step may overflow to inf, where int() would raise.
+    q = (hi - lo) / step
+    per_axis_f = math.floor(q + 1e-9) + 1.0 if q < 1e300 else math.inf
+    if not per_axis_f * per_axis_f <= limit:
+        raise v.LimitError(
+            f"start grid size = {per_axis_f * per_axis_f:.6g} (((hi - lo) / step + 1) squared, "
+            f"hi = {hi}, lo = {lo}, step = {step}) exceeds the limit of {limit}; raise "
+            "max_starts explicitly if intended"
+        )
+    per_axis = int(per_axis_f)
     axis = lo + step * np.arange(per_axis, dtype=np.float64)
     xs, ys = np.meshgrid(axis, axis, indexing="ij")
     return np.column_stack([xs.ravel(), ys.ravel()])
@@ -185,6 +208,7 @@ def build_candidates(
     max_starts: int = DEFAULT_MAX_STARTS,
     max_records: int = DEFAULT_MAX_RECORDS,
     headings: Iterable[str] | None = None,
+    max_memory: int = DEFAULT_MAX_MEMORY,
 ) -> CandidateSet:
     """Algorithm 1: integrate each raw start once to the largest horizon, Map its first
     ``horizons[0] + 1`` points and, if their coverage reaches ``threshold``, record every horizon
@@ -200,6 +224,7 @@ def build_candidates(
     threads : rayon threads (None: all cores). The output does not depend on it.
     progress : callable ``progress(done_starts, total_starts)``, called about every 0.1 s.
     max_starts, max_records : limits checked before any work (raise them explicitly).
+    max_memory : budget of the working memory in bytes (default 2 GiB), checked before any work.
     headings : iterable of "x", "y", "z", or None
         Build one set per heading (``robot`` with that heading) and concatenate them
         (:func:`concat_candidates`); ``None`` is ``robot.heading`` alone.
@@ -219,13 +244,24 @@ def build_candidates(
         v.integer("len(starts)", len(pts), maximum=v.integer("max_starts", max_starts, minimum=1))
     if isinstance(horizons, str | bytes):
         raise TypeError("horizons must be an iterable of integers")
-    hs = tuple(v.integer("horizons[]", h, minimum=1, maximum=MAX_HORIZON) for h in horizons)
+    if not isinstance(horizons, Iterable):
+        raise TypeError(f"horizons must be an iterable of integers, got {type(horizons).__name__}")
+    rec_limit = v.integer("max_records", max_records, minimum=1)
+    mem = v.integer("max_memory", max_memory, minimum=1)
+
+    # The records limit bounds the horizons, so they are never materialised past it: a range is
+    # counted arithmetically, any other iterable read at most one item past the bound.
+    most = rec_limit // len(pts)
+    count = _range_len(horizons) if isinstance(horizons, range) else None
+    taken = [] if count is not None and count > most else list(itertools.islice(horizons, most + 1))
+    if len(taken) > most or (count is not None and count > most):
+        given = f"{count:,}" if count is not None else f"more than {most:,}"
+        raise v.LimitError(
+            f"records (starts x horizons) = {len(pts):,} x {given} exceeds the limit of "
+            f"{rec_limit:,}; raise max_records explicitly if intended"
+        )
+    hs = tuple(v.integer("horizons[]", h, minimum=1, maximum=MAX_HORIZON) for h in taken)
     thr = v.fraction("threshold", threshold)
-    v.integer(
-        "records (starts x horizons)",
-        len(pts) * len(hs),
-        maximum=v.integer("max_records", max_records, minimum=1),
-    )
     if threads is not None:
         threads = v.integer("threads", threads, minimum=1, maximum=1024)
     if headings is not None:
@@ -248,11 +284,12 @@ def build_candidates(
                     progress=progress,
                     max_starts=max_starts,
                     max_records=max_records,
+                    max_memory=mem,
                 )  # fmt: skip
                 for h in heads
             )
         )
-    d = _arnold.build_candidates(robot._spec, ws._spec, pts, list(hs), thr, threads, progress)
+    d = _arnold.build_candidates(robot._spec, ws._spec, pts, list(hs), thr, threads, progress, mem)
     return CandidateSet(
         starts=v.frozen_array(d["starts"]),
         horizons=v.frozen_array(d["horizons"]),

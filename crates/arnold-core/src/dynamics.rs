@@ -1,7 +1,8 @@
 //! The chaotic robot of the paper's Eqs. 1–6: the Arnold (ABC) flow drives the heading of a
 //! constant-speed robot, giving the 5-D state `(x, y, z, xr, yr)`.
 
-use crate::error::{finite, positive, Error, Result};
+use crate::control::Control;
+use crate::error::{finite, positive, try_reserve, Error, Result};
 use crate::integrate::{Integrator, Mode, Rhs};
 
 /// A 3-D autonomous flow that can drive the robot's heading.
@@ -266,15 +267,31 @@ impl<F: Flow> Robot<F> {
         n: usize,
         mut visit: impl FnMut(usize, &[f64; 5]),
     ) {
+        let _ = self.try_for_each_state(start, n, |i, s| {
+            visit(i, s);
+            Ok(())
+        });
+    }
+
+    /// Calls `visit(i, state)` for the start (i = 0) and each of `n` steps, stopping at the
+    /// first error `visit` returns.
+    #[inline]
+    pub fn try_for_each_state(
+        &self,
+        start: [f64; 2],
+        n: usize,
+        mut visit: impl FnMut(usize, &[f64; 5]) -> Result<()>,
+    ) -> Result<()> {
         if let Some(k) = self.fast_kernel() {
-            return k.for_each_state(start, n, visit);
+            return k.try_for_each_state(start, n, visit);
         }
         let mut s = self.initial_state(start);
-        visit(0, &s);
+        visit(0, &s)?;
         for i in 1..=n {
             self.advance(&mut s);
-            visit(i, &s);
+            visit(i, &s)?;
         }
+        Ok(())
     }
 
     /// The full states, `n + 1` rows of `(x, y, z, xr, yr)`; row 0 is the initial state.
@@ -282,6 +299,27 @@ impl<F: Flow> Robot<F> {
         let mut out = Vec::with_capacity(n + 1);
         self.for_each_state(start, n, |_, s| out.push(*s));
         out
+    }
+
+    /// [`Robot::states`] that stops with [`Error::NonFinite`] at the first state with a component
+    /// that is not finite, with [`Error::Cancelled`] once `control` is cancelled (checked every
+    /// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps), and with [`Error::OutOfMemory`]
+    /// rather than an abort if the rows cannot be allocated.
+    pub fn try_states(
+        &self,
+        start: [f64; 2],
+        n: usize,
+        control: &Control,
+    ) -> Result<Vec<[f64; 5]>> {
+        let mut out = Vec::new();
+        try_reserve(&mut out, n.saturating_add(1), "the states")?;
+        self.try_for_each_state(start, n, |i, s| {
+            check_state(i, s)?;
+            control.check_at(i)?;
+            out.push(*s);
+            Ok(())
+        })?;
+        Ok(out)
     }
 
     /// The robot positions `(xr, yr)`, `n + 1` rows; row 0 is `start`.
@@ -296,5 +334,38 @@ impl<F: Flow> Robot<F> {
         out.clear();
         out.reserve(n + 1);
         self.for_each_state(start, n, |_, s| out.push([s[3], s[4]]));
+    }
+
+    /// [`Robot::trajectory_into`] that stops with [`Error::NonFinite`] at the first position that
+    /// is not finite (a non-finite flow state reaches the position one step later), with
+    /// [`Error::Cancelled`] once `control` is cancelled (checked every
+    /// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps), and with [`Error::OutOfMemory`]
+    /// rather than an abort if the rows cannot be allocated.
+    pub fn try_trajectory_into(
+        &self,
+        start: [f64; 2],
+        n: usize,
+        control: &Control,
+        out: &mut Vec<[f64; 2]>,
+    ) -> Result<()> {
+        out.clear();
+        try_reserve(out, n.saturating_add(1), "the trajectory")?;
+        self.try_for_each_state(start, n, |i, s| {
+            let p = [s[3], s[4]];
+            check_state(i, &p)?;
+            control.check_at(i)?;
+            out.push(p);
+            Ok(())
+        })
+    }
+}
+
+/// [`Error::NonFinite`] unless every component of state `s` (iteration `i`) is finite.
+#[inline(always)]
+pub fn check_state<const D: usize>(i: usize, s: &[f64; D]) -> Result<()> {
+    if s.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { step: i })
     }
 }

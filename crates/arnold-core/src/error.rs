@@ -18,9 +18,11 @@ pub enum Error {
         requested: u128,
         limit: u128,
     },
-    /// The integration produced a non-finite state (cannot happen for the bounded Arnold flow with
-    /// finite inputs, but other systems may blow up).
+    /// The integration produced a non-finite state at iteration `step` (a speed, step or
+    /// coefficients so large that a value overflows, or a system that blows up).
     NonFinite { step: usize },
+    /// The system refused memory a request needed (within every stated limit).
+    OutOfMemory { what: &'static str, bytes: u128 },
     /// No candidate is left to extend the path with.
     EmptyCandidates,
     /// The caller asked for the work to stop (Ctrl-C from Python).
@@ -58,9 +60,14 @@ impl fmt::Display for Error {
                 f,
                 "{what} = {requested} exceeds the limit of {limit}; raise the limit explicitly if this is intended"
             ),
-            Error::NonFinite { step } => {
-                write!(f, "the integration produced a non-finite state at step {step}")
-            }
+            Error::NonFinite { step } => write!(
+                f,
+                "the integration produced a non-finite state at step {step} (inf or NaN: lower the speed, step or coefficients)"
+            ),
+            Error::OutOfMemory { what, bytes } => write!(
+                f,
+                "could not allocate {bytes} bytes for {what}: the system is out of memory; make the request smaller"
+            ),
             Error::EmptyCandidates => write!(
                 f,
                 "the candidate set is empty: lower the threshold, widen the start grid or use arnold_state=\"start\""
@@ -101,6 +108,25 @@ pub fn unit_interval(name: &'static str, value: f64) -> Result<f64> {
         Err(Error::invalid(name, value, "a number in [0, 1]"))
     }
 }
+
+/// Reserves room for `additional` more elements, or [`Error::OutOfMemory`] (never an abort).
+pub fn try_reserve<T>(v: &mut Vec<T>, additional: usize, what: &'static str) -> Result<()> {
+    v.try_reserve(additional).map_err(|_| Error::OutOfMemory {
+        what,
+        bytes: additional as u128 * std::mem::size_of::<T>() as u128,
+    })
+}
+
+/// A vector of `n` copies of `value`, or [`Error::OutOfMemory`].
+pub fn try_vec<T: Clone>(n: usize, value: T, what: &'static str) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    try_reserve(&mut v, n, what)?;
+    v.resize(n, value);
+    Ok(v)
+}
+
+/// The default budget of working memory of one candidate search or plan, in bytes (2 GiB).
+pub const DEFAULT_MAX_MEMORY: u128 = 2 << 30;
 
 /// Checks that `requested <= limit`.
 pub fn within_limit(what: &'static str, requested: u128, limit: u128) -> Result<()> {

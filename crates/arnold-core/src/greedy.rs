@@ -16,6 +16,7 @@ use rayon::prelude::*;
 
 use crate::candidates::Candidate;
 use crate::contraction::axis_maps;
+use crate::control::Control;
 use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::{Error, Result};
 use crate::workplace::{Bounds, Grid, Workplace};
@@ -387,7 +388,8 @@ fn evaluate_all<F: Flow>(
     e: [f64; 2],
     dist: Option<&[u32]>,
     opts: &GreedyOptions,
-) -> Vec<Evaluation> {
+    control: &Control,
+) -> Result<Vec<Evaluation>> {
     idx.par_iter()
         .map_init(
             || (Vec::new(), Grid::new(ws)),
@@ -395,17 +397,19 @@ fn evaluate_all<F: Flow>(
                 let c = &cands[ci];
                 robots
                     .get(heading_of(ci))
-                    .trajectory_into(c.start, c.n, traj);
+                    .try_trajectory_into(c.start, c.n, control, traj)?;
                 let b = Bounds::of(traj);
                 let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
-                evaluate(ws, mapped, e, grid, seen, dist, opts)
+                Ok(evaluate(ws, mapped, e, grid, seen, dist, opts))
             },
         )
         .collect()
 }
 
 /// The greedy choice at end `e`: `(candidate index, iterations to keep)`, or `None` when no
-/// unused candidate is left.
+/// unused candidate is left. Stops with [`Error::Cancelled`] within
+/// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps of a cancel, and with [`Error::NonFinite`]
+/// if a candidate's trajectory stops being finite.
 ///
 /// If no candidate among the `k` nearest adds a cell, the section is a transit: the candidate
 /// (cut where allowed) whose end comes nearest an uncovered cell, if nearer than `e` is; failing
@@ -422,14 +426,17 @@ pub fn choose<F: Flow>(
     e: [f64; 2],
     opts: &GreedyOptions,
     scratch: &mut Scratch,
-) -> Option<(usize, usize)> {
+    control: &Control,
+) -> Result<Option<(usize, usize)>> {
     let mut k = opts.k;
     let mut from = 0usize;
     let mut dist: Option<Vec<u32>> = None;
     loop {
         k_nearest(cands, used, e, k, &mut scratch.near);
         let near = &scratch.near;
-        let first = *near.first()?;
+        let Some(&first) = near.first() else {
+            return Ok(None);
+        };
         let evals = evaluate_all(
             ws,
             robots,
@@ -440,7 +447,8 @@ pub fn choose<F: Flow>(
             e,
             dist.as_deref(),
             opts,
-        );
+            control,
+        )?;
         let mut best: Option<(usize, Evaluation)> = None;
         for (&ci, ev) in near[from..].iter().zip(&evals) {
             if ev.gain > 0 && best.is_none_or(|(_, b)| ev.score > b.score) {
@@ -448,7 +456,7 @@ pub fn choose<F: Flow>(
             }
         }
         if let Some((ci, ev)) = best {
-            return Some((ci, ev.used));
+            return Ok(Some((ci, ev.used)));
         }
         match &dist {
             None => {
@@ -467,13 +475,13 @@ pub fn choose<F: Flow>(
                     }
                 }
                 if let Some((_, ci, j)) = transit {
-                    return Some((ci, j));
+                    return Ok(Some((ci, j)));
                 }
             }
         }
         if near.len() < k {
             // Every unused candidate was scored and none helps.
-            return Some((first, cands[first].n));
+            return Ok(Some((first, cands[first].n)));
         }
         from = near.len();
         k = k.saturating_mul(2);
@@ -484,7 +492,6 @@ pub fn choose<F: Flow>(
 mod tests {
     use super::*;
     use crate::candidates::{build_candidates, Search};
-    use crate::control::Control;
     use crate::planner::{plan, plan_with, PlanOptions};
 
     fn line() -> Vec<[f64; 2]> {

@@ -26,6 +26,7 @@ pub mod integrate;
 pub mod lyapunov;
 pub mod mirror;
 pub mod planner;
+pub mod pool;
 pub mod workplace;
 
 pub use candidates::{build_candidates, Candidate, Search};

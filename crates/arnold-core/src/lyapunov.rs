@@ -5,7 +5,7 @@
 use nalgebra::Matrix3;
 
 use crate::control::Control;
-use crate::dynamics::Flow;
+use crate::dynamics::{check_state, Flow};
 use crate::error::{finite, positive, Error, Result};
 use crate::integrate::{Integrator, Rhs};
 
@@ -52,12 +52,28 @@ impl LyapunovOptions {
                 "an integer >= 1",
             ));
         }
-        let steps = (self.transient + self.time) / self.step;
         crate::error::within_limit(
-            "Lyapunov steps ((transient + time) / step)",
-            steps.min(1e30) as u128,
+            "Lyapunov steps (transient / step + max(time / step, renormalize_every))",
+            self.work().min(1e30) as u128,
             MAX_LYAPUNOV_STEPS,
         )
+    }
+
+    /// Steps of the transient (`transient / step`, rounded).
+    fn transient_steps(&self) -> f64 {
+        (self.transient / self.step).round()
+    }
+
+    /// Steps of the average: `time / step` rounded, at least one re-orthonormalisation.
+    fn average_steps(&self) -> f64 {
+        (self.time / self.step)
+            .round()
+            .max(self.renormalize_every as f64)
+    }
+
+    /// The RK4 steps an estimate takes: what the step limit counts.
+    fn work(&self) -> f64 {
+        self.transient_steps() + self.average_steps()
     }
 }
 
@@ -88,8 +104,8 @@ pub fn lyapunov_exponents<F: Flow>(
     lyapunov_exponents_with(flow, u0, opts, &Control::new())
 }
 
-/// [`lyapunov_exponents`] polling `control` at every re-orthonormalisation (cancel, progress in
-/// steps).
+/// [`lyapunov_exponents`] polling `control` every
+/// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps (cancel; progress in steps).
 pub fn lyapunov_exponents_with<F: Flow>(
     flow: &F,
     u0: [f64; 3],
@@ -104,26 +120,28 @@ pub fn lyapunov_exponents_with<F: Flow>(
     let mut s = [0.0; 12];
     s[..3].copy_from_slice(&u0);
     let mut u = s;
-    let transient_steps = (opts.transient / opts.step).round() as usize;
+    // Both counts are within MAX_LYAPUNOV_STEPS (validated), so they fit a usize.
+    let transient_steps = opts.transient_steps() as usize;
     for i in 0..transient_steps {
+        control.check_at(i)?;
         Integrator::Rk4.step(&rhs, &mut u, opts.step);
-        if i % 65_536 == 0 && control.is_cancelled() {
-            return Err(Error::Cancelled);
-        }
+        check_state(i + 1, &u)?;
     }
     s[..3].copy_from_slice(&u[..3]);
     for i in 0..3 {
         s[3 + 4 * i] = 1.0;
     }
-    let steps = ((opts.time / opts.step).round() as usize).max(opts.renormalize_every);
+    let steps = opts.average_steps() as usize;
     control.set_total(steps as u64);
     let mut sums = [0.0; 3];
     let mut elapsed = 0.0;
     let mut done = 0;
     while done < steps {
         let chunk = opts.renormalize_every.min(steps - done);
-        for _ in 0..chunk {
+        for i in done..done + chunk {
+            control.check_at(i)?;
             Integrator::Rk4.step(&rhs, &mut s, opts.step);
+            check_state(transient_steps + i + 1, &s)?;
         }
         done += chunk;
         elapsed += chunk as f64 * opts.step;
@@ -144,9 +162,7 @@ pub fn lyapunov_exponents_with<F: Flow>(
                 s[3 + 3 * rr + c] = sign * qm[(rr, c)];
             }
         }
-        if !s.iter().all(|v| v.is_finite()) {
-            return Err(Error::NonFinite { step: done });
-        }
+        check_state(transient_steps + done, &s)?;
     }
     let mut out = sums.map(|v| v / elapsed);
     out.sort_by(|a, b| b.total_cmp(a));

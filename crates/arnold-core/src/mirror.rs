@@ -1,8 +1,9 @@
 //! The mirror-mapping baseline (paper Figs. 15–16, SPEC §7): the robot follows its raw dynamics
 //! inside Ω and every step that would leave Ω is mirrored across the boundary it crosses.
 
-use crate::dynamics::{Flow, Robot};
-use crate::error::{Error, Result};
+use crate::control::Control;
+use crate::dynamics::{check_state, Flow, Robot};
+use crate::error::{try_reserve, Error, Result};
 use crate::workplace::Workplace;
 
 /// What the mirror acts on.
@@ -85,12 +86,16 @@ fn fold_axis(v: f64, len: f64) -> f64 {
 
 /// The index of the mirror sheet holding `v` (changes by one at every wall crossing).
 #[inline]
-fn sheet(v: f64, len: f64) -> i64 {
-    (v / len).floor() as i64
+fn sheet(v: f64, len: f64) -> i128 {
+    // (Saturating for |v / len| beyond 2^127; the reflection bound refuses such steps anyway.)
+    (v / len).floor() as i128
 }
 
+/// Default of the most reflections one run may record (24 bytes each, like the limit on points).
+pub const DEFAULT_MAX_REFLECTIONS: usize = 50_000_000;
+
 /// Runs the robot from `start` for at most `n` iterations, stopping early once
-/// `until_reflections` reflections have happened (if given).
+/// `until_reflections` reflections have happened (if given). See [`mirror_mapping_with`].
 pub fn mirror_mapping<F: Flow>(
     ws: &Workplace,
     robot: &Robot<F>,
@@ -99,24 +104,72 @@ pub fn mirror_mapping<F: Flow>(
     mode: MirrorMode,
     until_reflections: Option<usize>,
 ) -> Result<MirrorRun> {
+    mirror_mapping_with(
+        ws,
+        robot,
+        start,
+        n,
+        mode,
+        until_reflections,
+        DEFAULT_MAX_REFLECTIONS,
+        &Control::new(),
+    )
+}
+
+/// [`mirror_mapping`] with a bound on the reflections recorded: a run that would record more than
+/// `max_reflections` (a robot whose step is long against the workplace reflects many times per
+/// step) is [`Error::TooLarge`], found before the records are made. A state that stops being
+/// finite is [`Error::NonFinite`]; `control` is polled every
+/// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps.
+#[allow(clippy::too_many_arguments)]
+pub fn mirror_mapping_with<F: Flow>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    start: [f64; 2],
+    n: usize,
+    mode: MirrorMode,
+    until_reflections: Option<usize>,
+    max_reflections: usize,
+    control: &Control,
+) -> Result<MirrorRun> {
     ws.check_inside("start", start)?;
     let lens = [ws.width(), ws.height()];
     let mut s = robot.initial_state(start);
-    let mut path = Vec::with_capacity(n + 1);
+    let mut path = Vec::new();
+    try_reserve(&mut path, n.saturating_add(1), "the mirror-mapped path")?;
     path.push(start);
     let mut steps = Vec::new();
     let mut points = Vec::new();
+    // Refuses a step whose `count` reflections would pass the bound, before recording them.
+    let room = |recorded: usize, count: f64| {
+        let total = recorded as f64 + count;
+        if total > max_reflections as f64 {
+            Err(Error::TooLarge {
+                what: "reflections (raise max_points)",
+                requested: total.min(1e38) as u128,
+                limit: max_reflections as u128,
+            })
+        } else {
+            Ok(())
+        }
+    };
     // Fold mode integrates the raw path and shows it in the mirrors.
     let mut prev_raw = start;
     for i in 1..=n {
         if until_reflections.is_some_and(|r| steps.len() >= r) {
             break;
         }
+        control.check_at(i)?;
         robot.advance(&mut s);
+        check_state(i, &s)?;
         let raw = [s[3], s[4]];
         let prev = *path.last().expect("non-empty");
         let shown = match mode {
             MirrorMode::Position => {
+                room(
+                    steps.len(),
+                    (0..2).map(|k| mirror_count(raw[k], lens[k])).sum(),
+                )?;
                 let mut out = raw;
                 for k in 0..2 {
                     out[k] = mirror_axis(raw[k], lens[k], |wall| {
@@ -133,14 +186,24 @@ pub fn mirror_mapping<F: Flow>(
                 out
             }
             MirrorMode::Fold => {
+                let sheets = |k: usize| (sheet(prev_raw[k], lens[k]), sheet(raw[k], lens[k]));
+                room(
+                    steps.len(),
+                    (0..2)
+                        .map(|k| {
+                            let (a, b) = sheets(k);
+                            (b - a).abs() as f64
+                        })
+                        .sum(),
+                )?;
                 for k in 0..2 {
-                    let (a, b) = (sheet(prev_raw[k], lens[k]), sheet(raw[k], lens[k]));
+                    let (a, b) = sheets(k);
                     // Wall m sits at raw value m·len; crossing from sheet a to b passes walls
                     // a+1..=b going up, a..=b+1 going down, in that order.
-                    let walls: Vec<i64> = if b > a {
-                        (a + 1..=b).collect()
+                    let walls: Box<dyn Iterator<Item = i128>> = if b > a {
+                        Box::new(a + 1..=b)
                     } else {
-                        (b + 1..=a).rev().collect()
+                        Box::new((b + 1..=a).rev())
                     };
                     for m in walls {
                         steps.push(i);
@@ -159,6 +222,18 @@ pub fn mirror_mapping<F: Flow>(
         reflection_steps: steps,
         reflection_points: points,
     })
+}
+
+/// How many times [`mirror_axis`] mirrors `v` into `[0, len]` (an upper bound, in floating
+/// point: `v` may be huge).
+fn mirror_count(v: f64, len: f64) -> f64 {
+    if v < 0.0 {
+        (-v / len).ceil()
+    } else if v > len {
+        (v / len).ceil() - 1.0
+    } else {
+        0.0
+    }
 }
 
 /// Where the segment `a → b` meets the line `axis == wall` (`b` is outside, `a` inside or on it).

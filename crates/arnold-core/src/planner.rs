@@ -7,7 +7,7 @@ use crate::candidates::Candidate;
 use crate::contraction::{axis_maps, contract_into};
 use crate::control::Control;
 use crate::dynamics::{Flow, Heading, Robot};
-use crate::error::{unit_interval, Error, Result};
+use crate::error::{unit_interval, within_limit, Error, Result, DEFAULT_MAX_MEMORY};
 use crate::greedy::{self, Selection};
 use crate::workplace::{Grid, Workplace};
 
@@ -263,6 +263,34 @@ pub fn plan_with<F: Flow + Clone>(
         }
     }
     selection.validate()?;
+    // Working memory: per worker of the greedy evaluation a trajectory and a grid, and the
+    // section being appended (its trajectory and its Map).
+    let n_max = cands.iter().map(|c| c.n).max().unwrap_or(0) as u128 + 1;
+    let pool = crate::pool::current()?;
+    let workers = match selection {
+        Selection::Greedy(_) => pool.current_num_threads() as u128,
+        Selection::Nearest => 0,
+    };
+    within_limit(
+        "plan working memory in bytes (threads x the longest candidate's trajectory)",
+        workers * (n_max * 16 + ws.n_cells() as u128 * 4) + n_max * 32,
+        DEFAULT_MAX_MEMORY,
+    )?;
+    pool.install(|| plan_sections(ws, robot, start, cands, headings, opts, selection, control))
+}
+
+/// The section loop of [`plan_with`] (inputs validated).
+#[allow(clippy::too_many_arguments)]
+fn plan_sections<F: Flow + Clone>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    start: [f64; 2],
+    cands: &[Candidate],
+    headings: Option<&[Heading]>,
+    opts: &PlanOptions,
+    selection: &Selection,
+    control: &Control,
+) -> Result<Plan> {
     let robots = greedy::Robots::new(robot);
     let heading_of = |i: usize| headings.map_or(robot.heading, |h| h[i]);
     let mut used = vec![false; cands.len()];
@@ -302,7 +330,8 @@ pub fn plan_with<F: Flow + Clone>(
                 e,
                 g,
                 &mut scratch,
-            ),
+                control,
+            )?,
         };
         let Some((ci, n_used)) = choice else {
             break StopReason::CandidatesExhausted;
@@ -312,7 +341,9 @@ pub fn plan_with<F: Flow + Clone>(
         }
         let c = &cands[ci];
         let heading = heading_of(ci);
-        robots.get(heading).trajectory_into(c.start, c.n, &mut raw);
+        robots
+            .get(heading)
+            .try_trajectory_into(c.start, c.n, control, &mut raw)?;
         let mapped = ws.compress(&raw);
         let maps = axis_maps(ws, mapped[0], e);
         let first_index = path.len() - 1;

@@ -216,6 +216,16 @@ impl Grid {
         }
     }
 
+    /// [`Grid::new`], or [`crate::Error::OutOfMemory`] rather than an abort.
+    pub fn try_new(ws: &Workplace) -> Result<Self> {
+        Ok(Grid {
+            stamp: crate::error::try_vec(ws.n_cells(), 0, "a coverage grid")?,
+            generation: 1,
+            covered: 0,
+            n_cells: ws.n_cells(),
+        })
+    }
+
     /// Forgets every covered cell.
     pub fn clear(&mut self) {
         self.covered = 0;

@@ -8,8 +8,8 @@ use std::sync::Mutex;
 
 use arnold_core::fast::{self, Kernel, Path};
 use arnold_core::{
-    build_candidates, plan, Arnold, ArnoldState, Candidate, Control, Flow, Heading, Integrator,
-    Mode, PlanOptions, Robot, Search, Workplace,
+    build_candidates, plan, Arnold, ArnoldState, Candidate, Control, Error, Flow, Heading,
+    Integrator, Mode, PlanOptions, Robot, Search, Workplace,
 };
 use common::bits;
 
@@ -338,7 +338,7 @@ fn search_records_equal_the_single_fast_trajectories() {
 }
 
 #[test]
-fn degenerate_and_non_finite_robots_defer_to_the_reference() {
+fn degenerate_robots_defer_to_the_reference_and_non_finite_ones_fail() {
     let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
     let search = Search::new(vec![50, 60], 0.0).unwrap();
     let starts = grid_starts(0.9, 4);
@@ -349,14 +349,24 @@ fn degenerate_and_non_finite_robots_defer_to_the_reference() {
         ..Robot::default()
     };
     check_against_single(&flat, &ws, &starts, &search);
-    // Huge coefficients overflow to non-finite states.
-    let wild = Robot {
-        flow: Arnold::new(1e308, 1e308, 1e308).unwrap(),
-        mode: Mode::Fast,
-        ..Robot::default()
-    };
-    assert!(!wild.trajectory([1.0, 1.0], 60)[60][0].is_finite());
-    check_against_single(&wild, &ws, &starts, &search);
+    // Huge coefficients overflow to non-finite states: the search fails with the step at which
+    // the first start's position stops being finite, in either mode and on every thread count.
+    for mode in [Mode::Fast, Mode::Exact] {
+        let wild = Robot {
+            flow: Arnold::new(1e308, 1e308, 1e308).unwrap(),
+            mode,
+            ..Robot::default()
+        };
+        let traj = wild.trajectory(starts[0], 60);
+        let bad = traj
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+            .expect("overflows");
+        for threads in [Some(1), Some(2)] {
+            let got = build_candidates(&wild, &ws, &starts, &search, threads, &Control::new());
+            assert_eq!(got, Err(Error::NonFinite { step: bad }), "{mode:?}");
+        }
+    }
 }
 
 #[test]

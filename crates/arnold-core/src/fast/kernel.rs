@@ -9,6 +9,13 @@
 //! - RK4: `k1 = f(u)`, `k2 = f(fma(h/2, k1, u))`, `k3 = f(fma(h/2, k2, u))`,
 //!   `k4 = f(fma(h, k3, u))`, `u ← fma(h/6, fma(2, k2 + k3, k1 + k4), u)`.
 //! - Euler: `u ← fma(h, f(u), u)`.
+//!
+//! The polynomial sincos is used only where its reduction is proven and tested (arguments within
+//! [`TRIG_LIMIT`] in magnitude; see `math.rs`): a step whose x, y or z exceeds
+//! `TRIG_LIMIT − 2 h (|A| + |B| + |C|)` in magnitude at its start (so that a stage could leave the
+//! range), or is not finite, evaluates all its sines and cosines with std `sin`/`cos` instead,
+//! in the same operation order. The rule depends on the lane's own state only, so a trajectory
+//! still gives the same bits alone, in any lane of any block, and on every path.
 
 use super::math::sincos_k;
 use super::simd::Simd;
@@ -25,6 +32,26 @@ pub(crate) struct Params {
     pub c: f64,
     pub speed: f64,
     pub step: f64,
+}
+
+/// Largest magnitude of an argument of the polynomial sincos in the kernels (see the module
+/// documentation): 10^9, the range over which its accuracy is measured.
+pub(crate) const TRIG_LIMIT: f64 = 1e9;
+
+impl Params {
+    /// Bound on |x|, |y|, |z| at the start of a step for the polynomial sincos: every stage of
+    /// the step moves them by at most `h (|A| + |B| + |C|)`; the factor 2 covers rounding. May be
+    /// `−inf` or NaN (huge parameters), and then every step uses std.
+    #[inline(always)]
+    pub(crate) fn trig_bound(&self) -> f64 {
+        TRIG_LIMIT - 2.0 * self.reach()
+    }
+
+    /// `h (|A| + |B| + |C|)`: the most one step moves a flow variable.
+    #[inline(always)]
+    fn reach(&self) -> f64 {
+        self.step * (self.a.abs() + self.b.abs() + self.c.abs())
+    }
 }
 
 /// The parameters broadcast to vectors.
@@ -86,15 +113,82 @@ pub(crate) use mono;
 /// A state per component, for `K` vectors of lanes: `u[c][k]`.
 pub(crate) type States<V, const K: usize> = [[V; K]; 5];
 
+/// Sines and cosines of `K` vectors: the polynomial, or std `sin`/`cos` lane by lane if `STD`.
 #[inline(always)]
-fn rhs<S: Simd, const H: usize, const K: usize>(
+fn trig<S: Simd, const K: usize, const STD: bool>(s: S, x: [S::V; K]) -> ([S::V; K], [S::V; K]) {
+    if !STD {
+        return sincos_k(s, x);
+    }
+    let (mut so, mut co) = (x, x);
+    for k in 0..K {
+        let (mut b, mut sb, mut cb) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+        s.store(x[k], &mut b);
+        for j in 0..S::LANES {
+            sb[j] = b[j].sin();
+            cb[j] = b[j].cos();
+        }
+        so[k] = s.load(&sb);
+        co[k] = s.load(&cb);
+    }
+    (so, co)
+}
+
+/// Per vector, the lanes whose x, y or z is not within `bound` in magnitude (or not finite).
+#[inline(always)]
+fn outside<S: Simd, const K: usize>(s: S, u: &States<S::V, K>, bound: f64) -> [[bool; 8]; K] {
+    let mut out = [[false; 8]; K];
+    for c in 0..3 {
+        for (k, o) in out.iter_mut().enumerate() {
+            let mut b = [0.0; 8];
+            s.store(u[c][k], &mut b);
+            for j in 0..S::LANES {
+                o[j] |= !(b[j].abs() <= bound);
+            }
+        }
+    }
+    out
+}
+
+/// One step of the kernel's rule: std sines and cosines for the lanes that are [`outside`]
+/// `bound` ([`Params::trig_bound`]), the polynomial for the others.
+#[inline(always)]
+fn step_ruled<S: Simd, const I: u8, const H: usize, const K: usize>(
+    s: S,
+    p: &Coeffs<S::V>,
+    u: &mut States<S::V, K>,
+    bound: f64,
+) {
+    let out = outside(s, u, bound);
+    if !out.iter().flatten().any(|&o| o) {
+        return step::<S, I, H, K, false>(s, p, u);
+    }
+    let mut exact = *u;
+    step::<S, I, H, K, true>(s, p, &mut exact);
+    step::<S, I, H, K, false>(s, p, u);
+    for c in 0..5 {
+        for k in 0..K {
+            let (mut a, mut b) = ([0.0; 8], [0.0; 8]);
+            s.store(u[c][k], &mut a);
+            s.store(exact[c][k], &mut b);
+            for j in 0..S::LANES {
+                if out[k][j] {
+                    a[j] = b[j];
+                }
+            }
+            u[c][k] = s.load(&a);
+        }
+    }
+}
+
+#[inline(always)]
+fn rhs<S: Simd, const H: usize, const K: usize, const STD: bool>(
     s: S,
     p: &Coeffs<S::V>,
     u: &States<S::V, K>,
 ) -> States<S::V, K> {
-    let (sx, cx) = sincos_k(s, u[0]);
-    let (sy, cy) = sincos_k(s, u[1]);
-    let (sz, cz) = sincos_k(s, u[2]);
+    let (sx, cx) = trig::<S, K, STD>(s, u[0]);
+    let (sy, cy) = trig::<S, K, STD>(s, u[1]);
+    let (sz, cz) = trig::<S, K, STD>(s, u[2]);
     let (st, ct) = match H {
         0 => (sx, cx),
         1 => (sy, cy),
@@ -129,17 +223,18 @@ fn axpy<S: Simd, const K: usize>(
     out
 }
 
-/// One step of integrator `I` with heading `H` on `K` vectors of states.
+/// One step of integrator `I` with heading `H` on `K` vectors of states (std sines and cosines if
+/// `STD`; the kernels choose per lane with [`step_ruled`]).
 #[inline(always)]
-pub(crate) fn step<S: Simd, const I: u8, const H: usize, const K: usize>(
+pub(crate) fn step<S: Simd, const I: u8, const H: usize, const K: usize, const STD: bool>(
     s: S,
     p: &Coeffs<S::V>,
     u: &mut States<S::V, K>,
 ) {
     match I {
         HEUN => {
-            let f = rhs::<S, H, K>(s, p, u);
-            let g = rhs::<S, H, K>(s, p, &axpy(s, p.h, &f, u));
+            let f = rhs::<S, H, K, STD>(s, p, u);
+            let g = rhs::<S, H, K, STD>(s, p, &axpy(s, p.h, &f, u));
             for c in 0..5 {
                 for k in 0..K {
                     u[c][k] = s.fma(p.h2, s.add(f[c][k], g[c][k]), u[c][k]);
@@ -147,10 +242,10 @@ pub(crate) fn step<S: Simd, const I: u8, const H: usize, const K: usize>(
             }
         }
         RK4 => {
-            let k1 = rhs::<S, H, K>(s, p, u);
-            let k2 = rhs::<S, H, K>(s, p, &axpy(s, p.h2, &k1, u));
-            let k3 = rhs::<S, H, K>(s, p, &axpy(s, p.h2, &k2, u));
-            let k4 = rhs::<S, H, K>(s, p, &axpy(s, p.h, &k3, u));
+            let k1 = rhs::<S, H, K, STD>(s, p, u);
+            let k2 = rhs::<S, H, K, STD>(s, p, &axpy(s, p.h2, &k1, u));
+            let k3 = rhs::<S, H, K, STD>(s, p, &axpy(s, p.h2, &k2, u));
+            let k4 = rhs::<S, H, K, STD>(s, p, &axpy(s, p.h, &k3, u));
             for c in 0..5 {
                 for k in 0..K {
                     let sum = s.fma(p.two, s.add(k2[c][k], k3[c][k]), s.add(k1[c][k], k4[c][k]));
@@ -159,7 +254,7 @@ pub(crate) fn step<S: Simd, const I: u8, const H: usize, const K: usize>(
             }
         }
         _ => {
-            let f = rhs::<S, H, K>(s, p, u);
+            let f = rhs::<S, H, K, STD>(s, p, u);
             *u = axpy(s, p.h, &f, u);
         }
     }
@@ -235,10 +330,22 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
         tx[j] = v[3];
         ty[j] = v[4];
     }
+    // The rule of `step_ruled`, checked once per tile: a tile whose lanes start within
+    // `tile_bound` stays within `bound` for its (at most 8) steps, so it takes the plain step.
+    let bound = p.trig_bound();
+    let tile_bound = bound - 16.0 * p.reach();
+    let mut ruled = false;
     for i in 0..=n {
         let slot = i % l;
+        if slot == 0 {
+            ruled = outside(s, &u, tile_bound).iter().flatten().any(|&o| o);
+        }
         if i > 0 {
-            step::<S, I, H, K>(s, &co, &mut u);
+            if ruled {
+                step_ruled::<S, I, H, K>(s, &co, &mut u, bound);
+            } else {
+                step::<S, I, H, K, false>(s, &co, &mut u);
+            }
             for k in 0..K {
                 s.store(u[3][k], &mut tx[slot * M + k * l..]);
                 s.store(u[4][k], &mut ty[slot * M + k * l..]);
@@ -261,29 +368,31 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
 }
 
 /// One trajectory in lane 0 of a vector (all lanes compute the same): calls `visit(i, state)` for
-/// the start and each of `n` steps.
+/// the start and each of `n` steps, stopping at the first error it returns.
 #[inline(always)]
 pub(crate) fn single<S: Simd, const I: u8, const H: usize>(
     s: S,
     p: &Params,
     init: [f64; 5],
     n: usize,
-    visit: &mut impl FnMut(usize, &[f64; 5]),
-) {
+    visit: &mut impl FnMut(usize, &[f64; 5]) -> crate::error::Result<()>,
+) -> crate::error::Result<()> {
     let co = Coeffs::new(s, p);
     let mut u: States<S::V, 1> = [[s.splat(0.0)]; 5];
     for c in 0..5 {
         u[c][0] = s.splat(init[c]);
     }
-    visit(0, &init);
+    visit(0, &init)?;
     let mut out = init;
+    let bound = p.trig_bound();
     for i in 1..=n {
-        step::<S, I, H, 1>(s, &co, &mut u);
+        step_ruled::<S, I, H, 1>(s, &co, &mut u, bound);
         for c in 0..5 {
             out[c] = s.first(u[c][0]);
         }
-        visit(i, &out);
+        visit(i, &out)?;
     }
+    Ok(())
 }
 
 /// One step of one state.
@@ -294,7 +403,7 @@ pub(crate) fn advance<S: Simd, const I: u8, const H: usize>(s: S, p: &Params, u:
     for c in 0..5 {
         v[c][0] = s.splat(u[c]);
     }
-    step::<S, I, H, 1>(s, &co, &mut v);
+    step_ruled::<S, I, H, 1>(s, &co, &mut v, p.trig_bound());
     for c in 0..5 {
         u[c] = s.first(v[c][0]);
     }

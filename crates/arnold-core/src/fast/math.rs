@@ -6,8 +6,9 @@
 //!   `k mod 4` in the low mantissa bits), `r = ((x − k·P1) − k·P2) − k·P3`. With P1 the double
 //!   nearest π/2 the first FMA is exact for `|k| < 2^51`, and P1 + P2 + P3 is π/2 to about 160
 //!   bits, so `r` is accurate to about one ulp for `|x|` up to about 3·10^15. Beyond that the
-//!   magic-number rounding fails and the result is meaningless (std is needed there; the Arnold
-//!   flow never gets close). A non-finite `x` gives NaN.
+//!   magic-number rounding fails and the result is meaningless, so the kernels use this sincos
+//!   only for arguments within `TRIG_LIMIT` = 10^9 (the range measured below) and std `sin`/`cos`
+//!   beyond (see `kernel.rs`). A non-finite `x` gives NaN.
 //! - Polynomials: the coefficients of the fdlibm kernels (`k_sin.c`, `k_cos.c`, Sun Microsystems
 //!   1993, "freely granted"), minimax on |r| ≤ π/4 with an error below 2^−58:
 //!   `sin r = r + r·z·(S1 + z S2 + … + z⁵ S6)` and `cos r = 1 − (z/2 − z²·(C1 + … + z⁵ C6))`,

@@ -145,11 +145,35 @@ impl Kernel {
         n: usize,
         mut visit: impl FnMut(usize, &[f64; 5]),
     ) {
+        let _ = self.try_for_each_state_on(path, start, n, |i, u| {
+            visit(i, u);
+            Ok(())
+        });
+    }
+
+    /// [`Kernel::for_each_state`], stopping at the first error `visit` returns.
+    pub fn try_for_each_state(
+        &self,
+        start: [f64; 2],
+        n: usize,
+        visit: impl FnMut(usize, &[f64; 5]) -> Result<()>,
+    ) -> Result<()> {
+        self.try_for_each_state_on(active_path(), start, n, visit)
+    }
+
+    /// [`Kernel::try_for_each_state`] on `path` (panics if the CPU lacks `path`).
+    pub fn try_for_each_state_on(
+        &self,
+        path: Path,
+        start: [f64; 2],
+        n: usize,
+        mut visit: impl FnMut(usize, &[f64; 5]) -> Result<()>,
+    ) -> Result<()> {
         struct J<'a, V, const I: u8, const H: usize>(Params, [f64; 5], usize, &'a mut V);
-        impl<V: FnMut(usize, &[f64; 5]), const I: u8, const H: usize> Job for J<'_, V, I, H> {
-            type Out = ();
+        impl<V: FnMut(usize, &[f64; 5]) -> Result<()>, const I: u8, const H: usize> Job for J<'_, V, I, H> {
+            type Out = Result<()>;
             #[inline(always)]
-            fn run<S: Simd>(self, s: S) {
+            fn run<S: Simd>(self, s: S) -> Result<()> {
                 let J(p, init, n, visit) = self;
                 kernel::single::<S, I, H>(s, &p, init, n, visit)
             }
@@ -212,8 +236,11 @@ impl Kernel {
         }
         dispatch::check(path)?;
         let stride = stride_for(n).ok_or_else(|| Error::invalid("n", n, "a smaller horizon"))?;
-        xs.resize(LANES * stride, 0.0);
-        ys.resize(LANES * stride, 0.0);
+        for v in [&mut *xs, &mut *ys] {
+            let more = (LANES * stride).saturating_sub(v.len());
+            crate::error::try_reserve(v, more, "a block of positions")?;
+            v.resize(LANES * stride, 0.0);
+        }
         let init = self.block_init(starts);
         self.integrate(path, &init, n, xs, ys, stride);
         Ok(stride)
@@ -258,13 +285,37 @@ impl Kernel {
     }
 }
 
+/// Most bytes of positions one block of the fused search keeps (per worker). Searches whose
+/// largest horizon needs more score one trajectory at a time instead (same results, the speed of
+/// [`Robot::trajectory`](crate::dynamics::Robot::trajectory), 16 bytes per step of memory), so the
+/// block buffers never grow past this with the horizon.
+pub const MAX_BLOCK_BYTES: usize = 64 << 20;
+
+/// Bytes of positions per row of a block: f64 and f32 copies of x and y for [`LANES`] lanes.
+const BLOCK_ROW_BYTES: usize = LANES * (8 + 8 + 4 + 4);
+
+/// Whether a block of the fused search with largest horizon `n_max` fits [`MAX_BLOCK_BYTES`].
+pub(crate) fn block_fits(n_max: usize) -> bool {
+    stride_for(n_max).is_some_and(|rows| rows <= MAX_BLOCK_BYTES / BLOCK_ROW_BYTES)
+}
+
+/// Working memory of one worker of the fused search: the block, the grids, and the reference
+/// scoring's trajectory and grid (used for lanes it defers).
+pub(crate) fn search_bytes(ws: &crate::workplace::Workplace, search: &crate::Search) -> u128 {
+    let rows = stride_for(search.n_max()).map_or(u128::MAX / 4, |r| r as u128);
+    rows * BLOCK_ROW_BYTES as u128
+        + std::mem::size_of::<simd::CellGrid>() as u128
+        + crate::candidates::trajectory_bytes(ws, search)
+}
+
 /// Rows per lane of a block of `n` steps: `n + 1` rounded up to a multiple of 8.
 pub(crate) fn stride_for(n: usize) -> Option<usize> {
     let rows = n.checked_add(1)?.div_ceil(8).checked_mul(8)?;
     rows.checked_mul(LANES).map(|_| rows)
 }
 
-/// `(sin x, cos x)` by the fast polynomial sincos (active path).
+/// `(sin x, cos x)` by the fast sincos (active path): the polynomial for `|x| <= 1e9`, std
+/// `sin`/`cos` beyond (and for non-finite `x`), as in the kernels.
 pub fn sincos(x: f64) -> (f64, f64) {
     let (mut s, mut c) = ([0.0], [0.0]);
     sincos_slice(&[x], &mut s, &mut c);
@@ -279,6 +330,18 @@ pub fn sincos_slice(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
 
 /// [`sincos_slice`] on `path` (panics if the CPU lacks `path` or the lengths differ).
 pub fn sincos_slice_on(path: Path, x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    sincos_poly_on(path, x, sin, cos);
+    for ((&v, sn), cs) in x.iter().zip(sin.iter_mut()).zip(cos.iter_mut()) {
+        if !(v.abs() <= kernel::TRIG_LIMIT) {
+            (*sn, *cs) = (v.sin(), v.cos());
+        }
+    }
+}
+
+/// The polynomial sincos alone, for every argument (meaningless beyond about 3e15), for the
+/// accuracy tests.
+#[doc(hidden)]
+pub fn sincos_poly_on(path: Path, x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
     assert!(
         x.len() == sin.len() && x.len() == cos.len(),
         "lengths differ"

@@ -36,7 +36,7 @@ use super::simd::{CellGrid, CellParams, CellParams32, Simd, GRID_BYTES};
 use super::{Kernel, LANES};
 use crate::candidates::{for_blocks, score, Candidate, Search};
 use crate::control::Control;
-use crate::error::Result;
+use crate::error::{try_reserve, try_vec, Error, Result};
 use crate::workplace::{Bounds, Grid, Workplace};
 
 /// Largest grid (cells) binned by the fused SIMD code.
@@ -58,19 +58,21 @@ pub(crate) struct Scratch {
 }
 
 impl Scratch {
-    pub(crate) fn new(ws: &Workplace, search: &Search) -> Self {
+    /// The buffers of a search whose largest horizon passed [`super::block_fits`].
+    pub(crate) fn new(ws: &Workplace, search: &Search) -> Result<Self> {
         let rows = super::stride_for(search.n_max()).expect("validated search size");
         let grid = (ws.n_cells() <= SMALL_GRID).then(CellGrid::new);
-        Scratch {
-            xt: vec![0.0; rows * LANES],
-            yt: vec![0.0; rows * LANES],
-            xt32: vec![0.0; rows * LANES],
-            yt32: vec![0.0; rows * LANES],
+        let what = "the block buffers of the search";
+        Ok(Scratch {
+            xt: try_vec(rows * LANES, 0.0, what)?,
+            yt: try_vec(rows * LANES, 0.0, what)?,
+            xt32: try_vec(rows * LANES, 0.0, what)?,
+            yt32: try_vec(rows * LANES, 0.0, what)?,
             rows,
             grid,
             traj: Vec::new(),
             reference: None,
-        }
+        })
     }
 }
 
@@ -90,11 +92,12 @@ pub(crate) fn search(
         threads,
         control,
         || Scratch::new(ws, search),
-        |sc, block, out| score_block(path, kernel, ws, search, block, sc, out),
+        |sc, block, out| score_block(path, kernel, ws, search, block, sc, out, control),
     )
 }
 
 /// Integrates and scores up to [`LANES`] starts, appending their records in start order.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn score_block(
     path: Path,
     kernel: &Kernel,
@@ -103,8 +106,10 @@ pub(crate) fn score_block(
     block: &[[f64; 2]],
     sc: &mut Scratch,
     out: &mut Vec<Candidate>,
-) {
+    control: &Control,
+) -> Result<()> {
     assert!(!block.is_empty() && block.len() <= LANES);
+    control.check()?;
     let (params, init) = (kernel.params(), kernel.block_init(block));
     mono!(kernel.integrator, kernel.heading, |I, H| dispatch(
         path,
@@ -116,8 +121,9 @@ pub(crate) fn score_block(
             nb: block.len(),
             sc,
             out,
+            control,
         },
-    ));
+    ))
 }
 
 /// Integration (integrator `I`, heading `H`) and scoring of one block.
@@ -129,12 +135,13 @@ struct ScoreJob<'a, const I: u8, const H: usize> {
     nb: usize,
     sc: &'a mut Scratch,
     out: &'a mut Vec<Candidate>,
+    control: &'a Control,
 }
 
 impl<const I: u8, const H: usize> Job for ScoreJob<'_, I, H> {
-    type Out = ();
+    type Out = Result<()>;
     #[inline(always)]
-    fn run<S: Simd>(self, s: S) {
+    fn run<S: Simd>(self, s: S) -> Result<()> {
         let ScoreJob {
             params,
             init,
@@ -143,6 +150,7 @@ impl<const I: u8, const H: usize> Job for ScoreJob<'_, I, H> {
             nb,
             sc,
             out,
+            control,
         } = self;
         let last = search.n_max();
         let rows = sc.rows;
@@ -163,21 +171,33 @@ impl<const I: u8, const H: usize> Job for ScoreJob<'_, I, H> {
                 (&[][..], &[][..])
             };
             let mark = out.len();
-            let finite = x[last].is_finite() && y[last].is_finite();
+            // A position that stops being finite stays so (inf and NaN propagate through every
+            // step), so the last row tells.
+            if !(x[last].is_finite() && y[last].is_finite()) {
+                let step = (0..=last)
+                    .position(|i| !(x[i].is_finite() && y[i].is_finite()))
+                    .unwrap_or(last);
+                return Err(Error::NonFinite { step });
+            }
             let fast = match sc.grid.as_deref_mut() {
-                Some(grid) if finite => {
-                    score_lane(s, ws, search, Lane { x, y, x32, y32 }, grid, out)
+                Some(grid) => {
+                    score_lane(s, ws, search, Lane { x, y, x32, y32 }, grid, out, control)
                 }
-                _ => false,
+                None => false,
             };
             if !fast {
                 out.truncate(mark);
                 sc.traj.clear();
+                try_reserve(&mut sc.traj, last + 1, "a trajectory")?;
                 sc.traj.extend((0..=last).map(|i| [x[i], y[i]]));
-                let grid = sc.reference.get_or_insert_with(|| Grid::new(ws));
-                score(ws, search, &sc.traj, grid, out);
+                let grid = match &mut sc.reference {
+                    Some(g) => g,
+                    None => sc.reference.insert(Grid::try_new(ws)?),
+                };
+                score(ws, search, &sc.traj, grid, out, control)?;
             }
         }
+        Ok(())
     }
 }
 
@@ -225,7 +245,8 @@ fn fold_bounds<S: Simd>(s: S, x: &[f64], y: &[f64], a: usize, b: usize, bd: &mut
 
 /// Scores one trajectory (`x`, `y`: `n_max + 1` finite positions, and padding) like
 /// [`crate::candidates`]'s reference code; returns `false`, maybe after appending some records,
-/// if a lane needs the reference code (degenerate or huge bounds).
+/// if a lane needs the reference code (degenerate or huge bounds). Stops early (returning `true`)
+/// once `control` is cancelled, checked per horizon (the caller then reports the cancel).
 #[inline(always)]
 fn score_lane<S: Simd>(
     s: S,
@@ -234,6 +255,7 @@ fn score_lane<S: Simd>(
     lane: Lane<'_>,
     grid: &mut CellGrid,
     out: &mut Vec<Candidate>,
+    control: &Control,
 ) -> bool {
     let Lane { x, y, x32, .. } = lane;
     let g = ws.n_cells();
@@ -244,6 +266,9 @@ fn score_lane<S: Simd>(
     let mut negative_zero: Option<bool> = None;
     let mut upto = 0;
     for (k, &n) in search.horizons.iter().enumerate() {
+        if control.is_cancelled() {
+            return true;
+        }
         fold_bounds(s, x, y, upto, n, &mut bounds);
         upto = n + 1;
         let mut b = bounds;
@@ -470,7 +495,16 @@ pub(crate) fn score_lane_for_tests(
                 x32: &x32,
                 y32: &y32,
             };
-            score_lane(s, ws, search, lane, &mut grid, &mut out).then_some(out)
+            score_lane(
+                s,
+                ws,
+                search,
+                lane,
+                &mut grid,
+                &mut out,
+                crate::control::never(),
+            )
+            .then_some(out)
         }
     }
     let rows = super::stride_for(search.n_max()).unwrap();

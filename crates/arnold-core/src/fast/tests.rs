@@ -92,7 +92,15 @@ fn both(
     traj: &[[f64; 2]],
 ) -> (Option<Vec<Candidate>>, Vec<Candidate>) {
     let mut reference = Vec::new();
-    score(ws, search, traj, &mut Grid::new(ws), &mut reference);
+    score(
+        ws,
+        search,
+        traj,
+        &mut Grid::new(ws),
+        &mut reference,
+        crate::control::never(),
+    )
+    .unwrap();
     (score_lane_for_tests(path, ws, search, traj), reference)
 }
 
