@@ -7,7 +7,6 @@ it matters and a timeout), so a failure fails the test instead of killing or blo
 import itertools
 import json
 import os
-import signal
 import subprocess
 import sys
 import textwrap
@@ -310,3 +309,45 @@ def test_huge_flow_states_move_as_far_as_the_equations_allow():
         exact = ac.ChaoticRobot(robot.system, integrator=robot.integrator, mode="exact")
         e = exact.states(start, 3)
         assert np.allclose(s[:4, 2:], e[:, 2:], rtol=0, atol=1e-12)
+
+
+def _exact_segment_cells(ws: ac.Workplace, a, b) -> int:
+    """Cells whose closed box meets the segment a -> b, in exact rational arithmetic."""
+    from fractions import Fraction as Fr
+
+    a, b = [Fr(v) for v in a], [Fr(v) for v in b]
+    nx, ny = ws.shape[1], ws.shape[0]
+    c = Fr(ws.cell)
+    count = 0
+    for iy in range(ny):
+        for ix in range(nx):
+            box = [
+                ix * c,
+                min((ix + 1) * c, Fr(ws.width)),
+                iy * c,
+                min((iy + 1) * c, Fr(ws.height)),
+            ]
+            t0, t1, hit = Fr(0), Fr(1), True
+            for k in range(2):
+                d = b[k] - a[k]
+                lo, hi = box[2 * k], box[2 * k + 1]
+                if d == 0:
+                    hit &= lo <= a[k] <= hi
+                    continue
+                u, v = sorted(((lo - a[k]) / d, (hi - a[k]) / d))
+                t0, t1 = max(t0, u), min(t1, v)
+            count += hit and t0 <= t1
+    return count
+
+
+@pytest.mark.parametrize("scale", [1e16, 1e100, 1e300])
+def test_segment_coverage_of_far_endpoints_matches_an_exact_reference(scale):
+    rng = np.random.default_rng(2019)
+    ws = ac.Workplace(8.0, 6.0, 1.0)
+    for _ in range(40):
+        p = rng.uniform([0.0, 0.0], [8.0, 6.0])
+        angle = rng.uniform(0, 2 * np.pi)
+        d = np.array([np.cos(angle), np.sin(angle)])
+        a, b = p - scale * rng.uniform(1, 3) * d, p + scale * rng.uniform(1, 3) * d
+        got = round(ws.coverage(np.array([a, b]), method="segments") * 48)
+        assert got == _exact_segment_cells(ws, a, b), (a, b)

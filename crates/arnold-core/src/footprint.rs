@@ -114,6 +114,91 @@ fn segment_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> f64 {
         .fold(point_box(a, bx).min(point_box(b, bx)), f64::min)
 }
 
+/// `a + b` as an unevaluated pair `(s, e)` with `s + e = a + b` exactly (Knuth's TwoSum).
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// The coordinate `1 - axis` of the point of the line through `a` and `b` whose coordinate `axis`
+/// is `at`, in double-double arithmetic (error about 2^-100 of the largest magnitude involved), so
+/// that a segment with endpoints at 1e16 and beyond is placed to a fraction of an ulp of the
+/// workplace's coordinates. Coordinates are halved first, so differences cannot overflow.
+fn line_at(a: [f64; 2], b: [f64; 2], axis: usize, at: f64) -> f64 {
+    let o = 1 - axis;
+    let (d, dl) = two_sum(b[axis] / 2.0, -a[axis] / 2.0);
+    let (e, el) = two_sum(b[o] / 2.0, -a[o] / 2.0);
+    let (t, tl) = two_sum(at / 2.0, -a[axis] / 2.0);
+    // q = e / d in double-double.
+    let qh = e / d;
+    let ql = ((-qh).mul_add(d, e) + el - qh * dl) / d;
+    // p = t · q.
+    let ph = t * qh;
+    let pl = t.mul_add(qh, -ph) + t * ql + tl * qh;
+    let (sh, sl) = two_sum(a[o] / 2.0, ph);
+    (sh + (sl + pl)) * 2.0
+}
+
+/// Clips the segment `a → b` to the box `[-m, w + m] × [-m, h + m]` around the workplace (Liang–
+/// Barsky for which edges, [`line_at`] for where): `None` if it misses the box. Endpoints inside
+/// are kept as they are. The clipped points are exact to double-double precision, so the part of
+/// the segment near the workplace keeps the precision of the workplace's coordinates whatever the
+/// endpoints' magnitude; repeated while an endpoint is far out (each pass shrinks the segment to
+/// about the box's size times 1e-15 of its error).
+fn clip(a: [f64; 2], b: [f64; 2], size: [f64; 2], margin: f64) -> Option<([f64; 2], [f64; 2])> {
+    let (mut a, mut b) = (a, b);
+    for _ in 0..32 {
+        let len = (b[0] - a[0]).abs().max((b[1] - a[1]).abs()).min(f64::MAX);
+        // The edges chosen may be off by the rounding of t (about len · 2^-52): a wider box keeps
+        // every relevant point.
+        let m = margin + 16.0 * f64::EPSILON * len;
+        let inside = |p: [f64; 2]| (0..2).all(|k| p[k] >= -m && p[k] <= size[k] + m);
+        if inside(a) && inside(b) {
+            return Some((a, b));
+        }
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let (mut e0, mut e1) = (None, None);
+        for k in 0..2 {
+            let (lo, hi) = (-m, size[k] + m);
+            let d = b[k] / 2.0 - a[k] / 2.0;
+            if d == 0.0 {
+                if a[k] < lo || a[k] > hi {
+                    return None;
+                }
+                continue;
+            }
+            let (mut u, mut v) = ((lo / 2.0 - a[k] / 2.0) / d, (hi / 2.0 - a[k] / 2.0) / d);
+            let (mut eu, mut ev) = ((k, lo), (k, hi));
+            if u > v {
+                std::mem::swap(&mut u, &mut v);
+                std::mem::swap(&mut eu, &mut ev);
+            }
+            if u > t0 {
+                (t0, e0) = (u, Some(eu));
+            }
+            if v < t1 {
+                (t1, e1) = (v, Some(ev));
+            }
+        }
+        if t0 > t1 {
+            return None;
+        }
+        let at = |e: Option<(usize, f64)>, p: [f64; 2]| match e {
+            None => p,
+            Some((k, w)) => {
+                let mut q = [0.0; 2];
+                q[k] = w;
+                q[1 - k] = line_at(a, b, k, w);
+                q
+            }
+        };
+        (a, b) = (at(e0, a), at(e1, b));
+    }
+    Some((a, b))
+}
+
 impl Workplace {
     /// The closed box of cell `(ix, iy)` (the last row and column end at the workplace edge).
     fn cell_box(&self, ix: usize, iy: usize) -> [f64; 4] {
@@ -135,6 +220,10 @@ impl Workplace {
         mut visit: impl FnMut(usize),
     ) {
         let c = self.cell();
+        // Far endpoints: work on the part of the segment near the workplace.
+        let Some((a, b)) = clip(a, b, [self.width(), self.height()], r + 2.0 * c) else {
+            return;
+        };
         let span = |lo: f64, hi: f64, n: usize| -> Option<(usize, usize)> {
             let (lo, hi) = (lo - r, hi + r);
             let top = (n as f64) * c;
