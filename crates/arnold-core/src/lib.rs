@@ -11,12 +11,14 @@
 //! - [`greedy`]: coverage-aware selection of the next candidate (beyond the paper);
 //! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
 //! - [`lyapunov`]: the exponents of §2;
+//! - [`drive`]: the two-wheeled robot of Eqs. 4–5, timed trajectories and tracking;
 //! - [`footprint`]: coverage by segments and by a footprint radius;
 //! - [`fast`]: fast mode, vectorised polynomial sincos and the fused block search.
 
 pub mod candidates;
 pub mod contraction;
 pub mod control;
+pub mod drive;
 pub mod dynamics;
 pub mod error;
 pub mod fast;
