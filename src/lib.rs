@@ -3,6 +3,8 @@
 //! Everything user-facing lives in the Python package `arnold_ccpp`; this private module
 //! (`arnold_ccpp._arnold`) only validates through the core's constructors and moves arrays.
 
+mod drive;
+
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -645,6 +647,8 @@ fn lyapunov_exponents<'py>(
 
 #[pymodule]
 mod _arnold {
+    #[pymodule_export]
+    use super::drive::{chaotic_drive_states, drive_track, drive_trajectory};
     #[pymodule_export]
     use super::{
         build_candidates, compress, contract, coverage, coverage_curve, lyapunov_exponents,

@@ -14,6 +14,7 @@ the paper is silent or wrong.
 True
 """
 
+from . import drive
 from ._version import __version__
 from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
@@ -29,6 +30,7 @@ from .candidates import (
     start_grid,
 )
 from .compare import Comparison
+from .drive import DiffDrive
 from .errors import (
     ArnoldError,
     CancelledError,
@@ -55,6 +57,7 @@ __all__ = [
     "Comparison",
     "ChaoticRobot",
     "Contraction",
+    "DiffDrive",
     "EmptyCandidatesError",
     "LimitError",
     "Metrics",
@@ -69,6 +72,7 @@ __all__ = [
     "build_candidates",
     "concat_candidates",
     "coverage_vs_iterations",
+    "drive",
     "greedy_candidates",
     "lyapunov_exponents",
     "measure",

@@ -118,6 +118,9 @@ def _parser() -> argparse.ArgumentParser:
     from .compare import add_parser as add_compare
 
     add_compare(sub, _add_common)
+    from ._cli_drive import add_parser as add_drive
+
+    add_drive(sub)
     return p
 
 
@@ -313,6 +316,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return run_cli(args, robot, ws, lambda: _prepare_out(args.out, args.force))
 
 
+def _cmd_drive(args: argparse.Namespace) -> int:
+    from ._cli_drive import run
+
+    return run(args)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -321,6 +330,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "mirror": _cmd_mirror,
         "reproduce": _cmd_reproduce,
         "compare": _cmd_compare,
+        "drive": _cmd_drive,
     }
     try:
         return commands[args.command](args)

@@ -86,10 +86,20 @@ fn interval_rows(h: f64, kp: f64, k0: f64, k1: f64, lim: &Limits) -> [Row; 6] {
     ]
 }
 
+/// A row whose `q` coefficient is negligible next to its `p` coefficient constrains `p` alone:
+/// dividing by that coefficient would only amplify rounding (at a clothoid's end `κ' + κ/(2h)`
+/// cancels to a few ulps).
+fn q_free(&(a, b, _): &Row) -> bool {
+    b.abs() <= 1e-9 * a.abs()
+}
+
 /// Largest `p ∈ [0, p_max]` such that some `q ∈ [0, q_max]` satisfies all rows (Fourier–Motzkin).
 /// `(0, 0)` is always feasible, so the feasible `p` form an interval `[0, result]`.
 fn max_start(rows: &[Row], p_max: f64, q_max: f64) -> f64 {
-    let mut all: Vec<Row> = rows.to_vec();
+    let mut all: Vec<Row> = rows
+        .iter()
+        .map(|r| if q_free(r) { (r.0, 0.0, r.2) } else { *r })
+        .collect();
     all.push((0.0, 1.0, q_max));
     all.push((0.0, -1.0, 0.0));
     let mut best = p_max;
@@ -113,7 +123,7 @@ fn max_start(rows: &[Row], p_max: f64, q_max: f64) -> f64 {
 /// rounding never leaves the feasible set by more than an ulp).
 fn max_end(rows: &[Row], p: f64, q_max: f64) -> f64 {
     let (mut hi, mut lo) = (q_max, 0.0f64);
-    for &(a, b, c) in rows {
+    for &(a, b, c) in rows.iter().filter(|r| !q_free(r)) {
         if b > 0.0 {
             hi = hi.min((c - a * p) / b);
         } else if b < 0.0 {
@@ -522,5 +532,41 @@ mod tests {
         .unwrap();
         let e = time_reference(r, &lim, &TimingOptions::default(), &Control::new()).unwrap_err();
         assert!(matches!(e, Error::TooLarge { .. }), "{e}");
+    }
+
+    #[test]
+    fn random_walks_respect_every_limit() {
+        // Random polylines (steps 0.02–0.5 m, any direction), both corner modes, three bases.
+        let mut x = 12345u64;
+        let mut rnd = || {
+            x = x
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let bases = [
+            Limits::default(),
+            Limits::new(0.287, 0.26, 2.5, 3.2, None).unwrap(),
+            Limits::new(0.5, 1.0, 0.2, 0.5, Some(0.3)).unwrap(),
+        ];
+        for trial in 0..12 {
+            let mut p = [0.0f64, 0.0];
+            let mut plan = vec![p];
+            for _ in 0..60 {
+                let (a, l) = (rnd() * std::f64::consts::TAU, 0.02 + 0.48 * rnd());
+                p = [p[0] + l * a.cos(), p[1] + l * a.sin()];
+                plan.push(p);
+            }
+            let lim = &bases[trial % 3];
+            let corners = if trial % 2 == 0 {
+                Corners::Round
+            } else {
+                Corners::Turn
+            };
+            let tr = timed(&plan, corners, lim);
+            assert_within_limits(&tr, lim);
+            let last = tr.samples.last().unwrap();
+            assert!((last[1] - p[0]).abs() < 1e-9 && (last[2] - p[1]).abs() < 1e-9);
+        }
     }
 }

@@ -1,0 +1,159 @@
+"""``arnold-ccpp drive``: a plan (``report.json`` and its ``path.csv``) turned into a timed
+trajectory for a differential-drive base, tracked in simulation, with files a robot stack takes."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+from typing import Any
+
+import numpy as np
+
+from ._version import __version__
+from .errors import ParameterError
+
+_BURGER = (0.160, 0.22, 0.5, 2.0, 0.105)
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Adds the ``drive`` verb to the CLI's subparsers."""
+    p = subparsers.add_parser(
+        "drive",
+        help="turn a plan into a timed trajectory for a two-wheeled robot and simulate tracking it",
+        description=(
+            "Reads a plan (report.json written by 'arnold-ccpp plan' and the path.csv beside "
+            "it), builds a trajectory a differential-drive base can drive under its limits, "
+            "simulates Kanayama's controller tracking it, and writes trajectory.csv, driven.csv, "
+            "nav_path.json, nav_path.yaml, drive.json, drive.png and speeds.png into --out. "
+            "Units: m, s, rad. Defaults: a TurtleBot3 Burger."
+        ),
+    )
+    p.add_argument("--plan", required=True, help="report.json of a plan (path.csv beside it)")
+    p.add_argument("--path", help="plan polyline CSV with x,y columns (default: beside --plan)")
+    b = p.add_argument_group("base (SI units; default TurtleBot3 Burger)")
+    b.add_argument("--wheel-base", type=float, default=_BURGER[0], help="L in m (default 0.160)")
+    b.add_argument("--max-wheel-speed", type=float, default=_BURGER[1],
+                   help="m/s (default 0.22)")  # fmt: skip
+    b.add_argument("--max-accel", type=float, default=_BURGER[2], help="m/s^2 (default 0.5)")
+    b.add_argument("--max-angular-accel", type=float, default=_BURGER[3],
+                   help="rad/s^2 (default 2.0)")  # fmt: skip
+    b.add_argument("--min-turn-radius", type=float, default=None,
+                   help="m (default: half the wheel base)")  # fmt: skip
+    b.add_argument("--robot-radius", type=float, default=_BURGER[4],
+                   help="footprint radius for coverage, m (default 0.105)")  # fmt: skip
+    t = p.add_argument_group("trajectory")
+    t.add_argument("--corners", default="round", help="round (default) or turn (in place)")
+    t.add_argument("--tolerance", type=float, default=0.05,
+                   help="largest distance of a plan point from the trajectory, m (default 0.05)")  # fmt: skip
+    t.add_argument("--no-turn-in-place", action="store_true",
+                   help="fail on a corner that cannot be rounded instead of turning in place")  # fmt: skip
+    t.add_argument("--ds", type=float, default=0.01, help="speed-profile grid, m (default 0.01)")
+    t.add_argument("--dt", type=float, default=0.05, help="sampling period, s (default 0.05)")
+    k = p.add_argument_group("tracking")
+    k.add_argument("--offset", type=float, nargs=3, default=(0.0, 0.0, 0.0),
+                   metavar=("DX", "DY", "DYAW"), help="initial pose error (default 0 0 0)")  # fmt: skip
+    k.add_argument("--gains", type=float, nargs=3, default=(2.0, 25.0, 10.0),
+                   metavar=("KX", "KY", "KTHETA"), help="Kanayama gains (default 2 25 10)")  # fmt: skip
+    k.add_argument("--noise", type=float, default=0.0, help="wheel-speed noise std, m/s")
+    k.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    o = p.add_argument_group("output")
+    o.add_argument("--out", required=True, help="folder for the outputs")
+    o.add_argument("--frame-id", default="map", help="frame_id of the nav_msgs/Path (default map)")
+    o.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
+    o.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    return p
+
+
+def _read_plan(report_path: str, path_csv: str | None) -> tuple[dict[str, Any], np.ndarray]:
+    with open(report_path, encoding="utf-8") as fh:
+        try:
+            report = json.load(fh)
+        except json.JSONDecodeError as exc:
+            raise ParameterError(f"invalid --plan = {report_path!r}: not JSON ({exc})") from None
+    if not isinstance(report, dict):
+        raise ParameterError(f"invalid --plan = {report_path!r}: expected a JSON object")
+    csv_path = path_csv or os.path.join(os.path.dirname(report_path), "path.csv")
+    with open(csv_path, encoding="utf-8", newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows or [c.strip() for c in rows[0][:2]] != ["x", "y"]:
+        raise ParameterError(f"invalid plan path {csv_path!r}: expected a header 'x,y'")
+    try:
+        pts = np.array([[float(r[0]), float(r[1])] for r in rows[1:]], dtype=np.float64)
+    except (ValueError, IndexError):
+        raise ParameterError(f"invalid plan path {csv_path!r}: rows must be two numbers") from None
+    return report, pts.reshape(-1, 2)
+
+
+def _workplace(report: dict[str, Any], plan_path: str) -> Any:
+    from .workplace import Workplace
+
+    wp = (report.get("parameters") or {}).get("workplace")
+    if not isinstance(wp, dict) or not {"width", "height", "cell"} <= set(wp):
+        raise ParameterError(
+            f"invalid --plan = {plan_path!r}: parameters.workplace must give width, height, cell"
+        )
+    return Workplace(wp["width"], wp["height"], wp["cell"])
+
+
+def run(args: argparse.Namespace) -> int:
+    """Runs ``arnold-ccpp drive``; returns the exit status (errors propagate to the CLI)."""
+    from . import drive as dr
+    from . import plot_drive
+    from ._io import write_json
+    from .cli import _prepare_out, _progress
+
+    report, plan = _read_plan(args.plan, args.path)
+    ws = _workplace(report, args.plan)
+    base = dr.DiffDrive(
+        wheel_base=args.wheel_base, max_wheel_speed=args.max_wheel_speed,
+        max_accel=args.max_accel, max_angular_accel=args.max_angular_accel,
+        min_turn_radius=args.min_turn_radius, radius=args.robot_radius,
+    )  # fmt: skip
+    out = _prepare_out(args.out, args.force)
+    assert out is not None
+    res = dr.drive(
+        plan, ws, base, corners=args.corners, tolerance=args.tolerance,
+        turn_in_place=not args.no_turn_in_place, ds=args.ds, dt=args.dt,
+        offset=tuple(args.offset), gains=tuple(args.gains), noise=args.noise, seed=args.seed,
+        progress=_progress("trajectory (moves)", args.quiet),
+    )  # fmt: skip
+    tr, tk = res.trajectory, res.track
+    tr.write_csv(os.path.join(out, "trajectory.csv"))
+    tk.write_csv(os.path.join(out, "driven.csv"))
+    tr.write_nav_path(os.path.join(out, "nav_path.json"), frame_id=args.frame_id)
+    tr.write_nav_path(os.path.join(out, "nav_path.yaml"), format="yaml", frame_id=args.frame_id)
+    doc = res.to_json_dict()
+    doc["parameters"]["plan"] = os.path.abspath(args.plan)
+    write_json(os.path.join(out, "drive.json"), doc)
+    s = tr.summary()
+    title = (
+        f"planned vs driven: {s['duration_s']:.0f} s, {s['turns']} turns, "
+        f"max error {tk.max_error * 100:.1f} cm"
+    )
+    plot_drive.save(
+        plot_drive.plot_drive(ws, plan, tk, title=title), os.path.join(out, "drive.png")
+    )
+    plot_drive.save(plot_drive.plot_speeds(tr, tk), os.path.join(out, "speeds.png"))
+    c = res.coverage
+    print(
+        "\n".join(
+            [
+                f"arnold-ccpp {__version__} drive: {len(plan)} plan points -> {len(tr.samples)} "
+                f"samples every {tr.parameters['dt']:g} s",
+                f"  base: L {base.wheel_base:g} m, wheels <= {base.max_wheel_speed:g} m/s, "
+                f"a <= {base.max_accel:g} m/s^2, alpha <= {base.max_angular_accel:g} rad/s^2",
+                f"  trajectory: {s['duration_s']:.1f} s, {s['length_m']:.1f} m, {s['turns']} turns "
+                f"({s['rounded_corners']} rounded, {s['turns_in_place']} in place), "
+                f"sum |dtheta| {s['total_abs_dtheta_rad']:.1f} rad",
+                f"  tracking: max error {tk.max_error:.4f} m, RMS {tk.rms_error:.4f} m",
+                f"  coverage planned / driven: points {c['planned']['points']:.2%} / "
+                f"{c['driven']['points']:.2%}, footprint {c['planned']['footprint']:.2%} / "
+                f"{c['driven']['footprint']:.2%}",
+                f"  wrote {out}/trajectory.csv, driven.csv, nav_path.json, nav_path.yaml, "
+                "drive.json, drive.png, speeds.png",
+            ]
+        )
+    )
+    return 0
