@@ -49,6 +49,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="largest distance of a plan point from the trajectory, m (default 0.05)")  # fmt: skip
     t.add_argument("--no-turn-in-place", action="store_true",
                    help="fail on a corner that cannot be rounded instead of turning in place")  # fmt: skip
+    t.add_argument("--headroom", type=float, default=0.1,
+                   help="fraction of each limit kept for the controller (default 0.1)")  # fmt: skip
     t.add_argument("--ds", type=float, default=0.01, help="speed-profile grid, m (default 0.01)")
     t.add_argument("--dt", type=float, default=0.05, help="sampling period, s (default 0.05)")
     k = p.add_argument_group("tracking")
@@ -115,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
     assert out is not None
     res = dr.drive(
         plan, ws, base, corners=args.corners, tolerance=args.tolerance,
-        turn_in_place=not args.no_turn_in_place, ds=args.ds, dt=args.dt,
+        turn_in_place=not args.no_turn_in_place, headroom=args.headroom, ds=args.ds, dt=args.dt,
         offset=tuple(args.offset), gains=tuple(args.gains), noise=args.noise, seed=args.seed,
         progress=_progress("trajectory (moves)", args.quiet),
     )  # fmt: skip

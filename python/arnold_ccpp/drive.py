@@ -342,6 +342,7 @@ def trajectory(
     corners: str = "round",
     tolerance: float = 0.05,
     turn_in_place: bool = True,
+    headroom: float = 0.1,
     ds: float = 0.01,
     dt: float = 0.05,
     collides: Collides | None = None,
@@ -357,7 +358,9 @@ def trajectory(
     ``corners="turn"`` the robot stops and turns in place at every corner. The speed profile is
     time-optimal on a grid of ``ds`` (m) under the wheel-speed, acceleration and angular
     acceleration limits, which the samples (every ``dt`` s) meet exactly: ``|v_l|, |v_r| ≤
-    max_wheel_speed``, ``|Δv/Δt| ≤ max_accel``, ``|Δω/Δt| ≤ max_angular_accel``.
+    max_wheel_speed``, ``|Δv/Δt| ≤ max_accel``, ``|Δω/Δt| ≤ max_angular_accel``, each scaled by
+    ``1 − headroom`` (default 0.1) so a tracking controller keeps some authority to correct errors
+    (a reference at the wheel limit cannot be caught up with).
 
     If a collision check is available — ``collides(path)`` (a bool mask per point or segment, or
     their indices) or else ``ws.collisions(path)`` — the sampled reference is checked and every
@@ -383,16 +386,21 @@ def trajectory(
     mode = v.choice("corners", corners, ("round", "turn"))
     tol = v.real("tolerance", tolerance, minimum=0.0)
     tip = v.boolean("turn_in_place", turn_in_place)
+    hr = v.real("headroom", headroom, minimum=0.0)
+    if hr >= 1.0:
+        raise v.ParameterError(f"invalid headroom = {hr}: expected a number in [0, 1)")
     ds_ = v.real("ds", ds, positive=True)
     dt_ = v.real("dt", dt, positive=True)
     ms = v.integer("max_samples", max_samples, minimum=2)
+    k = 1.0 - hr
+    lim = (b.wheel_base, k * b.max_wheel_speed, k * b.max_accel, k * b.max_angular_accel)
     check = _collision_check(ws, collides, b.radius)
     pinned: set[int] = set()
     d: dict[str, Any] = {}
     flagged = np.zeros(0, dtype=np.int64)
     for _ in range(6):
         d = _arnold.drive_trajectory(
-            pts, *b._limits(), b.min_turn_radius, mode, tol, tip, sorted(pinned), ds_, dt_, ms,
+            pts, *lim, b.min_turn_radius, mode, tol, tip, sorted(pinned), ds_, dt_, ms,
             progress,
         )  # fmt: skip
         if check is None:
@@ -426,6 +434,7 @@ def trajectory(
             "corners": mode,
             "tolerance": tol,
             "turn_in_place": tip,
+            "headroom": hr,
             "ds": ds_,
             "dt": dt_,
             "collision_check": check is not None,
@@ -578,6 +587,7 @@ def drive(
     corners: str = "round",
     tolerance: float = 0.05,
     turn_in_place: bool = True,
+    headroom: float = 0.1,
     ds: float = 0.01,
     dt: float = 0.05,
     offset: Any = (0.0, 0.0, 0.0),
@@ -594,7 +604,7 @@ def drive(
     b = _base(base)
     tr = trajectory(
         plan, b, ws=ws, corners=corners, tolerance=tolerance, turn_in_place=turn_in_place,
-        ds=ds, dt=dt, collides=collides, max_samples=max_samples, progress=progress,
+        headroom=headroom, ds=ds, dt=dt, collides=collides, max_samples=max_samples, progress=progress,
     )  # fmt: skip
     tk = track(tr, b, offset=offset, gains=gains, noise=noise, seed=seed)
     planned = v.points("plan", getattr(plan, "path", plan), min_rows=2)
