@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 from typing import Any
 
@@ -62,6 +63,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     k.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     o = p.add_argument_group("output")
     o.add_argument("--out", required=True, help="folder for the outputs")
+    o.add_argument("--zoom", type=float, default=2.0,
+                   help="side of drive.png's close-up at the start, m (default 2)")  # fmt: skip
     o.add_argument("--frame-id", default="map", help="frame_id of the nav_msgs/Path (default map)")
     o.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -113,6 +116,8 @@ def run(args: argparse.Namespace) -> int:
         max_accel=args.max_accel, max_angular_accel=args.max_angular_accel,
         min_turn_radius=args.min_turn_radius, radius=args.robot_radius,
     )  # fmt: skip
+    if not (math.isfinite(args.zoom) and args.zoom > 0):
+        raise ParameterError(f"invalid --zoom = {args.zoom}: expected a number > 0")
     out = _prepare_out(args.out, args.force)
     assert out is not None
     res = dr.drive(
@@ -134,9 +139,16 @@ def run(args: argparse.Namespace) -> int:
         f"planned vs driven: {s['duration_s']:.0f} s, {s['turns']} turns, "
         f"max error {tk.max_error * 100:.1f} cm"
     )
-    plot_drive.save(
-        plot_drive.plot_drive(ws, plan, tk, title=title), os.path.join(out, "drive.png")
-    )
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(12.0, 6.2))
+    left, right = fig.subplots(1, 2)
+    plot_drive.plot_drive(ws, plan, tk, reference=tr, ax=left, title=title)
+    x0, y0 = float(tk.samples[0, 1]), float(tk.samples[0, 2])
+    h = 0.5 * args.zoom
+    plot_drive.plot_drive(ws, plan, tk, reference=tr, ax=right, window=(x0 - h, x0 + h, y0 - h, y0 + h),
+                          title=f"close-up: {args.zoom:g} m around the start")  # fmt: skip
+    plot_drive.save(left, os.path.join(out, "drive.png"))
     plot_drive.save(plot_drive.plot_speeds(tr, tk), os.path.join(out, "speeds.png"))
     c = res.coverage
     print(
@@ -149,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
                 f"  trajectory: {s['duration_s']:.1f} s, {s['length_m']:.1f} m, {s['turns']} turns "
                 f"({s['rounded_corners']} rounded, {s['turns_in_place']} in place), "
                 f"sum |dtheta| {s['total_abs_dtheta_rad']:.1f} rad",
-                f"  tracking: max error {tk.max_error:.4f} m, RMS {tk.rms_error:.4f} m",
+                f"  tracking: max error {tk.max_error:.4f} m ({tk.max_error_after(10.0):.4f} m after "
+                f"10 s), RMS {tk.rms_error:.4f} m",
                 f"  coverage planned / driven: points {c['planned']['points']:.2%} / "
                 f"{c['driven']['points']:.2%}, footprint {c['planned']['footprint']:.2%} / "
                 f"{c['driven']['footprint']:.2%}",

@@ -300,6 +300,13 @@ class Track(_Timed):
     rms_error: float
     parameters: dict[str, Any] = field(repr=False)
 
+    def max_error_after(self, seconds: float) -> float:
+        """Largest position error (m) from ``seconds`` after the start on (0 if none): the error
+        once an initial offset has been corrected."""
+        t = v.real("seconds", seconds, minimum=0.0)
+        late = self.error[self.samples[:, 0] >= t]
+        return float(late.max()) if len(late) else 0.0
+
 
 def _collision_rows(collides: Collides, path: np.ndarray) -> np.ndarray:
     """Rows of ``path`` flagged by a collision check: ``collides(path)`` returns a bool mask per
@@ -567,6 +574,7 @@ class DriveReport:
             "tracking": {
                 "max_error_m": self.track.max_error,
                 "rms_error_m": self.track.rms_error,
+                "max_error_after_10s_m": self.track.max_error_after(10.0),
                 "final_error_m": float(self.track.error[-1]),
             },
             "coverage": self.coverage,
