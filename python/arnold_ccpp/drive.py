@@ -309,18 +309,27 @@ class Track(_Timed):
 
 
 def _collision_rows(collides: Collides, path: np.ndarray) -> np.ndarray:
-    """Rows of ``path`` flagged by a collision check: ``collides(path)`` returns a bool mask per
-    point or per segment, or indices of points or segments (segment i joins rows i and i + 1)."""
+    """Rows of ``path`` flagged by a collision check. ``collides(path)`` returns a bool mask per
+    point (length K) or per segment (length K − 1; segment i joins rows i and i + 1, and flags
+    both), or the indices of flagged segments."""
     out = np.asarray(collides(path))
+    k = len(path)
     if out.dtype == bool:
-        flagged = np.flatnonzero(out)
+        if out.shape == (k,):
+            return np.flatnonzero(out)
+        if out.shape != (k - 1,):
+            raise v.ParameterError(
+                f"invalid collision check result with shape {out.shape}: expected a mask of "
+                f"shape ({k},) or ({k - 1},), or segment indices"
+            )
+        seg = np.flatnonzero(out)
     else:
-        flagged = out.astype(np.int64).ravel()
-    flagged = flagged[(flagged >= 0) & (flagged < len(path))]
-    return np.unique(np.concatenate([flagged, np.minimum(flagged + 1, len(path) - 1)]))
+        seg = out.astype(np.int64).ravel()
+        seg = seg[(seg >= 0) & (seg < max(k - 1, 1))]
+    return np.unique(np.concatenate([seg, np.minimum(seg + 1, k - 1)]))
 
 
-def _collision_check(ws: Any, collides: Collides | None, radius: float) -> Collides | None:
+def _collision_check(ws: Any, collides: Collides | None) -> Collides | None:
     """The check to keep the reference collision-free: ``collides`` if given, else the
     workplace's own ``collisions(path)`` when it has one (maps do; rectangles have no obstacles)."""
     if collides is not None:
@@ -372,7 +381,8 @@ def trajectory(
     If a collision check is available — ``collides(path)`` (a bool mask per point or segment, or
     their indices) or else ``ws.collisions(path)`` — the sampled reference is checked and every
     corner near a collision is rebuilt as the plan's own polyline with turns in place (up to five
-    rounds); ``collisions`` counts the samples still flagged (0 if the plan itself is free).
+    rounds); ``collisions`` counts the samples still flagged (0 if the plan itself is free). A
+    workplace's check is expected to account for the robot's radius itself.
 
     Parameters
     ----------
@@ -401,7 +411,7 @@ def trajectory(
     ms = v.integer("max_samples", max_samples, minimum=2)
     k = 1.0 - hr
     lim = (b.wheel_base, k * b.max_wheel_speed, k * b.max_accel, k * b.max_angular_accel)
-    check = _collision_check(ws, collides, b.radius)
+    check = _collision_check(ws, collides)
     pinned: set[int] = set()
     d: dict[str, Any] = {}
     flagged = np.zeros(0, dtype=np.int64)
@@ -623,7 +633,7 @@ def drive(
             "footprint": float(ws.coverage(p, method="footprint", radius=b.radius)),
         }
 
-    check = _collision_check(ws, collides, b.radius)
+    check = _collision_check(ws, collides)
     hits = None if check is None else int(len(_collision_rows(check, np.array(tk.path))))
     return DriveReport(
         trajectory=tr,
