@@ -77,8 +77,8 @@ def test_target_zero_is_reached_at_the_start():
     assert p.status == "reached" and p.iterations == 0 and p.path.shape == (1, 2)
 
 
-def test_mirror_position_mode_matches_spec():
-    """SPEC §7: arnold_state fixed, start (10, 10): 20th reflection at n ≈ 422, 11.75 %."""
+def test_mirror_position_mode_near_the_paper():
+    """docs/conventions.md#mirror-mapping: arnold_state fixed, start (10, 10): 20th reflection at n ≈ 422, 11.75 %."""
     ws = ac.Workplace()
     run = ac.mirror_mapping(
         ws, ac.ChaoticRobot(arnold_state="fixed"), (10.0, 10.0), 7121, until_reflections=20

@@ -103,7 +103,7 @@ def test_fast_mode_changes_few_candidate_coverages():
     e, f = records(exact), records(fast)
     keys = e.keys() | f.keys()
     changed = sum(e.get(k) != f.get(k) for k in keys)
-    assert changed <= 0.005 * len(keys)  # issue 3: at most 0.5 %
+    assert changed <= 0.005 * len(keys)  # fast mode may change at most 0.5 %
 
 
 def test_small_candidate_search_matches_numpy():

@@ -78,7 +78,7 @@ def test_table1_agrees_with_the_api(study):
         assert _row(text, "**sample SD**", nth=k)[6] == _pct(
             np.std(res["table1"][seed]["z"], ddof=1)
         )
-    # The facts the spec states (SPEC §1): with "fixed" every start is equivalent.
+    # docs/conventions.md#seeding: with "fixed" every start is equivalent.
     assert {hd: _pct(res["table1"]["fixed"][hd][0]) for hd in "zxy"} == {
         "z": "29.75", "x": "37.50", "y": "26.75"
     }  # fmt: skip
@@ -105,7 +105,7 @@ def test_mirror_agrees_with_the_api(study):
     assert (d["nf"], d["reflections"], d["n"], d["coverage"]) == (
         20, 20, run.iterations, run.coverage
     )  # fmt: skip
-    assert (run.iterations, _pct(run.coverage)) == (422, "11.75")  # SPEC §7
+    assert (run.iterations, _pct(run.coverage)) == (422, "11.75")
     assert f"n = {run.iterations}, {_pct(run.coverage)} %" in text
 
 
@@ -157,7 +157,7 @@ def test_eq8_literal_is_a_straight_line():
     ws = ac.Workplace(20.0, 20.0, 1.0)
     path = reproduce.eq8_literal_trajectory((4.0, 3.5, 0.0, 1.0, 1.0), 800)
     assert path.shape == (801, 2) and path[0].tolist() == [1.0, 1.0]
-    assert _pct(ws.coverage(ws.compress(path))) == "9.75"  # SPEC §1
+    assert _pct(ws.coverage(ws.compress(path))) == "9.75"  # docs/conventions.md#model
 
 
 def test_closing_sorts_every_claim(study):

@@ -6,7 +6,8 @@ off the walls, since the literal rule stalls there); mirror mapping in both mode
 at the robot's speed; a boustrophedon sweep. Each runs on
 the mission (default: the paper's, 20 × 20, start (10, 10), target 90 %) and from ``n_random``
 starts drawn uniformly in the workplace from a fixed seed; the table gives the mission's values
-and the medians over the random starts, and checks the targets of issue 6.
+and the medians over the random starts, and checks the greedy planner's targets
+(docs/conventions.md#comparison).
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ RANDOM_WALK = "random walk"
 BOUSTROPHEDON = "boustrophedon"
 PLANNERS = (GREEDY, NEAREST, MIRROR_POSITION, MIRROR_FOLD, RANDOM_WALK, BOUSTROPHEDON)
 
-#: Targets of issue 6.
+#: Targets the greedy planner is held to against the baselines.
 MAX_LENGTH = 500.0
 MAX_ITERATIONS = 1500
 #: Greedy's hit rate may exceed the nearest planner's by at most this much.
@@ -101,7 +102,7 @@ class Comparison:
         return row
 
     def targets(self) -> list[dict[str, Any]]:
-        """The targets of issue 6, each on the mission and on the medians."""
+        """The greedy planner's targets (docs/conventions.md#comparison), on the mission and medians."""
         out = []
         for scope, row in (("mission", self.mission_row), ("median", self.median_row)):
             g, n, b = row(GREEDY), row(NEAREST), row(BOUSTROPHEDON)

@@ -154,7 +154,7 @@ def plan_coverage(
     candidate is left.
 
     ``selection="nearest"`` (the paper's): the candidate whose mapped start is nearest the end
-    (ties: higher coverage, then lower index), appended whole. Where SPEC §6 is silent, the nearest
+    (ties: higher coverage, then lower index), appended whole. Where the paper is silent, the nearest
     candidate is sought in tiers: first among candidates whose contracted end stays off the walls
     and whose contraction factors are both >= ``min_factor`` (default 0.5), then among those ending
     off the walls, then among all. Most mapped trajectories end on a wall (the robot drifts, so its

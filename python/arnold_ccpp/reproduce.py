@@ -127,7 +127,7 @@ def eq8_literal_trajectory(
     v: float = 1.0,
 ) -> np.ndarray:
     """The paper's Eqs. 8–9 implemented *literally*, typos included (``K1^y``, ``K1^z`` use the
-    wrong variables; every ``K2`` stage is offset by ``K1^z``). Not the model (SPEC §1): only for
+    wrong variables; every ``K2`` stage is offset by ``K1^z``). Not the model (docs/conventions.md#model): only for
     the reproduction study. ``state = (x, y, z, xr, yr)``; returns positions ``(n + 1, 2)``."""
     a, b, c = abc
     x, y, z, xr, yr = (float(s) for s in state)
@@ -1590,7 +1590,7 @@ def run(
         "Arnold system based mobile robot to perform specific types of missions*, FITEE 2019. Every "
         "number of ours below is computed by this run through the public API (`arnold_ccpp."
         "reproduce`); the paper's numbers are quoted as printed. The model, and the decisions where "
-        "the paper is open or wrong, are in the README (*Conventions*).",
+        "the paper is open or wrong, are in [`conventions.md`](conventions.md).",
         "",
         "Setting unless stated: 20 × 20 workplace, cells of 1, point coverage of the Map (per-axis "
         "min–max) of the trajectory; robot: Arnold (1, 0.5, 0.5), heading z, v = 1, h = 0.1, Heun, "

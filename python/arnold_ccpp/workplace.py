@@ -84,7 +84,7 @@ class Workplace:
         return (x, y)
 
     def compress(self, path: Any) -> np.ndarray:
-        """The Map (SPEC §3): per-axis min–max of the whole path onto Ω.
+        """The Map (docs/conventions.md#map): per-axis min–max of the whole path onto Ω.
 
         ``x' = (x − min x) / (max x − min x) · W`` (likewise y with H); a degenerate axis
         (max == min) maps to the middle. Returns float64 ``(N, 2)``.

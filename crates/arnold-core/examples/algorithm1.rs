@@ -1,4 +1,4 @@
-//! The paper's Algorithm 1 (SPEC §5) timed once: `cargo run --release -p arnold-core --example
+//! The paper's Algorithm 1 (docs/conventions.md#candidates) timed once: `cargo run --release -p arnold-core --example
 //! algorithm1 -- [exact|fast] [threads] [repeats]`.
 
 use std::time::Instant;

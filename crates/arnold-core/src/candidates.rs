@@ -1,4 +1,4 @@
-//! Candidate sets (paper Algorithm 1, SPEC §5): which raw starts give mapped trajectories of high
+//! Candidate sets (paper Algorithm 1, docs/conventions.md#candidates): which raw starts give mapped trajectories of high
 //! coverage, with the mapped start of every horizon. Parallel over blocks of starts with rayon,
 //! integration and coverage fused per block, output independent of the thread count.
 
@@ -9,7 +9,7 @@ use crate::dynamics::{Flow, Robot};
 use crate::error::{unit_interval, within_limit, Error, Result};
 use crate::workplace::{Bounds, Grid, Workplace};
 
-/// Starts handed to one rayon task (SPEC §9: about 16).
+/// Starts handed to one rayon task (docs/conventions.md#performance).
 pub const BLOCK: usize = 16;
 
 /// The largest number of integration steps one search may do by default.

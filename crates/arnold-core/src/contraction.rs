@@ -1,4 +1,4 @@
-//! The contraction transformation (paper Eqs. 13–20, corrected per SPEC §4): moves the start of a
+//! The contraction transformation (paper Eqs. 13–20 as corrected in docs/conventions.md#contraction): moves the start of a
 //! mapped trajectory onto a target point, axis by axis, always shrinking towards one wall.
 
 use crate::error::{Error, Result};

@@ -123,7 +123,7 @@ impl Heading {
     }
 }
 
-/// How the robot's start point seeds the flow's initial state (SPEC §1).
+/// How the robot's start point seeds the flow's initial state (docs/conventions.md#seeding).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ArnoldState {
     /// `(x0, y0, z0) = (xr0, yr0, 0)`: the start point seeds the chaos (default).

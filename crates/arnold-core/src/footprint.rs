@@ -1,4 +1,4 @@
-//! Coverage by segments and by a robot or sensor footprint (SPEC §2, the methods beyond points):
+//! Coverage by segments and by a robot or sensor footprint (docs/conventions.md#coverage, the methods beyond points):
 //! a cell counts when the path's straight segments pass within a radius `r` of it (`r = 0`: the
 //! cells the segments pass through).
 

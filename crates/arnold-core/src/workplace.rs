@@ -1,5 +1,5 @@
 //! The workplace Ω = [0, W] × [0, H] on a grid of square cells (paper Eqs. 10–12), the Map that
-//! compresses a trajectory into Ω (SPEC §3), and grid coverage.
+//! compresses a trajectory into Ω (docs/conventions.md#map), and grid coverage.
 
 use crate::error::{positive, within_limit, Error, Result};
 
@@ -134,7 +134,7 @@ impl Workplace {
         counts
     }
 
-    /// The Map (SPEC §3): per-axis min–max of the whole path onto Ω,
+    /// The Map (docs/conventions.md#map): per-axis min–max of the whole path onto Ω,
     /// `x' = (x − min x) / (max x − min x) · W`; a degenerate axis maps to the middle of Ω.
     pub fn compress(&self, path: &[[f64; 2]]) -> Vec<[f64; 2]> {
         let b = Bounds::of(path);

@@ -1,5 +1,5 @@
-//! Candidate sets (paper Algorithm 1, SPEC §5): determinism across thread counts, order, the
-//! recorded values, the threshold, the fixed Arnold state of SPEC §1, and errors.
+//! Candidate sets (paper Algorithm 1): determinism across thread counts, order, the
+//! recorded values, the threshold, the fixed Arnold state (docs/conventions.md#seeding), and errors.
 
 mod common;
 
@@ -140,7 +140,7 @@ fn threshold_keeps_a_start_iff_its_first_horizon_reaches_it() {
     assert!(all.chunks(2).any(|p| p[1].coverage != p[0].coverage));
 }
 
-/// SPEC §1: with `arnold_state = fixed` every start is a translation of one base trajectory, the
+/// With `arnold_state = fixed` every start is a translation of one base trajectory, the
 /// Map erases it, and every start has the same coverage: at n = 800 on 20 x 20, heading z 29.75 %,
 /// x 37.50 %, y 26.75 %.
 #[test]

@@ -1,4 +1,4 @@
-//! The contraction transformation (paper Eqs. 13–20, SPEC §4).
+//! The contraction transformation (paper Eqs. 13–20, docs/conventions.md#contraction).
 
 mod common;
 
@@ -43,7 +43,7 @@ fn start_lands_on_target_and_path_stays_inside() {
             let f = c.factors[k];
             assert!((0.0..=1.0).contains(&f), "factor {f}");
         }
-        // The map of each axis is the SPEC §4 formula.
+        // The map of each axis is the formula of docs/conventions.md#contraction.
         let (w, h) = (20.0, 15.0);
         for (p, q) in path.iter().zip(&c.path).skip(1) {
             for (k, len) in [(0, w), (1, h)] {

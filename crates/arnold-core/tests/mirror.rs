@@ -1,4 +1,4 @@
-//! The mirror-mapping baseline (paper Figs. 15–16, SPEC §7).
+//! The mirror-mapping baseline (paper Figs. 15–16, docs/conventions.md#mirror-mapping).
 
 mod common;
 
@@ -47,7 +47,7 @@ fn check_run(run: &arnold_core::MirrorRun, w: f64, h: f64) {
     }
 }
 
-/// SPEC §7: position mode, fixed Arnold state, start (10, 10): the 20th reflection at n ≈ 422 with
+/// Position mode, fixed Arnold state, start (10, 10): the 20th reflection at n ≈ 422 with
 /// 11.75 % coverage (paper: n = 418, 12 %).
 #[test]
 fn position_mode_twentieth_reflection() {
@@ -95,7 +95,7 @@ fn position_mode_hugs_the_wall() {
         "position mode, 3000 steps: {} reflections ({rate:.3} per step), coverage {cov}",
         run.reflection_steps.len()
     );
-    // SPEC §7: about 0.2 reflections per step.
+    // About 0.2 reflections per step (docs/conventions.md#mirror-mapping).
     assert!((0.1..=0.3).contains(&rate), "{rate} reflections per step");
 }
 

@@ -1,4 +1,4 @@
-//! The complete-coverage planner (paper §6, SPEC §6).
+//! The complete-coverage planner (paper §6, docs/conventions.md#planner).
 
 mod common;
 
@@ -11,7 +11,7 @@ use arnold_core::{
 };
 use common::{in_rect, paper_workplace, same_bits, start_grid};
 
-/// SPEC §6's setting: Robot::default() (arnold_state = start), a 0.5-step start grid on
+/// The paper's setting on a coarser grid: Robot::default() (arnold_state = start), a 0.5-step start grid on
 /// [0, 10]^2, the paper's horizons and 40 % threshold. Built once for all tests of this file.
 fn paper_candidates() -> &'static [Candidate] {
     static CANDS: OnceLock<Vec<Candidate>> = OnceLock::new();
@@ -119,7 +119,7 @@ fn check_plan(p: &Plan, cands: &[Candidate], start: [f64; 2], opts: &PlanOptions
     }
 }
 
-/// SPEC §6: from (10, 10) on 20 x 20 with a 0.5-step grid the planner reaches 90 % (measured
+/// From (10, 10) on 20 x 20 with a 0.5-step grid the planner reaches 90 % (measured
 /// there: 10 sections, n = 11,900, 90.5 %).
 #[test]
 fn reaches_ninety_percent_from_the_centre() {
@@ -138,7 +138,7 @@ fn reaches_ninety_percent_from_the_centre() {
     assert_eq!(p.reason, StopReason::TargetReached);
     assert!(p.coverage >= 0.90);
     assert!(p.reached_at.is_some());
-    // Broadly the SPEC measurement; the exact count is chaos-sensitive across builds.
+    // Broadly that measurement; the exact count is chaos-sensitive across builds.
     assert!(
         (5..=20).contains(&p.sections.len()),
         "{} sections",
@@ -220,7 +220,7 @@ fn other_starts_and_walls() {
         check_plan(&p, cands, start, &opts);
     }
     // On the far walls no candidate's mapped start has x == W, so every contraction collapses x
-    // onto the wall (SPEC §4) and the plan stalls there (measured: 50 sections, 5 %); whatever it
+    // onto the wall (docs/conventions.md#contraction) and the plan stalls there (measured: 50 sections, 5 %); whatever it
     // does, the invariants hold and it returns a result, never an error.
     for start in [[20.0, 20.0], [20.0, 0.0]] {
         let p = plan(

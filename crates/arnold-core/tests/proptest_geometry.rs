@@ -1,4 +1,4 @@
-//! Properties of the Map, coverage and contraction over arbitrary finite inputs (SPEC §2–4).
+//! Properties of the Map, coverage and contraction over arbitrary finite inputs (docs/conventions.md).
 
 mod common;
 
@@ -146,7 +146,7 @@ proptest! {
                     let after = (c.path[i][k] - c.path[j][k]).abs();
                     prop_assert!(after <= before * (1.0 + 1e-12) + 1e-12 * lens[k]);
                 }
-                // The SPEC §4 formula, up to rounding.
+                // The formula of docs/conventions.md#contraction, up to rounding.
                 let want = m.anchor + f * (path[i][k] - m.anchor);
                 prop_assert!((c.path[i][k] - want).abs() <= 1e-12 * lens[k]);
             }

@@ -1,4 +1,4 @@
-//! The workplace (paper Eqs. 10–12, SPEC §2–3): cell indexing at the edges, the Map, coverage,
+//! The workplace (paper Eqs. 10–12, docs/conventions.md#coverage): cell indexing at the edges, the Map, coverage,
 //! the coverage curve, visit counts and constructor errors.
 
 mod common;

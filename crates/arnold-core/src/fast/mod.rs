@@ -16,7 +16,7 @@
 //! exact.
 //!
 //! Fast and exact trajectories agree to rounding at short horizons (about 1e-14 after 100 steps)
-//! and then diverge, as any two codings of a chaotic flow do (SPEC §8, §9).
+//! and then diverge, as any two codings of a chaotic flow do (docs/conventions.md#performance).
 //!
 //! # Layout
 //!
