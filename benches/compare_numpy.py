@@ -4,8 +4,9 @@ side by side in one process, on this machine. Prints a table of times and ratios
     python benches/compare_numpy.py            # the paper's workload: 10,201 starts x 1,900 steps
     python benches/compare_numpy.py --step 0.5 # a smaller grid (441 starts)
 
-The NumPy version follows Algorithm 1 (docs/conventions.md#candidates) with the operation order of the package's exact mode, so its
-records must equal the exact mode's bit for bit (checked and printed).
+The NumPy version follows Algorithm 1 (docs/conventions.md#candidates) with the operation order of
+the package's exact mode, so its records must equal the exact mode's bit for bit (checked and
+printed).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""An independent NumPy reference of the method, written from docs/conventions.md, not from the Rust code.
+"""An independent NumPy reference of the method, written from docs/conventions.md, not the Rust.
 
 Operation orders follow docs/conventions.md#model literally (``k1 = h f(s)``, ``k2 = h f(s + k1)``,
 ``s + (k1 + k2) / 2``), so the exact mode of the package must agree bit for bit.
@@ -125,7 +125,10 @@ def visit_counts(path, w=20.0, h=20.0, cell=1.0) -> np.ndarray:
 
 
 def contract(path: np.ndarray, target, w=20.0, h=20.0):
-    """docs/conventions.md#contraction: per axis, shrink towards 0 if the start is past the target, else towards the wall."""
+    """Per axis, shrink towards 0 if the start is past the target, else towards the wall.
+
+    docs/conventions.md#contraction.
+    """
     out = np.empty_like(path, dtype=np.float64)
     factors = []
     for k, length in enumerate((w, h)):

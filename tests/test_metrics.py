@@ -105,7 +105,8 @@ def test_generator_lyapunov_is_a_weighted_mean() -> None:
     got = M.generator_lyapunov(robot, [(1.0, 2.0), (3.0, 4.0)], [1, 3], cache=cache)
     assert got == pytest.approx((0.1 + 3 * 0.3) / 4)
     assert M.flow_state(ac.ChaoticRobot(arnold_state="fixed"), (1.0, 2.0)) == (4.0, 3.5, 0.0)
-    # Computed: positive from the paper's state (+0.0955 from (4, 3.5, 0), docs/conventions.md#model).
+    # Computed: positive from the paper's state (+0.0955 from (4, 3.5, 0),
+    # docs/conventions.md#model).
     fixed = ac.ChaoticRobot(arnold_state="fixed")
     assert 0.03 < M.generator_lyapunov(fixed, [(0.0, 0.0)]) < 0.2
     with pytest.raises(ac.ParameterError):

@@ -78,7 +78,10 @@ def test_target_zero_is_reached_at_the_start():
 
 
 def test_mirror_position_mode_near_the_paper():
-    """docs/conventions.md#mirror-mapping: arnold_state fixed, start (10, 10): 20th reflection at n ≈ 422, 11.75 %."""
+    """arnold_state fixed, start (10, 10): 20th reflection near the paper's n = 418, 12 %.
+
+    docs/conventions.md#mirror-mapping.
+    """
     ws = ac.Workplace()
     run = ac.mirror_mapping(
         ws, ac.ChaoticRobot(arnold_state="fixed"), (10.0, 10.0), 7121, until_reflections=20

@@ -26,9 +26,10 @@ def lyapunov_exponents(
 
     Benettin's method: the flow and its tangent dynamics are integrated with RK4 (step ``step``),
     re-orthonormalised by QR every ``renormalize_every`` steps, and ``ln |R_ii|`` is averaged over
-    ``time`` after a ``transient``. For the paper's Arnold flow from (4, 3.5, 0) the largest is +0.0955
-    with these defaults (+0.0689 over the paper's window, ``step=0.001, transient=0, time=10``) and the three sum to about 0 (the flow preserves volume). The paper's 3.8e-6 is not a
-    per-unit-time figure.
+    ``time`` after a ``transient``. For the paper's Arnold flow from (4, 3.5, 0) the largest is
+    +0.0955 with these defaults and +0.0689 over the paper's short window (``step=0.001,
+    transient=0, time=10``); the three sum to about 0 (the flow preserves volume). The paper's
+    3.8e-6 is not a per-unit-time figure (docs/conventions.md#model).
     """
     system = Arnold() if system is None else system
     if not isinstance(system, Arnold):

@@ -102,7 +102,7 @@ class Comparison:
         return row
 
     def targets(self) -> list[dict[str, Any]]:
-        """The greedy planner's targets (docs/conventions.md#comparison), on the mission and medians."""
+        """The greedy planner's targets (docs/conventions.md#comparison), mission and medians."""
         out = []
         for scope, row in (("mission", self.mission_row), ("median", self.median_row)):
             g, n, b = row(GREEDY), row(NEAREST), row(BOUSTROPHEDON)

@@ -11,8 +11,8 @@ length too, ``m = round(horizon / spacing)`` samples. Defaults: ``spacing = 0.25
 Definitions (``path`` is cut at the point where the coverage first reaches the target, or taken
 whole if it never does, so planners that overshoot are not charged for it):
 
-- **coverage curve**: point coverage (docs/conventions.md#coverage) after each point; against iterations (point index)
-  and against the path length up to that point.
+- **coverage curve**: point coverage (docs/conventions.md#coverage) after each point; against
+  iterations (point index) and against the path length up to that point.
 - **iterations / length to target**: the first point index whose coverage reaches the target and
   the path length up to it (``None`` if never).
 - **visits**: a visit to a cell is a maximal run of consecutive samples inside it.
@@ -267,7 +267,7 @@ def measure(
 
 
 def flow_state(robot: ChaoticRobot, start: tuple[float, float]) -> tuple[float, float, float]:
-    """The flow's initial state for a robot starting at ``start`` (``arnold_state``, docs/conventions.md#seeding)."""
+    """The flow's initial state for a robot starting at ``start`` (docs/conventions.md#seeding)."""
     st = robot.arnold_state
     if st == "start":
         return (float(start[0]), float(start[1]), 0.0)

@@ -154,12 +154,12 @@ def plan_coverage(
     candidate is left.
 
     ``selection="nearest"`` (the paper's): the candidate whose mapped start is nearest the end
-    (ties: higher coverage, then lower index), appended whole. Where the paper is silent, the nearest
-    candidate is sought in tiers: first among candidates whose contracted end stays off the walls
-    and whose contraction factors are both >= ``min_factor`` (default 0.5), then among those ending
-    off the walls, then among all. Most mapped trajectories end on a wall (the robot drifts, so its
-    end is an extreme of the Map), and a path ending on a wall can only be extended by collapsing
-    that axis onto it (factor 0), so the paper's literal rule (``avoid_walls=False,
+    (ties: higher coverage, then lower index), appended whole. Where the paper is silent, the
+    nearest candidate is sought in tiers: first among candidates whose contracted end stays off the
+    walls and whose contraction factors are both >= ``min_factor`` (default 0.5), then among those
+    ending off the walls, then among all. Most mapped trajectories end on a wall (the robot drifts,
+    so its end is an extreme of the Map), and a path ending on a wall can only be extended by
+    collapsing that axis onto it (factor 0), so the paper's literal rule (``avoid_walls=False,
     min_factor=0``) stalls on the paper's candidate set (measured: 83.5 % after 300 sections from
     (10, 10)).
 

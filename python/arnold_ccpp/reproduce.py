@@ -127,8 +127,9 @@ def eq8_literal_trajectory(
     v: float = 1.0,
 ) -> np.ndarray:
     """The paper's Eqs. 8–9 implemented *literally*, typos included (``K1^y``, ``K1^z`` use the
-    wrong variables; every ``K2`` stage is offset by ``K1^z``). Not the model (docs/conventions.md#model): only for
-    the reproduction study. ``state = (x, y, z, xr, yr)``; returns positions ``(n + 1, 2)``."""
+    wrong variables; every ``K2`` stage is offset by ``K1^z``). Not the model
+    (docs/conventions.md#model): only for the reproduction study. ``state = (x, y, z, xr, yr)``;
+    returns positions ``(n + 1, 2)``."""
     a, b, c = abc
     x, y, z, xr, yr = (float(s) for s in state)
     out = np.empty((n + 1, 2))

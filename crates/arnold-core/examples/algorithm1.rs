@@ -1,5 +1,5 @@
-//! The paper's Algorithm 1 (docs/conventions.md#candidates) timed once: `cargo run --release -p arnold-core --example
-//! algorithm1 -- [exact|fast] [threads] [repeats]`.
+//! The paper's Algorithm 1 (docs/conventions.md#candidates) timed once: `cargo run --release -p
+//! arnold-core --example algorithm1 -- [exact|fast] [threads] [repeats]`.
 
 use std::time::Instant;
 

@@ -1,6 +1,7 @@
-//! Candidate sets (paper Algorithm 1, docs/conventions.md#candidates): which raw starts give mapped trajectories of high
-//! coverage, with the mapped start of every horizon. Parallel over blocks of starts with rayon,
-//! integration and coverage fused per block, output independent of the thread count.
+//! Candidate sets (paper Algorithm 1, docs/conventions.md#candidates): which raw starts give mapped
+//! trajectories of high coverage, with the mapped start of every horizon. Parallel over blocks of
+//! starts with rayon, integration and coverage fused per block, output independent of the thread
+//! count.
 
 use rayon::prelude::*;
 

@@ -1,5 +1,6 @@
-//! The contraction transformation (paper Eqs. 13–20 as corrected in docs/conventions.md#contraction): moves the start of a
-//! mapped trajectory onto a target point, axis by axis, always shrinking towards one wall.
+//! The contraction transformation (paper Eqs. 13–20 as corrected in
+//! docs/conventions.md#contraction): moves the start of a mapped trajectory onto a target point,
+//! axis by axis, always shrinking towards one wall.
 
 use crate::error::{Error, Result};
 use crate::workplace::Workplace;

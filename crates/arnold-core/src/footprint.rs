@@ -1,6 +1,6 @@
-//! Coverage by segments and by a robot or sensor footprint (docs/conventions.md#coverage, the methods beyond points):
-//! a cell counts when the path's straight segments pass within a radius `r` of it (`r = 0`: the
-//! cells the segments pass through).
+//! Coverage by segments and by a robot or sensor footprint (docs/conventions.md#coverage, the
+//! methods beyond points): a cell counts when the path's straight segments pass within a radius `r`
+//! of it (`r = 0`: the cells the segments pass through).
 
 use crate::error::{Error, Result};
 use crate::workplace::{Grid, Workplace};

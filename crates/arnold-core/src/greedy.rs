@@ -79,10 +79,10 @@ pub struct GreedyOptions {
     /// Whether a section may be cut short.
     pub cut: bool,
     /// A cut point must lie at least this far (length units) from every wall. An end on a wall
-    /// would make the next contraction collapse that axis (`e == 0 < s` maps the whole
-    /// trajectory onto the wall, docs/conventions.md#contraction), and the planner could stall there. (This plays the part of the
-    /// nearest rule's `PlanOptions::avoid_walls` and `min_factor`, which the greedy selection does
-    /// not use.)
+    /// would make the next contraction collapse that axis (`e == 0 < s` maps the whole trajectory
+    /// onto the wall, docs/conventions.md#contraction), and the planner could stall there. (This
+    /// plays the part of the nearest rule's `PlanOptions::avoid_walls` and `min_factor`, which the
+    /// greedy selection does not use.)
     pub margin: f64,
 }
 

@@ -1,5 +1,6 @@
 //! arnold-core: complete coverage path planning for a chaotic mobile robot driven by the Arnold
-//! (ABC) flow, after Li, Fang, Wang, Xia and Song (FITEE 2019), with the corrections of docs/conventions.md.
+//! (ABC) flow, after Li, Fang, Wang, Xia and Song (FITEE 2019), with the corrections of
+//! docs/conventions.md.
 //!
 //! One module per concept of the paper:
 //! - [`dynamics`]: Eqs. 1–6, the Arnold flow and the robot;

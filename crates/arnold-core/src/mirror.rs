@@ -1,5 +1,6 @@
-//! The mirror-mapping baseline (paper Figs. 15–16, docs/conventions.md#mirror-mapping): the robot follows its raw dynamics
-//! inside Ω and every step that would leave Ω is mirrored across the boundary it crosses.
+//! The mirror-mapping baseline (paper Figs. 15–16, docs/conventions.md#mirror-mapping): the robot
+//! follows its raw dynamics inside Ω and every step that would leave Ω is mirrored across the
+//! boundary it crosses.
 
 use crate::dynamics::{Flow, Robot};
 use crate::error::{Error, Result};

@@ -1,7 +1,7 @@
-//! The complete-coverage planner (paper §6, docs/conventions.md#planner): repeatedly take the candidate whose mapped
-//! start is nearest the current end, contract it onto the end, append it, until the target
-//! coverage is reached. [`plan_with`] also offers the coverage-aware [`Selection::Greedy`]
-//! (see [`crate::greedy`]) and candidate sets that mix headings.
+//! The complete-coverage planner (paper §6, docs/conventions.md#planner): repeatedly take the
+//! candidate whose mapped start is nearest the current end, contract it onto the end, append it,
+//! until the target coverage is reached. [`plan_with`] also offers the coverage-aware
+//! [`Selection::Greedy`] (see [`crate::greedy`]) and candidate sets that mix headings.
 
 use crate::candidates::Candidate;
 use crate::contraction::{axis_maps, contract_into};
@@ -168,8 +168,9 @@ fn on_wall(ws: &Workplace, p: [f64; 2]) -> bool {
 /// and the contracted end off the walls; tier 1, the contracted end off the walls; tier 2, any.
 ///
 /// Why the end must stay off the walls: most mapped trajectories end on a wall (the robot drifts,
-/// so the end is an extreme of the min–max), and a path that ends on a wall can only be extended
-/// by collapsing that axis onto the wall (factor 0, docs/conventions.md#contraction), so the literal nearest rule stalls.
+/// so the end is an extreme of the min–max), and a path that ends on a wall can only be extended by
+/// collapsing that axis onto the wall (factor 0, docs/conventions.md#contraction), so the literal
+/// nearest rule stalls.
 fn nearest(
     ws: &Workplace,
     cands: &[Candidate],

@@ -1,5 +1,5 @@
-//! Candidate sets (paper Algorithm 1): determinism across thread counts, order, the
-//! recorded values, the threshold, the fixed Arnold state (docs/conventions.md#seeding), and errors.
+//! Candidate sets (paper Algorithm 1): determinism across thread counts, order, the recorded
+//! values, the threshold, the fixed Arnold state (docs/conventions.md#seeding), and errors.
 
 mod common;
 

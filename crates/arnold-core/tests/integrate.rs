@@ -166,8 +166,8 @@ fn order_on_the_five_dimensional_robot() {
     }
 }
 
-/// Heun (docs/conventions.md#model) is `k1 = h f(s)`, `k2 = h f(s + k1)`, `s ← s + (k1 + k2)/2` on the whole 5-D state,
-/// in this operation order (the NumPy reference depends on it bit for bit).
+/// Heun (docs/conventions.md#model) is `k1 = h f(s)`, `k2 = h f(s + k1)`, `s ← s + (k1 + k2)/2` on
+/// the whole 5-D state, in this operation order (the NumPy reference depends on it bit for bit).
 #[test]
 fn heun_operation_order_is_bit_exact() {
     let robot = Robot {

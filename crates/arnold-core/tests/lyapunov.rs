@@ -1,10 +1,11 @@
-//! Lyapunov exponents of the flow (docs/conventions.md#model): Benettin / QR on the tangent dynamics.
+//! Lyapunov exponents of the flow (docs/conventions.md#model): Benettin / QR on the tangent
+//! dynamics.
 
 use arnold_core::lyapunov::MAX_LYAPUNOV_STEPS;
 use arnold_core::{lyapunov_exponents, Arnold, Error, Flow, LyapunovOptions};
 
-/// From (4, 3.5, 0) the largest exponent is +0.0955 per unit time with the default options; the ABC flow is
-/// volume-preserving (zero divergence), so the three sum to about 0.
+/// From (4, 3.5, 0) the largest exponent is +0.0955 per unit time with the default options; the ABC
+/// flow is volume-preserving (zero divergence), so the three sum to about 0.
 #[test]
 fn arnold_exponents() {
     let opts = LyapunovOptions::default();

@@ -11,8 +11,9 @@ use arnold_core::{
 };
 use common::{in_rect, paper_workplace, same_bits, start_grid};
 
-/// The paper's setting on a coarser grid: Robot::default() (arnold_state = start), a 0.5-step start grid on
-/// [0, 10]^2, the paper's horizons and 40 % threshold. Built once for all tests of this file.
+/// The paper's setting on a coarser grid: Robot::default() (arnold_state = start), a 0.5-step start
+/// grid on [0, 10]^2, the paper's horizons and 40 % threshold. Built once for all tests of this
+/// file.
 fn paper_candidates() -> &'static [Candidate] {
     static CANDS: OnceLock<Vec<Candidate>> = OnceLock::new();
     CANDS.get_or_init(|| {
@@ -220,8 +221,9 @@ fn other_starts_and_walls() {
         check_plan(&p, cands, start, &opts);
     }
     // On the far walls no candidate's mapped start has x == W, so every contraction collapses x
-    // onto the wall (docs/conventions.md#contraction) and the plan stalls there (measured: 50 sections, 5 %); whatever it
-    // does, the invariants hold and it returns a result, never an error.
+    // onto the wall (docs/conventions.md#contraction) and the plan stalls there (measured: 50
+    // sections, 5 %); whatever it does, the invariants hold and it returns a result, never an
+    // error.
     for start in [[20.0, 20.0], [20.0, 0.0]] {
         let p = plan(
             &paper_workplace(),

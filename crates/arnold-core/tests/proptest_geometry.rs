@@ -1,4 +1,5 @@
-//! Properties of the Map, coverage and contraction over arbitrary finite inputs (docs/conventions.md).
+//! Properties of the Map, coverage and contraction over arbitrary finite inputs
+//! (docs/conventions.md).
 
 mod common;
 

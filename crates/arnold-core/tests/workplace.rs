@@ -1,5 +1,5 @@
-//! The workplace (paper Eqs. 10–12, docs/conventions.md#coverage): cell indexing at the edges, the Map, coverage,
-//! the coverage curve, visit counts and constructor errors.
+//! The workplace (paper Eqs. 10–12, docs/conventions.md#coverage): cell indexing at the edges, the
+//! Map, coverage, the coverage curve, visit counts and constructor errors.
 
 mod common;
 
