@@ -120,50 +120,24 @@ def _stamp(t: float) -> dict[str, int]:
     return {"sec": int(sec), "nanosec": int(nanosec)}
 
 
+def _column(i: int, doc: str) -> Any:
+    """A read-only property: column ``i`` of ``samples``, float64 ``(K,)``."""
+    return property(lambda self: self.samples[:, i], doc=f"float64 ``(K,)``: {doc}.")
+
+
 class _Timed:
     """CSV and nav_msgs/Path outputs shared by trajectories and tracks (rows of ``_COLUMNS``)."""
 
     samples: np.ndarray
 
-    @property
-    def t(self) -> np.ndarray:
-        """float64 ``(K,)``: time (s)."""
-        return self.samples[:, 0]
-
-    @property
-    def x(self) -> np.ndarray:
-        """float64 ``(K,)`` (m)."""
-        return self.samples[:, 1]
-
-    @property
-    def y(self) -> np.ndarray:
-        """float64 ``(K,)`` (m)."""
-        return self.samples[:, 2]
-
-    @property
-    def yaw(self) -> np.ndarray:
-        """float64 ``(K,)`` (rad, in (−π, π])."""
-        return self.samples[:, 3]
-
-    @property
-    def v(self) -> np.ndarray:
-        """float64 ``(K,)``: linear speed (m/s), Eq. 5's ``(v_r + v_l)/2``."""
-        return self.samples[:, 4]
-
-    @property
-    def w(self) -> np.ndarray:
-        """float64 ``(K,)``: angular speed (rad/s), Eq. 5's ``(v_r − v_l)/L``."""
-        return self.samples[:, 5]
-
-    @property
-    def v_left(self) -> np.ndarray:
-        """float64 ``(K,)``: left wheel speed (m/s)."""
-        return self.samples[:, 6]
-
-    @property
-    def v_right(self) -> np.ndarray:
-        """float64 ``(K,)``: right wheel speed (m/s)."""
-        return self.samples[:, 7]
+    t = _column(0, "time (s)")
+    x = _column(1, "x (m)")
+    y = _column(2, "y (m)")
+    yaw = _column(3, "yaw (rad, in (−π, π])")
+    v = _column(4, "linear speed (m/s), Eq. 5's (v_r + v_l)/2")
+    w = _column(5, "angular speed (rad/s), Eq. 5's (v_r − v_l)/L")
+    v_left = _column(6, "left wheel speed (m/s)")
+    v_right = _column(7, "right wheel speed (m/s)")
 
     @property
     def poses(self) -> np.ndarray:

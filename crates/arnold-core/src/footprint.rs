@@ -60,7 +60,7 @@ fn point_box(p: [f64; 2], b: [f64; 4]) -> f64 {
 
 /// Distance from `p` to the segment `a → b`.
 #[inline]
-fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {

@@ -9,6 +9,7 @@
 
 use super::Limits;
 use crate::error::{Error, Result};
+use crate::footprint::point_segment;
 
 /// What happens at a corner of the simplified plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -152,20 +153,7 @@ pub struct ReferenceOptions {
     pub pinned: Vec<usize>,
 }
 
-/// Squared distance from `p` to the segment `a`–`b`.
-fn dist2_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (ex, ey) = (a[0] + t * dx - p[0], a[1] + t * dy - p[1]);
-    ex * ex + ey * ey
-}
-
-/// Douglas–Peucker on `pts[lo..=hi]`, keeping every index in `keep` (sorted), iteratively.
+/// Douglas–Peucker on `pts`, keeping the first, the last and every pinned point, iteratively.
 fn simplify(pts: &[[f64; 2]], tol: f64, pinned: &[bool]) -> Vec<usize> {
     let n = pts.len();
     let mut kept = vec![false; n];
@@ -175,7 +163,6 @@ fn simplify(pts: &[[f64; 2]], tol: f64, pinned: &[bool]) -> Vec<usize> {
         kept[i] |= p;
     }
     let anchors: Vec<usize> = (0..n).filter(|&i| kept[i]).collect();
-    let tol2 = tol * tol;
     let mut stack: Vec<(usize, usize)> = anchors.windows(2).map(|w| (w[0], w[1])).collect();
     while let Some((lo, hi)) = stack.pop() {
         if hi <= lo + 1 {
@@ -183,12 +170,12 @@ fn simplify(pts: &[[f64; 2]], tol: f64, pinned: &[bool]) -> Vec<usize> {
         }
         let (mut far, mut best) = (lo, -1.0);
         for i in lo + 1..hi {
-            let d = dist2_to_segment(pts[i], pts[lo], pts[hi]);
+            let d = point_segment(pts[i], pts[lo], pts[hi]);
             if d > best {
                 (far, best) = (i, d);
             }
         }
-        if best > tol2 {
+        if best > tol {
             kept[far] = true;
             stack.push((lo, far));
             stack.push((far, hi));
