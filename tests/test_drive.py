@@ -177,6 +177,12 @@ def test_noise_is_seeded_and_echoed():
     assert a.parameters["gains"] == {"kx": 2.0, "ky": 25.0, "ktheta": 10.0}
 
 
+def test_progress_is_reported_to_the_end():
+    seen = []
+    dr.trajectory([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], progress=lambda d, t: seen.append((d, t)))
+    assert seen and seen[-1][0] == seen[-1][1] > 0
+
+
 def test_results_are_frozen_and_echo_their_parameters():
     base = dr.DiffDrive.turtlebot3_waffle_pi()
     tr = dr.trajectory([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], base, tolerance=0.1)
@@ -211,6 +217,10 @@ def test_outputs_csv_and_nav_path(tmp_path):
     q = pose["pose"]["orientation"]
     assert 2 * math.atan2(q["z"], q["w"]) == pytest.approx(tr.yaw[k], abs=1e-12)
     assert q["x"] ** 2 + q["y"] ** 2 + q["z"] ** 2 + q["w"] ** 2 == pytest.approx(1.0)
+    sub = tr.to_nav_path(stride=7)["poses"]
+    assert len(sub) == len(range(0, len(tr.samples), 7)) + (len(tr.samples) % 7 != 1)
+    assert sub[1]["pose"]["position"]["x"] == tr.x[7]
+    assert sub[-1]["pose"] == msg["poses"][-1]["pose"]  # the last pose is always kept
     tr.write_nav_path(tmp_path / "p.yaml", format="yaml")
     text = (tmp_path / "p.yaml").read_text()
     assert text.startswith("header:\n") and text.count("  - header:") == len(tr.samples)

@@ -65,6 +65,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     o.add_argument("--out", required=True, help="folder for the outputs")
     o.add_argument("--zoom", type=float, default=2.0,
                    help="side of drive.png's close-up at the start, m (default 2)")  # fmt: skip
+    o.add_argument("--nav-stride", type=int, default=1,
+                   help="keep every N-th sample in nav_path.* (default 1: all)")  # fmt: skip
     o.add_argument("--frame-id", default="map", help="frame_id of the nav_msgs/Path (default map)")
     o.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -116,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
         max_accel=args.max_accel, max_angular_accel=args.max_angular_accel,
         min_turn_radius=args.min_turn_radius, radius=args.robot_radius,
     )  # fmt: skip
+    if args.nav_stride < 1:
+        raise ParameterError(f"invalid --nav-stride = {args.nav_stride}: expected an integer >= 1")
     if not (math.isfinite(args.zoom) and args.zoom > 0):
         raise ParameterError(f"invalid --zoom = {args.zoom}: expected a number > 0")
     out = _prepare_out(args.out, args.force)
@@ -129,8 +133,9 @@ def run(args: argparse.Namespace) -> int:
     tr, tk = res.trajectory, res.track
     tr.write_csv(os.path.join(out, "trajectory.csv"))
     tk.write_csv(os.path.join(out, "driven.csv"))
-    tr.write_nav_path(os.path.join(out, "nav_path.json"), frame_id=args.frame_id)
-    tr.write_nav_path(os.path.join(out, "nav_path.yaml"), format="yaml", frame_id=args.frame_id)
+    nav = {"frame_id": args.frame_id, "stride": args.nav_stride}
+    tr.write_nav_path(os.path.join(out, "nav_path.json"), **nav)
+    tr.write_nav_path(os.path.join(out, "nav_path.yaml"), format="yaml", **nav)
     doc = res.to_json_dict()
     doc["parameters"]["plan"] = os.path.abspath(args.plan)
     write_json(os.path.join(out, "drive.json"), doc)

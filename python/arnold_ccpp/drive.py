@@ -158,14 +158,19 @@ class _Timed:
             for row in self.samples:
                 fh.write(",".join(repr(float(x)) for x in row) + "\n")
 
-    def to_nav_path(self, frame_id: str = "map", stamp: float = 0.0) -> dict[str, Any]:
+    def to_nav_path(
+        self, frame_id: str = "map", stamp: float = 0.0, stride: int = 1
+    ) -> dict[str, Any]:
         """A ``nav_msgs/Path``-shaped dict: ``header`` and ``poses``, each a
         ``geometry_msgs/PoseStamped`` stamped ``stamp + t`` (seconds) with the yaw as a quaternion
-        about +z."""
+        about +z. ``stride`` keeps every ``stride``-th sample (and always the last)."""
         if not isinstance(frame_id, str):
             raise TypeError(f"frame_id must be a string, got {type(frame_id).__name__}")
         stamp = v.real("stamp", stamp, minimum=0.0)
-        qz, qw = _yaw_quaternion(self.samples[:, 3])
+        k = v.integer("stride", stride, minimum=1)
+        rows = np.unique(np.append(np.arange(0, len(self.samples), k), len(self.samples) - 1))
+        sel = self.samples[rows]
+        qz, qw = _yaw_quaternion(sel[:, 3])
         poses = [
             {
                 "header": {"stamp": _stamp(stamp + float(r[0])), "frame_id": frame_id},
@@ -174,7 +179,7 @@ class _Timed:
                     "orientation": {"x": 0.0, "y": 0.0, "z": float(z), "w": float(w)},
                 },
             }
-            for r, z, w in zip(self.samples, qz, qw, strict=True)
+            for r, z, w in zip(sel, qz, qw, strict=True)
         ]
         return {"header": {"stamp": _stamp(stamp), "frame_id": frame_id}, "poses": poses}
 
@@ -185,13 +190,14 @@ class _Timed:
         format: str = "json",
         frame_id: str = "map",
         stamp: float = 0.0,
+        stride: int = 1,
     ) -> None:
         """Writes :meth:`to_nav_path` as JSON or YAML (block style, loadable by any YAML parser),
         atomically."""
         from ._io import atomic_write
 
         fmt = v.choice("format", format, ("json", "yaml"))
-        msg = self.to_nav_path(frame_id, stamp)
+        msg = self.to_nav_path(frame_id, stamp, stride)
         with atomic_write(path) as fh:
             if fmt == "json":
                 json.dump(msg, fh)
