@@ -224,6 +224,13 @@ def test_outputs_csv_and_nav_path(tmp_path):
     tr.write_nav_path(tmp_path / "p.yaml", format="yaml")
     text = (tmp_path / "p.yaml").read_text()
     assert text.startswith("header:\n") and text.count("  - header:") == len(tr.samples)
+    try:
+        import yaml
+    except ImportError:
+        pass
+    else:  # the YAML holds the same message as the JSON (with the same frame and stamp)
+        tr.write_nav_path(tmp_path / "q.yaml", format="yaml", frame_id="odom", stamp=100.25)
+        assert yaml.safe_load((tmp_path / "q.yaml").read_text()) == msg
     assert not list(tmp_path.glob(".tmp-*"))
 
 

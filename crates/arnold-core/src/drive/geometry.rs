@@ -153,6 +153,9 @@ pub struct ReferenceOptions {
     pub pinned: Vec<usize>,
 }
 
+/// Largest run of plan points simplified at once.
+const CHUNK: usize = 1024;
+
 /// Douglas–Peucker on `pts`, keeping the first, the last and every pinned point, iteratively.
 fn simplify(pts: &[[f64; 2]], tol: f64, pinned: &[bool]) -> Vec<usize> {
     let n = pts.len();
@@ -161,6 +164,11 @@ fn simplify(pts: &[[f64; 2]], tol: f64, pinned: &[bool]) -> Vec<usize> {
     kept[n - 1] = true;
     for (i, &p) in pinned.iter().enumerate() {
         kept[i] |= p;
+    }
+    // Anchors every CHUNK points bound the work at O(n · CHUNK) whatever the shape (plain
+    // Douglas–Peucker is quadratic on adversarial polylines); each adds a corner of the plan's own.
+    for i in (CHUNK..n).step_by(CHUNK) {
+        kept[i] = true;
     }
     let anchors: Vec<usize> = (0..n).filter(|&i| kept[i]).collect();
     let mut stack: Vec<(usize, usize)> = anchors.windows(2).map(|w| (w[0], w[1])).collect();

@@ -95,13 +95,12 @@ fn q_free(&(a, b, _): &Row) -> bool {
 
 /// Largest `p ∈ [0, p_max]` such that some `q ∈ [0, q_max]` satisfies all rows (Fourier–Motzkin).
 /// `(0, 0)` is always feasible, so the feasible `p` form an interval `[0, result]`.
-fn max_start(rows: &[Row], p_max: f64, q_max: f64) -> f64 {
-    let mut all: Vec<Row> = rows
-        .iter()
-        .map(|r| if q_free(r) { (r.0, 0.0, r.2) } else { *r })
-        .collect();
-    all.push((0.0, 1.0, q_max));
-    all.push((0.0, -1.0, 0.0));
+fn max_start(rows: &[Row; 6], p_max: f64, q_max: f64) -> f64 {
+    let mut all: [Row; 8] = [(0.0, 1.0, q_max); 8];
+    for (a, r) in all.iter_mut().zip(rows) {
+        *a = if q_free(r) { (r.0, 0.0, r.2) } else { *r };
+    }
+    all[7] = (0.0, -1.0, 0.0);
     let mut best = p_max;
     for &(a, b, c) in &all {
         if b == 0.0 && a > 0.0 {
