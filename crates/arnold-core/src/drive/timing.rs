@@ -360,7 +360,10 @@ pub fn time_reference(
     let mut samples = Vec::with_capacity(times.len());
     let mut plan_index = Vec::with_capacity(times.len());
     let (mut mi, mut start, mut ii) = (0usize, 0.0f64, 0usize);
-    for &t in &times {
+    for (k, &t) in times.iter().enumerate() {
+        if k % 65_536 == 65_535 && control.is_cancelled() {
+            return Err(Error::Cancelled);
+        }
         // Advance to the move holding t (the last one for t == duration).
         while mi + 1 < profiles.len() && t > start + profiles[mi].duration() {
             start += profiles[mi].duration();
@@ -567,5 +570,21 @@ mod tests {
             let last = tr.samples.last().unwrap();
             assert!((last[1] - p[0]).abs() < 1e-9 && (last[2] - p[1]).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn a_cancelled_control_stops_the_work() {
+        let lim = Limits::default();
+        let o = ReferenceOptions {
+            corners: Corners::Round,
+            tolerance: 0.1,
+            turn_in_place: true,
+            pinned: vec![],
+        };
+        let r = build_reference(&[[0.0, 0.0], [1.0, 0.0]], &lim, &o).unwrap();
+        let c = Control::new();
+        c.cancel();
+        let e = time_reference(r, &lim, &TimingOptions::default(), &c).unwrap_err();
+        assert_eq!(e, Error::Cancelled);
     }
 }
