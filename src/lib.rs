@@ -8,28 +8,28 @@ use std::time::Duration;
 
 use arnold_core as core;
 use core::{
-    candidates::Search, Arnold, ArnoldState, Candidate, Control, GreedyOptions, Heading,
-    Integrator, Method, MirrorMode, Mode, PlanOptions, Robot, Scoring, Selection, Workplace,
+    Arnold, ArnoldState, Control, Heading, Integrator, Method, MirrorMode, Mode, Robot, Workplace,
 };
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
-    PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
-use pyo3::exceptions::{PyRuntimeError, PyTypeError};
+
+mod plan;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
-/// The largest number of points a trajectory call returns unless `max_points` is raised.
-const DEFAULT_MAX_POINTS: u64 = 50_000_000;
+use core::error::DEFAULT_MAX_POINTS;
 
 /// Raises the Python exception of the package's hierarchy (`arnold_ccpp.errors`) for a core error.
-fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
+pub(crate) fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
     let class = match &err {
         core::Error::InvalidParameter { .. } => "ParameterError",
         core::Error::TooLarge { .. } => "LimitError",
         core::Error::EmptyCandidates => "EmptyCandidatesError",
         core::Error::NonFinite { .. } => "NonFiniteError",
-        core::Error::Cancelled => "CancelledError",
+        // Only Ctrl-C or a failing progress callback cancels, and run_long re-raises those.
+        core::Error::Cancelled => return PyKeyboardInterrupt::new_err(err.to_string()),
     };
     let msg = err.to_string();
     match py
@@ -45,7 +45,7 @@ fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
 /// Runs `work` without the GIL on a worker thread while this thread polls for Ctrl-C
 /// (`check_signals`) and reports progress to `progress(done, total)` about every 100 ms.
 /// A signal or a failing callback cancels the work and is re-raised.
-fn run_long<T: Send>(
+pub(crate) fn run_long<T: Send>(
     py: Python<'_>,
     progress: Option<Py<PyAny>>,
     work: impl FnOnce(&Control) -> core::Result<T> + Send,
@@ -107,7 +107,10 @@ fn run_long<T: Send>(
 }
 
 /// Borrows an `(N, 2)` C-contiguous float64 array as points (the Python layer coerces first).
-fn points<'a>(arr: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [[f64; 2]]> {
+pub(crate) fn points<'a>(
+    arr: &'a PyReadonlyArray2<'_, f64>,
+    name: &str,
+) -> PyResult<&'a [[f64; 2]]> {
     let shape = arr.shape();
     if shape[1] != 2 {
         return Err(PyTypeError::new_err(format!(
@@ -121,9 +124,18 @@ fn points<'a>(arr: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [[
 }
 
 /// Returns owned points as an `(N, 2)` float64 array without a copy.
-fn points_out<'py>(py: Python<'py>, pts: Vec<[f64; 2]>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub(crate) fn points_out<'py>(
+    py: Python<'py>,
+    pts: Vec<[f64; 2]>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let n = pts.len();
     pts.into_flattened().into_pyarray(py).reshape([n, 2])
+}
+
+/// Marks an array read-only (results are immutable).
+pub(crate) fn readonly<'py, T>(arr: Bound<'py, T>) -> PyResult<Bound<'py, T>> {
+    arr.as_any().getattr("flags")?.setattr("writeable", false)?;
+    Ok(arr)
 }
 
 fn check_points(py: Python<'_>, n: usize, max_points: u64) -> PyResult<()> {
@@ -133,8 +145,8 @@ fn check_points(py: Python<'_>, n: usize, max_points: u64) -> PyResult<()> {
 
 /// The chaotic robot's parameters, validated once (Python: `arnold_ccpp.ChaoticRobot`).
 #[pyclass(name = "RobotSpec", frozen, module = "arnold_ccpp._arnold")]
-struct PyRobot {
-    inner: Robot<Arnold>,
+pub(crate) struct PyRobot {
+    pub(crate) inner: Robot<Arnold>,
 }
 
 #[pymethods]
@@ -188,12 +200,18 @@ impl PyRobot {
             .map(|inner| PyRobot { inner })
             .map_err(|e| to_py_err(py, e))
     }
+
+    /// The flow's initial state `(x0, y0, z0)` for a robot starting at `start`.
+    fn initial_state(&self, start: (f64, f64)) -> (f64, f64, f64) {
+        let [x, y, z] = self.inner.arnold_state.initial([start.0, start.1]);
+        (x, y, z)
+    }
 }
 
 /// A validated workplace (Python: `arnold_ccpp.Workplace`).
 #[pyclass(name = "WorkplaceSpec", frozen, module = "arnold_ccpp._arnold")]
-struct PyWorkplace {
-    inner: Workplace,
+pub(crate) struct PyWorkplace {
+    pub(crate) inner: Workplace,
 }
 
 #[pymethods]
@@ -215,6 +233,33 @@ impl PyWorkplace {
     #[getter]
     fn ny(&self) -> usize {
         self.inner.ny()
+    }
+
+    /// The row-major cell index `iy * nx + ix` of each point, int64 `(N,)`; -1 outside Ω.
+    fn cell_indices<'py>(
+        &self,
+        py: Python<'py>,
+        path: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let pts = points(&path, "path")?;
+        let w = &self.inner;
+        let idx: Vec<i64> = py.detach(|| {
+            pts.iter()
+                .map(|&p| w.cell_index(p).map_or(-1, |i| i as i64))
+                .collect()
+        });
+        Ok(idx.into_pyarray(py))
+    }
+
+    /// Every point folded into Ω as seen in mirrors at the walls, float64 `(N, 2)`.
+    fn fold<'py>(
+        &self,
+        py: Python<'py>,
+        path: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pts = points(&path, "path")?;
+        let out = py.detach(|| core::mirror::fold(&self.inner, pts));
+        points_out(py, out)
     }
 }
 
@@ -344,243 +389,6 @@ fn contract<'py>(
     Ok((points_out(py, c.path)?, (c.factors[0], c.factors[1])))
 }
 
-/// Algorithm 1. Returns a dict of arrays: starts, horizons, mapped_starts, mapped_ends, coverage.
-#[pyfunction]
-#[pyo3(signature = (robot, ws, starts, horizons, threshold, threads = None, progress = None))]
-#[allow(clippy::too_many_arguments)]
-fn build_candidates<'py>(
-    py: Python<'py>,
-    robot: &PyRobot,
-    ws: &PyWorkplace,
-    starts: PyReadonlyArray2<'py, f64>,
-    horizons: Vec<usize>,
-    threshold: f64,
-    threads: Option<usize>,
-    progress: Option<Py<PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let search = Search::new(horizons, threshold).map_err(|e| to_py_err(py, e))?;
-    let pts = points(&starts, "starts")?;
-    let (r, w) = (&robot.inner, &ws.inner);
-    let cands = run_long(py, progress, |control| {
-        core::build_candidates(r, w, pts, &search, threads, control)
-    })?;
-    candidates_dict(py, &cands)
-}
-
-fn candidates_dict<'py>(py: Python<'py>, cands: &[Candidate]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item(
-        "starts",
-        points_out(py, cands.iter().map(|c| c.start).collect())?,
-    )?;
-    d.set_item(
-        "horizons",
-        cands
-            .iter()
-            .map(|c| c.n as i64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "mapped_starts",
-        points_out(py, cands.iter().map(|c| c.mapped_start).collect())?,
-    )?;
-    d.set_item(
-        "mapped_ends",
-        points_out(py, cands.iter().map(|c| c.mapped_end).collect())?,
-    )?;
-    d.set_item(
-        "coverage",
-        cands
-            .iter()
-            .map(|c| c.coverage)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    Ok(d)
-}
-
-/// Counts as an int64 array.
-fn ints<'py>(py: Python<'py>, it: impl Iterator<Item = usize>) -> Bound<'py, PyArray1<i64>> {
-    it.map(|x| x as i64).collect::<Vec<_>>().into_pyarray(py)
-}
-
-/// Heading codes of the bindings: 0 = x, 1 = y, 2 = z (the Python layer converts).
-fn heading_from_code(code: u8) -> core::Result<Heading> {
-    match code {
-        0 => Ok(Heading::X),
-        1 => Ok(Heading::Y),
-        2 => Ok(Heading::Z),
-        _ => Err(core::Error::invalid(
-            "headings[]",
-            code,
-            "0 (x), 1 (y) or 2 (z)",
-        )),
-    }
-}
-
-/// The planner of §6 with the selection strategy `selection` ("nearest": the paper's; "greedy":
-/// coverage-aware). `headings` (uint8 codes, one per record) regenerates each record with its own
-/// heading. Returns a dict (path, sections as arrays, coverage, …).
-#[pyfunction]
-#[pyo3(signature = (ws, robot, start, starts, horizons, mapped_starts, mapped_ends, cand_coverage,
-                    target, max_sections, max_iterations, allow_reuse, min_factor, avoid_walls,
-                    progress = None, headings = None, selection = "nearest", k = 400,
-                    min_section = 10, scoring = "mixed", iteration_cost = 0.05, cut = true,
-                    margin = 0.5))]
-#[allow(clippy::too_many_arguments)]
-fn plan<'py>(
-    py: Python<'py>,
-    ws: &PyWorkplace,
-    robot: &PyRobot,
-    start: (f64, f64),
-    starts: PyReadonlyArray2<'py, f64>,
-    horizons: Vec<usize>,
-    mapped_starts: PyReadonlyArray2<'py, f64>,
-    mapped_ends: PyReadonlyArray2<'py, f64>,
-    cand_coverage: Vec<f64>,
-    target: f64,
-    max_sections: usize,
-    max_iterations: usize,
-    allow_reuse: bool,
-    min_factor: f64,
-    avoid_walls: bool,
-    progress: Option<Py<PyAny>>,
-    headings: Option<PyReadonlyArray1<'py, u8>>,
-    selection: &str,
-    k: usize,
-    min_section: usize,
-    scoring: &str,
-    iteration_cost: f64,
-    cut: bool,
-    margin: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let opts = PlanOptions::new(
-        target,
-        max_sections,
-        max_iterations,
-        allow_reuse,
-        min_factor,
-        avoid_walls,
-    )
-    .map_err(|e| to_py_err(py, e))?;
-    let sel = Scoring::parse(scoring, iteration_cost)
-        .and_then(|scoring| {
-            let greedy = GreedyOptions {
-                k,
-                min_section,
-                scoring,
-                cut,
-                margin,
-            };
-            Selection::parse(selection, greedy)
-        })
-        .map_err(|e| to_py_err(py, e))?;
-    let heads: Option<Vec<Heading>> = match &headings {
-        None => None,
-        Some(h) => Some(
-            h.as_slice()
-                .map_err(|_| PyTypeError::new_err("headings must be C-contiguous"))?
-                .iter()
-                .map(|&c| heading_from_code(c))
-                .collect::<core::Result<_>>()
-                .map_err(|e| to_py_err(py, e))?,
-        ),
-    };
-    let (s, ms, me) = (
-        points(&starts, "starts")?,
-        points(&mapped_starts, "mapped_starts")?,
-        points(&mapped_ends, "mapped_ends")?,
-    );
-    let k = s.len();
-    if ms.len() != k || me.len() != k || horizons.len() != k || cand_coverage.len() != k {
-        return Err(PyTypeError::new_err(
-            "candidate arrays must all have the same length",
-        ));
-    }
-    let cands: Vec<Candidate> = (0..k)
-        .map(|i| Candidate {
-            start: s[i],
-            n: horizons[i],
-            mapped_start: ms[i],
-            mapped_end: me[i],
-            coverage: cand_coverage[i],
-        })
-        .collect();
-    let (r, w) = (&robot.inner, &ws.inner);
-    let p = run_long(py, progress, |control| {
-        core::plan_with(
-            w,
-            r,
-            [start.0, start.1],
-            &cands,
-            heads.as_deref(),
-            &opts,
-            &sel,
-            control,
-        )
-    })?;
-    let d = PyDict::new(py);
-    let length = p.length();
-    d.set_item("coverage", p.coverage)?;
-    d.set_item("iterations", p.iterations)?;
-    d.set_item("reached_at", p.reached_at)?;
-    d.set_item("reason", p.reason.as_str())?;
-    d.set_item("length", length)?;
-    let sec = &p.sections;
-    d.set_item(
-        "section_candidate",
-        sec.iter()
-            .map(|x| x.candidate as i64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "section_start",
-        points_out(py, sec.iter().map(|x| x.start).collect())?,
-    )?;
-    d.set_item(
-        "section_n",
-        sec.iter()
-            .map(|x| x.n as i64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "section_heading",
-        sec.iter().map(|x| x.heading.as_str()).collect::<Vec<_>>(),
-    )?;
-    d.set_item("section_used", ints(py, sec.iter().map(|x| x.used)))?;
-    d.set_item(
-        "section_mapped_start",
-        points_out(py, sec.iter().map(|x| x.mapped_start).collect())?,
-    )?;
-    d.set_item(
-        "section_target",
-        points_out(py, sec.iter().map(|x| x.target).collect())?,
-    )?;
-    d.set_item(
-        "section_factors",
-        points_out(py, sec.iter().map(|x| x.factors).collect())?,
-    )?;
-    d.set_item(
-        "section_first_index",
-        sec.iter()
-            .map(|x| x.first_index as i64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "section_coverage",
-        sec.iter()
-            .map(|x| x.coverage_after)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item("path", points_out(py, p.path)?)?;
-    Ok(d)
-}
-
 /// The mirror-mapping baseline. Returns a dict: path, reflection_steps, reflection_points.
 #[pyfunction]
 #[pyo3(signature = (ws, robot, start, n, mode, until_reflections = None, max_points = DEFAULT_MAX_POINTS))]
@@ -646,8 +454,12 @@ fn lyapunov_exponents<'py>(
 #[pymodule]
 mod _arnold {
     #[pymodule_export]
+    use super::plan::{
+        build_candidates, plan, PyCandidates, PyGreedyOptions, PyPlan, PyPlanOptions, PySection,
+    };
+    #[pymodule_export]
     use super::{
-        build_candidates, compress, contract, coverage, coverage_curve, lyapunov_exponents,
-        mirror_mapping, plan, states, trajectory, visit_counts, PyRobot, PyWorkplace,
+        compress, contract, coverage, coverage_curve, lyapunov_exponents, mirror_mapping, states,
+        trajectory, visit_counts, PyRobot, PyWorkplace,
     };
 }

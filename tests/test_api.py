@@ -115,7 +115,7 @@ BAD_VALUES = [
     (lambda: ac.Workplace().coverage(np.zeros((0, 2))), "path"),
     (lambda: ac.Workplace().coverage(np.zeros((3, 3))), "path"),
     (lambda: ac.Workplace().coverage(np.array([[0.0, np.nan]])), "path"),
-    (lambda: ac.Workplace().contract(np.array([[1.0, 1.0]]), (21.0, 1.0)), "target"),
+    (lambda: ac.Workplace().contract(np.array([[1.0, 1.0]]), (21.0, 1.0)), "onto"),
     (lambda: ac.Workplace().contract(np.array([[1.0, 1.0], [30.0, 1.0]]), (2.0, 1.0)), "path"),
     (
         lambda: ac.build_candidates(ac.ChaoticRobot(), ac.Workplace(), [[0.0, 0.0]], [800], 1.5),

@@ -124,7 +124,7 @@ def test_concat_candidates_keeps_records_and_headings() -> None:
     assert both.heading_set == ("x", "z")
     assert list(both.headings) == ["z"] * len(z) + ["x"] * len(x)
     np.testing.assert_array_equal(both.mapped_starts, np.vstack([z.mapped_starts, x.mapped_starts]))
-    np.testing.assert_array_equal(both.heading_codes()[[0, -1]], [2, 0])
+    assert both.records.headings == "z" * len(z) + "x" * len(x)
     same = ac.build_candidates(ROBOT, WS, starts, (100, 200), 0.0, headings=("z", "x"))
     np.testing.assert_array_equal(same.mapped_ends, both.mapped_ends)
     assert same.params()["headings"] == ["x", "z"]
@@ -176,5 +176,5 @@ def test_headings_are_validated() -> None:
     z = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 5.0), (100,), 0.0)
     with pytest.raises(ac.ParameterError, match="headings"):
         dataclasses.replace(z, headings=np.array(["q"] * len(z)))
-    with pytest.raises(ac.ParameterError, match="shape"):
+    with pytest.raises(ac.ParameterError, match="one per record"):
         dataclasses.replace(z, headings=np.array(["z"]))

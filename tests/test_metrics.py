@@ -140,5 +140,19 @@ def test_random_walk_is_inside_at_constant_speed_and_seeded() -> None:
 
 
 def test_fold_is_a_mirror() -> None:
-    np.testing.assert_allclose(B._fold(np.array([-0.5, 0.5, 1.5, 2.5, 3.5]), 2.0),
-                               [0.5, 0.5, 1.5, 1.5, 0.5])  # fmt: skip
+    ws = ac.Workplace(2.0, 4.0, 1.0)
+    u = np.array([-0.5, 0.5, 1.5, 2.5, 3.5])
+    folded = ws.fold(np.column_stack([u, u + 4.0]))
+    np.testing.assert_allclose(folded[:, 0], [0.5, 0.5, 1.5, 1.5, 0.5])
+    np.testing.assert_allclose(folded[:, 1], [3.5, 3.5, 2.5, 1.5, 0.5])
+
+
+def test_cell_xy_is_the_cell_coverage_counts() -> None:
+    # The far edge belongs to the last cell, as in coverage; each point's cell holds it.
+    ws = ac.Workplace(3.0, 2.0, 1.0)
+    pts = np.array([[0.0, 0.0], [2.999, 1.5], [3.0, 2.0], [1.0, 1.0]])
+    xy = M.cell_xy(ws, pts)
+    np.testing.assert_array_equal(xy, [[0, 0], [2, 1], [2, 1], [1, 1]])
+    for (ix, iy), p in zip(xy, pts, strict=True):
+        counts = ws.visit_counts(p[None, :])
+        assert counts[iy, ix] == 1 and counts.sum() == 1

@@ -15,7 +15,7 @@ True
 """
 
 from ._version import __version__
-from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
+from .analysis import CoverageCurve, coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
 from .candidates import (
     GREEDY_HEADINGS,
@@ -29,9 +29,9 @@ from .candidates import (
     start_grid,
 )
 from .compare import Comparison
+from .compare import compare as compare_planners
 from .errors import (
     ArnoldError,
-    CancelledError,
     EmptyCandidatesError,
     LimitError,
     NonFiniteError,
@@ -50,11 +50,11 @@ __all__ = [
     "PAPER_THRESHOLD",
     "Arnold",
     "ArnoldError",
-    "CancelledError",
     "CandidateSet",
     "Comparison",
     "ChaoticRobot",
     "Contraction",
+    "CoverageCurve",
     "EmptyCandidatesError",
     "LimitError",
     "Metrics",
@@ -67,6 +67,7 @@ __all__ = [
     "__version__",
     "boustrophedon",
     "build_candidates",
+    "compare_planners",
     "concat_candidates",
     "coverage_vs_iterations",
     "greedy_candidates",

@@ -7,7 +7,12 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "CandidateSet",
+    "GreedyOptions",
+    "Plan",
+    "PlanOptions",
     "RobotSpec",
+    "Section",
     "WorkplaceSpec",
     "build_candidates",
     "compress",
@@ -23,7 +28,7 @@ __all__ = [
 ]
 
 _F64 = npt.NDArray[np.float64]
-_U8 = npt.NDArray[np.uint8]
+_I64 = npt.NDArray[np.int64]
 _Progress = Callable[[int, int], object] | None
 
 @final
@@ -40,6 +45,7 @@ class RobotSpec:
         arnold_state: str | tuple[float, float, float],
         mode: str,
     ) -> RobotSpec: ...
+    def initial_state(self, start: tuple[float, float]) -> tuple[float, float, float]: ...
 
 @final
 class WorkplaceSpec:
@@ -48,6 +54,125 @@ class WorkplaceSpec:
     def nx(self) -> int: ...
     @property
     def ny(self) -> int: ...
+    def cell_indices(self, path: _F64) -> _I64: ...
+    def fold(self, path: _F64) -> _F64: ...
+
+@final
+class CandidateSet:
+    def __new__(
+        cls,
+        ws: WorkplaceSpec,
+        starts: _F64,
+        horizons: _I64,
+        mapped_starts: _F64,
+        mapped_ends: _F64,
+        coverage: _F64,
+        headings: str,
+    ) -> CandidateSet: ...
+    def __len__(self) -> int: ...
+    @property
+    def starts(self) -> _F64: ...
+    @property
+    def horizons(self) -> _I64: ...
+    @property
+    def mapped_starts(self) -> _F64: ...
+    @property
+    def mapped_ends(self) -> _F64: ...
+    @property
+    def coverage(self) -> _F64: ...
+    @property
+    def headings(self) -> str: ...
+
+@final
+class PlanOptions:
+    def __new__(
+        cls,
+        target: float = ...,
+        max_sections: int = ...,
+        max_iterations: int = ...,
+        allow_reuse: bool = False,
+        min_factor: float = ...,
+        avoid_walls: bool = True,
+        max_points: int = ...,
+    ) -> PlanOptions: ...
+    @property
+    def target(self) -> float: ...
+    @property
+    def max_sections(self) -> int: ...
+    @property
+    def max_iterations(self) -> int: ...
+    @property
+    def allow_reuse(self) -> bool: ...
+    @property
+    def min_factor(self) -> float: ...
+    @property
+    def avoid_walls(self) -> bool: ...
+    @property
+    def max_points(self) -> int: ...
+
+@final
+class GreedyOptions:
+    def __new__(
+        cls,
+        k: int = ...,
+        min_section: int = ...,
+        scoring: str = "mixed",
+        iteration_cost: float = ...,
+        cut: bool = True,
+        margin: float = ...,
+    ) -> GreedyOptions: ...
+    @property
+    def k(self) -> int: ...
+    @property
+    def min_section(self) -> int: ...
+    @property
+    def scoring(self) -> str: ...
+    @property
+    def iteration_cost(self) -> float: ...
+    @property
+    def cut(self) -> bool: ...
+    @property
+    def margin(self) -> float: ...
+
+@final
+class Section:
+    @property
+    def candidate(self) -> int: ...
+    @property
+    def raw_start(self) -> tuple[float, float]: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def heading(self) -> str: ...
+    @property
+    def used(self) -> int: ...
+    @property
+    def mapped_start(self) -> tuple[float, float]: ...
+    @property
+    def onto(self) -> tuple[float, float]: ...
+    @property
+    def factors(self) -> tuple[float, float]: ...
+    @property
+    def first_index(self) -> int: ...
+    @property
+    def coverage_after(self) -> float: ...
+
+@final
+class Plan:
+    @property
+    def path(self) -> _F64: ...
+    @property
+    def sections(self) -> list[Section]: ...
+    @property
+    def coverage(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def reached_at(self) -> int | None: ...
+    @property
+    def reason(self) -> str: ...
+    @property
+    def path_length(self) -> float: ...
 
 def trajectory(
     robot: RobotSpec, start: tuple[float, float], n: int, max_points: int = ...
@@ -72,32 +197,18 @@ def build_candidates(
     threshold: float,
     threads: int | None = None,
     progress: _Progress = None,
-) -> dict[str, Any]: ...
+    max_starts: int = ...,
+    max_records: int = ...,
+) -> CandidateSet: ...
 def plan(
     ws: WorkplaceSpec,
     robot: RobotSpec,
     start: tuple[float, float],
-    starts: _F64,
-    horizons: list[int],
-    mapped_starts: _F64,
-    mapped_ends: _F64,
-    cand_coverage: list[float],
-    target: float,
-    max_sections: int,
-    max_iterations: int,
-    allow_reuse: bool,
-    min_factor: float,
-    avoid_walls: bool,
+    candidates: CandidateSet,
+    options: PlanOptions,
+    greedy: GreedyOptions | None = None,
     progress: _Progress = None,
-    headings: _U8 | None = None,
-    selection: str = "nearest",
-    k: int = 400,
-    min_section: int = 10,
-    scoring: str = "mixed",
-    iteration_cost: float = 0.05,
-    cut: bool = True,
-    margin: float = 0.5,
-) -> dict[str, Any]: ...
+) -> Plan: ...
 def mirror_mapping(
     ws: WorkplaceSpec,
     robot: RobotSpec,

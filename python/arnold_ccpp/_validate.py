@@ -52,6 +52,62 @@ def integer(name: str, value: Any, *, minimum: int = 0, maximum: int | None = No
     return v
 
 
+#: The range of the core's signed integer arguments.
+_I64 = (-(2**63), 2**63 - 1)
+
+
+def index(name: str, value: Any) -> int:
+    """An integer (Python or NumPy; bool rejected), passed to the core, which validates its value.
+    Only a value the core cannot even receive (outside the 64-bit range) is refused here."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+    v = int(value)
+    if not _I64[0] <= v <= _I64[1]:
+        raise LimitError(f"{name} = {v} exceeds the limit of {_I64[1]} (64-bit integers)")
+    return v
+
+
+def number(name: str, value: Any) -> float:
+    """A real number (bool rejected) as float, passed to the core, which validates its value."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    return float(value)
+
+
+def float_array(name: str, value: Any, shape: str) -> np.ndarray:
+    """A C-contiguous float64 array of real numbers (a copy only if needed); values and shape
+    are the core's to check. ``shape`` names the expected shape in the message."""
+    arr = _numeric(name, value, shape)
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def int_array(name: str, value: Any, shape: str) -> np.ndarray:
+    """A C-contiguous int64 array of integers (floats are a TypeError); values are the core's."""
+    arr = _numeric(name, value, shape)
+    if arr.dtype.kind not in "iu":
+        raise TypeError(f"{name} must hold integers, got dtype {arr.dtype}")
+    if arr.dtype.kind == "u" and arr.size and int(arr.max()) > _I64[1]:
+        raise LimitError(f"{name} holds {int(arr.max())}, over the limit of {_I64[1]}")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
+def _numeric(name: str, value: Any, shape: str, *, check_shape: bool = True) -> np.ndarray:
+    """``value`` as an array of real numbers; with ``check_shape`` a wrong shape (``"(k,)"`` or
+    ``"(k, 2)"``) is a TypeError too."""
+    if isinstance(value, str | bytes):
+        raise TypeError(f"{name} must be an array of shape {shape}, got {type(value).__name__}")
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError) as exc:
+        raise TypeError(f"{name} must be an array of shape {shape}: {exc}") from None
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    want = 1 if shape.endswith(",)") else 2
+    if check_shape and (arr.ndim != want or (want == 2 and arr.shape[1] != 2)):
+        raise TypeError(f"{name} must have shape {shape}, got {arr.shape}")
+    return arr
+
+
 def boolean(name: str, value: Any) -> bool:
     """A bool (NumPy's too); anything else is a TypeError."""
     if not isinstance(value, bool | np.bool_):
@@ -86,14 +142,7 @@ def point(name: str, value: Any) -> tuple[float, float]:
 
 def points(name: str, value: Any, *, min_rows: int = 1) -> np.ndarray:
     """An (N, 2) array of finite numbers, returned as C-contiguous float64 (a copy only if needed)."""
-    if isinstance(value, str | bytes):
-        raise TypeError(f"{name} must be an array of shape (N, 2), got {type(value).__name__}")
-    try:
-        arr = np.asarray(value)
-    except (ValueError, TypeError) as exc:
-        raise TypeError(f"{name} must be an array of shape (N, 2): {exc}") from None
-    if arr.dtype.kind not in "iuf":
-        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    arr = _numeric(name, value, "(N, 2)", check_shape=False)
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ParameterError(f"invalid {name} with shape {arr.shape}: expected shape (N, 2)")
     if arr.shape[0] < min_rows:
@@ -114,3 +163,36 @@ def frozen_array(a: np.ndarray) -> np.ndarray:
     """Marks an array read-only, so frozen results stay frozen."""
     a.setflags(write=False)
     return a
+
+
+class FrozenDict(dict[str, Any]):
+    """A read-only dict (every mutating method raises TypeError); see :func:`deep_freeze`."""
+
+    def _readonly(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("this mapping is read-only (a result's parameters); copy it with thaw()")
+
+    __setitem__ = __delitem__ = _readonly  # type: ignore[assignment]
+    clear = pop = popitem = setdefault = update = _readonly  # type: ignore[assignment]
+    __ior__ = _readonly  # type: ignore[assignment]
+
+    def __reduce__(self) -> Any:
+        return (FrozenDict, (dict(self),))
+
+
+def deep_freeze(value: Any) -> Any:
+    """``value`` with every dict made a :class:`FrozenDict` and every list a tuple, recursively,
+    so a result's echoed parameters cannot be edited at any depth."""
+    if isinstance(value, dict):
+        return FrozenDict({k: deep_freeze(x) for k, x in value.items()})
+    if isinstance(value, list | tuple):
+        return tuple(deep_freeze(x) for x in value)
+    return value
+
+
+def thaw(value: Any) -> Any:
+    """A mutable deep copy of a :func:`deep_freeze` value: dicts and lists (JSON-ready)."""
+    if isinstance(value, dict):
+        return {k: thaw(x) for k, x in value.items()}
+    if isinstance(value, list | tuple):
+        return [thaw(x) for x in value]
+    return value

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import _arnold
 from . import _validate as v
+from .candidates import ws_robot
 from .robot import DEFAULT_MAX_POINTS, Arnold, ChaoticRobot
 from .workplace import Workplace
 
@@ -62,18 +63,43 @@ def sensitivity(
     return np.hypot(*(a - b).T)
 
 
+@dataclass(frozen=True)
+class CoverageCurve:
+    """Coverage of one trajectory at several horizons: ``n`` int64 ``(m,)`` and ``coverage``
+    float64 ``(m,)``, both read-only; ``compressed`` says whether each prefix was Mapped first.
+    ``curve["n"]`` and ``curve["coverage"]`` still work (the former dict)."""
+
+    n: np.ndarray
+    coverage: np.ndarray
+    start: tuple[float, float]
+    compressed: bool
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key not in ("n", "coverage"):
+            raise KeyError(key)
+        return getattr(self, key)  # type: ignore[no-any-return]
+
+
 def coverage_vs_iterations(
-    robot: ChaoticRobot, ws: Workplace, start: tuple[float, float], ns: Iterable[int],
+    ws: Workplace, robot: ChaoticRobot, start: tuple[float, float], ns: Iterable[int],
     *, compressed: bool = True,
-) -> dict[str, Any]:  # fmt: skip
+) -> CoverageCurve:  # fmt: skip
     """Coverage of the trajectory from ``start`` at each horizon in ``ns`` (paper Table 3, Figs.
     6–7). With ``compressed=True`` each horizon's trajectory is Mapped into Ω first (its own
-    min–max); otherwise the raw path is measured and points outside Ω are ignored (Fig. 4)."""
+    min–max); otherwise the raw path is measured and points outside Ω are ignored (Fig. 4).
+    The former argument order ``(robot, ws, ...)`` still works."""
+    ws, robot = ws_robot(ws, robot)
     if isinstance(ns, str | bytes):
         raise TypeError("ns must be an iterable of integers")
     hs = [v.integer("ns[]", n, minimum=1, maximum=DEFAULT_MAX_POINTS - 1) for n in ns]
     if not hs:
         raise v.ParameterError("invalid ns = []: expected at least one horizon")
-    full = robot.trajectory(start, max(hs))
+    s = v.point("start", start)
+    full = robot.trajectory(s, max(hs))
     cov = [ws.coverage(ws.compress(full[: n + 1]) if compressed else full[: n + 1]) for n in hs]
-    return {"n": np.asarray(hs, dtype=np.int64), "coverage": np.asarray(cov, dtype=np.float64)}
+    return CoverageCurve(
+        n=v.frozen_array(np.asarray(hs, dtype=np.int64)),
+        coverage=v.frozen_array(np.asarray(cov, dtype=np.float64)),
+        start=s,
+        compressed=v.boolean("compressed", compressed),
+    )

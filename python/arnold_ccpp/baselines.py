@@ -23,12 +23,6 @@ def until_target(ws: Workplace, path: np.ndarray, target: float) -> np.ndarray:
     return path if len(hit) == 0 else path[: int(hit[0]) + 1]
 
 
-def _fold(u: np.ndarray, length: float) -> np.ndarray:
-    """Mirrors ``u`` into ``[0, length]`` (specular reflection at both walls)."""
-    m = np.mod(u, 2.0 * length)
-    return np.where(m > length, 2.0 * length - m, m)
-
-
 def random_walk(
     ws: Workplace,
     start: tuple[float, float] = (10.0, 10.0),
@@ -59,7 +53,7 @@ def random_walk(
     # The unfolded walk, then mirrored into Ω: the same law as reflecting at every wall.
     x = np.concatenate([[x0], x0 + np.cumsum(ds * np.cos(theta))])
     y = np.concatenate([[y0], y0 + np.cumsum(ds * np.sin(theta))])
-    path = np.column_stack([_fold(x, ws.width), _fold(y, ws.height)])
+    path = ws.fold(np.column_stack([x, y]))
     return path if target is None else until_target(ws, path, target)
 
 

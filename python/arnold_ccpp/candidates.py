@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, cast
 
 import numpy as np
@@ -28,23 +28,30 @@ DEFAULT_MAX_STARTS = 10_000_000
 #: Most (start, horizon) records one search may return unless ``max_records`` is raised
 #: (56 bytes each: 20 M records are 1.1 GB).
 DEFAULT_MAX_RECORDS = 20_000_000
-#: Longest horizon accepted.
-MAX_HORIZON = 100_000_000
 
 Progress = Callable[[int, int], object]
 
 
 def start_grid(
-    lo: float = 0.0, hi: float = 10.0, step: float = 0.1, *, max_starts: int = DEFAULT_MAX_STARTS
+    lo: float = 0.0,
+    hi: float = 10.0,
+    spacing: float = 0.1,
+    *,
+    max_starts: int = DEFAULT_MAX_STARTS,
+    step: float | None = None,
 ) -> np.ndarray:
-    """A square grid of raw starts ``lo..hi`` (inclusive) on both axes, x outer, y inner.
+    """A square grid of raw starts ``lo..hi`` (inclusive) on both axes, ``spacing`` apart, x outer,
+    y inner: float64 ``(m * m, 2)``.
 
     The paper's grid is ``start_grid(0, 10, 0.1)``: 101 × 101 = 10,201 starts. The size is checked
-    against ``max_starts`` before anything is allocated.
+    against ``max_starts`` before anything is allocated. ``step`` is a deprecated alias of
+    ``spacing`` (``step`` elsewhere is the robot's integration step).
     """
+    if step is not None:
+        spacing = step
     lo = v.real("lo", lo)
     hi = v.real("hi", hi)
-    step = v.real("step", step, positive=True)
+    step = v.real("spacing", spacing, positive=True)
     if hi < lo:
         raise v.ParameterError(f"invalid hi = {hi}: expected hi >= lo = {lo}")
     per_axis = int(np.floor((hi - lo) / step + 1e-9)) + 1
@@ -57,6 +64,13 @@ def start_grid(
 @dataclass(frozen=True)
 class CandidateSet:
     """The records of Algorithm 1, one per (raw start, horizon), in start order then horizon order.
+
+    The records are owned and validated by the core (``records``, what the planner reads); the
+    array attributes are read-only copies of them, so editing a copy cannot change a plan. A set
+    made by hand (``CandidateSet(starts=..., ...)`` or ``dataclasses.replace``) is validated the
+    same way: raw starts finite, horizons ``1..=10**8``, mapped points in the workplace, coverage
+    in [0, 1], one heading per record; a bad record raises ``ParameterError`` (``LimitError`` for
+    a horizon over the limit) naming it.
 
     Attributes
     ----------
@@ -82,23 +96,62 @@ class CandidateSet:
     search_horizons: tuple[int, ...]
     n_starts: int
     headings: np.ndarray | None = None
+    records: _arnold.CandidateSet = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.robot, ChaoticRobot):
+            raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {self.robot!r}")
+        if not isinstance(self.workplace, Workplace):
+            raise TypeError(f"workplace must be an arnold_ccpp.Workplace, got {self.workplace!r}")
         if self.headings is None:
-            heads = np.full(len(self), self.robot.heading, dtype="<U1")
+            letters = self.robot.heading * int(np.shape(self.horizons)[0])
         else:
-            heads = np.asarray(self.headings, dtype="<U1")
-            if heads.shape != (len(self),):
-                raise v.ParameterError(
-                    f"invalid headings with shape {heads.shape}: expected ({len(self)},)"
+            heads = np.asarray(self.headings)
+            if heads.dtype.kind != "U" or heads.ndim != 1:
+                raise TypeError(
+                    f"headings must be a 1-D array of 'x', 'y', 'z', got {heads.dtype} {heads.shape}"
                 )
-            bad = set(np.unique(heads).tolist()) - {"x", "y", "z"}
-            if bad:
-                raise v.ParameterError(f"invalid headings {sorted(bad)}: expected 'x', 'y', 'z'")
+            letters = "".join(h if len(h) == 1 else "?" for h in heads.tolist())
+        records = _arnold.CandidateSet(
+            self.workplace._spec,
+            v.float_array("starts", self.starts, "(k, 2)"),
+            v.int_array("horizons", self.horizons, "(k,)"),
+            v.float_array("mapped_starts", self.mapped_starts, "(k, 2)"),
+            v.float_array("mapped_ends", self.mapped_ends, "(k, 2)"),
+            v.float_array("coverage", self.coverage, "(k,)"),
+            letters,
+        )
+        self._adopt(records)
+
+    def _adopt(self, records: _arnold.CandidateSet) -> None:
+        """Takes the core's records as the set's truth; the arrays become read-only copies."""
+        object.__setattr__(self, "records", records)
+        for name in ("starts", "horizons", "mapped_starts", "mapped_ends", "coverage"):
+            object.__setattr__(self, name, getattr(records, name))
+        heads = np.array(list(records.headings), dtype="<U1").reshape(len(records))
         object.__setattr__(self, "headings", v.frozen_array(heads))
+        object.__setattr__(self, "search_horizons", tuple(int(h) for h in self.search_horizons))
+
+    @classmethod
+    def _of(
+        cls,
+        records: _arnold.CandidateSet,
+        robot: ChaoticRobot,
+        ws: Workplace,
+        threshold: float,
+        search_horizons: tuple[int, ...],
+        n_starts: int,
+    ) -> CandidateSet:
+        """A set around records the core built (no second validation)."""
+        self = object.__new__(cls)
+        for name, x in (("robot", robot), ("workplace", ws), ("threshold", threshold),
+                        ("search_horizons", search_horizons), ("n_starts", n_starts)):  # fmt: skip
+            object.__setattr__(self, name, x)
+        self._adopt(records)
+        return self
 
     def __len__(self) -> int:
-        return int(self.horizons.shape[0])
+        return len(self.records)
 
     def _heads(self) -> np.ndarray:
         assert self.headings is not None  # filled in by __post_init__
@@ -107,11 +160,7 @@ class CandidateSet:
     @property
     def heading_set(self) -> tuple[str, ...]:
         """The distinct headings of the records, sorted."""
-        return tuple(sorted(set(np.unique(self._heads()).tolist())))
-
-    def heading_codes(self) -> np.ndarray:
-        """The headings as uint8 codes 0 = x, 1 = y, 2 = z (what the Rust core takes)."""
-        return (self._heads().astype("S1").view(np.uint8) - ord("x")).astype(np.uint8)
+        return tuple(sorted(set(self.records.headings)))
 
     @property
     def n_selected(self) -> int:
@@ -156,7 +205,7 @@ def concat_candidates(*sets: CandidateSet) -> CandidateSet:
             raise v.ParameterError("invalid sets: built with different horizons or thresholds")
 
     def cat(name: str) -> np.ndarray:
-        return v.frozen_array(np.concatenate([getattr(c, name) for c in sets]))
+        return np.concatenate([getattr(c, name) for c in sets])
 
     return CandidateSet(
         starts=cat("starts"),
@@ -173,9 +222,21 @@ def concat_candidates(*sets: CandidateSet) -> CandidateSet:
     )
 
 
+def ws_robot(ws: Any, robot: Any) -> tuple[Workplace, ChaoticRobot]:
+    """The ``(ws, robot)`` pair of a call, accepting the former order ``(robot, ws)`` too (the
+    two types cannot be confused, so the swap is unambiguous); TypeError for anything else."""
+    if isinstance(ws, ChaoticRobot) and isinstance(robot, Workplace):
+        ws, robot = robot, ws
+    if not isinstance(ws, Workplace):
+        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    if not isinstance(robot, ChaoticRobot):
+        raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
+    return ws, robot
+
+
 def build_candidates(
-    robot: ChaoticRobot,
     ws: Workplace,
+    robot: ChaoticRobot,
     starts: Any = None,
     horizons: Iterable[int] = PAPER_HORIZONS,
     threshold: float = PAPER_THRESHOLD,
@@ -192,10 +253,10 @@ def build_candidates(
 
     Parameters
     ----------
-    robot, ws : the robot and the workplace.
+    ws, robot : the workplace and the robot (the former order ``(robot, ws)`` still works).
     starts : (k, 2) array or None
         Raw starts; ``None`` is the paper's grid ``start_grid(0, 10, 0.1)``.
-    horizons : strictly increasing integers >= 1 (default 800..1900 step 100).
+    horizons : strictly increasing integers in ``1..=10**8`` (default 800..1900 step 100).
     threshold : coverage in [0, 1] the first horizon must reach (default 0.40).
     threads : rayon threads (None: all cores). The output does not depend on it.
     progress : callable ``progress(done_starts, total_starts)``, called about every 0.1 s.
@@ -208,24 +269,15 @@ def build_candidates(
     ------
     ParameterError, LimitError, TypeError, KeyboardInterrupt (Ctrl-C stops the search).
     """
-    if not isinstance(robot, ChaoticRobot):
-        raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
-    if not isinstance(ws, Workplace):
-        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    ws, robot = ws_robot(ws, robot)
     if starts is None:
         pts = start_grid(max_starts=max_starts)
     else:
         pts = v.points("starts", starts)
-        v.integer("len(starts)", len(pts), maximum=v.integer("max_starts", max_starts, minimum=1))
     if isinstance(horizons, str | bytes):
         raise TypeError("horizons must be an iterable of integers")
-    hs = tuple(v.integer("horizons[]", h, minimum=1, maximum=MAX_HORIZON) for h in horizons)
-    thr = v.fraction("threshold", threshold)
-    v.integer(
-        "records (starts x horizons)",
-        len(pts) * len(hs),
-        maximum=v.integer("max_records", max_records, minimum=1),
-    )
+    hs = tuple(v.index("horizons[]", h) for h in horizons)
+    thr = v.number("threshold", threshold)
     if threads is not None:
         threads = v.integer("threads", threads, minimum=1, maximum=1024)
     if headings is not None:
@@ -239,8 +291,8 @@ def build_candidates(
         return concat_candidates(
             *(
                 build_candidates(
-                    dataclasses.replace(robot, heading=h),
                     ws,
+                    dataclasses.replace(robot, heading=h),
                     pts,
                     hs,
                     thr,
@@ -252,24 +304,16 @@ def build_candidates(
                 for h in heads
             )
         )
-    d = _arnold.build_candidates(robot._spec, ws._spec, pts, list(hs), thr, threads, progress)
-    return CandidateSet(
-        starts=v.frozen_array(d["starts"]),
-        horizons=v.frozen_array(d["horizons"]),
-        mapped_starts=v.frozen_array(d["mapped_starts"]),
-        mapped_ends=v.frozen_array(d["mapped_ends"]),
-        coverage=v.frozen_array(d["coverage"]),
-        robot=robot,
-        workplace=ws,
-        threshold=thr,
-        search_horizons=hs,
-        n_starts=len(pts),
-    )
+    records = _arnold.build_candidates(
+        robot._spec, ws._spec, pts, list(hs), thr, threads, progress,
+        v.index("max_starts", max_starts), v.index("max_records", max_records),
+    )  # fmt: skip
+    return CandidateSet._of(records, robot, ws, thr, hs, len(pts))
 
 
 def greedy_candidates(
-    robot: ChaoticRobot,
     ws: Workplace,
+    robot: ChaoticRobot,
     starts: Any = None,
     *,
     headings: Iterable[str] = GREEDY_HEADINGS,
@@ -282,9 +326,11 @@ def greedy_candidates(
     """The default candidate set of the greedy planner: the paper's start grid
     (``start_grid(0, 10, 0.1)``, or ``starts``) searched with headings z and x, horizons 100 to 800
     and no threshold (the greedy planner scores every record against the path so far). Denser
-    grids, such as ``start_grid(0, 10, 0.0316)`` (100,489 starts), work the same way.
+    grids, such as ``start_grid(0, 10, 0.0316)`` (100,489 starts), work the same way. Arguments
+    as in :func:`build_candidates` (the former order ``(robot, ws)`` still works).
     """
+    ws, robot = ws_robot(ws, robot)
     return build_candidates(
-        robot, ws, starts, horizons, threshold, threads=threads, progress=progress,
+        ws, robot, starts, horizons, threshold, threads=threads, progress=progress,
         max_starts=max_starts, headings=headings,
     )  # fmt: skip

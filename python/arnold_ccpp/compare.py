@@ -163,11 +163,11 @@ def compare(
     t0 = time.perf_counter()
     say("candidates: the paper's set (nearest)")
     near_set = build_candidates(
-        robot, ws, start_grid(*nearest_grid), PAPER_HORIZONS, PAPER_THRESHOLD, threads=threads
+        ws, robot, start_grid(*nearest_grid), PAPER_HORIZONS, PAPER_THRESHOLD, threads=threads
     )
     say(f"candidates: greedy (headings {', '.join(greedy_headings)})")
     greedy_set = build_candidates(
-        robot, ws, start_grid(*greedy_grid), GREEDY_HORIZONS, 0.0, threads=threads,
+        ws, robot, start_grid(*greedy_grid), GREEDY_HORIZONS, 0.0, threads=threads,
         headings=greedy_headings,
     )  # fmt: skip
     t_cands = time.perf_counter() - t0

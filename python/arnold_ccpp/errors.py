@@ -28,13 +28,8 @@ class NonFiniteError(ArnoldError, ArithmeticError):
     """The integration produced a non-finite state."""
 
 
-class CancelledError(ArnoldError):
-    """A long computation was cancelled."""
-
-
 __all__ = [
     "ArnoldError",
-    "CancelledError",
     "EmptyCandidatesError",
     "LimitError",
     "NonFiniteError",

@@ -80,10 +80,9 @@ def resample(path: Any, spacing: float) -> np.ndarray:
 def cell_xy(ws: Workplace, pts: np.ndarray) -> np.ndarray:
     """Cell column and row ``(ix, iy)`` of each point (points must lie in Ω; the far edge belongs
     to the last cell, as in the core): int64 ``(M, 2)``."""
-    ny, nx = ws.shape
-    ix = np.minimum((pts[:, 0] / ws.cell).astype(np.int64), nx - 1)
-    iy = np.minimum((pts[:, 1] / ws.cell).astype(np.int64), ny - 1)
-    return np.column_stack([ix, iy])
+    nx = ws.shape[1]
+    idx = ws.cell_indices(pts)
+    return np.column_stack([idx % nx, idx // nx])
 
 
 def visit_sequence(ws: Workplace, samples: np.ndarray) -> np.ndarray:
@@ -267,13 +266,9 @@ def measure(
 
 
 def flow_state(robot: ChaoticRobot, start: tuple[float, float]) -> tuple[float, float, float]:
-    """The flow's initial state for a robot starting at ``start`` (SPEC §1, ``arnold_state``)."""
-    st = robot.arnold_state
-    if st == "start":
-        return (float(start[0]), float(start[1]), 0.0)
-    if st == "fixed":
-        return (4.0, 3.5, 0.0)
-    return tuple(st)  # type: ignore[return-value]
+    """The flow's initial state for a robot starting at ``start`` (its ``arnold_state`` rule, as
+    the core applies it)."""
+    return robot._spec.initial_state(v.point("start", start))
 
 
 def generator_lyapunov(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -28,19 +29,28 @@ class MirrorRun:
     reflection_points: np.ndarray
     coverage: float
     iterations: int
-    mode: str
-    parameters: dict[str, Any]
+    mirror_mode: str
+    parameters: Mapping[str, Any]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "parameters", v.deep_freeze(dict(self.parameters)))
+
+    @property
+    def mode(self) -> str:
+        """Deprecated alias of :attr:`mirror_mode`."""
+        return self.mirror_mode
 
     def to_json_dict(self) -> dict[str, Any]:
+        """The report, JSON-ready (a new dict: editing it leaves the run as it was)."""
         return {
             "package": "arnold-ccpp",
             "version": __version__,
-            "mode": self.mode,
+            "mirror_mode": self.mirror_mode,
             "iterations": self.iterations,
             "reflections": self.reflections,
             "coverage": self.coverage,
             "n_points": int(self.path.shape[0]),
-            "parameters": self.parameters,
+            "parameters": v.thaw(self.parameters),
         }
 
 
@@ -49,18 +59,24 @@ def mirror_mapping(
     robot: ChaoticRobot,
     start: tuple[float, float] = (10.0, 10.0),
     n: int = 7121,
-    mode: MirrorModeName = "position",
+    mirror_mode: MirrorModeName | None = None,
     *,
     until_reflections: int | None = None,
     max_points: int = DEFAULT_MAX_POINTS,
+    mode: MirrorModeName | None = None,
 ) -> MirrorRun:
     """Runs the robot's raw dynamics inside Ω, mirroring every step that would leave it.
 
-    ``mode="position"`` mirrors only the position (the heading keeps its value, so the robot hugs
-    the wall, as in the paper's Fig. 16); ``mode="fold"`` mirrors the direction of travel too (the
-    path is the raw path seen in the mirrors). Runs ``n`` iterations, or stops once
-    ``until_reflections`` mirrorings have happened.
+    ``mirror_mode="position"`` (default) mirrors only the position (the heading keeps its value,
+    so the robot hugs the wall, as in the paper's Fig. 16); ``"fold"`` mirrors the direction of
+    travel too (the path is the raw path seen in the mirrors). Runs ``n`` iterations, or stops
+    once ``until_reflections`` mirrorings have happened. ``mode`` is a deprecated alias of
+    ``mirror_mode`` (``mode`` on the robot is the sin/cos evaluation).
     """
+    if mode is not None:
+        if mirror_mode is not None:
+            raise TypeError("give mirror_mode or its deprecated alias mode, not both")
+        mirror_mode = mode
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
     if not isinstance(robot, ChaoticRobot):
@@ -68,7 +84,8 @@ def mirror_mapping(
     s = ws.check_inside("start", start)
     mp = v.integer("max_points", max_points, minimum=2)
     n = v.integer("n", n, minimum=1, maximum=mp - 1)
-    m = v.choice("mode", mode, ("position", "fold"))
+    m = v.choice("mirror_mode", "position" if mirror_mode is None else mirror_mode,
+                 ("position", "fold"))  # fmt: skip
     ur = None if until_reflections is None else v.integer("until_reflections", until_reflections)
     d = _arnold.mirror_mapping(ws._spec, robot._spec, s, n, m, ur, mp)
     path = v.frozen_array(d["path"])
@@ -79,13 +96,13 @@ def mirror_mapping(
         reflection_points=v.frozen_array(d["reflection_points"]),
         coverage=ws.coverage(path),
         iterations=int(path.shape[0]) - 1,
-        mode=m,
+        mirror_mode=m,
         parameters={
             "workplace": ws.params(),
             "robot": robot.params(),
             "start": list(s),
             "n": n,
-            "mode": m,
+            "mirror_mode": m,
             "until_reflections": ur,
         },
     )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -17,7 +19,6 @@ from .candidates import (
     build_candidates,
     greedy_candidates,
 )
-from .errors import EmptyCandidatesError
 from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
 from .workplace import Workplace
 
@@ -27,37 +28,65 @@ ScoringName = Literal["length", "iterations", "mixed"]
 
 @dataclass(frozen=True)
 class Section:
-    """One contracted trajectory of a plan."""
+    """One contracted trajectory of a plan. Field names are the keys of its JSON report."""
 
     candidate: int
     """Index of the candidate record used."""
-    start: tuple[float, float]
+    raw_start: tuple[float, float]
     """The candidate's raw start."""
     n: int
     """Its iterations."""
     mapped_start: tuple[float, float]
     """Its start after the Map, before the contraction."""
-    target: tuple[float, float]
+    onto: tuple[float, float]
     """The point it was contracted onto (the previous end)."""
     factors: tuple[float, float]
     """Contraction factors ``(kx, ky)`` in [0, 1]."""
     first_index: int
     """Row of ``Plan.path`` where the section starts (its join point)."""
-    coverage: float
+    coverage_after: float
     """Coverage of the whole path after this section."""
     heading: str
     """The heading the candidate was scored and regenerated with."""
     used: int
     """Iterations appended: ``n``, or fewer when the greedy selection cut the section short."""
 
+    @property
+    def start(self) -> tuple[float, float]:
+        """Deprecated alias of :attr:`raw_start`."""
+        return self.raw_start
+
+    @property
+    def target(self) -> tuple[float, float]:
+        """Deprecated alias of :attr:`onto`."""
+        return self.onto
+
+    @property
+    def coverage(self) -> float:
+        """Deprecated alias of :attr:`coverage_after`."""
+        return self.coverage_after
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The section's JSON report: ``{field: value}`` with pairs as lists."""
+        return {
+            f.name: list(x) if isinstance(x, tuple) else x
+            for f in dataclasses.fields(self)
+            for x in (getattr(self, f.name),)
+        }
+
+    @classmethod
+    def _of(cls, s: _arnold.Section) -> Section:
+        return cls(**{f.name: getattr(s, f.name) for f in dataclasses.fields(cls)})
+
 
 @dataclass(frozen=True)
 class Plan:
     """A planned continuous path.
 
-    ``path`` is float64 ``(iterations + 1, 2)``; ``status`` is ``"reached"`` or ``"not reached"``
-    and ``reason`` says why it stopped; ``reached_at`` is the iteration at which the coverage first
-    reached ``target`` (None if never); ``parameters`` echoes everything that made the plan.
+    ``path`` is float64 ``(iterations + 1, 2)``, read-only; ``status`` is ``"reached"`` or
+    ``"not reached"`` and ``reason`` says why it stopped; ``reached_at`` is the iteration at which
+    the coverage first reached ``target`` (None if never); ``parameters`` echoes everything that
+    made the plan (read-only at every depth; :meth:`to_json_dict` returns a fresh copy).
     """
 
     path: np.ndarray
@@ -67,12 +96,21 @@ class Plan:
     status: str
     reason: str
     reached_at: int | None
-    length: float
+    path_length: float
     target: float
-    parameters: dict[str, Any]
+    parameters: Mapping[str, Any]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "parameters", v.deep_freeze(dict(self.parameters)))
+
+    @property
+    def length(self) -> float:
+        """Deprecated alias of :attr:`path_length`."""
+        return self.path_length
 
     def to_json_dict(self) -> dict[str, Any]:
-        """The report: results, sections and every parameter, JSON-ready."""
+        """The report: results, sections and every parameter, JSON-ready (a new dict: editing it
+        leaves the plan as it was)."""
         return {
             "package": "arnold-ccpp",
             "version": __version__,
@@ -82,69 +120,73 @@ class Plan:
             "target": self.target,
             "iterations": self.iterations,
             "reached_at": self.reached_at,
-            "path_length": self.length,
+            "path_length": self.path_length,
             "n_points": int(self.path.shape[0]),
             "n_sections": len(self.sections),
-            "sections": [
-                {
-                    "candidate": s.candidate,
-                    "raw_start": list(s.start),
-                    "n": s.n,
-                    "heading": s.heading,
-                    "used": s.used,
-                    "mapped_start": list(s.mapped_start),
-                    "target": list(s.target),
-                    "factors": list(s.factors),
-                    "first_index": s.first_index,
-                    "coverage_after": s.coverage,
-                }
-                for s in self.sections
-            ],
-            "parameters": self.parameters,
+            "sections": [s.to_json_dict() for s in self.sections],
+            "parameters": v.thaw(self.parameters),
         }
 
 
-_GREEDY_CHECKS: dict[str, Any] = {
-    "k": lambda x: v.integer("k", x, minimum=1),
-    "min_section": lambda x: v.integer("min_section", x, minimum=1),
-    "scoring": lambda x: v.choice("scoring", x, ("length", "iterations", "mixed")),
-    "iteration_cost": lambda x: v.real("iteration_cost", x, minimum=0.0),
-    "cut": lambda x: v.boolean("cut", x),
-    "margin": lambda x: v.real("margin", x, minimum=0.0),
-}
+#: The planner's defaults, as the core defines them.
+_PLAN = _arnold.PlanOptions()
+#: The greedy selection's defaults, as the core defines them.
+_GREEDY = _arnold.GreedyOptions()
+_GREEDY_NAMES = ("k", "min_section", "scoring", "iteration_cost", "cut", "margin")
 
 
-def greedy_options(options: dict[str, Any]) -> dict[str, Any]:
-    """Validates options of the greedy selection (any of the keyword arguments of
-    :func:`plan_coverage` named ``k``, ``min_section``, ``scoring``, ``iteration_cost``, ``cut``,
-    ``margin``); returns them normalised."""
-    unknown = sorted(set(options) - _GREEDY_CHECKS.keys())
+def greedy_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    """Options of the greedy selection (any of the keyword arguments of :func:`plan_coverage`
+    named ``k``, ``min_section``, ``scoring``, ``iteration_cost``, ``cut``, ``margin``),
+    validated by the core with the defaults filled in; returns them normalised."""
+    unknown = sorted(set(options) - set(_GREEDY_NAMES))
     if unknown:
-        raise TypeError(f"unknown greedy options {unknown}: expected {sorted(_GREEDY_CHECKS)}")
-    return {name: _GREEDY_CHECKS[name](x) for name, x in options.items()}
+        raise TypeError(f"unknown greedy options {unknown}: expected {sorted(_GREEDY_NAMES)}")
+    return _greedy_dict(_greedy_spec(**options))
+
+
+def _greedy_spec(
+    k: Any = _GREEDY.k,
+    min_section: Any = _GREEDY.min_section,
+    scoring: Any = _GREEDY.scoring,
+    iteration_cost: Any = _GREEDY.iteration_cost,
+    cut: Any = _GREEDY.cut,
+    margin: Any = _GREEDY.margin,
+) -> _arnold.GreedyOptions:
+    if not isinstance(scoring, str):
+        raise TypeError(f"scoring must be a string, got {type(scoring).__name__}")
+    return _arnold.GreedyOptions(
+        v.index("k", k), v.index("min_section", min_section), scoring,
+        v.number("iteration_cost", iteration_cost), v.boolean("cut", cut),
+        v.number("margin", margin),
+    )  # fmt: skip
+
+
+def _greedy_dict(g: _arnold.GreedyOptions) -> dict[str, Any]:
+    return {name: getattr(g, name) for name in _GREEDY_NAMES}
 
 
 def plan_coverage(
     ws: Workplace,
     robot: ChaoticRobot,
     start: tuple[float, float] = (10.0, 10.0),
-    target: float = 0.90,
+    target: float = _PLAN.target,
     candidates: CandidateSet | None = None,
     *,
-    max_sections: int = 1000,
-    max_iterations: int = 1_000_000,
-    allow_reuse: bool = False,
-    min_factor: float = 0.5,
-    avoid_walls: bool = True,
+    max_sections: int = _PLAN.max_sections,
+    max_iterations: int = _PLAN.max_iterations,
+    allow_reuse: bool = _PLAN.allow_reuse,
+    min_factor: float = _PLAN.min_factor,
+    avoid_walls: bool = _PLAN.avoid_walls,
     max_points: int = DEFAULT_MAX_POINTS,
     progress: Progress | None = None,
     selection: SelectionName = "nearest",
-    k: int = 400,
-    min_section: int = 10,
-    scoring: ScoringName = "mixed",
-    iteration_cost: float = 0.05,
-    cut: bool = True,
-    margin: float = 0.5,
+    k: int = _GREEDY.k,
+    min_section: int = _GREEDY.min_section,
+    scoring: ScoringName = _GREEDY.scoring,  # type: ignore[assignment]
+    iteration_cost: float = _GREEDY.iteration_cost,
+    cut: bool = _GREEDY.cut,
+    margin: float = _GREEDY.margin,
 ) -> Plan:
     """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
 
@@ -154,14 +196,13 @@ def plan_coverage(
     candidate is left.
 
     ``selection="nearest"`` (the paper's): the candidate whose mapped start is nearest the end
-    (ties: higher coverage, then lower index), appended whole. Where SPEC §6 is silent, the nearest
-    candidate is sought in tiers: first among candidates whose contracted end stays off the walls
-    and whose contraction factors are both >= ``min_factor`` (default 0.5), then among those ending
-    off the walls, then among all. Most mapped trajectories end on a wall (the robot drifts, so its
-    end is an extreme of the Map), and a path ending on a wall can only be extended by collapsing
-    that axis onto it (factor 0), so the paper's literal rule (``avoid_walls=False,
-    min_factor=0``) stalls on the paper's candidate set (measured: 83.5 % after 300 sections from
-    (10, 10)).
+    (ties: higher coverage, then lower index), appended whole. The nearest candidate is sought in
+    tiers: first among candidates whose contracted end stays off the walls and whose contraction
+    factors are both >= ``min_factor`` (default 0.5), then among those ending off the walls, then
+    among all. Most mapped trajectories end on a wall (the robot drifts, so its end is an extreme
+    of the Map), and a path ending on a wall can only be extended by collapsing that axis onto it
+    (factor 0), so the paper's literal rule (``avoid_walls=False, min_factor=0``) stalls on the
+    paper's candidate set (measured: 83.5 % after 300 sections from (10, 10)).
 
     ``selection="greedy"`` (coverage-aware): the ``k`` unused candidates nearest the end are each
     contracted onto it and scored by the new cells they cover per unit of cost; ``scoring`` is
@@ -169,36 +210,34 @@ def plan_coverage(
     iterations``). With ``cut`` a section keeps only the prefix with the best score, at least
     ``min_section`` iterations long and ending at least ``margin`` from every wall; its last point
     is the next end, so the path stays continuous. If none of the ``k`` adds a cell, the section
-    is a transit towards the nearest uncovered cell (``k`` doubling until one helps).
+    is a transit towards the nearest uncovered cell (``k`` doubling until one helps). A ``k``
+    larger than the set evaluates every unused candidate.
 
-    ``candidates`` defaults to the paper's set (``build_candidates(robot, ws)``) for ``"nearest"``
+    ``candidates`` defaults to the paper's set (``build_candidates(ws, robot)``) for ``"nearest"``
     and to :func:`greedy_candidates` (headings z and x, short horizons) for ``"greedy"``. A given
     set must have been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes
-    headings).
+    headings). The plan is refused (``LimitError``) if ``max_iterations`` plus the longest
+    candidate exceeds ``max_points``.
+
+    Values are checked by the core before any work (``ParameterError`` naming the parameter);
+    wrong types raise ``TypeError``.
     """
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
     if not isinstance(robot, ChaoticRobot):
         raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
-    s = ws.check_inside("start", start)
-    tgt = v.fraction("target", target)
-    ms = v.integer("max_sections", max_sections, minimum=1)
-    # A plan overshoots max_iterations by at most one section, so this bounds the path's memory.
-    mp = v.integer("max_points", max_points, minimum=2)
-    mi = v.integer("max_iterations", max_iterations, minimum=1, maximum=mp - 1)
-    mf = v.fraction("min_factor", min_factor)
-    if not isinstance(avoid_walls, bool):
-        raise TypeError(f"avoid_walls must be a bool, got {type(avoid_walls).__name__}")
-    if not isinstance(allow_reuse, bool):
-        raise TypeError(f"allow_reuse must be a bool, got {type(allow_reuse).__name__}")
-    sel = v.choice("selection", selection, ("nearest", "greedy"))
-    greedy = greedy_options(
-        {"k": k, "min_section": min_section, "scoring": scoring, "iteration_cost": iteration_cost,
-         "cut": cut, "margin": margin}
+    s = v.point("start", start)
+    options = _arnold.PlanOptions(
+        v.number("target", target), v.index("max_sections", max_sections),
+        v.index("max_iterations", max_iterations), v.boolean("allow_reuse", allow_reuse),
+        v.number("min_factor", min_factor), v.boolean("avoid_walls", avoid_walls),
+        v.index("max_points", max_points),
     )  # fmt: skip
+    sel = v.choice("selection", selection, ("nearest", "greedy"))
+    greedy = _greedy_spec(k, min_section, scoring, iteration_cost, cut, margin)
     if candidates is None:
         candidates = (
-            build_candidates(robot, ws) if sel == "nearest" else greedy_candidates(robot, ws)
+            build_candidates(ws, robot) if sel == "nearest" else greedy_candidates(ws, robot)
         )
     elif not isinstance(candidates, CandidateSet):
         raise TypeError(
@@ -211,57 +250,33 @@ def plan_coverage(
             "invalid candidates: built with a different robot or workplace; the planner "
             "regenerates each trajectory with the robot given, so they must match"
         )
-    if len(candidates) == 0:
-        raise EmptyCandidatesError(
-            "invalid candidates: the set is empty (no start reached the threshold "
-            f"{candidates.threshold}); lower the threshold, widen the start grid or use "
-            "arnold_state='start'"
-        )
     c = candidates
-    d = _arnold.plan(
-        ws._spec, robot._spec, s, c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,
-        c.coverage.tolist(), tgt, ms, mi, allow_reuse, mf, avoid_walls, progress,
-        c.heading_codes(), sel, greedy["k"], greedy["min_section"], greedy["scoring"],
-        greedy["iteration_cost"], greedy["cut"], greedy["margin"],
+    p = _arnold.plan(
+        ws._spec, robot._spec, s, c.records, options,
+        greedy if sel == "greedy" else None, progress,
     )  # fmt: skip
-    sections = tuple(
-        Section(
-            candidate=int(d["section_candidate"][i]),
-            start=tuple(map(float, d["section_start"][i])),  # type: ignore[arg-type]
-            n=int(d["section_n"][i]),
-            mapped_start=tuple(map(float, d["section_mapped_start"][i])),  # type: ignore[arg-type]
-            target=tuple(map(float, d["section_target"][i])),  # type: ignore[arg-type]
-            factors=tuple(map(float, d["section_factors"][i])),  # type: ignore[arg-type]
-            first_index=int(d["section_first_index"][i]),
-            coverage=float(d["section_coverage"][i]),
-            heading=str(d["section_heading"][i]),
-            used=int(d["section_used"][i]),
-        )
-        for i in range(len(d["section_n"]))
-    )
-    reached = d["reason"] == "target reached"
     return Plan(
-        path=v.frozen_array(d["path"]),
-        sections=sections,
-        coverage=float(d["coverage"]),
-        iterations=int(d["iterations"]),
-        status="reached" if reached else "not reached",
-        reason=d["reason"],
-        reached_at=d["reached_at"],
-        length=float(d["length"]),
-        target=tgt,
+        path=p.path,
+        sections=tuple(Section._of(x) for x in p.sections),
+        coverage=p.coverage,
+        iterations=p.iterations,
+        status="reached" if p.reason == "target reached" else "not reached",
+        reason=p.reason,
+        reached_at=p.reached_at,
+        path_length=p.path_length,
+        target=options.target,
         parameters={
             "workplace": ws.params(),
             "robot": robot.params(),
             "start": list(s),
-            "target": tgt,
+            "target": options.target,
             "selection": sel,
-            **({"greedy": greedy} if sel == "greedy" else {}),
-            "max_sections": ms,
-            "max_iterations": mi,
-            "allow_reuse": allow_reuse,
-            "min_factor": mf,
-            "avoid_walls": avoid_walls,
+            **({"greedy": _greedy_dict(greedy)} if sel == "greedy" else {}),
+            "max_sections": options.max_sections,
+            "max_iterations": options.max_iterations,
+            "allow_reuse": options.allow_reuse,
+            "min_factor": options.min_factor,
+            "avoid_walls": options.avoid_walls,
             "candidates": c.params(),
         },
     )

@@ -616,8 +616,8 @@ class _Study:
         figs = {k: self._subplots(2, 4, 3.2) for k in ("raw", "mapped")}
         for r, seed in enumerate(SEEDINGS):
             robot = self.robots[seed]
-            raw = coverage_vs_iterations(robot, ws, (10.0, 10.0), FIG4_N, compressed=False)
-            mapped = coverage_vs_iterations(robot, ws, (10.0, 10.0), FIG4_N, compressed=True)
+            raw = coverage_vs_iterations(ws, robot, (10.0, 10.0), FIG4_N, compressed=False)
+            mapped = coverage_vs_iterations(ws, robot, (10.0, 10.0), FIG4_N, compressed=True)
             full = robot.trajectory((10.0, 10.0), max(FIG4_N))
             inside = [
                 float(np.mean((full[: n + 1] >= 0).all(1) & (full[: n + 1] <= 20).all(1)))
@@ -700,10 +700,10 @@ class _Study:
         fig, axes = self._subplots(1, 2, 4.6)
         for seed in SEEDINGS:
             robot = self.robots[seed]
-            t3 = coverage_vs_iterations(robot, ws, (10.0, 10.0), TABLE3_N)["coverage"]
+            t3 = coverage_vs_iterations(ws, robot, (10.0, 10.0), TABLE3_N)["coverage"]
             curves = {}
             for k, start in enumerate(((10.0, 10.0), (3.0, 3.0))):
-                cov = coverage_vs_iterations(robot, ws, start, ns)["coverage"]
+                cov = coverage_vs_iterations(ws, robot, start, ns)["coverage"]
                 curves[f"({start[0]:g}, {start[1]:g})"] = cov.tolist()
                 axes[0, k].plot(ns, cov * 100, lw=0.9, label=f"ours, {seed}")
             out[seed] = {
@@ -788,7 +788,7 @@ class _Study:
             robot = self.robots[seed]
             raw = robot.trajectory((0.0, 0.0), 800)
             m = ws.compress(raw)
-            one = build_candidates(robot, ws, [[0.0, 0.0]], PAPER_HORIZONS, 0.0)
+            one = build_candidates(ws, robot, [[0.0, 0.0]], PAPER_HORIZONS, 0.0)
             out[seed] = {
                 "fig8_coverage": ws.coverage(m),
                 "horizons": one.horizons.tolist(),
@@ -863,8 +863,8 @@ class _Study:
         for r, seed in enumerate(SEEDINGS):
             robot = self.robots[seed]
             c = build_candidates(
-                robot,
                 ws,
+                robot,
                 starts,
                 cfg.horizons,
                 PAPER_THRESHOLD,
@@ -873,7 +873,7 @@ class _Study:
             self.cands[seed] = c
             shown, note = c, f"threshold {PAPER_THRESHOLD:.0%}"
             if len(c) == 0:
-                shown = build_candidates(robot, ws, starts, cfg.horizons, 0.0)
+                shown = build_candidates(ws, robot, starts, cfg.horizons, 0.0)
                 note = "threshold 0; at 40 %: none"
             sel = shown.starts[:: len(cfg.horizons)]
             first = shown.coverage[:: len(cfg.horizons)]
@@ -1060,7 +1060,7 @@ class _Study:
         for step in cfg.extra_plan_grids:
             progress = self.progress(f"candidates, start, grid {step:g}")
             grid = start_grid(0.0, 10.0, step)
-            c = build_candidates(self.robots["start"], ws, grid, cfg.horizons, progress=progress)
+            c = build_candidates(ws, self.robots["start"], grid, cfg.horizons, progress=progress)
             sets.append((f"grid {step:g}", c))
         runs: list[tuple[Seeding, str, str, CandidateSet]] = [
             ("start", label, rule, c) for label, c in sets for rule in PLAN_RULES
@@ -1072,7 +1072,7 @@ class _Study:
         except EmptyCandidatesError as exc:
             out["fixed_40"] = f"EmptyCandidatesError: {exc}"
         grid = start_grid(0.0, 10.0, cfg.grid_step)
-        zero = build_candidates(self.robots["fixed"], ws, grid, cfg.horizons, 0.0)
+        zero = build_candidates(ws, self.robots["fixed"], grid, cfg.horizons, 0.0)
         runs.append(("fixed", f"grid {cfg.grid_step:g}, threshold 0", "package", zero))
         fig, axes = self._subplots(2, len(runs), 3.8)
         for col, (seed, label, rule, cands) in enumerate(runs):

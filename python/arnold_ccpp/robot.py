@@ -16,8 +16,9 @@ IntegratorName = Literal["heun", "rk4", "euler"]
 ModeName = Literal["exact", "fast"]
 ArnoldStateSpec = Literal["start", "fixed"] | tuple[float, float, float]
 
-#: Most points a trajectory call returns unless ``max_points`` is raised (50 M points = 800 MB).
-DEFAULT_MAX_POINTS = 50_000_000
+#: Most points a trajectory call, mirror run or plan returns unless ``max_points`` is raised
+#: (50 M points = 800 MB), as the core defines it.
+DEFAULT_MAX_POINTS: int = _arnold.PlanOptions().max_points
 
 
 @dataclass(frozen=True)
@@ -81,15 +82,17 @@ class ChaoticRobot:
             raise TypeError(
                 f"system must be an arnold_ccpp.Arnold, got {type(self.system).__name__}"
             )
-        v.choice("heading", self.heading, ("x", "y", "z"))
-        v.choice("integrator", self.integrator, ("heun", "rk4", "euler"))
-        v.choice("mode", self.mode, ("exact", "fast"))
-        object.__setattr__(self, "speed", v.real("speed", self.speed, positive=True))
-        object.__setattr__(self, "step", v.real("step", self.step, positive=True))
+        # Types are coerced here; the values are the core's to check (RobotSpec), so every rule
+        # has one message.
+        for name in ("heading", "integrator", "mode"):
+            if not isinstance(getattr(self, name), str):
+                raise TypeError(
+                    f"{name} must be a string, got {type(getattr(self, name)).__name__}"
+                )
+        object.__setattr__(self, "speed", v.number("speed", self.speed))
+        object.__setattr__(self, "step", v.number("step", self.step))
         state = self.arnold_state
-        if isinstance(state, str):
-            v.choice("arnold_state", state, ("start", "fixed"))
-        else:
+        if not isinstance(state, str):
             try:
                 items = tuple(state)
             except TypeError:
@@ -101,9 +104,8 @@ class ChaoticRobot:
                 raise v.ParameterError(
                     f"invalid arnold_state = {state!r}: expected 'start', 'fixed' or (x0, y0, z0)"
                 )
-            x0, y0, z0 = (v.real(f"arnold_state[{i}]", x) for i, x in enumerate(items))
+            x0, y0, z0 = (v.number(f"arnold_state[{i}]", x) for i, x in enumerate(items))
             object.__setattr__(self, "arnold_state", (x0, y0, z0))
-        # Validate once more in Rust, so the two layers cannot disagree.
         _ = self._spec
 
     @functools.cached_property

@@ -15,23 +15,26 @@ CoverageMethod = Literal["points", "segments", "footprint"]
 
 
 def _method(method: Any, radius: Any) -> tuple[str, float | None]:
-    m = v.choice("method", method, ("points", "segments", "footprint"))
-    if m == "footprint":
-        if radius is None:
-            raise v.ParameterError("invalid radius = None: expected a number > 0 for 'footprint'")
-        return m, v.real("radius", radius, positive=True)
-    if radius is not None:
-        raise v.ParameterError(f"invalid radius = {radius!r}: expected None unless 'footprint'")
-    return m, None
+    """Coerces the types of a coverage method; the core checks the values (one message each)."""
+    if not isinstance(method, str):
+        raise TypeError(f"method must be a string, got {type(method).__name__}")
+    return method, None if radius is None else v.number("radius", radius)
 
 
 @dataclass(frozen=True)
 class Contraction:
-    """A contracted path (Eqs. 13–20) and the axis factors ``(kx, ky)`` in [0, 1]."""
+    """A contracted path (Eqs. 13–20): ``path`` float64 ``(N, 2)``, read-only, row 0 == ``onto``;
+    ``factors`` the axis factors ``(kx, ky)`` in [0, 1]; ``onto`` the point it was contracted
+    onto."""
 
     path: np.ndarray
     factors: tuple[float, float]
-    target: tuple[float, float]
+    onto: tuple[float, float]
+
+    @property
+    def target(self) -> tuple[float, float]:
+        """Deprecated alias of :attr:`onto`."""
+        return self.onto
 
 
 @dataclass(frozen=True)
@@ -116,17 +119,45 @@ class Workplace:
         """Points per cell, uint32 ``(ny, nx)``; ``counts[iy, ix]``."""
         return _arnold.visit_counts(self._spec, v.points("path", path))
 
-    def contraction(self, path: Any, target: tuple[float, float]) -> Contraction:
-        """Contracts a path lying in Ω so its first point lands on ``target`` (Eqs. 13–20).
+    def contraction(
+        self, path: Any, onto: tuple[float, float] | None = None, *, target: Any = None
+    ) -> Contraction:
+        """Contracts a path lying in Ω so its first point lands on ``onto`` (Eqs. 13–20).
 
-        Per axis, with start ``s`` and target ``e``: if ``s > e`` the axis is scaled by
+        Per axis, with start ``s`` and end point ``e``: if ``s > e`` the axis is scaled by
         ``k = e / s`` towards 0, else by ``k = (W − e) / (W − s)`` towards W; ``s == e`` is the
-        identity. The result stays in Ω and row 0 equals ``target`` exactly.
+        identity. The result stays in Ω and row 0 equals ``onto`` exactly. ``target`` is a
+        deprecated alias of ``onto`` (``target`` elsewhere is a coverage fraction).
         """
-        t = self.check_inside("target", target)
+        point = _alias("onto", onto, "target", target)
+        t = self.check_inside("onto", point)
         out, factors = _arnold.contract(self._spec, v.points("path", path), t)
-        return Contraction(path=out, factors=factors, target=t)
+        return Contraction(path=v.frozen_array(out), factors=factors, onto=t)
 
-    def contract(self, path: Any, target: tuple[float, float]) -> np.ndarray:
-        """The contracted path of :meth:`contraction`: float64 ``(N, 2)``, row 0 == ``target``."""
-        return self.contraction(path, target).path
+    def contract(
+        self, path: Any, onto: tuple[float, float] | None = None, *, target: Any = None
+    ) -> np.ndarray:
+        """The contracted path of :meth:`contraction`: float64 ``(N, 2)``, read-only, row 0 ==
+        ``onto``."""
+        return self.contraction(path, _alias("onto", onto, "target", target)).path
+
+    def cell_indices(self, path: Any) -> np.ndarray:
+        """The row-major cell index ``iy * nx + ix`` of each point (the cell that coverage counts
+        it in: the far edge belongs to the last cell), int64 ``(N,)``; -1 outside Ω."""
+        return self._spec.cell_indices(v.points("path", path))
+
+    def fold(self, path: Any) -> np.ndarray:
+        """Every point folded into Ω as seen in mirrors at the walls (specular reflection on each
+        axis, the unfolded picture of a path that bounces off the walls): float64 ``(N, 2)``."""
+        return self._spec.fold(v.points("path", path))
+
+
+def _alias(name: str, value: Any, old: str, old_value: Any) -> Any:
+    """The value of a renamed parameter given by its new or (deprecated) old keyword."""
+    if old_value is not None:
+        if value is not None:
+            raise TypeError(f"give {name} or its deprecated alias {old}, not both")
+        return old_value
+    if value is None:
+        raise TypeError(f"missing required argument {name!r}")
+    return value

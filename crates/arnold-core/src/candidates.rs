@@ -15,6 +15,9 @@ pub const BLOCK: usize = 16;
 /// The largest number of integration steps one search may do by default.
 pub const MAX_SEARCH_STEPS: u128 = 20_000_000_000;
 
+/// The longest horizon a search or a candidate record may have.
+pub const MAX_HORIZON: usize = 100_000_000;
+
 /// One record of the candidate set: a raw start and a horizon, with its mapped trajectory's
 /// start, end and coverage.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +33,8 @@ pub struct Candidate {
     /// Coverage of this horizon's own mapped trajectory.
     pub coverage: f64,
 }
+
+const HORIZONS_RULE: &str = "strictly increasing integers >= 1";
 
 /// Validated search parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,14 +57,32 @@ impl Search {
             return Err(Error::invalid(
                 "horizons",
                 format!("{horizons:?}"),
-                "strictly increasing integers >= 1",
+                HORIZONS_RULE,
             ));
         }
+        within_limit(
+            "horizons[-1]",
+            *horizons.last().expect("checked non-empty") as u128,
+            MAX_HORIZON as u128,
+        )?;
         unit_interval("threshold", threshold)?;
         Ok(Search {
             horizons,
             threshold,
         })
+    }
+
+    /// [`Search::new`] for horizons from an outside caller (signed, so a negative horizon is named
+    /// with the same rule instead of overflowing).
+    pub fn from_signed(horizons: &[i64], threshold: f64) -> Result<Self> {
+        match horizons.iter().map(|&h| usize::try_from(h)).collect() {
+            Ok(hs) => Search::new(hs, threshold),
+            Err(_) => Err(Error::invalid(
+                "horizons",
+                format!("{horizons:?}"),
+                HORIZONS_RULE,
+            )),
+        }
     }
 
     /// The paper's horizons 800..=1900 step 100 and threshold 0.40.
@@ -73,6 +96,56 @@ impl Search {
     pub fn n_max(&self) -> usize {
         *self.horizons.last().expect("validated non-empty")
     }
+}
+
+/// Checks records that did not come from [`build_candidates`] (a hand-made or edited set): raw
+/// starts finite, horizons in `1..=MAX_HORIZON`, mapped starts and ends in `ws`, coverage in
+/// [0, 1]. The first bad record is named.
+pub fn validate_records(ws: &Workplace, records: &[Candidate]) -> Result<()> {
+    for (i, c) in records.iter().enumerate() {
+        let pair = |p: [f64; 2]| format!("record {i}: ({}, {})", p[0], p[1]);
+        if !(c.start[0].is_finite() && c.start[1].is_finite()) {
+            return Err(Error::invalid(
+                "starts",
+                pair(c.start),
+                "finite coordinates",
+            ));
+        }
+        if c.n < 1 {
+            return Err(Error::invalid(
+                "horizons",
+                format!("record {i}: {}", c.n),
+                "an integer >= 1",
+            ));
+        }
+        if c.n > MAX_HORIZON {
+            return Err(Error::TooLarge {
+                what: "horizons[]",
+                requested: c.n as u128,
+                limit: MAX_HORIZON as u128,
+            });
+        }
+        for (name, p) in [
+            ("mapped_starts", c.mapped_start),
+            ("mapped_ends", c.mapped_end),
+        ] {
+            if !ws.contains(p) {
+                return Err(Error::invalid(
+                    name,
+                    pair(p),
+                    format!("a point in [0, {}] x [0, {}]", ws.width(), ws.height()),
+                ));
+            }
+        }
+        if !(0.0..=1.0).contains(&c.coverage) {
+            return Err(Error::invalid(
+                "coverage",
+                format!("record {i}: {}", c.coverage),
+                "a number in [0, 1]",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Scores the mapped prefixes of one trajectory `traj` (positions, `n_max + 1` rows) and appends a

@@ -150,7 +150,10 @@ impl ArnoldState {
 
     /// Validated explicit state.
     pub fn explicit(u: [f64; 3]) -> Result<Self> {
-        for (name, v) in ["x0", "y0", "z0"].into_iter().zip(u) {
+        for (name, v) in ["arnold_state[0]", "arnold_state[1]", "arnold_state[2]"]
+            .into_iter()
+            .zip(u)
+        {
             finite(name, v)?;
         }
         Ok(ArnoldState::Explicit(u))
@@ -173,7 +176,8 @@ pub struct Robot<F: Flow = Arnold> {
 }
 
 impl Default for Robot<Arnold> {
-    /// The paper's robot: Arnold(1, 0.5, 0.5), heading z, v = 1, h = 0.1, Heun, seeded by the start.
+    /// The paper's robot: Arnold(1, 0.5, 0.5), heading z, v = 1, h = 0.1, Heun, seeded by the
+    /// start, in fast mode (the Python package's and the command line's default too).
     fn default() -> Self {
         Robot {
             flow: Arnold::default(),
@@ -182,7 +186,7 @@ impl Default for Robot<Arnold> {
             step: 0.1,
             integrator: Integrator::Heun,
             arnold_state: ArnoldState::Start,
-            mode: Mode::Exact,
+            mode: Mode::Fast,
         }
     }
 }

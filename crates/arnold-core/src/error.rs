@@ -72,6 +72,9 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+/// The most points one trajectory, mirror run or plan returns unless the caller raises the limit.
+pub const DEFAULT_MAX_POINTS: u64 = 50_000_000;
+
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, Error>;
 
@@ -100,6 +103,24 @@ pub fn unit_interval(name: &'static str, value: f64) -> Result<f64> {
     } else {
         Err(Error::invalid(name, value, "a number in [0, 1]"))
     }
+}
+
+/// Checks that an integer from an outside caller (signed, so a negative value gets this message
+/// rather than an overflow) is at least `minimum`, and returns it as a count.
+pub fn count(name: &'static str, value: i64, minimum: usize) -> Result<usize> {
+    match usize::try_from(value) {
+        Ok(v) if v >= minimum => Ok(v),
+        _ => Err(Error::invalid(
+            name,
+            value,
+            format!("an integer >= {minimum}"),
+        )),
+    }
+}
+
+/// [`count`] for a value already held as `usize` (Rust callers of validated structs).
+pub fn count_usize(name: &'static str, value: usize, minimum: usize) -> Result<usize> {
+    count(name, i64::try_from(value).unwrap_or(i64::MAX), minimum).map(|_| value)
 }
 
 /// Checks that `requested <= limit`.

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use crate::candidates::Candidate;
 use crate::contraction::axis_maps;
 use crate::dynamics::{Flow, Heading, Robot};
-use crate::error::{Error, Result};
+use crate::error::{count, count_usize, Error, Result};
 use crate::workplace::{Bounds, Grid, Workplace};
 
 /// What a greedy section is scored by.
@@ -86,30 +86,52 @@ pub struct GreedyOptions {
     pub margin: f64,
 }
 
+/// Default of [`GreedyOptions::k`].
+pub const DEFAULT_K: usize = 400;
+/// Default of [`GreedyOptions::min_section`].
+pub const DEFAULT_MIN_SECTION: usize = 10;
+/// Default iteration cost of [`Scoring::Mixed`].
+pub const DEFAULT_ITERATION_COST: f64 = 0.05;
+/// Default of [`GreedyOptions::margin`].
+pub const DEFAULT_MARGIN: f64 = 0.5;
+
 impl Default for GreedyOptions {
     fn default() -> Self {
         GreedyOptions {
-            k: 400,
-            min_section: 10,
-            scoring: Scoring::Mixed(0.05),
+            k: DEFAULT_K,
+            min_section: DEFAULT_MIN_SECTION,
+            scoring: Scoring::Mixed(DEFAULT_ITERATION_COST),
             cut: true,
-            margin: 0.5,
+            margin: DEFAULT_MARGIN,
         }
     }
 }
 
 impl GreedyOptions {
+    /// Validated options from an outside caller (signed counts, so negatives get a clear message).
+    /// `k` may exceed the number of candidates: every unused candidate is then evaluated.
+    pub fn new(
+        k: i64,
+        min_section: i64,
+        scoring: &str,
+        iteration_cost: f64,
+        cut: bool,
+        margin: f64,
+    ) -> Result<Self> {
+        let o = GreedyOptions {
+            k: count("k", k, 1)?,
+            min_section: count("min_section", min_section, 1)?,
+            scoring: Scoring::parse(scoring, iteration_cost)?,
+            cut,
+            margin,
+        };
+        o.validate()?;
+        Ok(o)
+    }
+
     pub fn validate(&self) -> Result<()> {
-        if self.k < 1 {
-            return Err(Error::invalid("k", self.k, "an integer >= 1"));
-        }
-        if self.min_section < 1 {
-            return Err(Error::invalid(
-                "min_section",
-                self.min_section,
-                "an integer >= 1",
-            ));
-        }
+        count_usize("k", self.k, 1)?;
+        count_usize("min_section", self.min_section, 1)?;
         if !(self.margin.is_finite() && self.margin >= 0.0) {
             return Err(Error::invalid(
                 "margin",
@@ -226,7 +248,8 @@ impl Eq for Near {}
 /// Indices of the `k` unused candidates whose mapped start is nearest `e`, nearest first (ties:
 /// higher coverage, then lower index), into `out`.
 pub fn k_nearest(cands: &[Candidate], used: &[bool], e: [f64; 2], k: usize, out: &mut Vec<usize>) {
-    let mut heap: BinaryHeap<Near> = BinaryHeap::with_capacity(k + 1);
+    // `k` is the caller's (validated >= 1, not bounded): never reserve more than there is.
+    let mut heap: BinaryHeap<Near> = BinaryHeap::with_capacity(k.min(cands.len()) + 1);
     for (index, c) in cands.iter().enumerate() {
         if used[index] {
             continue;

@@ -74,13 +74,20 @@ fn mirror_axis(v: f64, len: f64, mut hit: impl FnMut(f64)) -> f64 {
 
 /// Folds `v` into `[0, len]` as seen in mirrors at 0 and `len`.
 #[inline]
-fn fold_axis(v: f64, len: f64) -> f64 {
+pub fn fold_axis(v: f64, len: f64) -> f64 {
     let m = v.rem_euclid(2.0 * len);
     if m > len {
         2.0 * len - m
     } else {
         m
     }
+}
+
+/// Folds every point of `path` into Ω as seen in mirrors at the walls (specular reflection).
+pub fn fold(ws: &Workplace, path: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    path.iter()
+        .map(|p| [fold_axis(p[0], ws.width()), fold_axis(p[1], ws.height())])
+        .collect()
 }
 
 /// The index of the mirror sheet holding `v` (changes by one at every wall crossing).

@@ -3,11 +3,13 @@
 //! coverage is reached. [`plan_with`] also offers the coverage-aware [`Selection::Greedy`]
 //! (see [`crate::greedy`]) and candidate sets that mix headings.
 
-use crate::candidates::Candidate;
+use crate::candidates::{validate_records, Candidate};
 use crate::contraction::{axis_maps, contract_into};
 use crate::control::Control;
 use crate::dynamics::{Flow, Heading, Robot};
-use crate::error::{unit_interval, Error, Result};
+use crate::error::{
+    count, count_usize, unit_interval, within_limit, Error, Result, DEFAULT_MAX_POINTS,
+};
 use crate::greedy::{self, Selection};
 use crate::workplace::{Grid, Workplace};
 
@@ -35,6 +37,12 @@ impl StopReason {
     }
 }
 
+/// Default of [`PlanOptions::target`] (the paper's 90 %).
+pub const DEFAULT_TARGET: f64 = 0.90;
+/// Default of [`PlanOptions::max_sections`].
+pub const DEFAULT_MAX_SECTIONS: usize = 1000;
+/// Default of [`PlanOptions::max_iterations`].
+pub const DEFAULT_MAX_ITERATIONS: usize = 1_000_000;
 /// Default of [`PlanOptions::min_factor`].
 pub const DEFAULT_MIN_FACTOR: f64 = 0.5;
 
@@ -55,53 +63,56 @@ pub struct PlanOptions {
     /// Prefer candidates whose contracted end is off the walls (see `nearest`); `false` with
     /// `min_factor = 0` is the paper's literal nearest rule, which stalls on the paper's set.
     pub avoid_walls: bool,
+    /// The most points the plan may hold: `max_iterations` plus the longest candidate (a plan
+    /// overshoots `max_iterations` by at most one section) plus the start must fit, or the plan
+    /// is refused before it starts.
+    pub max_points: u64,
 }
 
 impl PlanOptions {
+    /// Validated options (signed counts, so a negative value from an outside caller gets the
+    /// same message as zero).
     pub fn new(
         target: f64,
-        max_sections: usize,
-        max_iterations: usize,
+        max_sections: i64,
+        max_iterations: i64,
         allow_reuse: bool,
         min_factor: f64,
         avoid_walls: bool,
     ) -> Result<Self> {
-        unit_interval("target", target)?;
-        unit_interval("min_factor", min_factor)?;
-        if max_sections < 1 {
-            return Err(Error::invalid(
-                "max_sections",
-                max_sections,
-                "an integer >= 1",
-            ));
-        }
-        if max_iterations < 1 {
-            return Err(Error::invalid(
-                "max_iterations",
-                max_iterations,
-                "an integer >= 1",
-            ));
-        }
-        Ok(PlanOptions {
+        let o = PlanOptions {
             target,
-            max_sections,
-            max_iterations,
+            max_sections: count("max_sections", max_sections, 1)?,
+            max_iterations: count("max_iterations", max_iterations, 1)?,
             allow_reuse,
             min_factor,
             avoid_walls,
-        })
+            max_points: DEFAULT_MAX_POINTS,
+        };
+        o.validate()?;
+        Ok(o)
+    }
+
+    /// Checks options built as a struct literal.
+    pub fn validate(&self) -> Result<()> {
+        unit_interval("target", self.target)?;
+        count_usize("max_sections", self.max_sections, 1)?;
+        count_usize("max_iterations", self.max_iterations, 1)?;
+        unit_interval("min_factor", self.min_factor)?;
+        Ok(())
     }
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
-            target: 0.90,
-            max_sections: 1000,
-            max_iterations: 1_000_000,
+            target: DEFAULT_TARGET,
+            max_sections: DEFAULT_MAX_SECTIONS,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
             allow_reuse: false,
             min_factor: DEFAULT_MIN_FACTOR,
             avoid_walls: true,
+            max_points: DEFAULT_MAX_POINTS,
         }
     }
 }
@@ -262,7 +273,15 @@ pub fn plan_with<F: Flow + Clone>(
             ));
         }
     }
+    opts.validate()?;
     selection.validate()?;
+    validate_records(ws, cands)?;
+    let longest = cands.iter().map(|c| c.n).max().unwrap_or(0);
+    within_limit(
+        "max_iterations + longest candidate + 1 (points of the plan)",
+        opts.max_iterations as u128 + longest as u128 + 1,
+        opts.max_points as u128,
+    )?;
     let robots = greedy::Robots::new(robot);
     let heading_of = |i: usize| headings.map_or(robot.heading, |h| h[i]);
     let mut used = vec![false; cands.len()];

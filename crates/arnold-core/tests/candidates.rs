@@ -3,7 +3,7 @@
 
 mod common;
 
-use arnold_core::candidates::MAX_SEARCH_STEPS;
+use arnold_core::candidates::{MAX_HORIZON, MAX_SEARCH_STEPS};
 use arnold_core::{
     build_candidates, ArnoldState, Candidate, Control, Error, Heading, Robot, Search,
 };
@@ -265,8 +265,12 @@ fn build_errors_cancel_and_progress() {
         "{e:?}"
     );
 
-    let huge = Search::new(vec![(MAX_SEARCH_STEPS / 2) as usize], 0.0).unwrap();
-    let e = build_candidates(&robot, &ws, &starts[..3], &huge, None, &Control::new()).unwrap_err();
+    // The longest horizon is bounded, and so is the work starts x horizon.
+    let e = Search::new(vec![MAX_HORIZON + 1], 0.0).unwrap_err();
+    assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
+    let huge = Search::new(vec![MAX_HORIZON], 0.0).unwrap();
+    let many = vec![[1.0, 1.0]; (MAX_SEARCH_STEPS / MAX_HORIZON as u128) as usize + 1];
+    let e = build_candidates(&robot, &ws, &many, &huge, None, &Control::new()).unwrap_err();
     assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
 
     let empty = build_candidates(&robot, &ws, &[], &search, None, &Control::new()).unwrap();

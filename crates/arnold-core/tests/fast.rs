@@ -214,7 +214,10 @@ fn fast_mode_of_other_flows_is_exact() {
             "other"
         }
     }
-    let exact = Robot::default();
+    let exact = Robot {
+        mode: Mode::Exact,
+        ..Robot::default()
+    };
     let other = Robot {
         flow: Other(Arnold::default()),
         heading: exact.heading,
@@ -395,7 +398,11 @@ fn changed_fraction(starts: &[[f64; 2]], horizons: Vec<usize>) -> (usize, usize)
     let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
     let search = Search::new(horizons, 0.0).unwrap();
     let c = Control::new();
-    let exact = build_candidates(&Robot::default(), &ws, starts, &search, None, &c).unwrap();
+    let exact_robot = Robot {
+        mode: Mode::Exact,
+        ..Robot::default()
+    };
+    let exact = build_candidates(&exact_robot, &ws, starts, &search, None, &c).unwrap();
     let fast = build_candidates(&fast_robot(), &ws, starts, &search, None, &c).unwrap();
     assert_eq!(exact.len(), starts.len() * search.horizons.len());
     assert_eq!(exact.len(), fast.len());

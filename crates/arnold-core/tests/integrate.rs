@@ -172,6 +172,7 @@ fn order_on_the_five_dimensional_robot() {
 fn heun_operation_order_is_bit_exact() {
     let robot = Robot {
         arnold_state: ArnoldState::Fixed,
+        mode: Mode::Exact,
         ..Robot::default()
     };
     let (a, b, c, v, h) = (1.0f64, 0.5f64, 0.5f64, 1.0f64, 0.1f64);
@@ -264,7 +265,7 @@ fn arnold_robot(speed: f64, step: f64) -> arnold_core::Result<Robot> {
         step,
         Integrator::Heun,
         ArnoldState::Start,
-        Mode::Exact,
+        Mode::Fast,
     )
 }
 
