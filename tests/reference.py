@@ -57,26 +57,51 @@ def states(
     s = initial_states(starts, arnold_state)
     out = np.empty((n + 1, *s.shape))
     out[0] = s
+    for i in range(1, n + 1):
+        s = step(s, a=a, b=b, c=c, v=v, h=h, heading=heading, integrator=integrator)
+        out[i] = s
+    return out
+
+
+def step(s, *, a=1.0, b=0.5, c=0.5, v=1.0, h=0.1, heading="z", integrator="heun") -> np.ndarray:
+    """One integration step of states ``s`` (..., 5)."""
 
     def f(u):
         return rhs(u, a, b, c, v, heading)
 
+    if integrator == "heun":
+        k1 = h * f(s)
+        k2 = h * f(s + k1)
+        return s + (k1 + k2) / 2.0
+    if integrator == "rk4":
+        half = h / 2.0
+        k1 = f(s)
+        k2 = f(s + half * k1)
+        k3 = f(s + half * k2)
+        k4 = f(s + h * k3)
+        return s + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return s + h * f(s)
+
+
+def mirror_position(start, n: int, until_reflections=None, width=20.0, height=20.0, **kw):
+    """Mirror mapping, position mode (docs/conventions.md#mirror-mapping), one step at a time.
+
+    After each step a position outside ``[0, width] × [0, height]`` is reflected across the wall it crossed
+    (repeatedly, for steps longer than Ω), one reflection per reflecting; the flow's state and
+    the heading keep their values. Returns (path ``(iterations + 1, 2)``, reflection steps).
+    """
+    s = initial_states(np.asarray([start], dtype=np.float64), kw.pop("arnold_state", "start"))[0]
+    path, steps = [s[3:5].copy()], []
     for i in range(1, n + 1):
-        if integrator == "heun":
-            k1 = h * f(s)
-            k2 = h * f(s + k1)
-            s = s + (k1 + k2) / 2.0
-        elif integrator == "rk4":
-            half = h / 2.0
-            k1 = f(s)
-            k2 = f(s + half * k1)
-            k3 = f(s + half * k2)
-            k4 = f(s + h * k3)
-            s = s + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        else:
-            s = s + h * f(s)
-        out[i] = s
-    return out
+        if until_reflections is not None and len(steps) >= until_reflections:
+            break
+        s = step(s, **kw)
+        for k, length in ((3, width), (4, height)):
+            while not 0.0 <= s[k] <= length:
+                s[k] = -s[k] if s[k] < 0.0 else 2.0 * length - s[k]
+                steps.append(i)
+        path.append(s[3:5].copy())
+    return np.array(path), steps
 
 
 def trajectory(start, n: int, **kw) -> np.ndarray:

@@ -41,7 +41,23 @@ def test_every_planner_runs_on_the_mission_and_the_random_starts(result: C.Compa
     assert rows[C.GREEDY]["lyapunov"] > 0
     targets = result.targets()
     assert len(targets) == 8 and {t["scope"] for t in targets} == {"mission", "median"}
-    assert all(isinstance(t["met"], bool) for t in targets)
+    # Each target states a claim about the rows; its verdict and value are that claim's.
+    for t in targets:
+        row = result.mission_row if t["scope"] == "mission" else result.median_row
+        g, n, b = row(C.GREEDY), row(C.NEAREST), row(C.BOUSTROPHEDON)
+        if t["target"].startswith("greedy length"):
+            value, limit = g["length_to_target"], C.MAX_LENGTH
+            met = value is not None and value <= limit
+        elif t["target"].startswith("greedy iterations"):
+            value, limit = g["iterations_to_target"], C.MAX_ITERATIONS
+            met = value is not None and value <= limit
+        elif "nearest" in t["target"]:
+            value, met = g["hit_rate"], g["hit_rate"] <= n["hit_rate"] + C.HIT_RATE_SLACK
+        else:
+            assert "boustrophedon" in t["target"]
+            value = g["hit_rate"]
+            met = g["hit_rate"] <= b["hit_rate"] - C.HIT_RATE_BELOW_SWEEP
+        assert (t["value"], t["met"]) == (value, met), t
 
 
 def test_outputs(result: C.Comparison, tmp_path) -> None:

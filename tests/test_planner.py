@@ -5,6 +5,8 @@ import pytest
 
 import arnold_ccpp as ac
 
+from . import reference as ref
+
 
 def test_paper_mission_reaches_90_percent(paper_plan, paper_candidates):
     p = paper_plan
@@ -77,18 +79,23 @@ def test_target_zero_is_reached_at_the_start():
     assert p.status == "reached" and p.iterations == 0 and p.path.shape == (1, 2)
 
 
-def test_mirror_position_mode_near_the_paper():
-    """arnold_state fixed, start (10, 10): 20th reflection near the paper's n = 418, 12 %.
-
-    docs/conventions.md#mirror-mapping.
-    """
+@pytest.mark.parametrize("mode", ["exact", "fast"])
+def test_mirror_position_mode_matches_the_reference(mode):
+    """The paper's Fig. 16a setting (arnold_state fixed, start (10, 10), until the 20th reflection)
+    against the independent NumPy reference (docs/conventions.md#mirror-mapping)."""
     ws = ac.Workplace()
-    run = ac.mirror_mapping(
-        ws, ac.ChaoticRobot(arnold_state="fixed"), (10.0, 10.0), 7121, until_reflections=20
+    robot = ac.ChaoticRobot(arnold_state="fixed", mode=mode)
+    run = ac.mirror_mapping(ws, robot, (10.0, 10.0), 7121, until_reflections=20)
+    want, steps = ref.mirror_position(
+        (10.0, 10.0), 7121, until_reflections=20, arnold_state="fixed"
     )
-    assert run.reflections == 20
-    assert abs(run.iterations - 422) <= 15
-    assert run.coverage == pytest.approx(0.1175, abs=0.01)
+    assert run.reflections == 20 and run.reflection_steps.tolist() == steps
+    assert run.iterations == steps[-1] == len(want) - 1
+    if mode == "exact":
+        assert np.array_equal(run.path, want)  # same operations in the same order
+    else:
+        np.testing.assert_allclose(run.path, want, rtol=0, atol=1e-9)  # a short horizon
+    assert run.coverage == ref.coverage(want)
 
 
 @pytest.mark.parametrize("mode", ["position", "fold"])
@@ -132,6 +139,16 @@ def test_the_literal_nearest_rule_stalls_on_a_wall(paper_candidates):
         max_sections=40,
     )  # fmt: skip
     assert p.status == "not reached"
-    later = p.sections[5:]
+    # Once an end lies on x = W, a candidate whose mapped start has x < W contracts with factor
+    # (W - W) / (W - sx) = 0: the whole section lands on x = W and ends there again, for good.
+    on_wall = [i for i, s in enumerate(p.sections) if s.target[0] == 20.0]
+    assert on_wall, "the literal rule should reach the wall"
+    k = on_wall[0]
+    later = p.sections[k:]
+    assert len(later) > 1
+    assert all(s.mapped_start[0] < 20.0 for s in later)
     assert all(s.target[0] == 20.0 and s.factors[0] == 0.0 for s in later)
-    assert p.sections[-1].coverage == p.sections[5].coverage
+    assert (p.path[later[0].first_index :, 0] == 20.0).all()
+    # So the rest of the plan can only add cells of the last column (20 of the 400).
+    before = p.sections[k - 1].coverage if k else ws.coverage(p.path[:1])
+    assert p.coverage - before <= 20 / 400

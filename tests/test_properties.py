@@ -7,9 +7,21 @@ from hypothesis.extra.numpy import arrays
 
 import arnold_ccpp as ac
 
-sizes = st.floats(0.5, 50.0)
+# The ranges of the Rust proptests (crates/arnold-core/tests/proptest_geometry.rs): sides 0.1-100,
+# coordinates weighted towards moderate values but reaching huge (overflowing differences),
+# subnormal and signed-zero ones.
+sizes = st.floats(0.1, 100.0)
 cells = st.floats(0.05, 5.0)
-coords = st.floats(-100.0, 100.0, allow_nan=False)
+coords = st.one_of(
+    st.floats(-30.0, 30.0),
+    st.floats(-1e6, 1e6),
+    st.floats(allow_nan=False, allow_infinity=False),
+    st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 1.7976931348623157e308, -1.7976931348623157e308]),
+    st.floats(1e307, 1.7976931348623157e308),
+    st.floats(-1.7976931348623157e308, -1e307),
+)
+# Fractions of a side: anywhere in [0, 1], subnormal ones included, and often exactly on a wall.
+fractions = st.one_of(st.floats(0.0, 1.0), st.sampled_from([0.0, -0.0, 5e-324, 1.0]))
 
 
 @st.composite
@@ -19,8 +31,8 @@ def workplace_and_path(draw, inside=False):
         c = float(np.sqrt(w * h / 1e5))
     n = draw(st.integers(1, 60))
     if inside:
-        fx = draw(arrays(np.float64, n, elements=st.floats(0.0, 1.0)))
-        fy = draw(arrays(np.float64, n, elements=st.floats(0.0, 1.0)))
+        fx = draw(arrays(np.float64, n, elements=fractions))
+        fy = draw(arrays(np.float64, n, elements=fractions))
         path = np.column_stack([fx * w, fy * h])
         path = np.minimum(path, [w, h])
     else:
@@ -45,13 +57,13 @@ def test_map_spans_the_workplace(wp):
     m = ws.compress(path)
     assert ((m >= 0) & (m <= [ws.width, ws.height])).all()
     for k, length in enumerate((ws.width, ws.height)):
-        if np.ptp(path[:, k]) > 0:
+        if path[:, k].max() > path[:, k].min():
             assert m[:, k].min() == 0.0 and m[:, k].max() == length
         else:
             assert (m[:, k] == length / 2).all()
 
 
-@given(workplace_and_path(inside=True), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+@given(workplace_and_path(inside=True), fractions, fractions)
 def test_contraction_lands_on_target_and_stays_inside(wp, tx, ty):
     ws, path = wp
     target = (min(tx * ws.width, ws.width), min(ty * ws.height, ws.height))

@@ -81,14 +81,26 @@ def test_contraction_matches_numpy(mapped_paths, target):
 
 
 def test_paper_contraction_example():
-    """Fig. 13: start (8, 8), n = 800, contracted to (11, 11) and (15, 16); coverage falls."""
+    """Fig. 13's setting: start (8, 8), n = 800, mapped, contracted onto (11, 11) and (15, 16).
+
+    Coverage need not fall under a contraction (shrinking can split one cell's points into two), so
+    the package is checked against the reference instead: the same mapped path and coverage, the
+    same contracted paths (to rounding), factors and coverages.
+    """
     ws = ac.Workplace()
-    mapped = ws.compress(ac.ChaoticRobot().trajectory((8.0, 8.0), 800))
-    before = ws.coverage(mapped)
+    raw = ac.ChaoticRobot(mode="exact").trajectory((8.0, 8.0), 800)
+    want_raw = ref.trajectory((8.0, 8.0), 800)
+    assert np.array_equal(raw, want_raw)
+    mapped, want_mapped = ws.compress(raw), ref.compress(want_raw, 20.0, 20.0)
+    assert np.array_equal(mapped, want_mapped)
+    assert ws.coverage(mapped) == ref.coverage(want_mapped)
     for target in [(11.0, 11.0), (15.0, 16.0)]:
         c = ws.contraction(mapped, target)
-        assert ws.coverage(c.path) <= before
-        assert all(0.0 <= f <= 1.0 for f in c.factors)
+        want, factors = ref.contract(want_mapped, target)
+        np.testing.assert_allclose(c.path, want, rtol=0, atol=1e-12)
+        assert c.factors == pytest.approx(factors, abs=1e-15)
+        assert ws.coverage(c.path) == ref.coverage(want)
+        assert tuple(c.path[0]) == target
 
 
 def test_fast_mode_changes_few_candidate_coverages():

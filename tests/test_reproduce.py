@@ -13,6 +13,8 @@ import pytest
 import arnold_ccpp as ac
 from arnold_ccpp import cli, reproduce
 
+from . import reference as ref
+
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
@@ -105,7 +107,12 @@ def test_mirror_agrees_with_the_api(study):
     assert (d["nf"], d["reflections"], d["n"], d["coverage"]) == (
         20, 20, run.iterations, run.coverage
     )  # fmt: skip
-    assert (run.iterations, _pct(run.coverage)) == (422, "11.75")
+    # The independent NumPy reference of position-mode mirroring gives the same run.
+    want_path, want_steps = ref.mirror_position(
+        (10.0, 10.0), 1_000_000, until_reflections=20, arnold_state="fixed"
+    )
+    assert run.reflection_steps.tolist() == want_steps
+    assert (run.iterations, run.coverage) == (len(want_path) - 1, ref.coverage(want_path))
     assert f"n = {run.iterations}, {_pct(run.coverage)} %" in text
 
 
@@ -153,19 +160,48 @@ def test_sensitivity_fixed_is_a_translation(study):
     assert f["distance_max"] == pytest.approx(0.01 * math.sqrt(2), rel=1e-9)
 
 
-def test_eq8_literal_is_a_straight_line():
+def test_eq8_literal_is_a_straight_line(study):
+    _, _, res = study
     ws = ac.Workplace(20.0, 20.0, 1.0)
     path = reproduce.eq8_literal_trajectory((4.0, 3.5, 0.0, 1.0, 1.0), 800)
     assert path.shape == (801, 2) and path[0].tolist() == [1.0, 1.0]
-    assert _pct(ws.coverage(ws.compress(path))) == "9.75"  # docs/conventions.md#model
+
+    # The heading freezes: over the last 400 steps the direction of travel stays within a quarter
+    # turn, where the model (Eq. 6 with Heun) from the same state sweeps more than a full turn.
+    def turning(p):
+        d = np.diff(p[-401:], axis=0)
+        return np.ptp(np.unwrap(np.arctan2(d[:, 1], d[:, 0])))
+
+    model = ac.ChaoticRobot(arnold_state=(4.0, 3.5, 0.0), mode="exact").trajectory((1.0, 1.0), 800)
+    assert turning(path) < np.pi / 2 < 2 * np.pi < turning(model)
+    # So the path is nearly straight and the Map stretches it corner to corner: its coverage is
+    # the same from every start (with the fixed state (4, 3.5, 0) starts are translations), far
+    # below the model's.
+    cov = ws.coverage(ws.compress(path))
+    for start in [(0.0, 0.0), (7.0, 2.0)]:
+        other = reproduce.eq8_literal_trajectory((4.0, 3.5, 0.0, *start), 800)
+        assert ws.coverage(ws.compress(other)) == cov
+    assert 3 * cov < ws.coverage(ws.compress(model))
+    # And the study reports this value at every start (docs/conventions.md#model: 9.75 %).
+    assert set(res["table1"]["eq8_literal_z"]["fixed"]) == {cov}
 
 
 def test_closing_sorts_every_claim(study):
     _, text, res = study
     closing = res["closing"]
-    assert closing and all(isinstance(c["ok"], bool) for c in closing)
+    assert closing
+    # Each claim is listed under the verdict it was given, and only there.
+    section = text[text.index("## What matches, what does not, and why") :]
+    matches, rest = section.split("**Does not match.**")
+    mismatches = rest.split("**Why.**")[0]
     for c in closing:
-        assert f"- {c['text']}" in text
+        line = f"- {c['text']}\n"
+        assert (line in matches, line in mismatches) == (c["ok"], not c["ok"]), c["text"]
+    # Two verdicts the study's own numbers fix: Table 2 is recomputed from Table 1, and Eq. 8 as
+    # printed is never a match.
+    verdict = {c["text"].split(" ")[0] + " " + c["text"].split(" ")[1]: c["ok"] for c in closing}
+    assert verdict["Table 2"] == res["table1"]["paper_table2_reproduced"]
+    assert verdict["Eq. 8"] is False
 
 
 def test_refuses_a_non_empty_folder_without_force(tmp_path, capsys):

@@ -17,17 +17,25 @@ from hypothesis import strategies as st
 import arnold_ccpp as ac
 from arnold_ccpp import _io, cli
 
-DOCUMENTED = (ac.ArnoldError, ValueError, TypeError)
+# What the package documents it raises (errors.py, the README's "Errors and limits"): its own
+# exceptions (ParameterError is also a ValueError) and TypeError for wrong types. A bare
+# ValueError, OverflowError or IndexError escaping from inside is a bug.
+DOCUMENTED = (ac.ArnoldError, TypeError)
+
+# The extremes the Rust proptests use: huge, subnormal, signed zeros.
+EXTREME = st.sampled_from([-0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                           -1.7976931348623157e308, 1e300, -1e300])  # fmt: skip
+FLOAT = st.one_of(st.floats(allow_nan=True, allow_infinity=True), EXTREME)
 
 anything = st.one_of(
     st.none(),
     st.booleans(),
     st.integers(-(2**70), 2**70),
-    st.floats(allow_nan=True, allow_infinity=True),
+    FLOAT,
     st.text(max_size=5),
-    st.tuples(st.floats(allow_nan=True), st.floats(allow_nan=True)),
+    st.tuples(FLOAT, FLOAT),
     st.tuples(st.integers(-5, 30), st.integers(-5, 30), st.integers(-5, 30)),
-    st.lists(st.floats(-1e3, 1e3), max_size=4),
+    st.lists(FLOAT, max_size=4),
     st.just(np.zeros((0, 2))),
     st.just(np.full((3, 2), np.nan)),
     st.just(np.ones((2, 3))),
@@ -39,8 +47,8 @@ anything = st.one_of(
 def _only_documented(call):
     try:
         call()
-    except DOCUMENTED:
-        pass
+    except DOCUMENTED as exc:
+        assert str(exc), f"{type(exc).__name__} without a message"
 
 
 @given(anything, anything, anything, anything)
@@ -70,7 +78,7 @@ def test_methods_raise_only_documented_errors(a, b, c):
     _only_documented(lambda: ac.lyapunov_exponents(step=a, transient=b, time=c))
     _only_documented(lambda: ac.sensitivity(ROBOT, a, b, 10))
     _only_documented(
-        lambda: ac.coverage_vs_iterations(ROBOT, WS, (1.0, 1.0), [10, 20][: int(bool(a)) + 1])
+        lambda: ac.coverage_vs_iterations(ROBOT, WS, (1.0, 1.0), [10, 20][: 1 + (a is True)])
     )
     _only_documented(lambda: ac.mirror_mapping(WS, ROBOT, a, 10))
     _only_documented(
@@ -164,14 +172,23 @@ def test_zero_extent_axis_and_one_cell_workplace():
     assert p.status == "reached" and p.iterations == 0
 
 
+# A search that takes minutes: exact mode, one thread, 1,002,001 starts (the paper's 10,201 take
+# about 3 s this way). "ready" is printed from the first progress call, so the signal is sure to
+# arrive while the Rust core is working, not before the call.
 INTERRUPT_SCRIPT = textwrap.dedent(
     """
     import sys, time
     import arnold_ccpp as ac
-    print("ready", flush=True)
+    robot = ac.ChaoticRobot(mode="exact")
+    starts = ac.start_grid(0, 10, 0.01)
+    said = []
+    def progress(done, total):
+        if not said:
+            said.append(done)
+            print("ready", done, total, flush=True)
     t0 = time.perf_counter()
     try:
-        ac.build_candidates(ac.ChaoticRobot(), ac.Workplace(), ac.start_grid(0, 10, 0.01), threads=1)
+        ac.build_candidates(robot, ac.Workplace(), starts, threads=1, progress=progress)
     except KeyboardInterrupt:
         print("interrupted after", time.perf_counter() - t0, flush=True)
         sys.exit(42)
@@ -184,17 +201,27 @@ def test_ctrl_c_stops_a_large_search():
     proc = subprocess.Popen(
         [sys.executable, "-c", INTERRUPT_SCRIPT], stdout=subprocess.PIPE, text=True
     )
-    assert proc.stdout is not None
-    assert proc.stdout.readline().strip() == "ready"
-    time.sleep(1.0)
-    sent = time.perf_counter()
-    proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=60)
-    stopped = time.perf_counter() - sent
+    try:
+        assert proc.stdout is not None
+        ready = proc.stdout.readline().split()
+        assert ready[0] == "ready"
+        done, total = int(ready[1]), int(ready[2])
+        assert done < total
+        time.sleep(0.5)
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        # Broken cancellation lets the search run on for minutes and KeyboardInterrupt comes only
+        # at its end: the timeout turns that into a failure instead of a hang.
+        out, _ = proc.communicate(timeout=30)
+        stopped = time.perf_counter() - sent
+    finally:
+        proc.kill()
+        proc.wait()
     assert proc.returncode == 42, out
     assert "interrupted" in out
-    # 1,002,001 starts take minutes on one thread; stopping means the cancel reached the workers.
-    assert stopped < 30, stopped
+    # The core polls for a cancel between blocks of 16 starts (milliseconds each): a few seconds
+    # leave room for a loaded machine, and are far below the minutes the full search takes.
+    assert stopped < 5.0, stopped
 
 
 def test_concurrent_python_threads_get_sequential_results():
@@ -221,11 +248,24 @@ def test_concurrent_python_threads_get_sequential_results():
 
 
 def test_a_failing_progress_callback_stops_the_search():
+    # 160,801 starts in exact mode on one thread: minutes if the search ran to its end.
+    calls: list[tuple[int, int]] = []
+
     def boom(done, total):
+        calls.append((done, total))
         raise RuntimeError("stop here")
 
+    robot = ac.ChaoticRobot(mode="exact")
+    t0 = time.perf_counter()
     with pytest.raises(RuntimeError, match="stop here"):
-        ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 0.05), progress=boom)
+        ac.build_candidates(robot, WS, ac.start_grid(0, 10, 0.025), threads=1, progress=boom)
+    elapsed = time.perf_counter() - t0
+    # Called once (the first report, about 100 ms in), mid-search, and never again.
+    assert len(calls) == 1
+    done, total = calls[0]
+    assert done < total
+    # The work stopped: far less than the full search (cancel is checked between blocks).
+    assert elapsed < 10.0, elapsed
 
 
 def test_atomic_write_keeps_the_old_file_on_failure(tmp_path):

@@ -140,23 +140,27 @@ fn threshold_keeps_a_start_iff_its_first_horizon_reaches_it() {
     assert!(all.chunks(2).any(|p| p[1].coverage != p[0].coverage));
 }
 
-/// With `arnold_state = fixed` every start is a translation of one base trajectory, the
-/// Map erases it, and every start has the same coverage: at n = 800 on 20 x 20, heading z 29.75 %,
-/// x 37.50 %, y 26.75 %.
+/// With `arnold_state = fixed` every start is a translation of one base trajectory, the Map
+/// erases the translation, so every start has the base trajectory's coverage; at n = 800 on
+/// 20 x 20 that is below 40 % for every heading, so the paper's threshold keeps nothing.
 #[test]
 fn fixed_arnold_state_gives_one_coverage_for_every_start() {
     let ws = paper_workplace();
     let starts = start_grid(0.0, 10.0, 5);
-    for (heading, cells) in [
-        (Heading::Z, 119.0),
-        (Heading::X, 150.0),
-        (Heading::Y, 107.0),
-    ] {
+    for heading in [Heading::Z, Heading::X, Heading::Y] {
         let robot = Robot {
             heading,
             arnold_state: ArnoldState::Fixed,
             ..Robot::default()
         };
+        let base = robot.trajectory([0.0, 0.0], 800);
+        for &s in &starts {
+            let t = robot.trajectory(s, 800);
+            assert!(t.iter().zip(&base).all(
+                |(p, q)| (p[0] - s[0] - q[0]).abs() < 1e-9 && (p[1] - s[1] - q[1]).abs() < 1e-9
+            ));
+        }
+        let base_cov = ws.coverage(&ws.compress(&base));
         let cands = build_candidates(
             &robot,
             &ws,
@@ -167,18 +171,18 @@ fn fixed_arnold_state_gives_one_coverage_for_every_start() {
         )
         .unwrap();
         assert_eq!(cands.len(), starts.len());
-        eprintln!("fixed, heading {heading:?}: coverage {}", cands[0].coverage);
+        eprintln!("fixed, heading {heading:?}: coverage {base_cov}");
         for c in &cands {
             assert_eq!(
-                c.coverage,
-                cells / 400.0,
+                c.coverage, base_cov,
                 "heading {heading:?}, start {:?}",
                 c.start
             );
             assert!((c.mapped_start[0] - cands[0].mapped_start[0]).abs() < 1e-9);
             assert!((c.mapped_start[1] - cands[0].mapped_start[1]).abs() < 1e-9);
         }
-        // So the paper's 40 % threshold keeps nothing.
+        // So the paper's 40 % threshold keeps all or nothing; here, nothing.
+        assert!(base_cov < 0.40, "heading {heading:?}: {base_cov}");
         let none = build_candidates(
             &robot,
             &ws,

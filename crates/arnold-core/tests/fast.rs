@@ -422,10 +422,14 @@ fn fast_changes_few_coverages_small() {
     );
 }
 
-/// The paper's Algorithm 1 in full (10,201 starts). Slow in debug builds: run with
-/// `cargo test -p arnold-core --release --test fast -- --ignored`.
+/// The paper's Algorithm 1 in full (10,201 starts, both modes): the README's claim that fast mode
+/// changes at most 0.5 % of the paper's coverages. A few seconds in the release test run
+/// (`cargo test --release`); a debug build skips it (minutes there) unless given `--ignored`.
 #[test]
-#[ignore]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "the full paper search; runs in release builds"
+)]
 fn fast_changes_few_coverages_paper() {
     let starts: Vec<[f64; 2]> = (0..=100)
         .flat_map(|i| (0..=100).map(move |j| [i as f64 * 0.1, j as f64 * 0.1]))
@@ -454,9 +458,12 @@ fn forcing_a_path_is_checked() {
 }
 
 /// Every record of the paper's full fast search equals the Map and coverage of its fast single
-/// trajectory (run with `--release -- --ignored`).
+/// trajectory. Runs in the release test run; a debug build skips it unless given `--ignored`.
 #[test]
-#[ignore]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "the full paper search; runs in release builds"
+)]
 fn search_records_equal_the_single_fast_trajectories_paper() {
     let starts: Vec<[f64; 2]> = (0..=100)
         .flat_map(|i| (0..=100).map(move |j| [i as f64 * 0.1, j as f64 * 0.1]))

@@ -47,8 +47,10 @@ fn check_run(run: &arnold_core::MirrorRun, w: f64, h: f64) {
     }
 }
 
-/// Position mode, fixed Arnold state, start (10, 10): the 20th reflection at n ≈ 422 with
-/// 11.75 % coverage (paper: n = 418, 12 %).
+/// Position mode, fixed Arnold state, start (10, 10), until the 20th reflection (the paper's
+/// Fig. 16a setting). The path itself is checked against an independent NumPy reference in
+/// `tests/test_planner.py`; here, that `until_reflections` stops at the step of the 20th and
+/// that a longer run without it shares that prefix.
 #[test]
 fn position_mode_twentieth_reflection() {
     let ws = paper_workplace();
@@ -64,15 +66,23 @@ fn position_mode_twentieth_reflection() {
     check_run(&run, 20.0, 20.0);
     assert!(run.reflection_steps.len() >= 20);
     let n20 = run.reflection_steps[19];
-    let cov = ws.coverage(&run.path[..=n20]);
-    eprintln!("position mode: 20th reflection at n = {n20}, coverage {cov}");
-    assert!(
-        (n20 as i64 - 422).abs() <= 15,
-        "20th reflection at n = {n20}"
+    eprintln!(
+        "position mode: 20th reflection at n = {n20}, coverage {}",
+        ws.coverage(&run.path[..=n20])
     );
-    assert!((cov - 0.1175).abs() <= 0.01, "coverage {cov}");
     // until_reflections stops the run at the step of the 20th reflection.
     assert_eq!(run.path.len() - 1, n20);
+    let full = mirror_mapping(
+        &ws,
+        &fixed_robot(),
+        [10.0, 10.0],
+        5000,
+        MirrorMode::Position,
+        None,
+    )
+    .unwrap();
+    assert_eq!(full.path[..=n20], run.path[..]);
+    assert_eq!(full.reflection_steps[..20], run.reflection_steps[..20]);
 }
 
 #[test]
