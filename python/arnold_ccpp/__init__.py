@@ -16,7 +16,7 @@ True
 
 from . import drive
 from ._version import __version__
-from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
+from .analysis import CoverageCurve, coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
 from .candidates import (
     GREEDY_HEADINGS,
@@ -30,10 +30,10 @@ from .candidates import (
     start_grid,
 )
 from .compare import Comparison
+from .compare import compare as compare_planners
 from .drive import DiffDrive
 from .errors import (
     ArnoldError,
-    CancelledError,
     EmptyCandidatesError,
     LimitError,
     NonFiniteError,
@@ -52,11 +52,11 @@ __all__ = [
     "PAPER_THRESHOLD",
     "Arnold",
     "ArnoldError",
-    "CancelledError",
     "CandidateSet",
     "Comparison",
     "ChaoticRobot",
     "Contraction",
+    "CoverageCurve",
     "DiffDrive",
     "EmptyCandidatesError",
     "LimitError",
@@ -70,6 +70,7 @@ __all__ = [
     "__version__",
     "boustrophedon",
     "build_candidates",
+    "compare_planners",
     "concat_candidates",
     "coverage_vs_iterations",
     "drive",
