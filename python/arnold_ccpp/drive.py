@@ -13,6 +13,7 @@ numerical work is in the Rust core (``arnold_core::drive``); ``docs/drive.md`` e
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -81,21 +82,9 @@ class DiffDrive:
         """Fastest turn in place (rad/s): ``2 max_wheel_speed / wheel_base``."""
         return 2.0 * self.max_wheel_speed / self.wheel_base
 
-    def wheels(self, v: Any, w: Any) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. 5 inverted: wheel speeds ``(v_l, v_r) = (v − ωL/2, v + ωL/2)`` (m/s)."""
-        vv, ww = np.asarray(v, dtype=np.float64), np.asarray(w, dtype=np.float64)
-        half = 0.5 * ww * self.wheel_base
-        return vv - half, vv + half
-
     def params(self) -> dict[str, Any]:
-        return {
-            "wheel_base": self.wheel_base,
-            "max_wheel_speed": self.max_wheel_speed,
-            "max_accel": self.max_accel,
-            "max_angular_accel": self.max_angular_accel,
-            "min_turn_radius": self.min_turn_radius,
-            "radius": self.radius,
-        }
+        """The parameters, for reports (JSON-ready)."""
+        return dataclasses.asdict(self)
 
     def _limits(self) -> tuple[float, float, float, float]:
         return (self.wheel_base, self.max_wheel_speed, self.max_accel, self.max_angular_accel)
