@@ -349,3 +349,46 @@ def test_cli_drive_end_to_end(tmp_path):
     assert (
         main(["drive", "--plan", str(tmp_path / "missing.json"), "--out", str(tmp_path / "m")]) == 1
     )
+
+
+def test_cli_drive_without_matplotlib_writes_the_data(tmp_path, monkeypatch, capsys):
+    import sys
+
+    from arnold_ccpp.cli import main
+
+    plan_dir = tmp_path / "plan"
+    plan_dir.mkdir()
+    (plan_dir / "path.csv").write_text("x,y\n1,1\n3,1\n3,3\n")
+    (plan_dir / "report.json").write_text(
+        json.dumps({"parameters": {"workplace": {"width": 4.0, "height": 4.0, "cell": 1.0}}})
+    )
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
+    out = tmp_path / "d"
+    assert main(["drive", "--plan", str(plan_dir / "report.json"), "--out", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} == {
+        "trajectory.csv", "driven.csv", "nav_path.json", "nav_path.yaml", "drive.json"
+    }  # fmt: skip
+    assert "matplotlib not installed" in capsys.readouterr().out
+
+
+def test_cli_drive_rejects_bad_plan_files(tmp_path):
+    from arnold_ccpp.cli import main
+
+    (tmp_path / "report.json").write_text("{not json")
+    assert (
+        main(["drive", "--plan", str(tmp_path / "report.json"), "--out", str(tmp_path / "o")]) == 2
+    )
+    (tmp_path / "report.json").write_text(json.dumps({"parameters": {}}))
+    (tmp_path / "path.csv").write_text("x,y\n1,1\n2,2\n")
+    assert (
+        main(["drive", "--plan", str(tmp_path / "report.json"), "--out", str(tmp_path / "o")]) == 2
+    )
+    (tmp_path / "report.json").write_text(
+        json.dumps({"parameters": {"workplace": {"width": 4.0, "height": 4.0, "cell": 1.0}}})
+    )
+    (tmp_path / "path.csv").write_text("x,y\n1,zz\n")
+    assert (
+        main(["drive", "--plan", str(tmp_path / "report.json"), "--out", str(tmp_path / "o")]) == 2
+    )
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())

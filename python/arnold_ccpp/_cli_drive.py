@@ -144,17 +144,22 @@ def run(args: argparse.Namespace) -> int:
         f"planned vs driven: {s['duration_s']:.0f} s, {s['turns']} turns, "
         f"max error {tk.max_error * 100:.1f} cm"
     )
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(12.0, 6.2))
-    left, right = fig.subplots(1, 2)
-    plot_drive.plot_drive(ws, plan, tk, reference=tr, ax=left, title=title)
-    x0, y0 = float(tk.samples[0, 1]), float(tk.samples[0, 2])
-    h = 0.5 * args.zoom
-    plot_drive.plot_drive(ws, plan, tk, reference=tr, ax=right, window=(x0 - h, x0 + h, y0 - h, y0 + h),
-                          title=f"close-up: {args.zoom:g} m around the start")  # fmt: skip
-    plot_drive.save(left, os.path.join(out, "drive.png"))
-    plot_drive.save(plot_drive.plot_speeds(tr, tk), os.path.join(out, "speeds.png"))
+    try:
+        from matplotlib.figure import Figure
+    except ImportError:
+        pictures = "(matplotlib not installed: no drive.png, speeds.png; pip install matplotlib)"
+    else:
+        fig = Figure(figsize=(12.0, 6.2))
+        left, right = fig.subplots(1, 2)
+        plot_drive.plot_drive(ws, plan, tk, reference=tr, ax=left, title=title)
+        x0, y0 = float(tk.samples[0, 1]), float(tk.samples[0, 2])
+        h = 0.5 * args.zoom
+        plot_drive.plot_drive(ws, plan, tk, reference=tr, ax=right,
+                              window=(x0 - h, x0 + h, y0 - h, y0 + h),
+                              title=f"close-up: {args.zoom:g} m around the start")  # fmt: skip
+        plot_drive.save(left, os.path.join(out, "drive.png"))
+        plot_drive.save(plot_drive.plot_speeds(tr, tk), os.path.join(out, "speeds.png"))
+        pictures = "drive.png, speeds.png"
     c = res.coverage
     print(
         "\n".join(
@@ -172,7 +177,7 @@ def run(args: argparse.Namespace) -> int:
                 f"{c['driven']['points']:.2%}, footprint {c['planned']['footprint']:.2%} / "
                 f"{c['driven']['footprint']:.2%}",
                 f"  wrote {out}/trajectory.csv, driven.csv, nav_path.json, nav_path.yaml, "
-                "drive.json, drive.png, speeds.png",
+                f"drive.json, {pictures}",
             ]
         )
     )
