@@ -251,6 +251,24 @@ def test_collision_check_keeps_rounding_off_obstacles():
     assert safe.spins == 1 and safe.parameters["collision_check"]
 
 
+def test_map_collisions_keep_rounding_off_obstacles():
+    if not hasattr(ac.Workplace, "from_array"):
+        pytest.skip("map workplaces are not available in this build")
+    # 4 x 4 m at 2 cm; an obstacle 6 cm square inside the plan's corner at (3, 0.5), 0.14 m from
+    # both legs: clear for a 0.1 m robot on the plan, not on a corner rounded 0.15 m inwards.
+    occ = np.zeros((200, 200), dtype=bool)
+    occ[32:35, 140:143] = True  # y in [0.64, 0.70], x in [2.80, 2.86]
+    ws = ac.Workplace.from_array(occ, 0.02, cell=0.5, robot_radius=0.1)
+    plan = np.array([(0.5, 0.5), (3.0, 0.5), (3.0, 3.0)])
+    assert len(ws.collisions(plan)) == 0
+    loose = dr.trajectory(plan, tolerance=0.3)
+    assert loose.rounded == 1 and len(ws.collisions(loose.path)) > 0
+    safe = dr.trajectory(plan, ws=ws, tolerance=0.3)
+    assert safe.collisions == 0 and len(ws.collisions(safe.path)) == 0 and safe.spins == 1
+    rep = dr.drive(plan, ws, tolerance=0.3)
+    assert rep.collisions == 0
+
+
 def test_drive_reports_coverage_beside_the_plan():
     ws = ac.Workplace(4.0, 4.0, 0.5)
     plan = np.array([(0.25, 0.25), (3.75, 0.25), (3.75, 1.0), (0.25, 1.0), (0.25, 1.75)])

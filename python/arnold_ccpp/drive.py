@@ -300,7 +300,8 @@ def _collision_rows(collides: Collides, path: np.ndarray) -> np.ndarray:
 
 def _collision_check(ws: Any, collides: Collides | None) -> Collides | None:
     """The check to keep the reference collision-free: ``collides`` if given, else the
-    workplace's own ``collisions(path)`` when it has one (maps do; rectangles have no obstacles)."""
+    workplace's own ``collisions(path)`` when it has one (map workplaces do, with their own robot
+    radius; rectangles have no obstacles)."""
     if collides is not None:
         if not callable(collides):
             raise TypeError(f"collides must be callable, got {type(collides).__name__}")
@@ -311,7 +312,8 @@ def _collision_check(ws: Any, collides: Collides | None) -> Collides | None:
 
     def via_ws(path: np.ndarray) -> Any:
         res = check(path)
-        for name in ("segments", "indices", "index", "rows"):
+        # A map's Collisions lists the colliding segments in ``segment``.
+        for name in ("segment", "segments"):
             if hasattr(res, name):
                 return getattr(res, name)
         return res
