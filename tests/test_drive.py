@@ -109,6 +109,13 @@ def test_rounded_corners_stay_within_the_tolerance():
         assert d.max() <= tol + 0.5 * BASE.max_wheel_speed * 0.01 + 1e-12
 
 
+def test_a_plan_that_doubles_back_is_driven_back():
+    tr = dr.trajectory([(0.0, 0.0), (1.0, 0.0), (0.0, 0.0), (1.0, 0.0)])
+    assert tr.spins == 2 and tr.length == pytest.approx(3.0, abs=1e-12)
+    assert tr.x.min() == 0.0 and not np.any(tr.v < 0)  # it turns round, never reverses
+    assert np.sum(np.diff(np.sign(np.diff(tr.x))) != 0) >= 2  # out, back, out
+
+
 def test_the_reference_is_smooth_when_rounded():
     tr = dr.trajectory([(0.0, 0.0), (2.0, 0.0), (2.0, 2.0)], tolerance=0.4)
     assert (tr.rounded, tr.spins) == (1, 0)
@@ -310,6 +317,7 @@ def test_chaotic_drive_with_tight_wheels_lags_and_departs():
         (lambda: dr.DiffDrive(wheel_base="x"), TypeError, "wheel_base"),
         (lambda: dr.trajectory([(0.0, 0.0)]), ac.ParameterError, "plan"),
         (lambda: dr.trajectory([(1.0, 1.0), (1.0, 1.0)]), ac.ParameterError, "plan"),
+        (lambda: dr.trajectory([(0.0, 0.0), (1e-300, 0.0)]), ac.ParameterError, "plan"),
         (lambda: dr.trajectory([(0, 0), (1, 0)], corners="x"), ac.ParameterError, "corners"),
         (lambda: dr.trajectory([(0, 0), (1, 0)], tolerance=-1), ac.ParameterError, "tolerance"),
         (lambda: dr.trajectory([(0, 0), (1, 0)], dt=0), ac.ParameterError, "dt"),

@@ -170,6 +170,15 @@ fn simplify(pts: &[[f64; 2]], tol: f64, pinned: &[bool]) -> Vec<usize> {
     for i in (CHUNK..n).step_by(CHUNK) {
         kept[i] = true;
     }
+    // Sharp corners (deflection over 90°) stay: Douglas–Peucker measures distances, not order,
+    // and would drop a reversal whose points lie on the kept chord (there and back again).
+    for i in 1..n - 1 {
+        let (a, b, c) = (pts[i - 1], pts[i], pts[i + 1]);
+        let dot = (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]);
+        if dot < 0.0 {
+            kept[i] = true;
+        }
+    }
     let anchors: Vec<usize> = (0..n).filter(|&i| kept[i]).collect();
     let mut stack: Vec<(usize, usize)> = anchors.windows(2).map(|w| (w[0], w[1])).collect();
     while let Some((lo, hi)) = stack.pop() {
@@ -213,6 +222,7 @@ pub fn build_reference(
 ) -> Result<Reference> {
     super::nonneg("tolerance", opts.tolerance)?;
     // Drop repeated points (a contraction with factor 0 collapses steps), remembering indices.
+    const MERGE: f64 = 1e-9;
     let mut idx: Vec<usize> = Vec::with_capacity(plan.len());
     for (i, p) in plan.iter().enumerate() {
         if !(p[0].is_finite() && p[1].is_finite()) {
@@ -223,7 +233,7 @@ pub fn build_reference(
             ));
         }
         match idx.last() {
-            Some(&j) if plan[j] == *p => {}
+            Some(&j) if (plan[j][0] - p[0]).hypot(plan[j][1] - p[1]) <= MERGE => {}
             _ => idx.push(i),
         }
     }
@@ -231,7 +241,7 @@ pub fn build_reference(
         return Err(Error::invalid(
             "plan",
             format!("{} distinct point(s)", idx.len()),
-            "at least two distinct points",
+            "at least two points more than 1e-9 m apart",
         ));
     }
     let pts: Vec<[f64; 2]> = idx.iter().map(|&i| plan[i]).collect();
@@ -484,6 +494,17 @@ mod tests {
         let l = Limits::default();
         let o = opts(Corners::Round, 0.1);
         assert!(build_reference(&[[1.0, 1.0], [1.0, 1.0]], &l, &o).is_err());
+        assert!(build_reference(&[[0.0, 0.0], [1e-300, 0.0]], &l, &o).is_err());
         assert!(build_reference(&[[1.0, f64::NAN], [1.0, 1.0]], &l, &o).is_err());
+    }
+
+    #[test]
+    fn reversals_survive_the_simplification() {
+        let plan = [[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [1.0, 0.0]];
+        let r = build_reference(&plan, &Limits::default(), &opts(Corners::Round, 0.1)).unwrap();
+        assert_eq!(r.vertices, vec![0, 1, 2, 3]);
+        assert_eq!(r.spins, 2);
+        assert!((r.length - 3.0).abs() < 1e-12);
+        assert!((r.total_turn - 2.0 * std::f64::consts::PI).abs() < 1e-12);
     }
 }

@@ -304,6 +304,13 @@ pub fn time_reference(
 ) -> Result<Timed> {
     check_step("ds", opts.ds)?;
     check_step("dt", opts.dt)?;
+    if reference.moves.is_empty() {
+        return Err(Error::invalid(
+            "reference",
+            "no moves",
+            "a reference with a drive or a turn",
+        ));
+    }
     let points: f64 = reference
         .moves
         .iter()
