@@ -245,6 +245,12 @@ def test_mirror_run_contraction_and_curve_are_immutable() -> None:
         with pytest.raises(ValueError):
             arr[0] = 0
     np.testing.assert_array_equal(curve["coverage"], curve.coverage)
+    m = ac.measure(WS, run.path)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.coverage = 0.0  # type: ignore[misc]
+    for arr in (m.curve_coverage, m.curve_length):
+        with pytest.raises(ValueError):
+            arr[0] = 0.0
 
 
 # --- one argument order, renamed parameters, deprecated aliases ---------------------------------

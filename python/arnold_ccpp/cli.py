@@ -198,18 +198,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .planner import plan_coverage
 
     robot, ws = _robot_and_ws(args)
-    # Every argument is checked before the search starts, so a typo costs no time.
+    # Every argument is checked before the search starts, so a typo costs no time: the horizons,
+    # threshold and threads by build_candidates (the core's rules), the planner's here.
     v.fraction("--target", args.target)
-    v.fraction("--threshold", args.threshold)
     v.integer("--max-sections", args.max_sections, minimum=1)
     v.integer("--max-iterations", args.max_iterations, minimum=1)
-    if args.threads is not None:
-        v.integer("--threads", args.threads, minimum=1)
-    hs = args.horizons
-    if not hs or hs[0] < 1 or any(b <= a for a, b in zip(hs, hs[1:], strict=False)):
-        raise v.ParameterError(
-            f"invalid --horizons = {hs}: expected strictly increasing integers >= 1"
-        )
     starts = start_grid(*args.grid)
     out = _prepare_out(args.out, args.force)
     t0 = time.perf_counter()

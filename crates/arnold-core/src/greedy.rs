@@ -9,181 +9,18 @@
 //! would lower the average. `q_{j*}` is the next end, so the path stays continuous. Cut points
 //! closer than `margin` to a wall are not allowed. Without cutting, `j* = n`.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
 use rayon::prelude::*;
 
 use crate::candidates::Candidate;
 use crate::contraction::axis_maps;
 use crate::dynamics::{Flow, Heading, Robot};
-use crate::error::{count, count_usize, Error, Result};
+use crate::nearest::k_nearest;
 use crate::workplace::{Bounds, Grid, Workplace};
 
-/// What a greedy section is scored by.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Scoring {
-    /// New cells per unit of path length.
-    Length,
-    /// New cells per iteration.
-    Iterations,
-    /// New cells per unit of `length + cost · iterations`: each iteration costs `cost` units of
-    /// length on top of its own length (`cost = 0` is `Length`; large `cost` tends to `Iterations`).
-    /// The default, with `cost = 0.05`.
-    Mixed(f64),
-}
-
-impl Scoring {
-    /// Parses `"length"`, `"iterations"` or `"mixed"` (with the iteration cost `cost`).
-    pub fn parse(s: &str, cost: f64) -> Result<Self> {
-        match s {
-            "length" => Ok(Scoring::Length),
-            "iterations" => Ok(Scoring::Iterations),
-            "mixed" => {
-                if cost.is_finite() && cost >= 0.0 {
-                    Ok(Scoring::Mixed(cost))
-                } else {
-                    Err(Error::invalid(
-                        "iteration_cost",
-                        cost,
-                        "a finite number >= 0",
-                    ))
-                }
-            }
-            _ => Err(Error::invalid(
-                "scoring",
-                format!("{s:?}"),
-                "one of \"length\", \"iterations\", \"mixed\"",
-            )),
-        }
-    }
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Scoring::Length => "length",
-            Scoring::Iterations => "iterations",
-            Scoring::Mixed(_) => "mixed",
-        }
-    }
-}
-
-/// Settings of the greedy selection.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GreedyOptions {
-    /// How many of the nearest unused candidates are evaluated per section.
-    pub k: usize,
-    /// The shortest section kept when cutting, in iterations (a candidate with fewer iterations
-    /// is kept whole).
-    pub min_section: usize,
-    pub scoring: Scoring,
-    /// Whether a section may be cut short.
-    pub cut: bool,
-    /// A cut point must lie at least this far (length units) from every wall. An end on a wall
-    /// would make the next contraction collapse that axis (`e == 0 < s` maps the whole trajectory
-    /// onto the wall, docs/conventions.md#contraction), and the planner could stall there. (This
-    /// plays the part of the nearest rule's `PlanOptions::avoid_walls` and `min_factor`, which the
-    /// greedy selection does not use.)
-    pub margin: f64,
-}
-
-/// Default of [`GreedyOptions::k`].
-pub const DEFAULT_K: usize = 400;
-/// Default of [`GreedyOptions::min_section`].
-pub const DEFAULT_MIN_SECTION: usize = 10;
-/// Default iteration cost of [`Scoring::Mixed`].
-pub const DEFAULT_ITERATION_COST: f64 = 0.05;
-/// Default of [`GreedyOptions::margin`].
-pub const DEFAULT_MARGIN: f64 = 0.5;
-
-impl Default for GreedyOptions {
-    fn default() -> Self {
-        GreedyOptions {
-            k: DEFAULT_K,
-            min_section: DEFAULT_MIN_SECTION,
-            scoring: Scoring::Mixed(DEFAULT_ITERATION_COST),
-            cut: true,
-            margin: DEFAULT_MARGIN,
-        }
-    }
-}
-
-impl GreedyOptions {
-    /// Validated options from an outside caller (signed counts, so negatives get a clear message).
-    /// `k` may exceed the number of candidates: every unused candidate is then evaluated.
-    pub fn new(
-        k: i64,
-        min_section: i64,
-        scoring: &str,
-        iteration_cost: f64,
-        cut: bool,
-        margin: f64,
-    ) -> Result<Self> {
-        let o = GreedyOptions {
-            k: count("k", k, 1)?,
-            min_section: count("min_section", min_section, 1)?,
-            scoring: Scoring::parse(scoring, iteration_cost)?,
-            cut,
-            margin,
-        };
-        o.validate()?;
-        Ok(o)
-    }
-
-    pub fn validate(&self) -> Result<()> {
-        count_usize("k", self.k, 1)?;
-        count_usize("min_section", self.min_section, 1)?;
-        if !(self.margin.is_finite() && self.margin >= 0.0) {
-            return Err(Error::invalid(
-                "margin",
-                self.margin,
-                "a finite number >= 0",
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// How the planner picks the next candidate.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Selection {
-    /// The paper's rule: the unused candidate whose mapped start is nearest the end, appended whole.
-    Nearest,
-    /// Coverage-aware: see the module documentation.
-    Greedy(GreedyOptions),
-}
-
-impl Selection {
-    /// Parses `"nearest"` or `"greedy"` (with `greedy`), validated.
-    pub fn parse(name: &str, greedy: GreedyOptions) -> Result<Self> {
-        let s = match name {
-            "nearest" => Selection::Nearest,
-            "greedy" => Selection::Greedy(greedy),
-            _ => {
-                return Err(Error::invalid(
-                    "selection",
-                    format!("{name:?}"),
-                    "one of \"nearest\", \"greedy\"",
-                ))
-            }
-        };
-        s.validate()?;
-        Ok(s)
-    }
-
-    pub fn validate(&self) -> Result<()> {
-        match self {
-            Selection::Nearest => Ok(()),
-            Selection::Greedy(g) => g.validate(),
-        }
-    }
-
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Selection::Nearest => "nearest",
-            Selection::Greedy(_) => "greedy",
-        }
-    }
-}
+pub use crate::selection::{
+    GreedyOptions, Scoring, Selection, DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MARGIN,
+    DEFAULT_MIN_SECTION,
+};
 
 /// One robot per heading variable, all otherwise equal to a base robot: the planner regenerates
 /// each record with the heading that scored it.
@@ -214,61 +51,6 @@ impl<F: Flow> Robots<F> {
 #[derive(Debug, Default)]
 pub struct Scratch {
     near: Vec<usize>,
-}
-
-/// A candidate in the `k`-nearest heap: ordered by distance, then higher coverage, then index
-/// (the planner's tie rule), so the heap's top is the worst kept.
-#[derive(Debug, Clone, Copy)]
-struct Near {
-    d: f64,
-    coverage: f64,
-    index: usize,
-}
-
-impl Ord for Near {
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.d
-            .total_cmp(&o.d)
-            .then(o.coverage.total_cmp(&self.coverage))
-            .then(self.index.cmp(&o.index))
-    }
-}
-impl PartialOrd for Near {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl PartialEq for Near {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl Eq for Near {}
-
-/// Indices of the `k` unused candidates whose mapped start is nearest `e`, nearest first (ties:
-/// higher coverage, then lower index), into `out`.
-pub fn k_nearest(cands: &[Candidate], used: &[bool], e: [f64; 2], k: usize, out: &mut Vec<usize>) {
-    // `k` is the caller's (validated >= 1, not bounded): never reserve more than there is.
-    let mut heap: BinaryHeap<Near> = BinaryHeap::with_capacity(k.min(cands.len()) + 1);
-    for (index, c) in cands.iter().enumerate() {
-        if used[index] {
-            continue;
-        }
-        let d = (c.mapped_start[0] - e[0]).powi(2) + (c.mapped_start[1] - e[1]).powi(2);
-        let item = Near {
-            d,
-            coverage: c.coverage,
-            index,
-        };
-        if heap.len() < k {
-            heap.push(item);
-        } else if item < *heap.peek().expect("k >= 1") {
-            heap.pop();
-            heap.push(item);
-        }
-    }
-    out.clear();
-    out.extend(heap.into_sorted_vec().into_iter().map(|x| x.index));
 }
 
 /// The evaluation of one candidate contracted onto the current end.
@@ -508,6 +290,7 @@ mod tests {
     use super::*;
     use crate::candidates::{build_candidates, Search};
     use crate::control::Control;
+    use crate::error::{Error, Result};
     use crate::planner::{plan, plan_with, PlanOptions};
 
     fn line() -> Vec<[f64; 2]> {
@@ -619,56 +402,6 @@ mod tests {
         );
         grid.visit_index(0);
         assert!(distance_to_free(&ws, &grid).iter().all(|&d| d == u32::MAX));
-    }
-
-    #[test]
-    fn k_nearest_orders_by_distance_then_coverage_then_index() {
-        let c = |x: f64, coverage: f64| Candidate {
-            start: [0.0, 0.0],
-            n: 1,
-            mapped_start: [x, 0.0],
-            mapped_end: [0.0, 0.0],
-            coverage,
-        };
-        let cands = [
-            c(3.0, 0.5),
-            c(1.0, 0.4),
-            c(1.0, 0.6),
-            c(2.0, 0.5),
-            c(1.0, 0.6),
-        ];
-        let mut out = Vec::new();
-        k_nearest(&cands, &[false; 5], [0.0, 0.0], 4, &mut out);
-        assert_eq!(out, vec![2, 4, 1, 3]);
-        let used = [false, false, true, false, false];
-        k_nearest(&cands, &used, [0.0, 0.0], 10, &mut out);
-        assert_eq!(out, vec![4, 1, 3, 0]);
-    }
-
-    #[test]
-    fn options_are_validated() {
-        assert!(Scoring::parse("mixed", -1.0).is_err());
-        assert!(Scoring::parse("area", 0.0).is_err());
-        assert_eq!(Scoring::parse("mixed", 0.5).unwrap(), Scoring::Mixed(0.5));
-        let bad = [
-            GreedyOptions {
-                k: 0,
-                ..GreedyOptions::default()
-            },
-            GreedyOptions {
-                min_section: 0,
-                ..GreedyOptions::default()
-            },
-            GreedyOptions {
-                margin: f64::NAN,
-                ..GreedyOptions::default()
-            },
-        ];
-        for o in bad {
-            assert!(Selection::parse("greedy", o).is_err());
-            assert!(Selection::parse("nearest", o).is_ok());
-        }
-        assert!(Selection::parse("best", GreedyOptions::default()).is_err());
     }
 
     /// A small mixed-heading candidate set on the paper's workplace.

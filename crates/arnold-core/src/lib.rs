@@ -4,11 +4,15 @@
 //!
 //! One module per concept of the paper:
 //! - [`dynamics`]: Eqs. 1–6, the Arnold flow and the robot;
+//! - [`simulate`]: the robot's trajectories in its mode (exact or fast);
 //! - [`integrate`]: Eq. 7, Heun (the paper's RK2), RK4, Euler;
 //! - [`workplace`]: Eqs. 10–12 and the Map, grid coverage;
 //! - [`contraction`]: Eqs. 13–20;
-//! - [`candidates`]: Algorithm 1;
-//! - [`planner`]: section 6;
+//! - [`records`]: the records of Algorithm 1, their search parameters and scoring;
+//! - [`candidates`]: Algorithm 1 (the exact search, or the fast one of [`fast`]);
+//! - [`planner`]: section 6, the section loop;
+//! - [`selection`]: how the planner picks the next candidate (nearest or greedy) and its options;
+//! - [`nearest`]: nearness, the distance and tie rule both selections share, and the paper's rule;
 //! - [`greedy`]: coverage-aware selection of the next candidate (beyond the paper);
 //! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
 //! - [`lyapunov`]: the exponents of §2;
@@ -26,7 +30,11 @@ pub mod greedy;
 pub mod integrate;
 pub mod lyapunov;
 pub mod mirror;
+pub mod nearest;
 pub mod planner;
+pub mod records;
+pub mod selection;
+pub mod simulate;
 pub mod workplace;
 
 pub use candidates::{build_candidates, Candidate, Search};
@@ -35,9 +43,9 @@ pub use control::Control;
 pub use dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
 pub use error::{Error, Result};
 pub use footprint::Method;
-pub use greedy::{GreedyOptions, Scoring, Selection};
 pub use integrate::{Integrator, Mode, Rhs};
 pub use lyapunov::{lyapunov_exponents, LyapunovOptions};
 pub use mirror::{mirror_mapping, MirrorMode, MirrorRun};
 pub use planner::{plan, plan_with, Plan, PlanOptions, Section, StopReason};
+pub use selection::{GreedyOptions, Scoring, Selection};
 pub use workplace::{Bounds, Grid, Workplace};

@@ -10,7 +10,9 @@ use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::{
     count, count_usize, unit_interval, within_limit, Error, Result, DEFAULT_MAX_POINTS,
 };
-use crate::greedy::{self, Selection};
+use crate::greedy;
+use crate::nearest::nearest;
+use crate::selection::Selection;
 use crate::workplace::{Grid, Workplace};
 
 /// Why a plan stopped.
@@ -167,60 +169,6 @@ pub fn path_length(path: &[[f64; 2]]) -> f64 {
     path.windows(2)
         .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
         .sum()
-}
-
-/// Whether `p` lies on a wall of Ω.
-fn on_wall(ws: &Workplace, p: [f64; 2]) -> bool {
-    p[0] <= 0.0 || p[0] >= ws.width() || p[1] <= 0.0 || p[1] >= ws.height()
-}
-
-/// Index of the unused candidate whose mapped start is nearest `e` (ties: higher coverage, then
-/// lower index), in the best tier that has one: tier 0, contraction factors both >= `min_factor`
-/// and the contracted end off the walls; tier 1, the contracted end off the walls; tier 2, any.
-///
-/// Why the end must stay off the walls: most mapped trajectories end on a wall (the robot drifts,
-/// so the end is an extreme of the min–max), and a path that ends on a wall can only be extended by
-/// collapsing that axis onto the wall (factor 0, docs/conventions.md#contraction), so the literal
-/// nearest rule stalls.
-fn nearest(
-    ws: &Workplace,
-    cands: &[Candidate],
-    used: &[bool],
-    e: [f64; 2],
-    min_factor: f64,
-    avoid_walls: bool,
-) -> Option<usize> {
-    let (w, h) = (ws.width(), ws.height());
-    let mut best: Option<(u8, f64, f64, usize)> = None;
-    for (i, c) in cands.iter().enumerate() {
-        if used[i] {
-            continue;
-        }
-        let d = (c.mapped_start[0] - e[0]).powi(2) + (c.mapped_start[1] - e[1]).powi(2);
-        let maps = axis_maps(ws, c.mapped_start, e);
-        let end = [
-            maps[0].apply(c.mapped_end[0], w),
-            maps[1].apply(c.mapped_end[1], h),
-        ];
-        let tier = match (
-            avoid_walls && on_wall(ws, end),
-            maps[0].factor >= min_factor && maps[1].factor >= min_factor,
-        ) {
-            (false, true) => 0,
-            (false, false) => 1,
-            (true, _) => 2,
-        };
-        let better = match best {
-            None => true,
-            Some((bt, bd, bc, _)) => {
-                tier < bt || (tier == bt && (d < bd || (d == bd && c.coverage > bc)))
-            }
-        };
-        if better {
-            best = Some((tier, d, c.coverage, i));
-        }
-    }
-    best.map(|b| b.3)
 }
 
 /// Plans a continuous path from `start` with the nearest-candidate rule. Each chosen candidate's

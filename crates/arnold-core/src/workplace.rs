@@ -113,14 +113,25 @@ impl Workplace {
     }
 
     /// Coverage rate by points (Eq. 11): the fraction of cells holding at least one point.
-    /// Points outside Ω are ignored. Other methods: [`Workplace::coverage_by`].
+    /// Points outside Ω are ignored. Other methods: `Workplace::coverage_by` (`crate::footprint`).
     pub fn coverage(&self, path: &[[f64; 2]]) -> f64 {
-        self.coverage_by(path, crate::footprint::Method::Points)
+        let mut grid = Grid::new(self);
+        for &p in path {
+            grid.visit(self, p);
+        }
+        grid.rate()
     }
 
     /// Coverage after each point, computed incrementally: `curve[i]` is the coverage of `path[..=i]`.
+    /// (Coverage by segments or a footprint builds on this module: see `crate::footprint`.)
     pub fn coverage_curve(&self, path: &[[f64; 2]]) -> Vec<f64> {
-        self.coverage_curve_by(path, crate::footprint::Method::Points)
+        let mut grid = Grid::new(self);
+        path.iter()
+            .map(|&p| {
+                grid.visit(self, p);
+                grid.rate()
+            })
+            .collect()
     }
 
     /// Visits per cell, row-major `(ny, nx)`.

@@ -293,7 +293,10 @@ fn parameter_validation() {
     assert_eq!(Arnold::new(1.0, 0.5, 0.5).unwrap(), Arnold::default());
     assert!(matches!(
         ArnoldState::explicit([0.0, 0.0, f64::INFINITY]),
-        Err(Error::InvalidParameter { name: "z0", .. })
+        Err(Error::InvalidParameter {
+            name: "arnold_state[2]",
+            ..
+        })
     ));
 
     for (s, m) in [

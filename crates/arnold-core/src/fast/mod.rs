@@ -61,36 +61,40 @@ use dispatch::{dispatch, Job};
 use kernel::{mono, Params};
 use simd::Simd;
 
-use crate::dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
+use crate::dynamics::{Arnold, Flow, Robot};
 use crate::error::{Error, Result};
-use crate::integrate::Integrator;
+use crate::integrate::Mode;
 
 /// Trajectories per block of the fused search (two AVX-512 vectors, four AVX2 vectors).
 pub const LANES: usize = 16;
 
-const _: () = assert!(LANES == crate::candidates::BLOCK && LANES.is_multiple_of(8));
+const _: () = assert!(LANES == crate::records::BLOCK && LANES.is_multiple_of(8));
 
-/// The fast-mode Arnold robot: everything of a [`Robot<Arnold>`] but its mode.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Kernel {
-    pub flow: Arnold,
-    pub heading: Heading,
-    pub speed: f64,
-    pub step: f64,
-    pub integrator: Integrator,
-    pub arnold_state: ArnoldState,
+/// The fast-mode Arnold robot: a [`Robot<Arnold>`] (its fields are the robot's, through
+/// `Deref`) whose steps are the fast kernel's, whatever its `mode` field says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kernel(Robot<Arnold>);
+
+impl std::ops::Deref for Kernel {
+    type Target = Robot<Arnold>;
+    fn deref(&self) -> &Robot<Arnold> {
+        &self.0
+    }
 }
 
 impl Kernel {
     /// The fast kernel of `robot` if its flow is the Arnold flow (whatever its mode).
     pub fn of<F: Flow>(robot: &Robot<F>) -> Option<Kernel> {
-        robot.flow.as_arnold().map(|flow| Kernel {
-            flow: *flow,
-            heading: robot.heading,
-            speed: robot.speed,
-            step: robot.step,
-            integrator: robot.integrator,
-            arnold_state: robot.arnold_state,
+        robot.flow.as_arnold().map(|flow| {
+            Kernel(Robot {
+                flow: *flow,
+                heading: robot.heading,
+                speed: robot.speed,
+                step: robot.step,
+                integrator: robot.integrator,
+                arnold_state: robot.arnold_state,
+                mode: Mode::Fast,
+            })
         })
     }
 
@@ -102,12 +106,6 @@ impl Kernel {
             speed: self.speed,
             step: self.step,
         }
-    }
-
-    /// `(x0, y0, z0, xr0, yr0)` for a robot starting at `start`.
-    pub fn initial_state(&self, start: [f64; 2]) -> [f64; 5] {
-        let [x0, y0, z0] = self.arnold_state.initial(start);
-        [x0, y0, z0, start[0], start[1]]
     }
 
     /// One fast step of `u`, on the active path.

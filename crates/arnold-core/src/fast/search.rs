@@ -34,9 +34,9 @@ use super::dispatch::{active_path, dispatch, Job, Path};
 use super::kernel::{integrate_block, mono, Params};
 use super::simd::{CellGrid, CellParams, CellParams32, Simd, GRID_BYTES};
 use super::{Kernel, LANES};
-use crate::candidates::{for_blocks, score, Candidate, Search};
 use crate::control::Control;
 use crate::error::Result;
+use crate::records::{for_blocks, score, Candidate, Search};
 use crate::workplace::{Bounds, Grid, Workplace};
 
 /// Largest grid (cells) binned by the fused SIMD code.

@@ -3,7 +3,7 @@
 use super::dispatch::{dispatch, parse_env, supported_paths, Job, Path};
 use super::search::{score_lane_for_tests, SMALL_GRID};
 use super::simd::Simd;
-use crate::candidates::{score, Candidate, Search};
+use crate::records::{score, Candidate, Search};
 use crate::workplace::{Grid, Workplace};
 
 /// A small deterministic generator (xorshift64*), uniform in [0, 1).
