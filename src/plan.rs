@@ -2,7 +2,7 @@
 //! validated records, the planner's options, and the plan it returns.
 
 use arnold_core as core;
-use core::candidates::{validate_records, Search};
+use core::candidates::{validate_records, Search, DEFAULT_MAX_RECORDS, MAX_HORIZON};
 use core::greedy::{DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MARGIN, DEFAULT_MIN_SECTION};
 use core::planner::{
     DEFAULT_MAX_ITERATIONS, DEFAULT_MAX_SECTIONS, DEFAULT_MIN_FACTOR, DEFAULT_TARGET,
@@ -81,6 +81,11 @@ impl PyCandidates {
             .map_err(|_| PyTypeError::new_err("coverage must be C-contiguous"))?;
         let build = || -> core::Result<PyCandidates> {
             let k = s.len();
+            core::error::within_limit(
+                "records (rows of starts)",
+                k as u128,
+                DEFAULT_MAX_RECORDS as u128,
+            )?;
             same_length("horizons", hs.len(), k)?;
             same_length("mapped_starts", ms.len(), k)?;
             same_length("mapped_ends", me.len(), k)?;
@@ -115,6 +120,28 @@ impl PyCandidates {
 
     fn __len__(&self) -> usize {
         self.records.len()
+    }
+
+    /// The longest horizon a record may have.
+    #[classattr]
+    const MAX_HORIZON: usize = MAX_HORIZON;
+
+    /// The most records a set holds unless `max_records` is raised.
+    #[classattr]
+    const DEFAULT_MAX_RECORDS: u64 = DEFAULT_MAX_RECORDS;
+
+    /// The paper's horizons, 800 to 1900 step 100.
+    #[classattr]
+    #[pyo3(name = "PAPER_HORIZONS")]
+    fn paper_horizons() -> Vec<usize> {
+        Search::paper().horizons
+    }
+
+    /// The paper's threshold on the first horizon's coverage, 0.40.
+    #[classattr]
+    #[pyo3(name = "PAPER_THRESHOLD")]
+    fn paper_threshold() -> f64 {
+        Search::paper().threshold
     }
 
     /// Raw starts, float64 `(k, 2)` (a read-only copy).

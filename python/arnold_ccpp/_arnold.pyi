@@ -1,7 +1,7 @@
 """Type stubs of the private native module (checked with ``python -m mypy.stubtest``)."""
 
 from collections.abc import Callable
-from typing import Any, final
+from typing import Any, ClassVar, final
 
 import numpy as np
 import numpy.typing as npt
@@ -70,6 +70,10 @@ class CandidateSet:
         headings: str,
     ) -> CandidateSet: ...
     def __len__(self) -> int: ...
+    MAX_HORIZON: ClassVar[int]
+    DEFAULT_MAX_RECORDS: ClassVar[int]
+    PAPER_HORIZONS: ClassVar[list[int]]
+    PAPER_THRESHOLD: ClassVar[float]
     @property
     def starts(self) -> _F64: ...
     @property

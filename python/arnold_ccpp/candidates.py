@@ -14,10 +14,10 @@ from . import _validate as v
 from .robot import ChaoticRobot, Heading
 from .workplace import Workplace
 
-#: The paper's horizons: 800 to 1900 step 100.
-PAPER_HORIZONS = tuple(range(800, 2000, 100))
-#: The paper's threshold on the first horizon's coverage.
-PAPER_THRESHOLD = 0.40
+#: The paper's horizons: 800 to 1900 step 100 (as the core defines them).
+PAPER_HORIZONS: tuple[int, ...] = tuple(_arnold.CandidateSet.PAPER_HORIZONS)
+#: The paper's threshold on the first horizon's coverage, 0.40 (as the core defines it).
+PAPER_THRESHOLD: float = _arnold.CandidateSet.PAPER_THRESHOLD
 #: Horizons of :func:`greedy_candidates`: 100 to 800 step 100. Short horizons are Mapped with a
 #: larger stretch, so they cover more cells per iteration; the greedy planner cuts sections anyway.
 GREEDY_HORIZONS = tuple(range(100, 900, 100))
@@ -26,8 +26,8 @@ GREEDY_HEADINGS = ("z", "x")
 #: Most raw starts one search takes unless ``max_starts`` is raised.
 DEFAULT_MAX_STARTS = 10_000_000
 #: Most (start, horizon) records one search may return unless ``max_records`` is raised
-#: (56 bytes each: 20 M records are 1.1 GB).
-DEFAULT_MAX_RECORDS = 20_000_000
+#: (56 bytes each: 20 M records are 1.1 GB), as the core defines it; a hand-made set is held to it.
+DEFAULT_MAX_RECORDS: int = _arnold.CandidateSet.DEFAULT_MAX_RECORDS
 
 Progress = Callable[[int, int], object]
 

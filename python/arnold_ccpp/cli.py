@@ -95,9 +95,12 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
                    metavar=("LO", "HI", "STEP"),
                    help="raw start grid on both axes (default 0 10 0.1: the paper's)")  # fmt: skip
-    c.add_argument("--horizons", type=_horizons, default=list(range(800, 2000, 100)),
+    from .candidates import PAPER_HORIZONS, PAPER_THRESHOLD
+
+    c.add_argument("--horizons", type=_horizons, default=list(PAPER_HORIZONS),
                    help="LO:HI:STEP or a list (default 800:1900:100)")  # fmt: skip
-    c.add_argument("--threshold", type=float, default=0.40, help="default 0.40")
+    c.add_argument("--threshold", type=float, default=PAPER_THRESHOLD,
+                   help=f"default {PAPER_THRESHOLD:.2f}")  # fmt: skip
     c.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
     c.add_argument("--max-sections", type=int, default=1000)
     c.add_argument("--max-iterations", type=int, default=1_000_000)

@@ -38,8 +38,8 @@ from .candidates import (
 )
 from .metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics, generator_lyapunov, measure
 from .mirror import mirror_mapping
+from .planner import GREEDY_DEFAULTS, plan_coverage
 from .planner import greedy_options as check_greedy_options
-from .planner import plan_coverage
 from .robot import ChaoticRobot
 from .workplace import Workplace
 
@@ -462,15 +462,19 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
                    metavar=("LO", "HI", "STEP"), help="raw starts of the greedy set (default 0 10 0.1)")  # fmt: skip
     g.add_argument("--greedy-headings", default=",".join(GREEDY_HEADINGS),
                    help="headings of the greedy set (default z,x)")  # fmt: skip
-    g.add_argument("--k", type=int, default=400, help="greedy: candidates evaluated (default 400)")
-    g.add_argument("--min-section", type=int, default=10,
-                   help="greedy: shortest cut section in iterations (default 10)")  # fmt: skip
-    g.add_argument("--scoring", default="mixed", help="greedy: length, iterations or mixed")
-    g.add_argument("--iteration-cost", type=float, default=0.05,
-                   help="greedy, mixed scoring: length charged per iteration (default 0.05)")  # fmt: skip
+    d = GREEDY_DEFAULTS
+    g.add_argument("--k", type=int, default=d["k"],
+                   help=f"greedy: candidates evaluated (default {d['k']})")  # fmt: skip
+    g.add_argument("--min-section", type=int, default=d["min_section"],
+                   help=f"greedy: shortest cut section in iterations (default {d['min_section']})")  # fmt: skip
+    g.add_argument("--scoring", default=d["scoring"],
+                   help=f"greedy: length, iterations or mixed (default {d['scoring']})")  # fmt: skip
+    g.add_argument("--iteration-cost", type=float, default=d["iteration_cost"],
+                   help="greedy, mixed scoring: length charged per iteration "
+                        f"(default {d['iteration_cost']:g})")  # fmt: skip
     g.add_argument("--no-cut", action="store_true", help="greedy: append whole candidates")
-    g.add_argument("--margin", type=float, default=0.5,
-                   help="greedy: least distance of a cut point from the walls (default 0.5)")  # fmt: skip
+    g.add_argument("--margin", type=float, default=d["margin"],
+                   help=f"greedy: least distance of a cut point from the walls (default {d['margin']:g})")  # fmt: skip
     g.add_argument("--max-iterations", type=int, default=20_000,
                    help="cap of the candidate planners (default 20000)")  # fmt: skip
     g.add_argument("--baseline-iterations", type=int, default=DEFAULT_MAX_ITERATIONS,

@@ -166,6 +166,11 @@ def _greedy_dict(g: _arnold.GreedyOptions) -> dict[str, Any]:
     return {name: getattr(g, name) for name in _GREEDY_NAMES}
 
 
+#: The greedy selection's defaults (``k``, ``min_section``, ``scoring``, ``iteration_cost``,
+#: ``cut``, ``margin``), as the core defines them.
+GREEDY_DEFAULTS: Mapping[str, Any] = v.deep_freeze(_greedy_dict(_GREEDY))
+
+
 def plan_coverage(
     ws: Workplace,
     robot: ChaoticRobot,

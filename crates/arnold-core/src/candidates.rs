@@ -10,7 +10,8 @@ use crate::records::{for_blocks, score};
 use crate::workplace::{Grid, Workplace};
 
 pub use crate::records::{
-    validate_records, with_threads, Candidate, Search, BLOCK, MAX_HORIZON, MAX_SEARCH_STEPS,
+    validate_records, with_threads, Candidate, Search, BLOCK, DEFAULT_MAX_RECORDS, MAX_HORIZON,
+    MAX_SEARCH_STEPS,
 };
 
 /// Algorithm 1: records, in the order of `starts` then of the horizons, every (start, horizon) of

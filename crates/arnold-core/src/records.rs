@@ -15,6 +15,10 @@ pub const BLOCK: usize = 16;
 /// The largest number of integration steps one search may do by default.
 pub const MAX_SEARCH_STEPS: u128 = 20_000_000_000;
 
+/// The most records one candidate set may hold unless the caller raises the limit (56 bytes each:
+/// 20 M records are 1.1 GB).
+pub const DEFAULT_MAX_RECORDS: u64 = 20_000_000;
+
 /// The longest horizon a search or a candidate record may have.
 pub const MAX_HORIZON: usize = 100_000_000;
 
