@@ -134,7 +134,7 @@ def test_plan_agrees_with_the_api(study):
         )  # fmt: skip
         cells = _row(text, "start", d["label"], d["rule"])
         assert cells[4:8] == [str(len(plan.sections)), str(plan.iterations),
-                              reproduce._fmt_n(plan.reached_at), _pct(plan.coverage)]  # fmt: skip
+                              reproduce._text.fmt_n(plan.reached_at), _pct(plan.coverage)]  # fmt: skip
     assert res["plan"]["fixed_40"].startswith("EmptyCandidatesError")
 
 

@@ -1,0 +1,91 @@
+"""The ``arnold-ccpp compare`` subcommand: its arguments and its run."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Callable
+from typing import Any
+
+from ..baselines import DEFAULT_MAX_ITERATIONS
+from ..candidates import GREEDY_HEADINGS
+from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING
+from ..planner import greedy_options as check_greedy_options
+from ..robot import ChaoticRobot
+from ..workplace import Workplace
+from .report import to_markdown, write
+from .runner import compare
+
+
+def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) -> None:
+    """The ``compare`` subcommand's arguments."""
+    p = sub.add_parser("compare", help="every planner on one mission, under the same metrics")
+    add_common(p)
+    for action in p._actions:  # the shared --out help names the plan command's files
+        if action.dest == "out":
+            action.help = "folder for compare.md, compare.csv, report.json, coverage.png, paths.png"
+    g = p.add_argument_group("comparison")
+    g.add_argument("--target", type=float, default=0.90, help="coverage to reach (default 0.90)")
+    g.add_argument("--random-starts", type=int, default=20,
+                   help="random starts for the medians (default 20)")  # fmt: skip
+    g.add_argument("--seed", type=int, default=2019, help="seed of the random starts and walk")
+    g.add_argument("--spacing", type=float, default=DEFAULT_SPACING,
+                   help=f"path length between samples (default {DEFAULT_SPACING:g})")  # fmt: skip
+    g.add_argument("--horizon", type=float, default=DEFAULT_HORIZON,
+                   help=f"adversary look-ahead Δ in path length (default {DEFAULT_HORIZON:g})")  # fmt: skip
+    g.add_argument("--nearest-grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
+                   metavar=("LO", "HI", "STEP"), help="raw starts of the paper's set (default 0 10 0.1)")  # fmt: skip
+    g.add_argument("--greedy-grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
+                   metavar=("LO", "HI", "STEP"), help="raw starts of the greedy set (default 0 10 0.1)")  # fmt: skip
+    g.add_argument("--greedy-headings", default=",".join(GREEDY_HEADINGS),
+                   help="headings of the greedy set (default z,x)")  # fmt: skip
+    g.add_argument("--k", type=int, default=400, help="greedy: candidates evaluated (default 400)")
+    g.add_argument("--min-section", type=int, default=10,
+                   help="greedy: shortest cut section in iterations (default 10)")  # fmt: skip
+    g.add_argument("--scoring", default="mixed", help="greedy: length, iterations or mixed")
+    g.add_argument("--iteration-cost", type=float, default=0.05,
+                   help="greedy, mixed scoring: length charged per iteration (default 0.05)")  # fmt: skip
+    g.add_argument("--no-cut", action="store_true", help="greedy: append whole candidates")
+    g.add_argument("--margin", type=float, default=0.5,
+                   help="greedy: least distance of a cut point from the walls (default 0.5)")  # fmt: skip
+    g.add_argument("--max-iterations", type=int, default=20_000,
+                   help="cap of the candidate planners (default 20000)")  # fmt: skip
+    g.add_argument("--baseline-iterations", type=int, default=DEFAULT_MAX_ITERATIONS,
+                   help=f"cap of the baselines (default {DEFAULT_MAX_ITERATIONS})")  # fmt: skip
+    g.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
+
+
+def run_cli(
+    args: argparse.Namespace,
+    robot: ChaoticRobot,
+    ws: Workplace,
+    prepare_out: Callable[[], str | None],
+) -> int:
+    """Runs ``compare`` for the CLI (``prepare_out`` makes the output folder once the arguments
+    are checked); prints the Markdown report."""
+
+    def say(msg: str) -> None:
+        if not args.quiet:
+            print(f"compare: {msg}", file=sys.stderr, flush=True)
+
+    greedy = check_greedy_options(
+        {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
+         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin}
+    )  # fmt: skip
+    out = prepare_out()
+    c = compare(
+        ws, robot, tuple(args.start), args.target, n_random=args.random_starts, seed=args.seed,
+        spacing=args.spacing, horizon=args.horizon, nearest_grid=tuple(args.nearest_grid),
+        greedy_grid=tuple(args.greedy_grid),
+        greedy_headings=tuple(h.strip() for h in args.greedy_headings.split(",")),
+        greedy_options=greedy,
+        max_iterations=args.max_iterations, baseline_iterations=args.baseline_iterations,
+        threads=args.threads, progress=say,
+    )  # fmt: skip
+    text = to_markdown(c)
+    if out:
+        files = write(c, ws, out)
+        text += f"\nwrote {', '.join(os.path.join(out, f) for f in files)}\n"
+    print(text)
+    return 0
