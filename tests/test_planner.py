@@ -141,14 +141,14 @@ def test_the_literal_nearest_rule_stalls_on_a_wall(paper_candidates):
     assert p.status == "not reached"
     # Once an end lies on x = W, a candidate whose mapped start has x < W contracts with factor
     # (W - W) / (W - sx) = 0: the whole section lands on x = W and ends there again, for good.
-    on_wall = [i for i, s in enumerate(p.sections) if s.target[0] == 20.0]
+    on_wall = [i for i, s in enumerate(p.sections) if s.onto[0] == 20.0]
     assert on_wall, "the literal rule should reach the wall"
     k = on_wall[0]
     later = p.sections[k:]
     assert len(later) > 1
     assert all(s.mapped_start[0] < 20.0 for s in later)
-    assert all(s.target[0] == 20.0 and s.factors[0] == 0.0 for s in later)
+    assert all(s.onto[0] == 20.0 and s.factors[0] == 0.0 for s in later)
     assert (p.path[later[0].first_index :, 0] == 20.0).all()
     # So the rest of the plan can only add cells of the last column (20 of the 400).
-    before = p.sections[k - 1].coverage if k else ws.coverage(p.path[:1])
+    before = p.sections[k - 1].coverage_after if k else ws.coverage(p.path[:1])
     assert p.coverage - before <= 20 / 400

@@ -80,7 +80,7 @@ def plan_summary(ws: Workplace, p: Plan) -> dict[str, Any]:
         "iterations": p.iterations,
         "reached_at": p.reached_at,
         "coverage": p.coverage,
-        "path_length": p.length,
+        "path_length": p.path_length,
         "sections_with_zero_factor": len(zero),
         "first_zero_factor_section": zero[0] + 1 if zero else None,
         "end": [float(v) for v in p.path[-1]],

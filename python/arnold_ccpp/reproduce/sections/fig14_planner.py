@@ -25,7 +25,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     for step in cfg.extra_plan_grids:
         progress = st.progress_for(f"candidates, start, grid {step:g}")
         grid = start_grid(0.0, 10.0, step)
-        c = build_candidates(st.robots["start"], ws, grid, cfg.horizons, progress=progress)
+        c = build_candidates(ws, st.robots["start"], grid, cfg.horizons, progress=progress)
         sets.append((f"grid {step:g}", c))
     runs: list[tuple[Seeding, str, str, CandidateSet]] = [
         ("start", label, rule, c) for label, c in sets for rule in PLAN_RULES
@@ -37,7 +37,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     except EmptyCandidatesError as exc:
         out["fixed_40"] = f"EmptyCandidatesError: {exc}"
     grid = start_grid(0.0, 10.0, cfg.grid_step)
-    zero = build_candidates(st.robots["fixed"], ws, grid, cfg.horizons, 0.0)
+    zero = build_candidates(ws, st.robots["fixed"], grid, cfg.horizons, 0.0)
     runs.append(("fixed", f"grid {cfg.grid_step:g}, threshold 0", "package", zero))
     plans = []
     for seed, label, rule, cands in runs:

@@ -22,8 +22,8 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     paths = {}
     for seed in SEEDINGS:
         robot = st.robots[seed]
-        raw = coverage_vs_iterations(robot, ws, (10.0, 10.0), FIG4_N, compressed=False)
-        mapped = coverage_vs_iterations(robot, ws, (10.0, 10.0), FIG4_N, compressed=True)
+        raw = coverage_vs_iterations(ws, robot, (10.0, 10.0), FIG4_N, compressed=False)
+        mapped = coverage_vs_iterations(ws, robot, (10.0, 10.0), FIG4_N, compressed=True)
         full = robot.trajectory((10.0, 10.0), max(FIG4_N))
         paths[seed] = full
         inside = [

@@ -26,7 +26,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
         robot = st.robots[seed]
         raw = robot.trajectory((0.0, 0.0), 800)
         m = ws.compress(raw)
-        one = build_candidates(robot, ws, [[0.0, 0.0]], PAPER_HORIZONS, 0.0)
+        one = build_candidates(ws, robot, [[0.0, 0.0]], PAPER_HORIZONS, 0.0)
         out[seed] = {
             "fig8_coverage": ws.coverage(m),
             "horizons": one.horizons.tolist(),
@@ -38,8 +38,8 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     for seed in SEEDINGS:
         robot = st.robots[seed]
         c = build_candidates(
-            robot,
             ws,
+            robot,
             starts,
             cfg.horizons,
             PAPER_THRESHOLD,
@@ -48,7 +48,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
         st.cands[seed] = c
         shown, note = c, f"threshold {PAPER_THRESHOLD:.0%}"
         if len(c) == 0:
-            shown = build_candidates(robot, ws, starts, cfg.horizons, 0.0)
+            shown = build_candidates(ws, robot, starts, cfg.horizons, 0.0)
             note = "threshold 0; at 40 %: none"
         distinct = int(np.unique(np.round(shown.mapped_starts, 9), axis=0).shape[0])
         out[seed]["set"] = {

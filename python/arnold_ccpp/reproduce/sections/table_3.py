@@ -24,10 +24,10 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     out: dict[str, Any] = {"table3_n": list(TABLE3_N), "curve_n": ns}
     for seed in SEEDINGS:
         robot = st.robots[seed]
-        t3 = coverage_vs_iterations(robot, ws, (10.0, 10.0), TABLE3_N)["coverage"]
+        t3 = coverage_vs_iterations(ws, robot, (10.0, 10.0), TABLE3_N)["coverage"]
         curves = {}
         for start in CURVE_STARTS:
-            cov = coverage_vs_iterations(robot, ws, start, ns)["coverage"]
+            cov = coverage_vs_iterations(ws, robot, start, ns)["coverage"]
             curves[f"({start[0]:g}, {start[1]:g})"] = cov.tolist()
         out[seed] = {
             "table3": t3.tolist(),
