@@ -14,6 +14,7 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 
+mod drive;
 mod plan;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
@@ -453,6 +454,8 @@ fn lyapunov_exponents<'py>(
 
 #[pymodule]
 mod _arnold {
+    #[pymodule_export]
+    use super::drive::{chaotic_drive_states, drive_track, drive_trajectory};
     #[pymodule_export]
     use super::plan::{
         build_candidates, plan, PyCandidates, PyGreedyOptions, PyPlan, PyPlanOptions, PySection,
