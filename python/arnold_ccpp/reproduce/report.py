@@ -48,9 +48,11 @@ class Report:
         self.figures: list[str] = []
 
     def h(self, level: int, text: str) -> None:
+        """A heading of ``level``."""
         self.md.append(f"\n{'#' * level} {text}\n")
 
     def p(self, text: str) -> None:
+        """A paragraph (or a table)."""
         self.md.append(text.strip("\n") + "\n")
 
     def save(self, fig: Any, name: str, caption: str) -> None:

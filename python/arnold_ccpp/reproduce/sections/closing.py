@@ -283,6 +283,7 @@ def compute(st: Study) -> tuple[list[dict[str, Any]], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """The closing section: matches, mismatches and why, from ``st.res[KEY]``."""
     items = [(c["ok"], c["text"]) for c in st.res[KEY]]
     doc.h(2, "What matches, what does not, and why")
     doc.p("**Matches.**\n\n" + "\n".join(f"- {t}" for ok, t in items if ok))

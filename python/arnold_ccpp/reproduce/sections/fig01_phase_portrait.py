@@ -13,6 +13,7 @@ LABEL = "Fig. 1: phase portrait"
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Fig. 1: the numbers (for the JSON) and the arrays its figures need."""
     robot = ChaoticRobot(arnold_state=(4.0, 3.5, 0.0), mode=MODE)
     s = robot.states((0.0, 0.0), 2000)[:, :3]
     lo, hi = s.min(axis=0), s.max(axis=0)
@@ -20,6 +21,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Fig. 1: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     r, s = st.res[KEY], data["states"]
     doc.h(2, "Fig. 1 — phase portrait of the Arnold flow")
     doc.p(

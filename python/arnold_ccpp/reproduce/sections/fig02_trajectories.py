@@ -14,6 +14,7 @@ HORIZONS = (800, 1500)
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Fig. 2: the numbers (for the JSON) and the arrays its figures need."""
     out: dict[str, Any] = {}
     paths = {}
     for seed in SEEDINGS:
@@ -33,6 +34,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Fig. 2: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     out = st.res[KEY]
     doc.h(2, "Fig. 2 — trajectories from (1, 1)")
     fig, axes = subplots(2, 2)

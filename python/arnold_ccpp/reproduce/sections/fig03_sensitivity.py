@@ -24,6 +24,7 @@ CASES: tuple[tuple[Seeding, tuple[float, float]], ...] = (
 
 
 def compute(st: Study) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Fig. 3: the numbers (for the JSON) and the arrays its figures need."""
     out: list[dict[str, Any]] = []
     distances = []
     for seed, s0 in CASES:
@@ -45,6 +46,7 @@ def compute(st: Study) -> tuple[list[dict[str, Any]], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Fig. 3: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     out = st.res[KEY]
     doc.h(2, "Fig. 3 — sensitivity to the start")
     fig, axes = subplots(len(CASES), 2)

@@ -15,6 +15,7 @@ LABEL = "Fig. 13: contraction"
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Fig. 13: the numbers (for the JSON) and the arrays its figures need."""
     ws = st.ws
     out: dict[str, Any] = {}
     data: dict[str, Any] = {}
@@ -44,6 +45,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Fig. 13: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     ws, out, pf = st.ws, st.res[KEY], PAPER["fig13"]
     doc.h(2, "Fig. 13 — the contraction example")
     fig, axes = subplots(2, 4, 3.2)

@@ -50,6 +50,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Fig. 14: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     ws, cfg, out, pp = st.ws, st.cfg, st.res[KEY], PAPER["plan"]
     doc.h(2, "Fig. 14 — the complete-coverage plan from (10, 10) to 90 %")
     fig, axes = subplots(2, len(out["runs"]), 3.8)

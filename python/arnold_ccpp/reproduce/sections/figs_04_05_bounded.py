@@ -17,6 +17,7 @@ LABEL = "Figs. 4-5: raw and compressed"
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Figs. 4–5: the numbers (for the JSON) and the arrays its figures need."""
     ws = st.ws
     out: dict[str, Any] = {}
     paths = {}
@@ -41,6 +42,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Figs. 4–5: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     ws, out = st.ws, st.res[KEY]
     doc.h(2, "Figs. 4–5 — the raw path in the workplace against the compressed path")
     figs = {k: subplots(2, 4, 3.2) for k in ("raw", "mapped")}

@@ -74,6 +74,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Figs. 8–11: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     cfg, out = st.cfg, st.res[KEY]
     doc.h(2, "Figs. 8–11 — building the candidate set (Algorithm 1)")
     fig9 = _figs_8_10(doc, st, data)

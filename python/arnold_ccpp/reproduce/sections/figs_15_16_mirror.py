@@ -17,6 +17,7 @@ MODES: tuple[MirrorModeName, ...] = ("position", "fold")
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Figs. 15–16: the numbers (for the JSON) and the arrays its figures need."""
     ws, cfg = st.ws, st.cfg
     out: dict[str, Any] = {}
     runs: dict[tuple[str, str], list[Any]] = {}
@@ -44,6 +45,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Figs. 15–16: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     ws, cfg, out = st.ws, st.cfg, st.res[KEY]
     doc.h(2, "Figs. 15–16 — the mirror-mapping baseline")
     for mode in MODES:

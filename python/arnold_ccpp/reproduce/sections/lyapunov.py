@@ -16,6 +16,7 @@ LABEL = "Lyapunov exponents"
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The Lyapunov exponents: the numbers (for the JSON); no figure."""
     t = st.cfg.lyapunov_time
     ours = lyapunov_exponents(state=(4.0, 3.5, 0.0), time=t)
     pl = PAPER["lyapunov"]
@@ -45,6 +46,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """The Lyapunov exponents: their tables and text, from ``st.res[KEY]``."""
     r = st.res[KEY]
     t, ours, seeds, regular = r["time"], r["ours"], r["largest_by_seed"], r["regular_seeds"]
     window, per_iter = r["paper_setup_window_per_time"], r["paper_setup_window_per_iteration"]

@@ -19,6 +19,7 @@ CURVE_STARTS = ((10.0, 10.0), (3.0, 3.0))
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Table 3 and Figs. 6–7: the numbers (for the JSON) and the arrays its figures need."""
     ws, cfg = st.ws, st.cfg
     ns = list(range(cfg.curve_step, 20000 + 1, cfg.curve_step))
     out: dict[str, Any] = {"table3_n": list(TABLE3_N), "curve_n": ns}
@@ -58,6 +59,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Table 3 and Figs. 6–7: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     out, cfg = st.res[KEY], st.cfg
     ns = out["curve_n"]
     doc.h(2, "Table 3 and Figs. 6–7 — coverage against n")

@@ -18,6 +18,7 @@ LABEL = "Tables 1-2 and Eq. 8"
 
 
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Tables 1 and 2: the numbers (for the JSON) and the arrays its figures need."""
     ws = st.ws
     pt1 = PAPER["table1"]
     out: dict[str, Any] = {"n": 800, "starts": [list(s) for s in TABLE1_STARTS]}
@@ -92,6 +93,7 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
+    """Tables 1 and 2: its Markdown and figures, from ``st.res[KEY]`` and ``data``."""
     out = st.res[KEY]
     pt1, eq8, stats = PAPER["table1"], out["eq8_literal_z"], out["stats"]
     doc.h(2, "Tables 1 and 2 — coverage by heading variable, n = 800")
