@@ -118,6 +118,9 @@ def _parser() -> argparse.ArgumentParser:
     from .compare import add_parser as add_compare
 
     add_compare(sub, _add_common)
+    from ._cli_drive import add_parser as add_drive
+
+    add_drive(sub)
     return p
 
 
@@ -198,18 +201,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .planner import plan_coverage
 
     robot, ws = _robot_and_ws(args)
-    # Every argument is checked before the search starts, so a typo costs no time.
+    # Every argument is checked before the search starts, so a typo costs no time: the horizons,
+    # threshold and threads by build_candidates (the core's rules), the planner's here.
     v.fraction("--target", args.target)
-    v.fraction("--threshold", args.threshold)
     v.integer("--max-sections", args.max_sections, minimum=1)
     v.integer("--max-iterations", args.max_iterations, minimum=1)
-    if args.threads is not None:
-        v.integer("--threads", args.threads, minimum=1)
-    hs = args.horizons
-    if not hs or hs[0] < 1 or any(b <= a for a, b in zip(hs, hs[1:], strict=False)):
-        raise v.ParameterError(
-            f"invalid --horizons = {hs}: expected strictly increasing integers >= 1"
-        )
     starts = start_grid(*args.grid)
     out = _prepare_out(args.out, args.force)
     t0 = time.perf_counter()
@@ -313,6 +309,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return run_cli(args, robot, ws, lambda: _prepare_out(args.out, args.force))
 
 
+def _cmd_drive(args: argparse.Namespace) -> int:
+    from ._cli_drive import run
+
+    return run(args)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -321,6 +323,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "mirror": _cmd_mirror,
         "reproduce": _cmd_reproduce,
         "compare": _cmd_compare,
+        "drive": _cmd_drive,
     }
     try:
         return commands[args.command](args)
