@@ -3,6 +3,8 @@
 //! Everything user-facing lives in the Python package `arnold_ccpp`; this private module
 //! (`arnold_ccpp._arnold`) only validates through the core's constructors and moves arrays.
 
+mod maps;
+
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -30,6 +32,14 @@ fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
         core::Error::EmptyCandidates => "EmptyCandidatesError",
         core::Error::NonFinite { .. } => "NonFiniteError",
         core::Error::Cancelled => "CancelledError",
+        core::Error::InvalidFile { .. } => "ParameterError",
+        core::Error::Io { not_found, .. } => {
+            return if *not_found {
+                pyo3::exceptions::PyFileNotFoundError::new_err(err.to_string())
+            } else {
+                pyo3::exceptions::PyOSError::new_err(err.to_string())
+            };
+        }
     };
     let msg = err.to_string();
     match py
@@ -645,6 +655,8 @@ fn lyapunov_exponents<'py>(
 
 #[pymodule]
 mod _arnold {
+    #[pymodule_export]
+    use super::maps::{map_from_classes, map_from_polygons, map_from_ros, PyMap};
     #[pymodule_export]
     use super::{
         build_candidates, compress, contract, coverage, coverage_curve, lyapunov_exponents,

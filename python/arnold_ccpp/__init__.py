@@ -37,6 +37,7 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section, plan_coverage
@@ -52,16 +53,19 @@ __all__ = [
     "ArnoldError",
     "CancelledError",
     "CandidateSet",
+    "Collisions",
     "Comparison",
     "ChaoticRobot",
     "Contraction",
     "EmptyCandidatesError",
     "LimitError",
+    "MapWorkplace",
     "Metrics",
     "MirrorRun",
     "NonFiniteError",
     "ParameterError",
     "Plan",
+    "Reachability",
     "Section",
     "Workplace",
     "__version__",

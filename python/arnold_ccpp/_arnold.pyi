@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MapSpec",
     "RobotSpec",
     "WorkplaceSpec",
     "build_candidates",
@@ -15,6 +16,9 @@ __all__ = [
     "coverage",
     "coverage_curve",
     "lyapunov_exponents",
+    "map_from_classes",
+    "map_from_polygons",
+    "map_from_ros",
     "mirror_mapping",
     "plan",
     "states",
@@ -117,3 +121,55 @@ def lyapunov_exponents(
     time: float,
     renormalize_every: int,
 ) -> tuple[float, float, float]: ...
+
+@final
+class MapSpec:
+    @property
+    def nx(self) -> int: ...
+    @property
+    def ny(self) -> int: ...
+    @property
+    def resolution(self) -> float: ...
+    @property
+    def origin(self) -> tuple[float, float]: ...
+    @property
+    def width(self) -> float: ...
+    @property
+    def height(self) -> float: ...
+    @property
+    def robot_radius(self) -> float: ...
+    @property
+    def grid_nx(self) -> int: ...
+    @property
+    def grid_ny(self) -> int: ...
+    def classes(self) -> _U8: ...
+    def clear_pixels(self) -> npt.NDArray[np.bool_]: ...
+    def cell_status(self, start: tuple[float, float], name: str) -> _U8: ...
+    def check_start(self, start: tuple[float, float], name: str) -> None: ...
+    def coverage_curve(
+        self, path: _F64, method: str = "points", radius: float | None = None
+    ) -> _F64: ...
+    def collisions(self, path: _F64, first: bool = False) -> dict[str, Any]: ...
+    def clearance(self, pts: _F64) -> _F64: ...
+
+def map_from_classes(
+    classes: _U8,
+    nx: int,
+    ny: int,
+    resolution: float,
+    origin: tuple[float, float],
+    robot_radius: float,
+    cell: float,
+    max_pixels: int,
+) -> MapSpec: ...
+def map_from_ros(
+    yaml: str, robot_radius: float, cell: float, max_pixels: int
+) -> tuple[MapSpec, dict[str, Any], npt.NDArray[np.int8]]: ...
+def map_from_polygons(
+    polygons: list[list[_F64]],
+    resolution: float,
+    robot_radius: float,
+    cell: float,
+    max_pixels: int,
+    margin: float = 0.0,
+) -> MapSpec: ...

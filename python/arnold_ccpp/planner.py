@@ -219,11 +219,12 @@ def plan_coverage(
         )
     c = candidates
     d = _arnold.plan(
-        ws._spec, robot._spec, s, c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,
+        ws._spec, robot._spec, ws._planning_point(s), c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,
         c.coverage.tolist(), tgt, ms, mi, allow_reuse, mf, avoid_walls, progress,
         c.heading_codes(), sel, greedy["k"], greedy["min_section"], greedy["scoring"],
         greedy["iteration_cost"], greedy["cut"], greedy["margin"],
     )  # fmt: skip
+    d = ws._planned(d, tgt)  # a map workplace: map frame, coverage of the reachable free cells
     sections = tuple(
         Section(
             candidate=int(d["section_candidate"][i]),

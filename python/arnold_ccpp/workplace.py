@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from . import _arnold
 from . import _validate as v
+
+if TYPE_CHECKING:
+    from .maps import MapWorkplace
 
 CoverageMethod = Literal["points", "segments", "footprint"]
 
@@ -130,3 +133,57 @@ class Workplace:
     def contract(self, path: Any, target: tuple[float, float]) -> np.ndarray:
         """The contracted path of :meth:`contraction`: float64 ``(N, 2)``, row 0 == ``target``."""
         return self.contraction(path, target).path
+
+    # Workplaces with walls (arnold_ccpp.maps) ----------------------------------------------------
+
+    @staticmethod
+    def from_ros_map(
+        yaml: Any, cell: float = 0.5, robot_radius: float = 0.0, *, max_pixels: int = 16_000_000
+    ) -> MapWorkplace:
+        """A workplace from a ROS ``map_server`` YAML and its image: see
+        :func:`arnold_ccpp.maps.from_ros_map`."""
+        from .maps import from_ros_map
+
+        return from_ros_map(yaml, cell, robot_radius, max_pixels=max_pixels)
+
+    @staticmethod
+    def from_polygon(
+        geometry: Any,
+        cell: float = 0.5,
+        robot_radius: float = 0.0,
+        *,
+        resolution: float | None = None,
+        margin: float = 0.0,
+        max_pixels: int = 16_000_000,
+    ) -> MapWorkplace:
+        """A workplace from a polygon with holes (WKT, GeoJSON, ``__geo_interface__``): see
+        :func:`arnold_ccpp.maps.from_polygon`."""
+        from .maps import from_polygon
+
+        return from_polygon(geometry, cell, robot_radius, resolution=resolution, margin=margin,
+                            max_pixels=max_pixels)  # fmt: skip
+
+    @staticmethod
+    def from_array(
+        occupancy: Any,
+        resolution: float,
+        origin: tuple[float, float] = (0.0, 0.0),
+        cell: float = 0.5,
+        robot_radius: float = 0.0,
+        *,
+        max_pixels: int = 16_000_000,
+    ) -> MapWorkplace:
+        """A workplace from an occupancy array (bool, or ROS values 0/100/-1): see
+        :func:`arnold_ccpp.maps.from_array`."""
+        from .maps import from_array
+
+        return from_array(occupancy, resolution, origin, cell, robot_radius,
+                          max_pixels=max_pixels)  # fmt: skip
+
+    # Planner hooks: a rectangle plans in its own frame; a map workplace overrides both.
+
+    def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
+        return p
+
+    def _planned(self, d: dict[str, Any], target: float) -> dict[str, Any]:
+        return d

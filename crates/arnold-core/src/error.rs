@@ -25,6 +25,18 @@ pub enum Error {
     EmptyCandidates,
     /// The caller asked for the work to stop (Ctrl-C from Python).
     Cancelled,
+    /// A malformed input file (a map's YAML or image): names the file, the field and the problem.
+    InvalidFile {
+        file: String,
+        field: String,
+        problem: String,
+    },
+    /// A file that cannot be read (`not_found` when it does not exist).
+    Io {
+        file: String,
+        message: String,
+        not_found: bool,
+    },
 }
 
 impl Error {
@@ -66,11 +78,37 @@ impl fmt::Display for Error {
                 "the candidate set is empty: lower the threshold, widen the start grid or use arnold_state=\"start\""
             ),
             Error::Cancelled => write!(f, "the computation was cancelled"),
+            Error::InvalidFile {
+                file,
+                field,
+                problem,
+            } => write!(f, "invalid map file {file}: {field}: {problem}"),
+            Error::Io { file, message, .. } => write!(f, "cannot read {file}: {message}"),
         }
     }
 }
 
 impl std::error::Error for Error {}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidFile`].
+    pub fn file(file: &std::path::Path, field: &str, problem: impl Into<String>) -> Self {
+        Error::InvalidFile {
+            file: file.display().to_string(),
+            field: field.to_string(),
+            problem: problem.into(),
+        }
+    }
+
+    /// [`Error::Io`] from an I/O error on `file`.
+    pub fn io(file: &std::path::Path, e: &std::io::Error) -> Self {
+        Error::Io {
+            file: file.display().to_string(),
+            message: e.to_string(),
+            not_found: e.kind() == std::io::ErrorKind::NotFound,
+        }
+    }
+}
 
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, Error>;

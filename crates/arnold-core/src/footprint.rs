@@ -98,7 +98,7 @@ fn segment_hits_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> bool {
 
 /// Distance between the segment `a → b` and the closed box (0 if they meet). For two disjoint
 /// convex sets in the plane the minimum is attained at a vertex of one of them.
-fn segment_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> f64 {
+pub(crate) fn segment_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> f64 {
     if segment_hits_box(a, b, bx) {
         return 0.0;
     }
@@ -162,7 +162,7 @@ impl Workplace {
 
     /// Marks the cells that point `i` of `path` adds under `method` (the segment from point
     /// `i − 1`, or the point itself for `i = 0`).
-    fn mark(&self, path: &[[f64; 2]], i: usize, method: Method, grid: &mut Grid) {
+    pub(crate) fn mark(&self, path: &[[f64; 2]], i: usize, method: Method, grid: &mut Grid) {
         match method {
             Method::Points => {
                 grid.visit(self, path[i]);

@@ -12,6 +12,8 @@
 //! - [`mirror`]: the mirror-mapping baseline of Figs. 15–16;
 //! - [`lyapunov`]: the exponents of §2;
 //! - [`footprint`]: coverage by segments and by a footprint radius;
+//! - [`freespace`]: real workplaces (maps, polygons), the robot radius, reachability and the
+//!   collision checker;
 //! - [`fast`]: fast mode, vectorised polynomial sincos and the fused block search.
 
 pub mod candidates;
@@ -21,6 +23,7 @@ pub mod dynamics;
 pub mod error;
 pub mod fast;
 pub mod footprint;
+pub mod freespace;
 pub mod greedy;
 pub mod integrate;
 pub mod lyapunov;
@@ -34,6 +37,7 @@ pub use control::Control;
 pub use dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
 pub use error::{Error, Result};
 pub use footprint::Method;
+pub use freespace::{CellStatus, FreeSpace, Hit, MapWorkplace, Reach};
 pub use greedy::{GreedyOptions, Scoring, Selection};
 pub use integrate::{Integrator, Mode, Rhs};
 pub use lyapunov::{lyapunov_exponents, LyapunovOptions};

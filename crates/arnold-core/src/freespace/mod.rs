@@ -1,0 +1,709 @@
+//! Real workplaces: the free space of an occupancy-grid map, a polygon with holes or an array, on
+//! a pixel grid; the robot's radius (the free space eroded by it, exactly); the connected parts of
+//! what remains; which coverage cells are free and reachable; and the per-segment collision
+//! checker every planner is held to. `docs/maps.md` states the rules.
+//!
+//! Geometry here is in the map's *local* frame: the lower-left corner of pixel (0, 0) is (0, 0),
+//! pixel `(ix, iy)` is the closed square `[ix·res, (ix+1)·res] × [iy·res, (iy+1)·res]`, row 0 is
+//! the bottom (the ROS `OccupancyGrid` order). The map frame is the local frame shifted by
+//! [`FreeSpace::origin`]; [`FreeSpace::to_local`] and [`FreeSpace::to_map`] convert.
+//!
+//! The one rule: a position `p` is *clear* when its distance to every occupied or unknown pixel
+//! and to the outside of the map is greater than the robot radius `r` (so with `r = 0`, touching
+//! an obstacle pixel is a collision). A segment is clear when all of its points are.
+
+mod collide;
+pub mod edt;
+pub mod raster;
+pub mod ros;
+
+use crate::error::{finite, within_limit, Error, Result};
+use crate::footprint::Method;
+use crate::workplace::{Grid, Workplace};
+use collide::{open_rect_exit, point_box, rounded_box_entry};
+
+/// Pixel classes.
+pub const FREE: u8 = 0;
+pub const OCCUPIED: u8 = 1;
+pub const UNKNOWN: u8 = 2;
+
+/// Default largest map accepted, in pixels (4000 x 4000); larger maps are refused from their size
+/// (an image by its header) before anything is allocated. A parameter where maps are made.
+pub const MAX_PIXELS: u128 = 16_000_000;
+
+/// The free space of a map for a robot of radius `radius`.
+#[derive(Debug, Clone)]
+pub struct FreeSpace {
+    nx: usize,
+    ny: usize,
+    res: f64,
+    origin: [f64; 2],
+    radius: f64,
+    class: Vec<u8>,
+    /// Squared distance (pixels²) from each pixel centre to the nearest obstacle pixel centre,
+    /// the ring outside the map counted as obstacles.
+    dist2: Vec<u32>,
+    /// Component (4-connected, 1-based) of each pixel whose centre is clear; 0 if not clear.
+    safe_label: Vec<u32>,
+    /// Component (4-connected, 1-based) of each free pixel, ignoring the radius; 0 if not free.
+    free_label: Vec<u32>,
+}
+
+/// Where a segment first becomes unclear.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    /// Fraction of the segment at the first unclear point, in [0, 1].
+    pub t: f64,
+    /// The first unclear point (local frame).
+    pub point: [f64; 2],
+    /// What it comes too close to: [`OCCUPIED`], [`UNKNOWN`], or [`BORDER`] for the map's edge.
+    pub kind: u8,
+    /// The pixel `(ix, iy)` it comes too close to (`None` for the edge).
+    pub pixel: Option<(usize, usize)>,
+}
+
+/// `Hit::kind` of the map's edge.
+pub const BORDER: u8 = 3;
+
+/// Floods the 4-connected components of the pixels with `member[i]`, labels 1, 2, … in scan order.
+fn label_components(nx: usize, ny: usize, member: &[bool]) -> Vec<u32> {
+    let mut label = vec![0u32; nx * ny];
+    let mut next = 0u32;
+    let mut stack = Vec::new();
+    for s in 0..nx * ny {
+        if !member[s] || label[s] != 0 {
+            continue;
+        }
+        next += 1;
+        label[s] = next;
+        stack.push(s);
+        while let Some(i) = stack.pop() {
+            let (ix, iy) = (i % nx, i / nx);
+            let mut push = |j: usize| {
+                if member[j] && label[j] == 0 {
+                    label[j] = next;
+                    stack.push(j);
+                }
+            };
+            if ix > 0 {
+                push(i - 1);
+            }
+            if ix + 1 < nx {
+                push(i + 1);
+            }
+            if iy > 0 {
+                push(i - nx);
+            }
+            if iy + 1 < ny {
+                push(i + nx);
+            }
+        }
+    }
+    label
+}
+
+impl FreeSpace {
+    /// Builds the free space of `class` (row-major `(ny, nx)`, row 0 at the bottom, values
+    /// [`FREE`], [`OCCUPIED`], [`UNKNOWN`]) for pixels of side `resolution` metres whose lower-left
+    /// corner is `origin` in the map frame, and a robot of radius `radius` (≥ 0).
+    pub fn new(
+        nx: usize,
+        ny: usize,
+        resolution: f64,
+        origin: [f64; 2],
+        radius: f64,
+        class: Vec<u8>,
+    ) -> Result<Self> {
+        crate::error::positive("resolution", resolution)?;
+        finite("origin[0]", origin[0])?;
+        finite("origin[1]", origin[1])?;
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(Error::invalid(
+                "robot_radius",
+                radius,
+                "a finite number >= 0",
+            ));
+        }
+        if nx == 0 || ny == 0 {
+            return Err(Error::invalid(
+                "map shape",
+                format!("({ny}, {nx})"),
+                "at least one pixel",
+            ));
+        }
+        within_limit(
+            "pixels",
+            nx as u128 * ny as u128,
+            MAX_PIXELS.max(class.len() as u128),
+        )?;
+        if class.len() != nx * ny {
+            return Err(Error::invalid(
+                "map classes",
+                format!("{} values", class.len()),
+                format!("{} values (ny x nx = {ny} x {nx})", nx * ny),
+            ));
+        }
+        if let Some(i) = class.iter().position(|&c| c > UNKNOWN) {
+            return Err(Error::invalid(
+                "map classes",
+                format!("{} at index {i}", class[i]),
+                "0 (free), 1 (occupied) or 2 (unknown)",
+            ));
+        }
+        let (w, h) = (nx as f64 * resolution, ny as f64 * resolution);
+        finite("map width", origin[0] + w)?;
+        finite("map height", origin[1] + h)?;
+        let obstacle: Vec<bool> = class.iter().map(|&c| c != FREE).collect();
+        let dist2 = edt::squared_distances(nx, ny, &obstacle, true);
+        let free: Vec<bool> = obstacle.iter().map(|&o| !o).collect();
+        let free_label = label_components(nx, ny, &free);
+        let mut fs = FreeSpace {
+            nx,
+            ny,
+            res: resolution,
+            origin,
+            radius,
+            class,
+            dist2,
+            safe_label: Vec::new(),
+            free_label,
+        };
+        let safe: Vec<bool> = (0..nx * ny).map(|i| fs.centre_clear(i)).collect();
+        fs.safe_label = label_components(nx, ny, &safe);
+        Ok(fs)
+    }
+
+    /// Whether the centre of pixel `i` is clear. From a centre, the nearest obstacle pixel's
+    /// square is between `res · (√d² − √2/2)` and `res · (√d² − 1/2)` away (`d` the centre
+    /// distance of the transform, in pixels; the ring outside the map stands for the edge, whose
+    /// distance is exactly the upper bound), so only a thin band needs the exact test.
+    fn centre_clear(&self, i: usize) -> bool {
+        if self.class[i] != FREE {
+            return false;
+        }
+        let d2 = self.dist2[i];
+        if d2 == u32::MAX {
+            return true;
+        }
+        let d = (d2 as f64).sqrt();
+        let r = self.radius / self.res;
+        if d - 0.5 <= r * (1.0 - 1e-12) - 1e-12 {
+            false
+        } else if d - std::f64::consts::FRAC_1_SQRT_2 > r * (1.0 + 1e-12) + 1e-12 {
+            true
+        } else {
+            self.point_clear(self.pixel_centre(i % self.nx, i / self.nx))
+        }
+    }
+
+    /// Pixels per row.
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+    /// Rows.
+    pub fn ny(&self) -> usize {
+        self.ny
+    }
+    /// Pixel side, metres.
+    pub fn resolution(&self) -> f64 {
+        self.res
+    }
+    /// Map-frame position of the lower-left corner of pixel (0, 0).
+    pub fn origin(&self) -> [f64; 2] {
+        self.origin
+    }
+    /// The robot radius the free space is eroded by.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+    /// Width of the map, metres (`nx · resolution`).
+    pub fn width(&self) -> f64 {
+        self.nx as f64 * self.res
+    }
+    /// Height of the map, metres.
+    pub fn height(&self) -> f64 {
+        self.ny as f64 * self.res
+    }
+    /// Pixel classes, row-major `(ny, nx)`, row 0 at the bottom.
+    pub fn classes(&self) -> &[u8] {
+        &self.class
+    }
+    /// Component labels of the pixels whose centre is clear (0: not clear).
+    pub fn safe_labels(&self) -> &[u32] {
+        &self.safe_label
+    }
+    /// Component labels of the free pixels, ignoring the radius (0: not free).
+    pub fn free_labels(&self) -> &[u32] {
+        &self.free_label
+    }
+
+    /// Map frame → local frame.
+    #[inline]
+    pub fn to_local(&self, p: [f64; 2]) -> [f64; 2] {
+        [p[0] - self.origin[0], p[1] - self.origin[1]]
+    }
+    /// Local frame → map frame.
+    #[inline]
+    pub fn to_map(&self, p: [f64; 2]) -> [f64; 2] {
+        [p[0] + self.origin[0], p[1] + self.origin[1]]
+    }
+
+    /// The pixel holding local point `p`, clamped to the grid (the far edges belong to the last
+    /// pixel).
+    #[inline]
+    pub fn pixel_of(&self, p: [f64; 2]) -> (usize, usize) {
+        let ix = ((p[0] / self.res).max(0.0) as usize).min(self.nx - 1);
+        let iy = ((p[1] / self.res).max(0.0) as usize).min(self.ny - 1);
+        (ix, iy)
+    }
+
+    /// Centre of pixel `(ix, iy)`, local frame.
+    #[inline]
+    pub fn pixel_centre(&self, ix: usize, iy: usize) -> [f64; 2] {
+        [(ix as f64 + 0.5) * self.res, (iy as f64 + 0.5) * self.res]
+    }
+
+    #[inline]
+    fn pixel_box(&self, ix: usize, iy: usize) -> [f64; 4] {
+        let r = self.res;
+        [
+            ix as f64 * r,
+            (ix + 1) as f64 * r,
+            iy as f64 * r,
+            (iy + 1) as f64 * r,
+        ]
+    }
+
+    /// A lower bound of the distance from local point `p` (inside the map) to the obstacles:
+    /// the distance between the centres of `p`'s pixel and the nearest obstacle pixel, less a
+    /// pixel diagonal (half for `p` within its pixel, half for the obstacle point within its own).
+    #[inline]
+    fn clearance_lower_bound(&self, p: [f64; 2]) -> f64 {
+        let (ix, iy) = self.pixel_of(p);
+        let d2 = self.dist2[iy * self.nx + ix];
+        if d2 == u32::MAX {
+            return f64::INFINITY;
+        }
+        ((d2 as f64).sqrt() - std::f64::consts::SQRT_2) * self.res * (1.0 - 1e-12)
+    }
+
+    /// Exact distance from local point `p` to the obstacles and the outside of the map.
+    pub fn clearance(&self, p: [f64; 2]) -> f64 {
+        let (w, h) = (self.width(), self.height());
+        let edge = p[0].min(w - p[0]).min(p[1]).min(h - p[1]);
+        if edge.is_nan() || edge <= 0.0 {
+            return 0.0;
+        }
+        // The nearest obstacle centre is at most this far from p's pixel centre; every obstacle
+        // point nearer than `reach` lies in the box scanned below.
+        let (ix, iy) = self.pixel_of(p);
+        let d2 = self.dist2[iy * self.nx + ix];
+        let reach = if d2 == u32::MAX {
+            edge
+        } else {
+            edge.min(((d2 as f64).sqrt() + std::f64::consts::SQRT_2) * self.res)
+        };
+        let mut best = edge;
+        self.for_pixels_near(p, p, reach, |i, bx| {
+            if self.class[i] != FREE {
+                best = best.min(point_box(p, bx));
+            }
+            false
+        });
+        best
+    }
+
+    /// Calls `f(index, box)` for every pixel meeting the box around segment `a → b` grown by
+    /// `r`, row by row; stops early when `f` returns true.
+    fn for_pixels_near(
+        &self,
+        a: [f64; 2],
+        b: [f64; 2],
+        r: f64,
+        mut f: impl FnMut(usize, [f64; 4]) -> bool,
+    ) {
+        let span = |lo: f64, hi: f64, n: usize| -> (usize, usize) {
+            let first = (((lo - r) / self.res).floor().max(0.0) as usize).min(n - 1);
+            let last = (((hi + r) / self.res).floor().max(0.0) as usize).min(n - 1);
+            (first, last)
+        };
+        let (x0, x1) = span(a[0].min(b[0]), a[0].max(b[0]), self.nx);
+        let (y0, y1) = span(a[1].min(b[1]), a[1].max(b[1]), self.ny);
+        for iy in y0..=y1 {
+            for ix in x0..=x1 {
+                if f(iy * self.nx + ix, self.pixel_box(ix, iy)) {
+                    return;
+                }
+            }
+        }
+    }
+
+    /// The first obstacle pixel within the radius of the short segment `a → b`: the parameter
+    /// along `a → b` where the segment first comes that close, and the pixel's index.
+    fn piece_hit(&self, a: [f64; 2], b: [f64; 2]) -> Option<(f64, usize)> {
+        let r = self.radius;
+        let mut best: Option<(f64, usize)> = None;
+        self.for_pixels_near(a, b, r, |i, bx| {
+            if self.class[i] != FREE && crate::footprint::segment_box(a, b, bx) <= r {
+                let s = rounded_box_entry(a, b, bx, r);
+                if best.is_none_or(|(t, j)| s < t || (s == t && i < j)) {
+                    best = Some((s, i));
+                }
+            }
+            false
+        });
+        best
+    }
+
+    /// Where the segment `a → b` (local frame) first comes within the robot radius of an
+    /// obstacle pixel or the map's edge, or `None` if it is clear. Exact: every obstacle pixel
+    /// near the segment is tested as a square; far from obstacles the segment is skipped in
+    /// steps of the known clearance (sphere tracing on the distance transform).
+    pub fn first_hit(&self, a: [f64; 2], b: [f64; 2]) -> Option<Hit> {
+        let r = self.radius;
+        let (w, h) = (self.width(), self.height());
+        let border = if a.iter().chain(&b).all(|v| v.is_finite()) {
+            open_rect_exit(a, b, [r, r], [w - r, h - r])
+        } else {
+            Some(0.0)
+        };
+        let limit = border.unwrap_or(1.0);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = d[0].hypot(d[1]);
+        let at = |s: f64| [a[0] + s * d[0], a[1] + s * d[1]];
+        let mut s = 0.0f64;
+        let mut obstacle: Option<(f64, usize)> = None;
+        if border != Some(0.0) {
+            loop {
+                let p = at(s);
+                let free = self.clearance_lower_bound(p) - r;
+                // Every point nearer p than `free` is clear.
+                if free > 0.0 && free > (1.0 - s) * len {
+                    break;
+                }
+                if free >= self.res {
+                    s += free / len;
+                } else {
+                    let s1 = if len > 0.0 {
+                        (s + self.res / len).min(1.0)
+                    } else {
+                        1.0
+                    };
+                    if let Some((u, i)) = self.piece_hit(p, at(s1)) {
+                        obstacle = Some((s + u * (s1 - s), i));
+                        break;
+                    }
+                    s = s1;
+                }
+                if s >= limit {
+                    break;
+                }
+            }
+        }
+        let hit = match (border, obstacle) {
+            (None, None) => return None,
+            (Some(t), None) => (t, None),
+            (None, Some((t, i))) => (t, Some(i)),
+            (Some(tb), Some((t, i))) => {
+                if t < tb {
+                    (t, Some(i))
+                } else {
+                    (tb, None)
+                }
+            }
+        };
+        let (t, pix) = hit;
+        let t = t.clamp(0.0, 1.0);
+        Some(Hit {
+            t,
+            point: at(t),
+            kind: pix.map_or(BORDER, |i| self.class[i]),
+            pixel: pix.map(|i| (i % self.nx, i / self.nx)),
+        })
+    }
+
+    /// Whether the segment `a → b` (local frame) is clear.
+    #[inline]
+    pub fn segment_clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        self.first_hit(a, b).is_none()
+    }
+
+    /// Whether local point `p` is clear.
+    #[inline]
+    pub fn point_clear(&self, p: [f64; 2]) -> bool {
+        self.first_hit(p, p).is_none()
+    }
+
+    /// Every segment of `path` (local frame) that is not clear, with where it first becomes
+    /// unclear: `(segment index, hit)`, segment `i` joining points `i` and `i + 1`. A path of one
+    /// point is checked as the point (segment 0).
+    pub fn collisions(&self, path: &[[f64; 2]]) -> Vec<(usize, Hit)> {
+        self.scan(path, false)
+    }
+
+    /// The first segment of `path` that is not clear (see [`FreeSpace::collisions`]).
+    pub fn first_collision(&self, path: &[[f64; 2]]) -> Option<(usize, Hit)> {
+        self.scan(path, true).pop()
+    }
+
+    fn scan(&self, path: &[[f64; 2]], first: bool) -> Vec<(usize, Hit)> {
+        let mut out = Vec::new();
+        if path.len() == 1 {
+            if let Some(h) = self.first_hit(path[0], path[0]) {
+                out.push((0, h));
+            }
+            return out;
+        }
+        for (i, w) in path.windows(2).enumerate() {
+            if let Some(h) = self.first_hit(w[0], w[1]) {
+                out.push((i, h));
+                if first {
+                    break;
+                }
+            }
+        }
+        out
+    }
+
+    /// The component label (of [`FreeSpace::safe_labels`]) that local point `p` joins: `p` must be
+    /// clear and joined by a clear segment to the centre of its own pixel or of one of its eight
+    /// neighbours (tried in that order). `None` otherwise.
+    pub fn attach(&self, p: [f64; 2]) -> Option<u32> {
+        if !self.point_clear(p) {
+            return None;
+        }
+        let (ix, iy) = self.pixel_of(p);
+        const ORDER: [(isize, isize); 9] = [
+            (0, 0),
+            (-1, 0),
+            (1, 0),
+            (0, -1),
+            (0, 1),
+            (-1, -1),
+            (1, -1),
+            (-1, 1),
+            (1, 1),
+        ];
+        ORDER.iter().find_map(|&(dx, dy)| {
+            let (jx, jy) = (ix as isize + dx, iy as isize + dy);
+            if jx < 0 || jy < 0 || jx >= self.nx as isize || jy >= self.ny as isize {
+                return None;
+            }
+            let (jx, jy) = (jx as usize, jy as usize);
+            let l = self.safe_label[jy * self.nx + jx];
+            (l != 0 && self.segment_clear(p, self.pixel_centre(jx, jy))).then_some(l)
+        })
+    }
+}
+
+/// What a coverage cell is, for a given start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum CellStatus {
+    /// Its centre is clear and joined to the start within the free space: counted by coverage.
+    Reachable = 0,
+    /// Its centre is clear, and a point robot could get there, but the passage is narrower than
+    /// the robot (`2 · radius`).
+    Narrow = 1,
+    /// Its centre is clear but walled off from the start (by obstacles or unknown space).
+    Enclosed = 2,
+    /// Its centre is not clear (in or near an obstacle, unknown space or the edge).
+    Blocked = 3,
+}
+
+/// A map workplace: the coverage grid (`cell`, local frame, covering the whole map) over the free
+/// space of a map. A coverage cell is *free* when its centre is clear — the robot can stand at
+/// the centre — and *reachable* when that centre is joined to the start within the clear space.
+#[derive(Debug, Clone)]
+pub struct MapWorkplace {
+    grid: Workplace,
+    free: FreeSpace,
+    /// Per cell: the safe component its centre joins (0: centre not clear, u32::MAX: clear but
+    /// joined to none).
+    cell_label: Vec<u32>,
+    /// Per cell: the free component (radius ignored) of its centre's pixel (0 if not free).
+    cell_free_label: Vec<u32>,
+}
+
+/// The cells reachable from one start.
+#[derive(Debug, Clone)]
+pub struct Reach {
+    /// Local start.
+    pub start: [f64; 2],
+    /// Per cell, row-major `(ny, nx)` of the coverage grid.
+    pub status: Vec<CellStatus>,
+    /// Number of reachable cells (the denominator of coverage).
+    pub n_reachable: usize,
+}
+
+impl Reach {
+    /// Whether each cell counts (is reachable).
+    pub fn counted(&self) -> Vec<bool> {
+        self.status
+            .iter()
+            .map(|&s| s == CellStatus::Reachable)
+            .collect()
+    }
+}
+
+impl MapWorkplace {
+    /// The coverage grid of side `cell` over `free`.
+    pub fn new(free: FreeSpace, cell: f64) -> Result<Self> {
+        let grid = Workplace::new(free.width(), free.height(), cell)?;
+        let (nx, ny) = (grid.nx(), grid.ny());
+        let mut cell_label = vec![0u32; nx * ny];
+        let mut cell_free_label = vec![0u32; nx * ny];
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let q = cell_centre(&grid, ix, iy);
+                let i = iy * nx + ix;
+                if free.point_clear(q) {
+                    cell_label[i] = free.attach(q).unwrap_or(u32::MAX);
+                    let (px, py) = free.pixel_of(q);
+                    cell_free_label[i] = free.free_label[py * free.nx + px];
+                }
+            }
+        }
+        Ok(MapWorkplace {
+            grid,
+            free,
+            cell_label,
+            cell_free_label,
+        })
+    }
+
+    /// The coverage grid (local frame).
+    pub fn grid(&self) -> &Workplace {
+        &self.grid
+    }
+    /// The free space.
+    pub fn free(&self) -> &FreeSpace {
+        &self.free
+    }
+
+    /// Classifies every coverage cell for a robot starting at local point `start`; an error if
+    /// the start is not clear (named `name`).
+    pub fn reach(&self, name: &'static str, start: [f64; 2]) -> Result<Reach> {
+        let label = self.start_label(name, start)?;
+        let (px, py) = self.free.pixel_of(start);
+        let start_free = self.free.free_label[py * self.free.nx + px];
+        let status: Vec<CellStatus> = self
+            .cell_label
+            .iter()
+            .zip(&self.cell_free_label)
+            .map(|(&l, &fl)| {
+                if l == 0 {
+                    CellStatus::Blocked
+                } else if l == label {
+                    CellStatus::Reachable
+                } else if fl == start_free {
+                    CellStatus::Narrow
+                } else {
+                    CellStatus::Enclosed
+                }
+            })
+            .collect();
+        let n_reachable = status
+            .iter()
+            .filter(|&&s| s == CellStatus::Reachable)
+            .count();
+        Ok(Reach {
+            start,
+            status,
+            n_reachable,
+        })
+    }
+
+    /// The safe component of the start, or an error that says why there is none.
+    pub fn start_label(&self, name: &'static str, start: [f64; 2]) -> Result<u32> {
+        let f = &self.free;
+        let shown = f.to_map(start);
+        let at = format!("({}, {})", shown[0], shown[1]);
+        if !start.iter().all(|v| v.is_finite()) {
+            return Err(Error::invalid(name, at, "a point of finite numbers"));
+        }
+        if let Some(h) = f.first_hit(start, start) {
+            let what = match h.kind {
+                BORDER => "the map's edge".to_string(),
+                k => {
+                    let (ix, iy) = h.pixel.unwrap_or((0, 0));
+                    let c = f.to_map(f.pixel_centre(ix, iy));
+                    format!(
+                        "{} pixel at ({:.3}, {:.3})",
+                        if k == OCCUPIED {
+                            "an occupied"
+                        } else {
+                            "an unknown"
+                        },
+                        c[0],
+                        c[1]
+                    )
+                }
+            };
+            return Err(Error::invalid(
+                name,
+                at,
+                format!(
+                    "a point in the free space at least robot_radius = {} from obstacles, \
+                     unknown space and the map's edge (it is {:.3} m from {what})",
+                    f.radius,
+                    f.clearance(start).max(0.0)
+                ),
+            ));
+        }
+        f.attach(start).ok_or_else(|| {
+            Error::invalid(
+                name,
+                at,
+                "a point joined to the free pixel grid (this one is clear but boxed in by \
+                 obstacles within a pixel)",
+            )
+        })
+    }
+
+    /// Coverage after each point of `path` (local frame) under `method`, as the fraction of the
+    /// cells of `reach` that are reachable.
+    pub fn coverage_curve(&self, reach: &Reach, path: &[[f64; 2]], method: Method) -> Vec<f64> {
+        coverage_curve_counted(&self.grid, &reach.counted(), path, method)
+    }
+}
+
+/// Centre of coverage cell `(ix, iy)` (of its part inside the map, for a partial last cell).
+pub fn cell_centre(ws: &Workplace, ix: usize, iy: usize) -> [f64; 2] {
+    let c = ws.cell();
+    let x1 = ((ix + 1) as f64 * c).min(ws.width());
+    let y1 = ((iy + 1) as f64 * c).min(ws.height());
+    [(ix as f64 * c + x1) / 2.0, (iy as f64 * c + y1) / 2.0]
+}
+
+/// Coverage after each point of `path` under `method`, counting only the cells with
+/// `counted[i]`: covered counted cells / counted cells (1 if none is counted).
+pub fn coverage_curve_counted(
+    ws: &Workplace,
+    counted: &[bool],
+    path: &[[f64; 2]],
+    method: Method,
+) -> Vec<f64> {
+    let total = counted.iter().filter(|&&c| c).count();
+    let mut grid = Grid::new(ws);
+    // Cells that do not count are marked covered up front and subtracted.
+    for (i, &c) in counted.iter().enumerate() {
+        if !c {
+            grid.visit_index(i);
+        }
+    }
+    let offset = grid.covered();
+    (0..path.len())
+        .map(|i| {
+            ws.mark(path, i, method, &mut grid);
+            if total == 0 {
+                1.0
+            } else {
+                (grid.covered() - offset) as f64 / total as f64
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests;

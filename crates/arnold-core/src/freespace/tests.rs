@@ -1,0 +1,258 @@
+use super::*;
+
+/// A map from text rows, top row first: '.' free, '#' occupied, '?' unknown.
+fn map(rows: &[&str], res: f64, radius: f64) -> FreeSpace {
+    let ny = rows.len();
+    let nx = rows[0].len();
+    let mut class = vec![FREE; nx * ny];
+    for (r, row) in rows.iter().enumerate() {
+        for (ix, ch) in row.chars().enumerate() {
+            class[(ny - 1 - r) * nx + ix] = match ch {
+                '#' => OCCUPIED,
+                '?' => UNKNOWN,
+                _ => FREE,
+            };
+        }
+    }
+    FreeSpace::new(nx, ny, res, [0.0, 0.0], radius, class).unwrap()
+}
+
+/// Brute-force distance from `p` to the obstacles and the edge.
+fn brute_clearance(f: &FreeSpace, p: [f64; 2]) -> f64 {
+    let mut best = p[0]
+        .min(f.width() - p[0])
+        .min(p[1])
+        .min(f.height() - p[1])
+        .max(0.0);
+    for iy in 0..f.ny() {
+        for ix in 0..f.nx() {
+            if f.classes()[iy * f.nx() + ix] != FREE {
+                best = best.min(point_box(p, f.pixel_box(ix, iy)));
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn clearance_is_exact() {
+    let f = map(&["....", ".#..", "...."], 1.0, 0.0);
+    // The occupied pixel is [1, 2] x [1, 2]; (3.0, 1.5) is 1 from it and 1 from the right edge.
+    assert_eq!(f.clearance([3.0, 1.5]), 1.0);
+    assert_eq!(f.clearance([2.6, 2.6]), brute_clearance(&f, [2.6, 2.6]));
+    assert_eq!(f.clearance([-1.0, 1.0]), 0.0);
+}
+
+#[test]
+fn a_segment_through_a_thin_wall_is_caught_though_both_ends_are_clear() {
+    // A wall one pixel (0.05 m) thick at x in [0.5, 0.55].
+    let rows: Vec<String> = (0..20)
+        .map(|_| (0..20).map(|ix| if ix == 10 { '#' } else { '.' }).collect())
+        .collect();
+    let rows: Vec<&str> = rows.iter().map(|s| s.as_str()).collect();
+    let f = map(&rows, 0.05, 0.0);
+    let (a, b) = ([0.3, 0.52], [0.8, 0.52]);
+    assert!(f.point_clear(a) && f.point_clear(b));
+    let h = f.first_hit(a, b).unwrap();
+    assert_eq!(h.kind, OCCUPIED);
+    assert_eq!(h.pixel, Some((10, 10)));
+    assert!((h.point[0] - 0.5).abs() < 1e-12, "{h:?}");
+    assert!((h.t - 0.4).abs() < 1e-12);
+    // With a radius, the hit comes r earlier.
+    let f = FreeSpace::new(20, 20, 0.05, [0.0; 2], 0.1, f.classes().to_vec()).unwrap();
+    let h = f.first_hit(a, b).unwrap();
+    assert!((h.point[0] - 0.4).abs() < 1e-12, "{h:?}");
+}
+
+#[test]
+fn the_edge_counts_as_an_obstacle() {
+    let f = map(&["....", "....", "...."], 1.0, 0.5);
+    assert!(f.point_clear([2.0, 1.5]));
+    assert!(
+        !f.point_clear([0.5, 1.5]),
+        "exactly r from the edge is a collision"
+    );
+    let h = f.first_hit([2.0, 1.5], [9.0, 1.5]).unwrap();
+    assert_eq!(h.kind, BORDER);
+    assert!((h.point[0] - 3.5).abs() < 1e-12);
+}
+
+#[test]
+fn erosion_and_reachability_on_a_hand_worked_map() {
+    // Two rooms joined by a door one pixel wide (pixel side 1): a robot of radius 0.4 passes
+    // (the door's centre is 0.5 from both jambs), one of radius 0.5 does not.
+    let rows = [
+        "#########",
+        "#...#...#",
+        "#.......#",
+        "#...#...#",
+        "#########",
+    ];
+    let thin = map(&rows, 1.0, 0.4);
+    let la = thin.attach([2.5, 2.5]).unwrap();
+    let lb = thin.attach([6.5, 2.5]).unwrap();
+    assert_eq!(la, lb);
+    // The door pixel's centre is exactly 0.5 from both jambs: not clear for r = 0.5, so the rooms
+    // (whose middle pixels are 1 from the walls) fall apart.
+    let fat = map(&rows, 1.0, 0.5);
+    let (la, lb) = (
+        fat.attach([2.5, 2.5]).unwrap(),
+        fat.attach([6.5, 2.5]).unwrap(),
+    );
+    assert_ne!(la, lb);
+    assert_eq!(fat.safe_labels()[2 * 9 + 4], 0);
+    let mid = map(&rows, 1.0, 0.45);
+    assert_eq!(mid.safe_labels()[2 * 9 + 4], mid.safe_labels()[2 * 9 + 2]);
+    assert!(mid.safe_labels()[2 * 9 + 4] != 0);
+}
+
+#[test]
+fn cells_are_classified_for_a_start() {
+    // Left room 3 x 3 pixels, right room 3 x 3, door of width 1 pixel, and a sealed room.
+    let rows = [
+        "###########",
+        "#...#...#.#",
+        "#.......#.#",
+        "#...#...#.#",
+        "###########",
+    ];
+    let f = map(&rows, 1.0, 0.45);
+    let mw = MapWorkplace::new(f, 1.0).unwrap();
+    let reach = mw.reach("start", [2.5, 2.5]).unwrap();
+    let at = |x: usize, y: usize| reach.status[y * 11 + x];
+    assert_eq!(at(2, 2), CellStatus::Reachable);
+    assert_eq!(at(6, 2), CellStatus::Reachable);
+    assert_eq!(at(9, 2), CellStatus::Enclosed);
+    assert_eq!(at(0, 0), CellStatus::Blocked);
+    // The doorway pixel's centre is 0.5 from both jambs: clear for r = 0.45.
+    assert_eq!(at(4, 2), CellStatus::Reachable);
+    // A robot too wide for the door: the right room is behind a narrow passage, the sealed room
+    // still enclosed.
+    let f = map(&rows, 1.0, 0.5);
+    let mw = MapWorkplace::new(f, 1.0).unwrap();
+    let reach = mw.reach("start", [2.5, 2.5]).unwrap();
+    assert_eq!(reach.status[2 * 11 + 6], CellStatus::Narrow);
+    assert_eq!(reach.status[2 * 11 + 9], CellStatus::Blocked);
+    assert_eq!(reach.status[2 * 11 + 2], CellStatus::Reachable);
+}
+
+#[test]
+fn a_narrow_door_leaves_the_far_room_unreachable_with_the_reason() {
+    // Pixel 0.1 m; the door is 2 pixels (0.2 m) wide; the robot radius 0.15 needs 0.3 m.
+    let mut rows = vec!["#".repeat(41)];
+    for y in 0..19 {
+        let door = (8..10).contains(&y);
+        let mut r = String::from("#");
+        r += &".".repeat(19);
+        r.push(if door { '.' } else { '#' });
+        r += &".".repeat(19);
+        r.push('#');
+        rows.push(r);
+    }
+    rows.push("#".repeat(41));
+    let rows: Vec<&str> = rows.iter().map(|s| s.as_str()).collect();
+    let f = map(&rows, 0.1, 0.15);
+    let mw = MapWorkplace::new(f, 0.5).unwrap();
+    let reach = mw.reach("start", [1.0, 1.0]).unwrap();
+    let g = mw.grid();
+    let cell = |x: f64, y: f64| reach.status[g.cell_index([x, y]).unwrap()];
+    assert_eq!(cell(1.0, 1.0), CellStatus::Reachable);
+    assert_eq!(cell(3.0, 1.0), CellStatus::Narrow);
+    // With a robot that fits (0.05 < 0.1), the far room is reachable.
+    let f = map(&rows, 0.1, 0.05);
+    let mw = MapWorkplace::new(f, 0.5).unwrap();
+    let reach = mw.reach("start", [1.0, 1.0]).unwrap();
+    assert_eq!(
+        reach.status[mw.grid().cell_index([3.0, 1.0]).unwrap()],
+        CellStatus::Reachable
+    );
+}
+
+#[test]
+fn a_start_in_an_obstacle_or_near_it_is_an_error() {
+    let f = map(&["....", ".#?.", "...."], 1.0, 0.2);
+    let mw = MapWorkplace::new(f, 1.0).unwrap();
+    for p in [[1.5, 1.5], [2.5, 1.5], [1.9, 0.9], [0.1, 0.5]] {
+        let e = mw.reach("start", p).unwrap_err().to_string();
+        assert!(e.contains("invalid start"), "{e}");
+    }
+    assert!(mw.reach("start", [0.5, 0.5]).is_ok());
+}
+
+#[test]
+fn masked_coverage_counts_reachable_cells_only() {
+    let ws = Workplace::new(4.0, 1.0, 1.0).unwrap();
+    let counted = [true, false, true, true];
+    let path = [[0.5, 0.5], [1.5, 0.5], [2.5, 0.5]];
+    let c = coverage_curve_counted(&ws, &counted, &path, Method::Points);
+    assert_eq!(c, vec![1.0 / 3.0, 1.0 / 3.0, 2.0 / 3.0]);
+}
+
+/// The checker against dense sampling on pseudo-random maps and segments: a sampled point
+/// within r means the checker reports a hit no later than it; a reported hit is within r (up to
+/// rounding) and no earlier sample is.
+#[test]
+fn checker_matches_dense_sampling() {
+    let mut seed = 99u64;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for case in 0..300 {
+        let (nx, ny) = (3 + (next() * 10.0) as usize, 3 + (next() * 10.0) as usize);
+        let res = 0.05 + next() * 0.5;
+        let density = next() * 0.4;
+        let class: Vec<u8> = (0..nx * ny)
+            .map(|_| if next() < density { OCCUPIED } else { FREE })
+            .collect();
+        let r = if case % 4 == 0 {
+            0.0
+        } else {
+            next() * 2.0 * res
+        };
+        let f = FreeSpace::new(nx, ny, res, [0.0; 2], r, class).unwrap();
+        let (w, h) = (f.width(), f.height());
+        for _ in 0..10 {
+            let a = [next() * w, next() * h];
+            let b = if next() < 0.2 {
+                a
+            } else {
+                [next() * w, next() * h]
+            };
+            let hit = f.first_hit(a, b);
+            let k = 2000;
+            let first_sample = (0..=k).find(|&j| {
+                let s = j as f64 / k as f64;
+                let p = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+                brute_clearance(&f, p) <= r
+            });
+            if let Some(j) = first_sample {
+                let h = hit.unwrap_or_else(|| panic!("case {case}: sample {j} within r missed"));
+                assert!(h.t <= j as f64 / k as f64 + 1e-9, "case {case}: hit late");
+            }
+            if let Some(h) = hit {
+                assert!(
+                    brute_clearance(&f, h.point) <= r + 1e-9,
+                    "case {case}: {h:?}"
+                );
+                let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+                // No sample before the hit is inside r by more than the sampling step.
+                for j in 0..=k {
+                    let s = j as f64 / k as f64;
+                    if s >= h.t {
+                        break;
+                    }
+                    let p = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+                    assert!(
+                        brute_clearance(&f, p) > r - 1e-9,
+                        "case {case}: sample {j} before the hit at {} is within r",
+                        h.t
+                    );
+                }
+                let _ = len;
+            }
+        }
+    }
+}

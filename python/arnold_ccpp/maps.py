@@ -1,0 +1,769 @@
+"""Real workplaces: occupancy-grid maps, polygons with holes and occupancy arrays, a robot radius,
+coverage of the reachable free space, the collision checker, and map-aware outputs.
+
+Make one with :meth:`Workplace.from_ros_map`, :meth:`Workplace.from_polygon` or
+:meth:`Workplace.from_array` (the functions of this module of the same names). Coordinates are
+metres in the map's own frame everywhere: starts in, paths out. ``docs/maps.md`` states every rule
+(how a pixel becomes free, occupied or unknown; when a coverage cell counts; what the collision
+checker tests).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _arnold
+from . import _validate as v
+from ._version import __version__
+from .errors import LimitError, ParameterError
+from .workplace import Contraction, CoverageMethod, Workplace, _method
+
+#: Default largest map, in pixels (4000 x 4000); raise it with ``max_pixels=``.
+MAX_PIXELS = 16_000_000
+#: Most polygon vertices accepted (all rings together).
+MAX_VERTICES = 1_000_000
+#: Largest GeoJSON or WKT text read (bytes), checked before parsing.
+MAX_TEXT_BYTES = 64 * 1024 * 1024
+#: Pixels a polygon is rasterised to at most when its resolution is chosen automatically.
+AUTO_PIXELS = 4_000_000
+
+#: Codes of :meth:`MapWorkplace.cell_status`.
+REACHABLE, NARROW, ENCLOSED, BLOCKED = 0, 1, 2, 3
+CELL_STATUS = ("reachable", "narrow passage", "enclosed", "blocked")
+#: Codes of :meth:`MapWorkplace.pixel_classes`.
+FREE, OCCUPIED, UNKNOWN = 0, 1, 2
+#: Codes of :attr:`Collisions.kind`.
+COLLISION_KINDS = {1: "occupied", 2: "unknown", 3: "edge"}
+
+
+@dataclass(frozen=True)
+class Collisions:
+    """Where a path leaves the free space of a map (see :meth:`MapWorkplace.collisions`).
+
+    One row per segment that comes within the robot radius of an occupied or unknown pixel or of
+    the map's edge: ``segment`` (int64 ``(k,)``; segment ``i`` joins path points ``i`` and
+    ``i + 1``), ``t`` (float64 ``(k,)``, the fraction along the segment of its first unclear
+    point), ``point`` (float64 ``(k, 2)``, that point, map frame, metres), ``kind`` (uint8
+    ``(k,)``: 1 occupied, 2 unknown, 3 the map's edge), ``pixel`` (int64 ``(k, 2)``, the pixel
+    ``(ix, iy)`` it comes too close to, row 0 at the bottom; ``-1`` for the edge).
+    """
+
+    segment: np.ndarray
+    t: np.ndarray
+    point: np.ndarray
+    kind: np.ndarray
+    pixel: np.ndarray
+    robot_radius: float
+
+    def __len__(self) -> int:
+        return int(self.segment.shape[0])
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """``kind`` as words: "occupied", "unknown" or "edge"."""
+        return tuple(COLLISION_KINDS[int(k)] for k in self.kind)
+
+    def to_json_dict(self, limit: int = 100) -> dict[str, Any]:
+        """Count and the first ``limit`` collisions, JSON-ready."""
+        n = min(len(self), limit)
+        return {
+            "count": len(self),
+            "robot_radius": self.robot_radius,
+            "first": [
+                {
+                    "segment": int(self.segment[i]),
+                    "t": float(self.t[i]),
+                    "point": [float(self.point[i, 0]), float(self.point[i, 1])],
+                    "kind": COLLISION_KINDS[int(self.kind[i])],
+                    "pixel": [int(self.pixel[i, 0]), int(self.pixel[i, 1])],
+                }
+                for i in range(n)
+            ],
+        }
+
+
+@dataclass(frozen=True)
+class Reachability:
+    """The coverage cells of a map workplace for one start.
+
+    ``status`` is uint8 ``(ny, nx)`` over the coverage grid (``status[iy, ix]``, row 0 at the
+    bottom): 0 reachable (counted by coverage), 1 free but behind a passage narrower than the robot
+    (``2 · robot_radius``), 2 free but walled off by obstacles or unknown space, 3 blocked (the
+    cell's centre is within the robot radius of an obstacle, unknown space or the map's edge).
+    """
+
+    start: tuple[float, float]
+    status: np.ndarray
+    robot_radius: float
+
+    def count(self, code: int) -> int:
+        return int(np.count_nonzero(self.status == code))
+
+    @property
+    def n_reachable(self) -> int:
+        """Reachable free cells: the denominator of coverage."""
+        return self.count(REACHABLE)
+
+    @property
+    def n_unreachable(self) -> int:
+        """Free cells the robot cannot reach from the start (narrow + enclosed)."""
+        return self.count(NARROW) + self.count(ENCLOSED)
+
+    def reasons(self) -> list[str]:
+        """Sentences a user can read on what was left out and why."""
+        out = []
+        if self.count(NARROW):
+            out.append(
+                f"{self.count(NARROW)} free cells lie behind passages narrower than the robot "
+                f"(2 x robot_radius = {2 * self.robot_radius:g} m)"
+            )
+        if self.count(ENCLOSED):
+            out.append(
+                f"{self.count(ENCLOSED)} free cells are walled off from the start by obstacles "
+                "or unknown space"
+            )
+        return out
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "start": list(self.start),
+            "reachable_cells": self.n_reachable,
+            "unreachable_cells": {
+                "narrow_passage": self.count(NARROW),
+                "enclosed": self.count(ENCLOSED),
+            },
+            "blocked_cells": self.count(BLOCKED),
+            "reasons": self.reasons(),
+        }
+
+
+def _shift(points: np.ndarray, by: tuple[float, float], sign: float) -> np.ndarray:
+    out = np.array(points, dtype=np.float64, copy=True)
+    out[:, 0] += sign * by[0]
+    out[:, 1] += sign * by[1]
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class MapWorkplace(Workplace):
+    """A workplace with walls: the free space of a map for a robot of radius ``robot_radius``.
+
+    ``width × height`` is the map's extent (``nx · resolution × ny · resolution``) from
+    ``origin``, its lower-left corner in the map frame; ``cell`` is the coverage grid, anchored
+    at ``origin``. Pixels are free, occupied or unknown; a position is *clear* when it is more
+    than ``robot_radius`` from every occupied or unknown pixel and from the map's edge. A
+    coverage cell counts as *free* when its centre is clear, and as *reachable* when that centre
+    is joined to the start through clear space; coverage is the fraction of the reachable cells
+    covered. Every method takes and returns map-frame metres. Build one with
+    :meth:`Workplace.from_ros_map`, :meth:`Workplace.from_polygon` or
+    :meth:`Workplace.from_array`.
+    """
+
+    origin: tuple[float, float] = (0.0, 0.0)
+    resolution: float = 1.0
+    robot_radius: float = 0.0
+    source: Mapping[str, Any] = field(default_factory=dict)
+    digest: str = ""
+    _handle: Any = field(default=None, repr=False)
+    _occupancy: Any = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self._handle, _arnold.MapSpec):
+            raise TypeError(
+                "MapWorkplace is made by Workplace.from_ros_map, from_polygon or from_array"
+            )
+        _ = self._spec
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, MapWorkplace) and self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    def _key(self) -> tuple[Any, ...]:
+        return (self.width, self.height, self.cell, self.origin, self.resolution,
+                self.robot_radius, self.digest)  # fmt: skip
+
+    @property
+    def pixel_shape(self) -> tuple[int, int]:
+        """Map shape in pixels ``(ny, nx)``."""
+        return (self._handle.ny, self._handle.nx)
+
+    def params(self) -> dict[str, Any]:
+        return {
+            "kind": "map",
+            "width": self.width,
+            "height": self.height,
+            "cell": self.cell,
+            "origin": list(self.origin),
+            "resolution": self.resolution,
+            "robot_radius": self.robot_radius,
+            "pixels": list(self.pixel_shape),
+            "source": dict(self.source),
+            "digest": self.digest,
+        }
+
+    # Frames -------------------------------------------------------------------------------------
+
+    def to_local(self, points: Any) -> np.ndarray:
+        """Map frame → the local frame of the planning rectangle ``[0, width] × [0, height]``."""
+        return _shift(v.points("points", points), self.origin, -1.0)
+
+    def to_map(self, points: Any) -> np.ndarray:
+        """Local frame → map frame (inverse of :meth:`to_local`)."""
+        return _shift(v.points("points", points), self.origin, +1.0)
+
+    def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
+        return (p[0] - self.origin[0], p[1] - self.origin[1])
+
+    # Geometry -----------------------------------------------------------------------------------
+
+    def contains(self, p: tuple[float, float]) -> bool:
+        x, y = v.point("p", p)
+        ox, oy = self.origin
+        return ox <= x <= ox + self.width and oy <= y <= oy + self.height
+
+    def check_inside(self, name: str, p: Any) -> tuple[float, float]:
+        """Validates a start: a point of the map's free space at least ``robot_radius`` from
+        obstacles, unknown space and the edge. Raises ParameterError saying what it is too close
+        to otherwise."""
+        x, y = v.point(name, p)
+        self._handle.check_start((x, y), name)
+        return (x, y)
+
+    def is_clear(self, points: Any) -> np.ndarray:
+        """Whether each point (``(N, 2)``, map frame) is clear for the robot, bool ``(N,)``."""
+        return self.clearance(points) > self.robot_radius
+
+    def clearance(self, points: Any) -> np.ndarray:
+        """Exact distance (metres) from each point (``(N, 2)``, map frame) to the nearest
+        occupied or unknown pixel (as a square) or the map's edge; 0 outside. float64 ``(N,)``."""
+        return v.frozen_array(self._handle.clearance(v.points("points", points)))
+
+    def collisions(self, path: Any, *, first: bool = False) -> Collisions:
+        """The collision checker: every segment of ``path`` (float64 ``(N, 2)``, map frame) that
+        comes within ``robot_radius`` of an occupied or unknown pixel or the map's edge.
+
+        Exact per segment, not only at the points: the segment is tested against every obstacle
+        pixel near it as a square, so a segment that jumps through a wall one pixel thick is
+        caught. A distance of exactly ``robot_radius`` counts as a collision. With ``first``,
+        stops at the first colliding segment. A one-point path is checked as that point.
+        """
+        d = self._handle.collisions(v.points("path", path), v.boolean("first", first))
+        return Collisions(
+            segment=v.frozen_array(d["segment"]),
+            t=v.frozen_array(d["t"]),
+            point=v.frozen_array(d["point"]),
+            kind=v.frozen_array(d["kind"]),
+            pixel=v.frozen_array(d["pixel"]),
+            robot_radius=self.robot_radius,
+        )
+
+    def is_collision_free(self, path: Any) -> bool:
+        """Whether no segment of ``path`` collides (:meth:`collisions` with ``first=True``)."""
+        return len(self.collisions(path, first=True)) == 0
+
+    def pixel_classes(self) -> np.ndarray:
+        """uint8 ``(ny, nx)`` per pixel, row 0 at the bottom: 0 free, 1 occupied, 2 unknown."""
+        return v.frozen_array(self._handle.classes())
+
+    def clear_pixels(self) -> np.ndarray:
+        """bool ``(ny, nx)``: pixels whose centre is clear (the free space eroded by the robot)."""
+        return v.frozen_array(self._handle.clear_pixels())
+
+    def occupancy(self) -> np.ndarray:
+        """int8 ``(ny, nx)`` ``nav_msgs/OccupancyGrid`` values, row 0 at the bottom: the map's own
+        values for a ROS map, else 0 free, 100 occupied, -1 unknown."""
+        if self._occupancy is not None:
+            return self._occupancy  # type: ignore[no-any-return]
+        lut = np.array([0, 100, -1], dtype=np.int8)
+        return v.frozen_array(lut[self.pixel_classes()])
+
+    # Coverage -----------------------------------------------------------------------------------
+
+    def reachability(self, start: Any) -> Reachability:
+        """Classifies every coverage cell for a robot starting at ``start`` (map frame):
+        reachable, free behind a narrow passage, free but enclosed, or blocked."""
+        s = v.point("start", start)
+        st = self._handle.cell_status(s, "start")
+        return Reachability(start=s, status=v.frozen_array(st), robot_radius=self.robot_radius)
+
+    def cell_status(self, start: Any) -> np.ndarray:
+        """``reachability(start).status``: uint8 ``(ny, nx)`` over the coverage grid."""
+        return self.reachability(start).status
+
+    def compress(self, path: Any) -> np.ndarray:
+        """The Map onto the map's bounding rectangle (per-axis min–max), map frame ``(N, 2)``."""
+        return self.to_map(_arnold.compress(self._spec, v.points("path", path)))
+
+    def coverage(
+        self, path: Any, method: CoverageMethod = "points", radius: float | None = None
+    ) -> float:
+        """Fraction of the coverage cells reachable from ``path[0]`` that ``path`` covers, in
+        [0, 1]. ``method`` and ``radius`` as for a rectangle (``"footprint"`` counts every
+        reachable cell within ``radius`` of the path). Raises ParameterError if ``path[0]`` is
+        not a clear start."""
+        return float(self.coverage_curve(path, method, radius)[-1])
+
+    def coverage_curve(
+        self, path: Any, method: CoverageMethod = "points", radius: float | None = None
+    ) -> np.ndarray:
+        """Coverage of the reachable cells after each point, float64 ``(N,)``, non-decreasing."""
+        m, r = _method(method, radius)
+        return v.frozen_array(self._handle.coverage_curve(v.points("path", path), m, r))
+
+    def visit_counts(self, path: Any) -> np.ndarray:
+        """Points per coverage cell, uint32 ``(ny, nx)`` (map-frame path)."""
+        return _arnold.visit_counts(self._spec, self.to_local(path))
+
+    def contraction(self, path: Any, target: tuple[float, float]) -> Contraction:
+        """The contraction (Eqs. 13–20) within the map's bounding rectangle, map frame."""
+        t = v.point("target", target)
+        if not self.contains(t):
+            raise ParameterError(f"invalid target = {t}: expected a point of the map's rectangle")
+        out, factors = _arnold.contract(self._spec, self.to_local(path), self._planning_point(t))
+        return Contraction(path=v.frozen_array(self.to_map(out)), factors=factors, target=t)
+
+    # Planner hook -------------------------------------------------------------------------------
+
+    def _planned(self, d: dict[str, Any], target: float) -> dict[str, Any]:
+        """Turns a plan made in the local rectangle into the map frame, measured on the reachable
+        free cells: the path is cut where that coverage first reaches ``target``."""
+        path = self.to_map(d["path"])
+        curve = self.coverage_curve(path)
+        hit = np.flatnonzero(curve >= target)
+        out = dict(d)
+        if hit.size:
+            end = int(hit[0])
+            path = path[: end + 1]
+            keep = int(np.count_nonzero(np.asarray(d["section_first_index"]) < max(end, 1)))
+            for k in list(out):
+                if k.startswith("section_"):
+                    out[k] = out[k][:keep]
+            out["iterations"] = end
+            out["reached_at"] = end
+            out["reason"] = "target reached"
+            out["coverage"] = float(curve[end])
+        else:
+            out["coverage"] = float(curve[-1])
+            out["reached_at"] = None
+            if d["reason"] == "target reached":
+                out["reason"] = (
+                    "target reached on the bounding rectangle but not on the reachable free cells"
+                )
+        segs = np.diff(path, axis=0)
+        out["length"] = float(np.hypot(segs[:, 0], segs[:, 1]).sum())
+        out["path"] = path
+        if "section_target" in out and len(out["section_target"]):
+            out["section_target"] = self.to_map(out["section_target"])
+        return out
+
+
+# Construction ------------------------------------------------------------------------------------
+
+
+def _digest(classes: np.ndarray, extra: Any) -> str:
+    h = hashlib.sha256(np.ascontiguousarray(classes).tobytes())
+    h.update(repr(extra).encode())
+    return h.hexdigest()[:16]
+
+
+def _make(handle: Any, cell: float, source: dict[str, Any], occupancy: Any = None) -> MapWorkplace:
+    classes = handle.classes()
+    return MapWorkplace(
+        width=handle.width, height=handle.height, cell=cell, origin=handle.origin,
+        resolution=handle.resolution, robot_radius=handle.robot_radius, source=source,
+        digest=_digest(classes, (handle.origin, handle.resolution)), _handle=handle,
+        _occupancy=None if occupancy is None else v.frozen_array(occupancy),
+    )  # fmt: skip
+
+
+def _common(cell: Any, robot_radius: Any, max_pixels: Any) -> tuple[float, float, int]:
+    return (
+        v.real("cell", cell, positive=True),
+        v.real("robot_radius", robot_radius, minimum=0.0),
+        v.integer("max_pixels", max_pixels, minimum=1),
+    )
+
+
+def from_ros_map(
+    yaml: str | os.PathLike[str],
+    cell: float = 0.5,
+    robot_radius: float = 0.0,
+    *,
+    max_pixels: int = MAX_PIXELS,
+) -> MapWorkplace:
+    """A workplace from a ROS ``map_server`` map: its YAML file (``image`` relative to it,
+    ``resolution``, ``origin: [x, y, yaw]``, ``negate``, ``occupied_thresh``, ``free_thresh``,
+    optional ``mode``: trinary, scale or raw) and its PGM (P2/P5, or PPM P3/P6) or PNG image.
+
+    Pixels follow nav2_map_server's rules (``docs/maps.md``): occupancy 0 is free, 100 occupied,
+    anything else (-1, and the 1–99 of scale and raw modes) unknown; unknown space is not free.
+    A non-zero yaw is refused. Raises OSError (FileNotFoundError) for a missing file,
+    ParameterError naming the file and field for a malformed one, LimitError for an image of more
+    than ``max_pixels`` pixels (read from its header, before decoding).
+    """
+    c, r, mp = _common(cell, robot_radius, max_pixels)
+    path = os.fspath(yaml)
+    if not isinstance(path, str):
+        raise TypeError(f"yaml must be a path, got {type(yaml).__name__}")
+    handle, meta, occ = _arnold.map_from_ros(path, r, c, mp)
+    source = {"type": "ros_map", "yaml": os.path.abspath(path), **meta}
+    return _make(handle, c, source, occ)
+
+
+def from_array(
+    occupancy: Any,
+    resolution: float,
+    origin: tuple[float, float] = (0.0, 0.0),
+    cell: float = 0.5,
+    robot_radius: float = 0.0,
+    *,
+    max_pixels: int = MAX_PIXELS,
+) -> MapWorkplace:
+    """A workplace from a 2-D occupancy array ``(ny, nx)``, row 0 at ``origin`` (the bottom, as
+    in ``nav_msgs/OccupancyGrid``), pixels of side ``resolution`` metres.
+
+    ``bool``: True is occupied. Integers: ROS values, 0 free, 100 occupied, -1 unknown; 1–99 are
+    treated as unknown (neither free nor occupied). Other values raise ParameterError.
+    """
+    arr = np.asarray(occupancy)
+    if arr.dtype.kind not in "biu":
+        raise TypeError(
+            f"occupancy must be a bool or integer array (ROS values 0/100/-1), got dtype {arr.dtype}"
+        )
+    if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
+        raise ParameterError(f"invalid occupancy with shape {arr.shape}: expected (ny, nx)")
+    c, r, mp = _common(cell, robot_radius, max_pixels)
+    res = v.real("resolution", resolution, positive=True)
+    o = v.point("origin", origin)
+    if arr.size > mp:
+        raise LimitError(f"map pixels = {arr.size} exceeds the limit of {mp}; raise max_pixels")
+    if arr.dtype.kind == "b":
+        classes = arr.astype(np.uint8)
+    else:
+        a = arr.astype(np.int64)
+        bad = (a < -1) | (a > 100)
+        if bad.any():
+            iy, ix = np.argwhere(bad)[0]
+            raise ParameterError(
+                f"invalid occupancy[{iy}, {ix}] = {a[iy, ix]}: expected -1 (unknown), 0 (free) "
+                "..100 (occupied)"
+            )
+        classes = np.full(a.shape, UNKNOWN, dtype=np.uint8)
+        classes[a == 0] = FREE
+        classes[a == 100] = OCCUPIED
+    ny, nx = classes.shape
+    flat = np.ascontiguousarray(classes.ravel())
+    handle = _arnold.map_from_classes(flat, nx, ny, res, o, r, c, mp)
+    return _make(handle, c, {"type": "array", "shape": [ny, nx]})
+
+
+# Polygons ------------------------------------------------------------------------------------------
+
+_WKT_TOKEN = re.compile(r"\(|\)|,|[^\s(),]+")
+#: Text that is WKT (of any geometry type), not a file name.
+_WKT_HEAD = re.compile(r"\s*[A-Za-z]+\s*(?:ZM|Z|M)?\s*(?:\(|EMPTY\b)", re.IGNORECASE)
+
+
+def _count_vertices(obj: Any, depth: int) -> int:
+    """Positions in a nested coordinate list of the given depth (2: ring, 3: polygon, 4: multi),
+    counted without converting them."""
+    if depth == 1:
+        return 1
+    if not isinstance(obj, list | tuple):
+        raise ParameterError(f"invalid polygon coordinates: expected nested lists, got {obj!r:.60}")
+    if depth == 2:
+        return len(obj)
+    return sum(_count_vertices(o, depth - 1) for o in obj)
+
+
+def _ring(coords: Any, where: str) -> np.ndarray:
+    try:
+        arr = np.asarray(coords, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(f"invalid polygon {where}: expected [[x, y], ...] numbers") from None
+    if arr.ndim != 2 or arr.shape[1] < 2:
+        raise ParameterError(f"invalid polygon {where} with shape {arr.shape}: expected (N, 2)")
+    return np.ascontiguousarray(arr[:, :2])
+
+
+def _geojson_polygons(obj: Any) -> list[list[np.ndarray]]:
+    if not isinstance(obj, Mapping):
+        raise ParameterError(f"invalid GeoJSON: expected an object, got {type(obj).__name__}")
+    kind = obj.get("type")
+    if kind == "Feature":
+        geom = obj.get("geometry")
+        if not isinstance(geom, Mapping):
+            raise ParameterError("invalid GeoJSON Feature: it has no geometry")
+        return _geojson_polygons(geom)
+    if kind == "FeatureCollection":
+        feats = obj.get("features")
+        if not isinstance(feats, list) or not feats:
+            raise ParameterError("invalid GeoJSON FeatureCollection: no features")
+        return [p for f in feats for p in _geojson_polygons(f)]
+    if kind == "GeometryCollection":
+        return [p for g in obj.get("geometries", []) for p in _geojson_polygons(g)]
+    coords: Any = obj.get("coordinates")
+    polys: list[Any]
+    if kind == "Polygon":
+        n = _count_vertices(coords, 3)
+        polys = [coords]
+    elif kind == "MultiPolygon":
+        n = _count_vertices(coords, 4)
+        polys = coords
+    else:
+        raise ParameterError(
+            f"invalid GeoJSON geometry type {kind!r}: expected Polygon or MultiPolygon (or a "
+            "Feature / FeatureCollection of them)"
+        )
+    if n > MAX_VERTICES:
+        raise LimitError(f"polygon vertices = {n} exceeds the limit of {MAX_VERTICES}")
+    return [
+        [_ring(r, f"{kind} polygon {i} ring {j}") for j, r in enumerate(p)]
+        for i, p in enumerate(polys)
+    ]
+
+
+def _wkt_polygons(text: str) -> list[list[np.ndarray]]:
+    if text.count(",") + 1 > MAX_VERTICES:
+        raise LimitError(f"polygon vertices > {MAX_VERTICES} (the limit) in the WKT text")
+    tokens = _WKT_TOKEN.findall(text)
+    pos = 0
+
+    def peek() -> str:
+        return tokens[pos] if pos < len(tokens) else ""
+
+    def take(expected: str | None = None) -> str:
+        nonlocal pos
+        tok = peek()
+        if expected is not None and tok.upper() != expected:
+            raise ParameterError(f"invalid WKT: expected {expected!r} at token {pos}, got {tok!r}")
+        pos += 1
+        return tok
+
+    def ring() -> list[list[float]]:
+        take("(")
+        pts = []
+        while True:
+            xy = []
+            while peek() not in (",", ")", ""):
+                try:
+                    xy.append(float(take()))
+                except ValueError:
+                    raise ParameterError(f"invalid WKT: bad number {tokens[pos - 1]!r}") from None
+            if len(xy) < 2:
+                raise ParameterError("invalid WKT: a position needs x and y")
+            pts.append(xy[:2])
+            if take() == ")":
+                return pts
+
+    def polygon() -> list[list[list[float]]]:
+        take("(")
+        rings = [ring()]
+        while peek() == ",":
+            take(",")
+            rings.append(ring())
+        take(")")
+        return rings
+
+    head = take().upper()
+    if peek().upper() in ("Z", "M", "ZM"):
+        take()
+    if peek().upper() == "EMPTY":
+        raise ParameterError(f"invalid WKT: {head} EMPTY has no area")
+    if head == "POLYGON":
+        polys = [polygon()]
+    elif head == "MULTIPOLYGON":
+        take("(")
+        polys = [polygon()]
+        while peek() == ",":
+            take(",")
+            polys.append(polygon())
+        take(")")
+    else:
+        raise ParameterError(f"invalid WKT geometry {head!r}: expected POLYGON or MULTIPOLYGON")
+    if pos != len(tokens):
+        raise ParameterError(f"invalid WKT: unexpected text after the geometry ({peek()!r})")
+    return [[_ring(r, f"WKT polygon {i} ring {j}") for j, r in enumerate(p)]
+            for i, p in enumerate(polys)]  # fmt: skip
+
+
+def _text_polygons(text: str, where: str) -> list[list[np.ndarray]]:
+    s = text.lstrip()
+    if s.startswith("{"):
+        try:
+            obj = json.loads(s)
+        except json.JSONDecodeError as exc:
+            raise ParameterError(f"invalid GeoJSON in {where}: {exc}") from None
+        if not isinstance(obj, dict):
+            raise ParameterError(f"invalid GeoJSON in {where}: expected an object")
+        return _geojson_polygons(obj)
+    if _WKT_HEAD.match(s):
+        return _wkt_polygons(s)
+    raise ParameterError(
+        f"invalid polygon {where}: expected GeoJSON (an object) or WKT (POLYGON / MULTIPOLYGON)"
+    )
+
+
+def polygons_of(geometry: Any) -> list[list[np.ndarray]]:
+    """Polygons (each a list of rings, the outer one first, each float64 ``(N, 2)``) of a WKT or
+    GeoJSON string, a GeoJSON or WKT file path, a GeoJSON dict, or any object with
+    ``__geo_interface__`` (shapely, geopandas)."""
+    if hasattr(geometry, "__geo_interface__"):
+        return _geojson_polygons(geometry.__geo_interface__)
+    if isinstance(geometry, Mapping):
+        return _geojson_polygons(geometry)
+    if isinstance(geometry, os.PathLike) or (
+        isinstance(geometry, str)
+        and not geometry.lstrip().startswith("{")
+        and not _WKT_HEAD.match(geometry)
+    ):
+        path = os.fspath(geometry)
+        size = os.stat(path).st_size  # OSError (FileNotFoundError) if missing
+        if size > MAX_TEXT_BYTES:
+            raise LimitError(f"polygon file {path} has {size} bytes; the limit is {MAX_TEXT_BYTES}")
+        with open(path, encoding="utf-8") as fh:
+            try:
+                text = fh.read()
+            except UnicodeDecodeError:
+                raise ParameterError(f"invalid polygon file {path}: not UTF-8 text") from None
+        return _text_polygons(text, f"file {path}")
+    if isinstance(geometry, str):
+        if len(geometry) > MAX_TEXT_BYTES:
+            raise LimitError(f"polygon text of {len(geometry)} characters exceeds the limit")
+        return _text_polygons(geometry, "text")
+    raise TypeError(
+        "geometry must be WKT or GeoJSON text, a file path, a GeoJSON dict or an object with "
+        f"__geo_interface__, got {type(geometry).__name__}"
+    )
+
+
+def from_polygon(
+    geometry: Any,
+    cell: float = 0.5,
+    robot_radius: float = 0.0,
+    *,
+    resolution: float | None = None,
+    margin: float = 0.0,
+    max_pixels: int = MAX_PIXELS,
+) -> MapWorkplace:
+    """A workplace from a polygon with holes (a field boundary and its trees): WKT, GeoJSON
+    ``Polygon`` / ``MultiPolygon`` / ``Feature`` / ``FeatureCollection`` (text, file or dict),
+    or an object with ``__geo_interface__``. Coordinates are metres.
+
+    The polygon is rasterised at ``resolution`` (default: ``cell / 10``, coarsened if needed so
+    the map has at most 4 M pixels): a pixel is free when its centre is inside (even-odd rule
+    over the rings). The map spans the bounding box grown by ``margin``. Raises ParameterError
+    for a geometry that is not a polygon, NaN coordinates, rings with no area or that intersect
+    themselves; LimitError over 10^6 vertices or ``max_pixels`` pixels.
+    """
+    c, r, mp = _common(cell, robot_radius, max_pixels)
+    m = v.real("margin", margin, minimum=0.0)
+    polys = polygons_of(geometry)
+    if resolution is None:
+        allx = np.concatenate([p[0][:, 0] for p in polys])
+        ally = np.concatenate([p[0][:, 1] for p in polys])
+        if not (np.isfinite(allx).all() and np.isfinite(ally).all()):
+            res = c / 10.0  # the core names the bad vertex
+        else:
+            area = (np.ptp(allx) + 2 * m) * (np.ptp(ally) + 2 * m)
+            res = max(c / 10.0, math.sqrt(area / AUTO_PIXELS))
+    else:
+        res = v.real("resolution", resolution, positive=True)
+    handle = _arnold.map_from_polygons(polys, res, r, c, mp, m)
+    n = sum(len(ring) for p in polys for ring in p)
+    return _make(handle, c, {"type": "polygon", "polygons": len(polys), "vertices": n})
+
+
+# Outputs -------------------------------------------------------------------------------------------
+
+
+def headings(path: Any) -> np.ndarray:
+    """Yaw (radians) along a path, float64 ``(N,)``: the direction of the segment leaving each
+    point (the last point keeps the previous one; a repeated point keeps the previous yaw)."""
+    p = v.points("path", path)
+    n = p.shape[0]
+    yaw = np.zeros(n)
+    if n < 2:
+        return yaw
+    d = np.diff(p, axis=0)
+    seg = np.arctan2(d[:, 1], d[:, 0])
+    moving = np.hypot(d[:, 0], d[:, 1]) > 0
+    last = 0.0
+    first = np.flatnonzero(moving)
+    if first.size:
+        last = float(seg[first[0]])
+    for i in range(n - 1):
+        if moving[i]:
+            last = float(seg[i])
+        yaw[i] = last
+    yaw[-1] = last
+    return yaw
+
+
+def path_feature(path: Any, properties: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A GeoJSON ``Feature`` with the path as a ``LineString`` (map-frame metres, the input's
+    coordinates) and ``properties`` (with the package name and version added)."""
+    p = v.points("path", path)
+    props = {"package": "arnold-ccpp", "version": __version__, **dict(properties or {})}
+    return {
+        "type": "Feature",
+        "geometry": {"type": "LineString", "coordinates": p.tolist()},
+        "properties": props,
+    }
+
+
+def nav_path(path: Any, frame_id: str = "map") -> dict[str, Any]:
+    """A ``nav_msgs/Path``-shaped dict: ``header.frame_id``, and one ``geometry_msgs/
+    PoseStamped`` per point with position (x, y, 0) and the orientation quaternion of the yaw
+    along the path (:func:`headings`). Stamps are zero (the plan has no timing)."""
+    p = v.points("path", path)
+    yaw = headings(p)
+    stamp = {"sec": 0, "nanosec": 0}
+    header = {"stamp": stamp, "frame_id": frame_id}
+    return {
+        "header": header,
+        "poses": [
+            {
+                "header": header,
+                "pose": {
+                    "position": {"x": float(x), "y": float(y), "z": 0.0},
+                    "orientation": {
+                        "x": 0.0,
+                        "y": 0.0,
+                        "z": math.sin(a / 2.0),
+                        "w": math.cos(a / 2.0),
+                    },
+                },
+            }
+            for (x, y), a in zip(p.tolist(), yaw.tolist(), strict=True)
+        ],
+    }
+
+
+def write_outputs(
+    out: str | os.PathLike[str], path: Any, properties: Mapping[str, Any]
+) -> list[str]:
+    """Writes ``path.geojson`` (a LineString feature echoing ``properties``) and
+    ``nav_path.json`` (``nav_msgs/Path``-shaped; JSON is also YAML, so a ROS 2 node can load it
+    with either parser) into the folder ``out``, each atomically. Returns the file names."""
+    from ._io import write_json
+
+    write_json(os.path.join(out, "path.geojson"), path_feature(path, properties))
+    write_json(os.path.join(out, "nav_path.json"), nav_path(path))
+    return ["path.geojson", "nav_path.json"]
+
+
+def describe(ws: MapWorkplace, start: Sequence[float]) -> dict[str, Any]:
+    """Map facts for a report: the workplace, and the reachable and unreachable cells."""
+    return {"workplace": ws.params(), "reachability": ws.reachability(start).to_json_dict()}
