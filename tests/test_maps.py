@@ -331,7 +331,7 @@ def star(cx: float, cy: float, radii: list[float], phase: float) -> np.ndarray:
 @settings(max_examples=40, deadline=None)
 @given(
     radii=st.lists(st.floats(2.0, 6.0), min_size=3, max_size=12),
-    hole=st.floats(0.3, 1.5),
+    hole=st.floats(0.1, 0.9),
     phase=st.floats(0, 6.3),
     res=st.sampled_from([0.1, 0.25, 0.37]),
 )
@@ -339,7 +339,8 @@ def test_polygon_rasterisation_matches_point_in_polygon(
     radii: list[float], hole: float, phase: float, res: float
 ) -> None:
     outer = star(10.0, 8.0, radii, phase)
-    inner = star(10.0, 8.0, [hole] * 6, -phase)
+    # The hole stays inside the disc the star's edges keep clear of: min radius · cos(pi / k).
+    inner = star(10.0, 8.0, [hole * min(radii) * math.cos(math.pi / len(radii))] * 6, -phase)
     ws = ac.Workplace.from_polygon(
         {"type": "Polygon", "coordinates": [outer.tolist(), inner.tolist()]},
         cell=1.0, resolution=res,
