@@ -10,6 +10,7 @@ checker tests).
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -25,7 +26,7 @@ from . import _arnold
 from . import _validate as v
 from ._version import __version__
 from .errors import LimitError, ParameterError
-from .workplace import Contraction, CoverageMethod, Workplace, _method
+from .workplace import Contraction, CoverageMethod, Workplace, _alias, _method
 
 #: Default largest map, in pixels (4000 x 4000); raise it with ``max_pixels=``.
 MAX_PIXELS = 16_000_000
@@ -222,9 +223,6 @@ class MapWorkplace(Workplace):
         """Local frame → map frame (inverse of :meth:`to_local`)."""
         return _shift(v.points("points", points), self.origin, +1.0)
 
-    def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
-        return (p[0] - self.origin[0], p[1] - self.origin[1])
-
     # Geometry -----------------------------------------------------------------------------------
 
     def contains(self, p: tuple[float, float]) -> bool:
@@ -325,47 +323,78 @@ class MapWorkplace(Workplace):
         """Points per coverage cell, uint32 ``(ny, nx)`` (map-frame path)."""
         return _arnold.visit_counts(self._spec, self.to_local(path))
 
-    def contraction(self, path: Any, target: tuple[float, float]) -> Contraction:
-        """The contraction (Eqs. 13–20) within the map's bounding rectangle, map frame."""
-        t = v.point("target", target)
+    def contraction(
+        self, path: Any, onto: tuple[float, float] | None = None, *, target: Any = None
+    ) -> Contraction:
+        """The contraction (Eqs. 13–20) within the map's bounding rectangle, map frame
+        (``target`` is a deprecated alias of ``onto``)."""
+        t = v.point("onto", _alias("onto", onto, "target", target))
         if not self.contains(t):
-            raise ParameterError(f"invalid target = {t}: expected a point of the map's rectangle")
-        out, factors = _arnold.contract(self._spec, self.to_local(path), self._planning_point(t))
-        return Contraction(path=v.frozen_array(self.to_map(out)), factors=factors, target=t)
+            raise ParameterError(f"invalid onto = {t}: expected a point of the map's rectangle")
+        out, factors = _arnold.contract(self._spec, self.to_local(path), self._local_point(t))
+        return Contraction(path=v.frozen_array(self.to_map(out)), factors=factors, onto=t)
 
-    # Planner hook -------------------------------------------------------------------------------
+    def cell_indices(self, path: Any) -> np.ndarray:
+        """The row-major coverage-cell index ``iy * nx + ix`` of each point (map frame), int64
+        ``(N,)``; -1 outside the map."""
+        return self._spec.cell_indices(self.to_local(path))
 
-    def _planned(self, d: dict[str, Any], target: float) -> dict[str, Any]:
+    def fold(self, path: Any) -> np.ndarray:
+        """Every point folded into the map's rectangle as seen in mirrors at its edges (map
+        frame, float64 ``(N, 2)``); walls inside the map are not mirrors."""
+        return self.to_map(self._spec.fold(self.to_local(path)))
+
+    # Planner hooks ------------------------------------------------------------------------------
+
+    def _local_point(self, p: tuple[float, float]) -> tuple[float, float]:
+        return (p[0] - self.origin[0], p[1] - self.origin[1])
+
+    def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
+        """Validates a start (clear, joined to the free space) and moves it into the local
+        frame the planner works in."""
+        return self._local_point(self.check_inside("start", p))
+
+    def _planned(self, plan: Any) -> Any:
         """Turns a plan made in the local rectangle into the map frame, measured on the reachable
-        free cells: the path is cut where that coverage first reaches ``target``."""
-        path = self.to_map(d["path"])
+        free cells: the path is cut where that coverage first reaches the plan's target.
+
+        The planners of this version do not avoid obstacles on maps: their paths are checked,
+        not constrained (see :meth:`collisions`)."""
+        path = self.to_map(plan.path)
         curve = self.coverage_curve(path)
-        hit = np.flatnonzero(curve >= target)
-        out = dict(d)
+        hit = np.flatnonzero(curve >= plan.target)
+        end = int(hit[0]) if hit.size else len(path) - 1
+        path = v.frozen_array(np.ascontiguousarray(path[: end + 1]))
+        sections = [s for s in plan.sections if s.first_index < max(end, 1)]
+        ends = [s.first_index for s in sections[1:]] + [end]
+        sections = [
+            dataclasses.replace(
+                s,
+                onto=tuple(self.to_map([s.onto])[0].tolist()),
+                mapped_start=tuple(self.to_map([s.mapped_start])[0].tolist()),
+                used=min(s.used, e - s.first_index),
+                coverage_after=float(curve[e]),
+            )
+            for s, e in zip(sections, ends, strict=True)
+        ]
         if hit.size:
-            end = int(hit[0])
-            path = path[: end + 1]
-            keep = int(np.count_nonzero(np.asarray(d["section_first_index"]) < max(end, 1)))
-            for k in list(out):
-                if k.startswith("section_"):
-                    out[k] = out[k][:keep]
-            out["iterations"] = end
-            out["reached_at"] = end
-            out["reason"] = "target reached"
-            out["coverage"] = float(curve[end])
+            reason = "target reached"
+        elif plan.reason == "target reached":
+            reason = "target reached on the bounding rectangle, not on the reachable free cells"
         else:
-            out["coverage"] = float(curve[-1])
-            out["reached_at"] = None
-            if d["reason"] == "target reached":
-                out["reason"] = (
-                    "target reached on the bounding rectangle but not on the reachable free cells"
-                )
+            reason = plan.reason
         segs = np.diff(path, axis=0)
-        out["length"] = float(np.hypot(segs[:, 0], segs[:, 1]).sum())
-        out["path"] = path
-        if "section_target" in out and len(out["section_target"]):
-            out["section_target"] = self.to_map(out["section_target"])
-        return out
+        return dataclasses.replace(
+            plan,
+            path=path,
+            sections=tuple(sections),
+            coverage=float(curve[end]),
+            iterations=end,
+            status="reached" if hit.size else "not reached",
+            reason=reason,
+            reached_at=end if hit.size else None,
+            path_length=float(np.hypot(segs[:, 0], segs[:, 1]).sum()),
+        )
 
 
 # Construction ------------------------------------------------------------------------------------
