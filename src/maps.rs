@@ -265,6 +265,23 @@ impl PyMap {
         v.into_pyarray(py).reshape([m.grid().ny(), m.grid().nx()])
     }
 
+    /// Pixel status for a start (map frame): uint8 (ny, nx), codes as `cell_status`, by each
+    /// pixel's centre.
+    fn pixel_status<'py>(
+        &self,
+        py: Python<'py>,
+        start: (f64, f64),
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<u8>>> {
+        let m = &self.inner;
+        let local = m.free().to_local([start.0, start.1]);
+        let st = m
+            .pixel_status(static_name(name), local)
+            .map_err(|e| to_py_err(py, e))?;
+        let v: Vec<u8> = st.iter().map(|&s| s as u8).collect();
+        v.into_pyarray(py).reshape([m.free().ny(), m.free().nx()])
+    }
+
     /// Checks that `start` (map frame) is clear and joined to the free space; raises
     /// ParameterError naming `name` (and saying what it is too close to) otherwise.
     fn check_start(&self, py: Python<'_>, start: (f64, f64), name: &str) -> PyResult<()> {

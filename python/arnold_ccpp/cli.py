@@ -64,6 +64,9 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     g.add_argument("--cell", type=float, default=1.0, help="grid cell side (default 1)")
     g.add_argument("--start", type=float, nargs=2, default=(10.0, 10.0), metavar=("X", "Y"),
                    help="robot start (default 10 10)")  # fmt: skip
+    from ._cli_workplace import add_workplace_arguments
+
+    add_workplace_arguments(p)
     r = p.add_argument_group("robot")
     r.add_argument("--a", type=float, default=1.0, help="Arnold A (default 1)")
     r.add_argument("--b", type=float, default=0.5, help="Arnold B (default 0.5)")
@@ -157,10 +160,10 @@ def _prepare_out(out: str | None, force: bool) -> str | None:
 
 
 def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
+    from ._cli_workplace import workplace_from_args
     from .robot import Arnold, ChaoticRobot
-    from .workplace import Workplace
 
-    ws = Workplace(args.width, args.height, args.cell)
+    ws = workplace_from_args(args)
     robot = ChaoticRobot(
         system=Arnold(args.a, args.b, args.c), heading=args.heading, speed=args.speed,
         step=args.step, integrator=args.integrator, arnold_state=args.arnold_state,
@@ -182,13 +185,18 @@ def _finish(
     """Writes path.csv, report.json and plan.png (each atomically, in that order) and prints the
     summary."""
     from . import _io, plot
+    from ._cli_workplace import map_report, write_map_outputs
 
+    lines += map_report(ws, path, report)
     if out:
         _io.write_path_csv(os.path.join(out, "path.csv"), path)
+        extra = write_map_outputs(out, ws, path, report)
         _io.write_json(os.path.join(out, "report.json"), report)
         ax = plot.plot_path(ws, path, title=title, markers=markers)
         plot.save_figure(ax, os.path.join(out, "plan.png"))
-        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
+        lines.append(
+            f"  wrote {out}/path.csv, report.json, plan.png" + "".join(f", {f}" for f in extra)
+        )
     print("\n".join(lines))
 
 

@@ -231,12 +231,27 @@ class MapWorkplace(Workplace):
         return ox <= x <= ox + self.width and oy <= y <= oy + self.height
 
     def check_inside(self, name: str, p: Any) -> tuple[float, float]:
-        """Validates a start: a point of the map's free space at least ``robot_radius`` from
+        """Validates a start: a point of the map's free space more than ``robot_radius`` from
         obstacles, unknown space and the edge. Raises ParameterError saying what it is too close
-        to otherwise."""
+        to (and suggesting a clear point) otherwise."""
         x, y = v.point(name, p)
-        self._handle.check_start((x, y), name)
+        try:
+            self._handle.check_start((x, y), name)
+        except ParameterError as exc:
+            hint = self.suggest_start()
+            tip = "" if hint is None else f"; a clear point near the map's centre is {hint}"
+            raise ParameterError(f"{exc}{tip}") from None
         return (x, y)
+
+    def suggest_start(self) -> tuple[float, float] | None:
+        """The centre of the clear pixel nearest the centre of the map (None if none is clear)."""
+        iy, ix = np.nonzero(self.clear_pixels())
+        if not len(ix):
+            return None
+        res, (ox, oy) = self.resolution, self.origin
+        cx, cy = ox + (ix + 0.5) * res, oy + (iy + 0.5) * res
+        k = int(np.argmin((cx - (ox + self.width / 2)) ** 2 + (cy - (oy + self.height / 2)) ** 2))
+        return (float(cx[k]), float(cy[k]))
 
     def is_clear(self, points: Any) -> np.ndarray:
         """Whether each point (``(N, 2)``, map frame) is clear for the robot, bool ``(N,)``."""
@@ -299,6 +314,12 @@ class MapWorkplace(Workplace):
         """``reachability(start).status``: uint8 ``(ny, nx)`` over the coverage grid."""
         return self.reachability(start).status
 
+    def pixel_status(self, start: Any) -> np.ndarray:
+        """Per pixel, by its centre, the codes of :attr:`Reachability.status`: uint8 ``(ny, nx)``
+        (the eroded free space split into what the robot reaches from ``start`` and what not)."""
+        s = v.point("start", start)
+        return v.frozen_array(self._handle.pixel_status(s, "start"))
+
     def compress(self, path: Any) -> np.ndarray:
         """The Map onto the map's bounding rectangle (per-axis min–max), map frame ``(N, 2)``."""
         return self.to_map(_arnold.compress(self._spec, v.points("path", path)))
@@ -353,6 +374,9 @@ class MapWorkplace(Workplace):
         """Validates a start (clear, joined to the free space) and moves it into the local
         frame the planner works in."""
         return self._local_point(self.check_inside("start", p))
+
+    def _from_planning(self, points: np.ndarray) -> np.ndarray:
+        return self.to_map(points) if len(points) else np.zeros((0, 2))
 
     def _planned(self, plan: Any) -> Any:
         """Turns a plan made in the local rectangle into the map frame, measured on the reachable

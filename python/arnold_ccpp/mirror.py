@@ -87,13 +87,13 @@ def mirror_mapping(
     m = v.choice("mirror_mode", "position" if mirror_mode is None else mirror_mode,
                  ("position", "fold"))  # fmt: skip
     ur = None if until_reflections is None else v.integer("until_reflections", until_reflections)
-    d = _arnold.mirror_mapping(ws._spec, robot._spec, s, n, m, ur, mp)
-    path = v.frozen_array(d["path"])
+    d = _arnold.mirror_mapping(ws._spec, robot._spec, ws._planning_point(s), n, m, ur, mp)
+    path = v.frozen_array(ws._from_planning(d["path"]))  # a map workplace: back to the map frame
     return MirrorRun(
         path=path,
         reflections=int(d["reflection_steps"].shape[0]),
         reflection_steps=v.frozen_array(d["reflection_steps"]),
-        reflection_points=v.frozen_array(d["reflection_points"]),
+        reflection_points=v.frozen_array(ws._from_planning(d["reflection_points"])),
         coverage=ws.coverage(path),
         iterations=int(path.shape[0]) - 1,
         mirror_mode=m,

@@ -201,13 +201,16 @@ class Workplace:
         return from_array(occupancy, resolution, origin, cell, robot_radius,
                           max_pixels=max_pixels)  # fmt: skip
 
-    # Planner hooks: a rectangle plans in its own frame; a map workplace overrides both.
+    # Planner hooks: a rectangle plans in its own frame; a map workplace overrides them.
 
     def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
         return p
 
     def _planned(self, plan: Plan) -> Plan:
         return plan
+
+    def _from_planning(self, points: np.ndarray) -> np.ndarray:
+        return points
 
 
 def _alias(name: str, value: Any, old: str, old_value: Any) -> Any:

@@ -614,6 +614,31 @@ impl MapWorkplace {
         })
     }
 
+    /// Classifies every *pixel* for a start, as [`MapWorkplace::reach`] classifies cells: by
+    /// its centre (clear and in the start's component, clear elsewhere behind a narrow passage
+    /// or walled off, or not clear). Row-major `(ny, nx)` of the pixel grid.
+    pub fn pixel_status(&self, name: &'static str, start: [f64; 2]) -> Result<Vec<CellStatus>> {
+        let label = self.start_label(name, start)?;
+        let f = &self.free;
+        let (px, py) = f.pixel_of(start);
+        let start_free = f.free_label[py * f.nx + px];
+        Ok(f.safe_label
+            .iter()
+            .zip(&f.free_label)
+            .map(|(&l, &fl)| {
+                if l == 0 {
+                    CellStatus::Blocked
+                } else if l == label {
+                    CellStatus::Reachable
+                } else if fl == start_free {
+                    CellStatus::Narrow
+                } else {
+                    CellStatus::Enclosed
+                }
+            })
+            .collect())
+    }
+
     /// The safe component of the start, or an error that says why there is none.
     pub fn start_label(&self, name: &'static str, start: [f64; 2]) -> Result<u32> {
         let f = &self.free;
