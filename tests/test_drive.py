@@ -418,3 +418,32 @@ def test_cli_drive_rejects_bad_plan_files(tmp_path):
         main(["drive", "--plan", str(tmp_path / "report.json"), "--out", str(tmp_path / "o")]) == 2
     )
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
+
+
+def test_cli_drive_on_a_map_plan(tmp_path):
+    from pathlib import Path
+
+    from arnold_ccpp.cli import main
+
+    if not hasattr(ac.Workplace, "from_array"):
+        pytest.skip("map workplaces are not available in this build")
+    door = str(Path(__file__).parent / "data" / "maps" / "door" / "map.yaml")
+    plan_dir = tmp_path / "plan"
+    quick = ["--grid", "0", "10", "1", "--horizons", "800:900:100", "--threshold", "0.2",
+             "--max-iterations", "5000", "--quiet"]  # fmt: skip
+    argv = ["plan", "--map", door, "--cell", "0.5", "--robot-radius", "0.2", "--start", "1", "2",
+            "--target", "0.3", "--out", str(plan_dir), *quick]  # fmt: skip
+    assert main(argv) == 0
+    report = str(plan_dir / "report.json")
+    # The plan was made on a map: drive needs it (and refuses another map's digest).
+    assert main(["drive", "--plan", report, "--out", str(tmp_path / "a"), "--quiet"]) == 2
+    out = tmp_path / "b"
+    argv = ["drive", "--plan", report, "--map", door, "--robot-radius", "0.2", "--out", str(out),
+            "--quiet", "--dt", "0.2"]  # fmt: skip
+    assert main(argv) == 0
+    doc = json.loads((out / "drive.json").read_text())
+    assert isinstance(doc["driven_collisions"], int)
+    assert doc["parameters"]["workplace"]["kind"] == "map"
+    # The map frame: the drive starts at the plan's start (1, 2).
+    first = (out / "trajectory.csv").read_text().splitlines()[1].split(",")
+    assert (float(first[1]), float(first[2])) == (1.0, 2.0)

@@ -42,8 +42,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="rad/s^2 (default 2.0)")  # fmt: skip
     b.add_argument("--min-turn-radius", type=float, default=None,
                    help="m (default: half the wheel base)")  # fmt: skip
-    b.add_argument("--robot-radius", type=float, default=_BURGER[4],
-                   help="footprint radius for coverage, m (default 0.105)")  # fmt: skip
+    b.add_argument("--footprint-radius", type=float, default=_BURGER[4],
+                   help="footprint radius for the footprint coverage, m (default 0.105)")  # fmt: skip
     t = p.add_argument_group("trajectory")
     t.add_argument("--corners", default="round", help="round (default) or turn (in place)")
     t.add_argument("--tolerance", type=float, default=0.05,
@@ -61,6 +61,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    metavar=("KX", "KY", "KTHETA"), help="Kanayama gains (default 2 25 10)")  # fmt: skip
     k.add_argument("--noise", type=float, default=0.0, help="wheel-speed noise std, m/s")
     k.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    from ._cli_workplace import add_workplace_arguments
+
+    # The plan's map, when it was made on one (its robot radius is the map's collision radius).
+    add_workplace_arguments(p)
     o = p.add_argument_group("output")
     o.add_argument("--out", required=True, help="folder for the outputs")
     o.add_argument("--zoom", type=float, default=2.0,
@@ -93,15 +97,33 @@ def _read_plan(report_path: str, path_csv: str | None) -> tuple[dict[str, Any], 
     return report, pts.reshape(-1, 2)
 
 
-def _workplace(report: dict[str, Any], plan_path: str) -> Any:
+def _workplace(report: dict[str, Any], args: argparse.Namespace) -> Any:
+    """The plan's workplace: its rectangle from ``parameters.workplace``, or the map given with
+    ``--map``/``--polygon``/``--wkt`` (which must be the plan's, checked by its digest)."""
+    from ._cli_workplace import workplace_from_args
     from .workplace import Workplace
 
     wp = (report.get("parameters") or {}).get("workplace")
     if not isinstance(wp, dict) or not {"width", "height", "cell"} <= set(wp):
         raise ParameterError(
-            f"invalid --plan = {plan_path!r}: parameters.workplace must give width, height, cell"
+            f"invalid --plan = {args.plan!r}: parameters.workplace must give width, height, cell"
         )
-    return Workplace(wp["width"], wp["height"], wp["cell"])
+    given = any(getattr(args, n, None) is not None for n in ("map", "polygon", "wkt"))
+    if not given:
+        if wp.get("kind") == "map":
+            raise ParameterError(
+                f"invalid --plan = {args.plan!r}: the plan was made on a map; give the same "
+                "--map, --polygon or --wkt (and --robot-radius)"
+            )
+        return Workplace(wp["width"], wp["height"], wp["cell"])
+    args.cell, args.width, args.height = wp["cell"], wp["width"], wp["height"]
+    ws = workplace_from_args(args)
+    if "digest" in wp and getattr(ws, "digest", None) != wp["digest"]:
+        raise ParameterError(
+            f"invalid --map/--polygon/--wkt: not the map of --plan = {args.plan!r} "
+            f"(digest {getattr(ws, 'digest', None)} != {wp['digest']})"
+        )
+    return ws
 
 
 def run(args: argparse.Namespace) -> int:
@@ -112,11 +134,11 @@ def run(args: argparse.Namespace) -> int:
     from .cli import _prepare_out, _progress
 
     report, plan = _read_plan(args.plan, args.path)
-    ws = _workplace(report, args.plan)
+    ws = _workplace(report, args)
     base = dr.DiffDrive(
         wheel_base=args.wheel_base, max_wheel_speed=args.max_wheel_speed,
         max_accel=args.max_accel, max_angular_accel=args.max_angular_accel,
-        min_turn_radius=args.min_turn_radius, radius=args.robot_radius,
+        min_turn_radius=args.min_turn_radius, radius=args.footprint_radius,
     )  # fmt: skip
     if args.nav_stride < 1:
         raise ParameterError(f"invalid --nav-stride = {args.nav_stride}: expected an integer >= 1")
@@ -176,6 +198,15 @@ def run(args: argparse.Namespace) -> int:
                 f"  coverage planned / driven: points {c['planned']['points']:.2%} / "
                 f"{c['driven']['points']:.2%}, footprint {c['planned']['footprint']:.2%} / "
                 f"{c['driven']['footprint']:.2%}",
+                *(
+                    []
+                    if res.collisions is None
+                    else [
+                        f"  collisions (samples too close to obstacles): reference "
+                        f"{tr.collisions}, driven {res.collisions}"
+                        + (" (the plan itself collides)" if tr.collisions else "")
+                    ]
+                ),
                 f"  wrote {out}/trajectory.csv, driven.csv, nav_path.json, nav_path.yaml, "
                 f"drive.json, {pictures}",
             ]

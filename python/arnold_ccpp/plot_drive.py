@@ -27,7 +27,8 @@ def plot_drive(
     window: tuple[float, float, float, float] | None = None,
 ) -> Any:
     """Draws the planned path (grey), the timed reference (dashed, optional) and the driven path
-    (red) over the workplace, with the start (circle) and end (diamond) of the drive.
+    (red) over the workplace (a map workplace with its free, occupied and unknown space), with the
+    start (circle) and end (diamond) of the drive.
 
     ``plan``, ``reference`` and ``driven`` are ``(N, 2)`` arrays or objects with a ``path``
     (a :class:`~arnold_ccpp.Plan`, :class:`~arnold_ccpp.drive.Trajectory` or
@@ -38,6 +39,11 @@ def plot_drive(
         ax = _figure(1, (6.5, 6.5))
     p = np.asarray(getattr(plan, "path", plan), dtype=np.float64)
     d = np.asarray(getattr(driven, "path", driven), dtype=np.float64)
+    if hasattr(ws, "pixel_classes"):  # a map workplace: its free, occupied and unknown space
+        from .plot import plot_map
+
+        plot_map(ws, None, start=(float(p[0, 0]), float(p[0, 1])), ax=ax, shade=False,
+                 collisions=False)  # fmt: skip
     ax.plot(p[:, 0], p[:, 1], color="0.55", lw=1.2, label="planned")
     if reference is not None:
         r = np.asarray(getattr(reference, "path", reference), dtype=np.float64)
@@ -46,8 +52,9 @@ def plot_drive(
     ax.plot(*d[0], "o", mfc="none", mec="purple", ms=9, mew=2, label="start")
     ax.plot(*d[-1], "D", color="black", ms=6, label="end")
     if window is None:
-        ax.set_xlim(0, ws.width)
-        ax.set_ylim(0, ws.height)
+        ox, oy = getattr(ws, "origin", (0.0, 0.0))
+        ax.set_xlim(ox, ox + ws.width)
+        ax.set_ylim(oy, oy + ws.height)
     else:
         ax.set_xlim(window[0], window[1])
         ax.set_ylim(window[2], window[3])
