@@ -307,3 +307,21 @@ def test_compare_is_exported_and_cancelled_error_is_gone() -> None:
     assert "compare_planners" in ac.__all__ and "Comparison" in ac.__all__
     assert ac.compare is module
     assert not hasattr(ac, "CancelledError")
+
+
+def test_results_and_candidate_sets_pickle() -> None:
+    # multiprocessing sends them to workers: the native records are rebuilt and revalidated.
+    import pickle
+
+    back = pickle.loads(pickle.dumps(SMALL))
+    assert back.records is not SMALL.records
+    assert back.records.headings == SMALL.records.headings
+    np.testing.assert_array_equal(back.mapped_ends, SMALL.mapped_ends)
+    a = ac.plan_coverage(WS, ROBOT, (10, 10), 0.5, SMALL)
+    b = pickle.loads(pickle.dumps(a))
+    np.testing.assert_array_equal(a.path, b.path)
+    assert b.parameters == a.parameters
+    with pytest.raises(TypeError):
+        b.parameters["target"] = 0.0  # type: ignore[index]
+    c = ac.plan_coverage(WS, pickle.loads(pickle.dumps(ROBOT)), (10, 10), 0.5, back)
+    np.testing.assert_array_equal(a.path, c.path)

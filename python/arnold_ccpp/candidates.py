@@ -123,6 +123,14 @@ class CandidateSet:
         )
         self._adopt(records)
 
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: x for k, x in self.__dict__.items() if k != "records"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # Unpickled records are validated by the core again, like a hand-made set.
+        self.__dict__.update(state)
+        self.__post_init__()
+
     def _adopt(self, records: _arnold.CandidateSet) -> None:
         """Takes the core's records as the set's truth; the arrays become read-only copies."""
         object.__setattr__(self, "records", records)

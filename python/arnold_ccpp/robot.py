@@ -108,6 +108,10 @@ class ChaoticRobot:
             object.__setattr__(self, "arnold_state", (x0, y0, z0))
         _ = self._spec
 
+    def __getstate__(self) -> dict[str, Any]:
+        # The native spec is rebuilt (and revalidated) on first use after unpickling.
+        return {k: x for k, x in self.__dict__.items() if k != "_spec"}
+
     @functools.cached_property
     def _spec(self) -> _arnold.RobotSpec:
         s = self.system

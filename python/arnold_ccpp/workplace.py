@@ -55,6 +55,10 @@ class Workplace:
             object.__setattr__(self, name, v.real(name, getattr(self, name), positive=True))
         _ = self._spec
 
+    def __getstate__(self) -> dict[str, Any]:
+        # The native spec is rebuilt (and revalidated) on first use after unpickling.
+        return {k: x for k, x in self.__dict__.items() if k != "_spec"}
+
     @functools.cached_property
     def _spec(self) -> _arnold.WorkplaceSpec:
         return _arnold.WorkplaceSpec(self.width, self.height, self.cell)
