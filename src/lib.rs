@@ -15,6 +15,7 @@ use numpy::{
 };
 
 mod drive;
+mod maps;
 mod plan;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
@@ -31,6 +32,14 @@ pub(crate) fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
         core::Error::NonFinite { .. } => "NonFiniteError",
         // Only Ctrl-C or a failing progress callback cancels, and run_long re-raises those.
         core::Error::Cancelled => return PyKeyboardInterrupt::new_err(err.to_string()),
+        core::Error::InvalidFile { .. } => "ParameterError",
+        core::Error::Io { not_found, .. } => {
+            return if *not_found {
+                pyo3::exceptions::PyFileNotFoundError::new_err(err.to_string())
+            } else {
+                pyo3::exceptions::PyOSError::new_err(err.to_string())
+            };
+        }
     };
     let msg = err.to_string();
     match py
@@ -456,6 +465,8 @@ fn lyapunov_exponents<'py>(
 mod _arnold {
     #[pymodule_export]
     use super::drive::{chaotic_drive_states, drive_track, drive_trajectory};
+    #[pymodule_export]
+    use super::maps::{map_from_classes, map_from_polygons, map_from_ros, PyMap};
     #[pymodule_export]
     use super::plan::{
         build_candidates, plan, PyCandidates, PyGreedyOptions, PyPlan, PyPlanOptions, PySection,

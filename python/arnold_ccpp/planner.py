@@ -258,10 +258,10 @@ def plan_coverage(
         )
     c = candidates
     p = _arnold.plan(
-        ws._spec, robot._spec, s, c.records, options,
+        ws._spec, robot._spec, ws._planning_point(s), c.records, options,
         greedy if sel == "greedy" else None, progress,
     )  # fmt: skip
-    return Plan(
+    plan = Plan(
         path=p.path,
         sections=tuple(Section._of(x) for x in p.sections),
         coverage=p.coverage,
@@ -286,3 +286,4 @@ def plan_coverage(
             "candidates": c.params(),
         },
     )
+    return ws._planned(plan)  # a map workplace: map frame, coverage of the reachable free cells
