@@ -63,7 +63,22 @@ def plot_drive(
     ax.set_ylabel("y (m)")
     if title:
         ax.set_title(title)
-    ax.legend(loc="upper right", fontsize=7)
+    # One entry per label, keeping the map's layers (patches) that plot_map put in its legend.
+    prev = ax.get_legend()
+    handles: dict[str, Any] = {}
+    if prev is not None:
+        olds = getattr(prev, "legend_handles", None) or getattr(prev, "legendHandles", [])
+        for h, t in zip(olds, prev.get_texts(), strict=False):
+            handles.setdefault(t.get_text(), h)
+    for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
+        handles.setdefault(label, h)
+    # A map's many layers go below the axes, in columns.
+    where: dict[str, Any] = (
+        {"loc": "upper right", "fontsize": 7}
+        if len(handles) <= 6
+        else {"loc": "upper center", "bbox_to_anchor": (0.5, -0.16), "ncol": 3, "fontsize": 6}
+    )
+    ax.legend(list(handles.values()), list(handles), **where)
     return ax
 
 
@@ -93,4 +108,4 @@ def save(ax: Any, path: str, dpi: int = 130) -> None:
     fig = first.figure
     fig.tight_layout()
     with atomic_write(path, binary=True) as fh:
-        fig.savefig(fh, format="png", dpi=dpi)
+        fig.savefig(fh, format="png", dpi=dpi, bbox_inches="tight")
