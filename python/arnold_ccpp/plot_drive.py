@@ -27,7 +27,8 @@ def plot_drive(
     window: tuple[float, float, float, float] | None = None,
 ) -> Any:
     """Draws the planned path (grey), the timed reference (dashed, optional) and the driven path
-    (red) over the workplace, with the start (circle) and end (diamond) of the drive.
+    (red) over the workplace (a map workplace with its free, occupied and unknown space), with the
+    start (circle) and end (diamond) of the drive.
 
     ``plan``, ``reference`` and ``driven`` are ``(N, 2)`` arrays or objects with a ``path``
     (a :class:`~arnold_ccpp.Plan`, :class:`~arnold_ccpp.drive.Trajectory` or
@@ -38,6 +39,11 @@ def plot_drive(
         ax = _figure(1, (6.5, 6.5))
     p = np.asarray(getattr(plan, "path", plan), dtype=np.float64)
     d = np.asarray(getattr(driven, "path", driven), dtype=np.float64)
+    if hasattr(ws, "pixel_classes"):  # a map workplace: its free, occupied and unknown space
+        from .plot import plot_map
+
+        plot_map(ws, None, start=(float(p[0, 0]), float(p[0, 1])), ax=ax, shade=False,
+                 collisions=False)  # fmt: skip
     ax.plot(p[:, 0], p[:, 1], color="0.55", lw=1.2, label="planned")
     if reference is not None:
         r = np.asarray(getattr(reference, "path", reference), dtype=np.float64)
@@ -46,8 +52,9 @@ def plot_drive(
     ax.plot(*d[0], "o", mfc="none", mec="purple", ms=9, mew=2, label="start")
     ax.plot(*d[-1], "D", color="black", ms=6, label="end")
     if window is None:
-        ax.set_xlim(0, ws.width)
-        ax.set_ylim(0, ws.height)
+        ox, oy = getattr(ws, "origin", (0.0, 0.0))
+        ax.set_xlim(ox, ox + ws.width)
+        ax.set_ylim(oy, oy + ws.height)
     else:
         ax.set_xlim(window[0], window[1])
         ax.set_ylim(window[2], window[3])
@@ -56,7 +63,22 @@ def plot_drive(
     ax.set_ylabel("y (m)")
     if title:
         ax.set_title(title)
-    ax.legend(loc="upper right", fontsize=7)
+    # One entry per label, keeping the map's layers (patches) that plot_map put in its legend.
+    prev = ax.get_legend()
+    handles: dict[str, Any] = {}
+    if prev is not None:
+        olds = getattr(prev, "legend_handles", None) or getattr(prev, "legendHandles", [])
+        for h, t in zip(olds, prev.get_texts(), strict=False):
+            handles.setdefault(t.get_text(), h)
+    for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
+        handles.setdefault(label, h)
+    # A map's many layers go below the axes, in columns.
+    where: dict[str, Any] = (
+        {"loc": "upper right", "fontsize": 7}
+        if len(handles) <= 6
+        else {"loc": "upper center", "bbox_to_anchor": (0.5, -0.16), "ncol": 3, "fontsize": 6}
+    )
+    ax.legend(list(handles.values()), list(handles), **where)
     return ax
 
 
@@ -86,4 +108,4 @@ def save(ax: Any, path: str, dpi: int = 130) -> None:
     fig = first.figure
     fig.tight_layout()
     with atomic_write(path, binary=True) as fh:
-        fig.savefig(fh, format="png", dpi=dpi)
+        fig.savefig(fh, format="png", dpi=dpi, bbox_inches="tight")
