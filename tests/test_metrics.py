@@ -105,7 +105,8 @@ def test_generator_lyapunov_is_a_weighted_mean() -> None:
     got = M.generator_lyapunov(robot, [(1.0, 2.0), (3.0, 4.0)], [1, 3], cache=cache)
     assert got == pytest.approx((0.1 + 3 * 0.3) / 4)
     assert M.flow_state(ac.ChaoticRobot(arnold_state="fixed"), (1.0, 2.0)) == (4.0, 3.5, 0.0)
-    # Computed: positive from the paper's state (SPEC §1: about +0.08 to 0.1).
+    # Computed: positive from the paper's state (+0.0955 from (4, 3.5, 0),
+    # docs/conventions.md#model).
     fixed = ac.ChaoticRobot(arnold_state="fixed")
     assert 0.03 < M.generator_lyapunov(fixed, [(0.0, 0.0)]) < 0.2
     with pytest.raises(ac.ParameterError):
@@ -140,5 +141,19 @@ def test_random_walk_is_inside_at_constant_speed_and_seeded() -> None:
 
 
 def test_fold_is_a_mirror() -> None:
-    np.testing.assert_allclose(B._fold(np.array([-0.5, 0.5, 1.5, 2.5, 3.5]), 2.0),
-                               [0.5, 0.5, 1.5, 1.5, 0.5])  # fmt: skip
+    ws = ac.Workplace(2.0, 4.0, 1.0)
+    u = np.array([-0.5, 0.5, 1.5, 2.5, 3.5])
+    folded = ws.fold(np.column_stack([u, u + 4.0]))
+    np.testing.assert_allclose(folded[:, 0], [0.5, 0.5, 1.5, 1.5, 0.5])
+    np.testing.assert_allclose(folded[:, 1], [3.5, 3.5, 2.5, 1.5, 0.5])
+
+
+def test_cell_xy_is_the_cell_coverage_counts() -> None:
+    # The far edge belongs to the last cell, as in coverage; each point's cell holds it.
+    ws = ac.Workplace(3.0, 2.0, 1.0)
+    pts = np.array([[0.0, 0.0], [2.999, 1.5], [3.0, 2.0], [1.0, 1.0]])
+    xy = M.cell_xy(ws, pts)
+    np.testing.assert_array_equal(xy, [[0, 0], [2, 1], [2, 1], [1, 1]])
+    for (ix, iy), p in zip(xy, pts, strict=True):
+        counts = ws.visit_counts(p[None, :])
+        assert counts[iy, ix] == 1 and counts.sum() == 1

@@ -14,8 +14,9 @@ the paper is silent or wrong.
 True
 """
 
+from . import drive
 from ._version import __version__
-from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
+from .analysis import CoverageCurve, coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
 from .candidates import (
     GREEDY_HEADINGS,
@@ -29,14 +30,16 @@ from .candidates import (
     start_grid,
 )
 from .compare import Comparison
+from .compare import compare as compare_planners
+from .drive import DiffDrive
 from .errors import (
     ArnoldError,
-    CancelledError,
     EmptyCandidatesError,
     LimitError,
     NonFiniteError,
     ParameterError,
 )
+from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section, plan_coverage
@@ -50,25 +53,31 @@ __all__ = [
     "PAPER_THRESHOLD",
     "Arnold",
     "ArnoldError",
-    "CancelledError",
     "CandidateSet",
+    "Collisions",
     "Comparison",
     "ChaoticRobot",
     "Contraction",
+    "CoverageCurve",
+    "DiffDrive",
     "EmptyCandidatesError",
     "LimitError",
+    "MapWorkplace",
     "Metrics",
     "MirrorRun",
     "NonFiniteError",
     "ParameterError",
     "Plan",
+    "Reachability",
     "Section",
     "Workplace",
     "__version__",
     "boustrophedon",
     "build_candidates",
+    "compare_planners",
     "concat_candidates",
     "coverage_vs_iterations",
+    "drive",
     "greedy_candidates",
     "lyapunov_exponents",
     "measure",

@@ -64,6 +64,9 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     g.add_argument("--cell", type=float, default=1.0, help="grid cell side (default 1)")
     g.add_argument("--start", type=float, nargs=2, default=(10.0, 10.0), metavar=("X", "Y"),
                    help="robot start (default 10 10)")  # fmt: skip
+    from ._cli_workplace import add_workplace_arguments
+
+    add_workplace_arguments(p)
     r = p.add_argument_group("robot")
     r.add_argument("--a", type=float, default=1.0, help="Arnold A (default 1)")
     r.add_argument("--b", type=float, default=0.5, help="Arnold B (default 0.5)")
@@ -95,9 +98,12 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
                    metavar=("LO", "HI", "STEP"),
                    help="raw start grid on both axes (default 0 10 0.1: the paper's)")  # fmt: skip
-    c.add_argument("--horizons", type=_horizons, default=list(range(800, 2000, 100)),
+    from .candidates import PAPER_HORIZONS, PAPER_THRESHOLD
+
+    c.add_argument("--horizons", type=_horizons, default=list(PAPER_HORIZONS),
                    help="LO:HI:STEP or a list (default 800:1900:100)")  # fmt: skip
-    c.add_argument("--threshold", type=float, default=0.40, help="default 0.40")
+    c.add_argument("--threshold", type=float, default=PAPER_THRESHOLD,
+                   help=f"default {PAPER_THRESHOLD:.2f}")  # fmt: skip
     c.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
     c.add_argument("--max-sections", type=int, default=1000)
     c.add_argument("--max-iterations", type=int, default=1_000_000)
@@ -118,6 +124,9 @@ def _parser() -> argparse.ArgumentParser:
     from .compare import add_parser as add_compare
 
     add_compare(sub, _add_common)
+    from ._cli_drive import add_parser as add_drive
+
+    add_drive(sub)
     return p
 
 
@@ -157,10 +166,10 @@ def _prepare_out(out: str | None, force: bool) -> str | None:
 
 
 def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
+    from ._cli_workplace import workplace_from_args
     from .robot import Arnold, ChaoticRobot
-    from .workplace import Workplace
 
-    ws = Workplace(args.width, args.height, args.cell)
+    ws = workplace_from_args(args)
     robot = ChaoticRobot(
         system=Arnold(args.a, args.b, args.c), heading=args.heading, speed=args.speed,
         step=args.step, integrator=args.integrator, arnold_state=args.arnold_state,
@@ -182,13 +191,18 @@ def _finish(
     """Writes path.csv, report.json and plan.png (each atomically, in that order) and prints the
     summary."""
     from . import _io, plot
+    from ._cli_workplace import map_report, write_map_outputs
 
+    lines += map_report(ws, path, report)
     if out:
         _io.write_path_csv(os.path.join(out, "path.csv"), path)
+        extra = write_map_outputs(out, ws, path, report)
         _io.write_json(os.path.join(out, "report.json"), report)
         ax = plot.plot_path(ws, path, title=title, markers=markers)
         plot.save_figure(ax, os.path.join(out, "plan.png"))
-        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
+        lines.append(
+            f"  wrote {out}/path.csv, report.json, plan.png" + "".join(f", {f}" for f in extra)
+        )
     print("\n".join(lines))
 
 
@@ -198,18 +212,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .planner import plan_coverage
 
     robot, ws = _robot_and_ws(args)
-    # Every argument is checked before the search starts, so a typo costs no time.
+    # Every argument is checked before the search starts, so a typo costs no time: the horizons,
+    # threshold and threads by build_candidates (the core's rules), the planner's here.
     v.fraction("--target", args.target)
-    v.fraction("--threshold", args.threshold)
     v.integer("--max-sections", args.max_sections, minimum=1)
     v.integer("--max-iterations", args.max_iterations, minimum=1)
-    if args.threads is not None:
-        v.integer("--threads", args.threads, minimum=1)
-    hs = args.horizons
-    if not hs or hs[0] < 1 or any(b <= a for a, b in zip(hs, hs[1:], strict=False)):
-        raise v.ParameterError(
-            f"invalid --horizons = {hs}: expected strictly increasing integers >= 1"
-        )
     starts = start_grid(*args.grid)
     out = _prepare_out(args.out, args.force)
     t0 = time.perf_counter()
@@ -313,6 +320,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return run_cli(args, robot, ws, lambda: _prepare_out(args.out, args.force))
 
 
+def _cmd_drive(args: argparse.Namespace) -> int:
+    from ._cli_drive import run
+
+    return run(args)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -321,6 +334,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "mirror": _cmd_mirror,
         "reproduce": _cmd_reproduce,
         "compare": _cmd_compare,
+        "drive": _cmd_drive,
     }
     try:
         return commands[args.command](args)

@@ -1,8 +1,7 @@
 //! The chaotic robot of the paper's Eqs. 1–6: the Arnold (ABC) flow drives the heading of a
 //! constant-speed robot, giving the 5-D state `(x, y, z, xr, yr)`.
 
-use crate::control::Control;
-use crate::error::{finite, positive, try_reserve, Error, Result};
+use crate::error::{finite, positive, Error, Result};
 use crate::integrate::{Integrator, Mode, Rhs};
 
 /// A 3-D autonomous flow that can drive the robot's heading.
@@ -124,7 +123,7 @@ impl Heading {
     }
 }
 
-/// How the robot's start point seeds the flow's initial state (SPEC §1).
+/// How the robot's start point seeds the flow's initial state (docs/conventions.md#seeding).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ArnoldState {
     /// `(x0, y0, z0) = (xr0, yr0, 0)`: the start point seeds the chaos (default).
@@ -151,7 +150,10 @@ impl ArnoldState {
 
     /// Validated explicit state.
     pub fn explicit(u: [f64; 3]) -> Result<Self> {
-        for (name, v) in ["x0", "y0", "z0"].into_iter().zip(u) {
+        for (name, v) in ["arnold_state[0]", "arnold_state[1]", "arnold_state[2]"]
+            .into_iter()
+            .zip(u)
+        {
             finite(name, v)?;
         }
         Ok(ArnoldState::Explicit(u))
@@ -174,7 +176,8 @@ pub struct Robot<F: Flow = Arnold> {
 }
 
 impl Default for Robot<Arnold> {
-    /// The paper's robot: Arnold(1, 0.5, 0.5), heading z, v = 1, h = 0.1, Heun, seeded by the start.
+    /// The paper's robot: Arnold(1, 0.5, 0.5), heading z, v = 1, h = 0.1, Heun, seeded by the
+    /// start, in fast mode (the Python package's and the command line's default too).
     fn default() -> Self {
         Robot {
             flow: Arnold::default(),
@@ -183,7 +186,7 @@ impl Default for Robot<Arnold> {
             step: 0.1,
             integrator: Integrator::Heun,
             arnold_state: ArnoldState::Start,
-            mode: Mode::Exact,
+            mode: Mode::Fast,
         }
     }
 }
@@ -236,136 +239,16 @@ impl<F: Flow> Robot<F> {
         [x0, y0, z0, start[0], start[1]]
     }
 
-    /// The fast kernel, if `mode` is [`Mode::Fast`] and the flow is the Arnold flow.
-    pub fn fast_kernel(&self) -> Option<crate::fast::Kernel> {
-        match self.mode {
-            Mode::Fast => crate::fast::Kernel::of(self),
-            Mode::Exact => None,
-        }
-    }
-
-    /// Advances the state `s` by one step of the robot's integrator (in fast mode, one step of
-    /// the fast kernel: see [`crate::fast`]).
+    /// Advances the state `s` by one exact step of the robot's integrator (std sin/cos, the
+    /// operation order of a plain NumPy implementation), whatever the robot's mode; the
+    /// mode-aware stepping is [`Robot::advance`] in [`crate::simulate`].
     #[inline]
-    pub fn advance(&self, s: &mut [f64; 5]) {
-        if let Some(k) = self.fast_kernel() {
-            return k.advance(s);
-        }
+    pub fn advance_exact(&self, s: &mut [f64; 5]) {
         let rhs = RobotRhs {
             flow: &self.flow,
             heading: self.heading.index(),
             speed: self.speed,
         };
         self.integrator.step(&rhs, s, self.step);
-    }
-
-    /// Calls `visit(i, state)` for the start (i = 0) and each of `n` steps; no allocation.
-    #[inline]
-    pub fn for_each_state(
-        &self,
-        start: [f64; 2],
-        n: usize,
-        mut visit: impl FnMut(usize, &[f64; 5]),
-    ) {
-        let _ = self.try_for_each_state(start, n, |i, s| {
-            visit(i, s);
-            Ok(())
-        });
-    }
-
-    /// Calls `visit(i, state)` for the start (i = 0) and each of `n` steps, stopping at the
-    /// first error `visit` returns.
-    #[inline]
-    pub fn try_for_each_state(
-        &self,
-        start: [f64; 2],
-        n: usize,
-        mut visit: impl FnMut(usize, &[f64; 5]) -> Result<()>,
-    ) -> Result<()> {
-        if let Some(k) = self.fast_kernel() {
-            return k.try_for_each_state(start, n, visit);
-        }
-        let mut s = self.initial_state(start);
-        visit(0, &s)?;
-        for i in 1..=n {
-            self.advance(&mut s);
-            visit(i, &s)?;
-        }
-        Ok(())
-    }
-
-    /// The full states, `n + 1` rows of `(x, y, z, xr, yr)`; row 0 is the initial state.
-    pub fn states(&self, start: [f64; 2], n: usize) -> Vec<[f64; 5]> {
-        let mut out = Vec::with_capacity(n + 1);
-        self.for_each_state(start, n, |_, s| out.push(*s));
-        out
-    }
-
-    /// [`Robot::states`] that stops with [`Error::NonFinite`] at the first state with a component
-    /// that is not finite, with [`Error::Cancelled`] once `control` is cancelled (checked every
-    /// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps), and with [`Error::OutOfMemory`]
-    /// rather than an abort if the rows cannot be allocated.
-    pub fn try_states(
-        &self,
-        start: [f64; 2],
-        n: usize,
-        control: &Control,
-    ) -> Result<Vec<[f64; 5]>> {
-        let mut out = Vec::new();
-        try_reserve(&mut out, n.saturating_add(1), "the states")?;
-        self.try_for_each_state(start, n, |i, s| {
-            check_state(i, s)?;
-            control.check_at(i)?;
-            out.push(*s);
-            Ok(())
-        })?;
-        Ok(out)
-    }
-
-    /// The robot positions `(xr, yr)`, `n + 1` rows; row 0 is `start`.
-    pub fn trajectory(&self, start: [f64; 2], n: usize) -> Vec<[f64; 2]> {
-        let mut out = Vec::with_capacity(n + 1);
-        self.trajectory_into(start, n, &mut out);
-        out
-    }
-
-    /// Like [`Robot::trajectory`], into a reused buffer (cleared first).
-    pub fn trajectory_into(&self, start: [f64; 2], n: usize, out: &mut Vec<[f64; 2]>) {
-        out.clear();
-        out.reserve(n + 1);
-        self.for_each_state(start, n, |_, s| out.push([s[3], s[4]]));
-    }
-
-    /// [`Robot::trajectory_into`] that stops with [`Error::NonFinite`] at the first position that
-    /// is not finite (a non-finite flow state reaches the position one step later), with
-    /// [`Error::Cancelled`] once `control` is cancelled (checked every
-    /// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps), and with [`Error::OutOfMemory`]
-    /// rather than an abort if the rows cannot be allocated.
-    pub fn try_trajectory_into(
-        &self,
-        start: [f64; 2],
-        n: usize,
-        control: &Control,
-        out: &mut Vec<[f64; 2]>,
-    ) -> Result<()> {
-        out.clear();
-        try_reserve(out, n.saturating_add(1), "the trajectory")?;
-        self.try_for_each_state(start, n, |i, s| {
-            let p = [s[3], s[4]];
-            check_state(i, &p)?;
-            control.check_at(i)?;
-            out.push(p);
-            Ok(())
-        })
-    }
-}
-
-/// [`Error::NonFinite`] unless every component of state `s` (iteration `i`) is finite.
-#[inline(always)]
-pub fn check_state<const D: usize>(i: usize, s: &[f64; D]) -> Result<()> {
-    if s.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(Error::NonFinite { step: i })
     }
 }

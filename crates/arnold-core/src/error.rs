@@ -27,6 +27,18 @@ pub enum Error {
     EmptyCandidates,
     /// The caller asked for the work to stop (Ctrl-C from Python).
     Cancelled,
+    /// A malformed input file (a map's YAML or image): names the file, the field and the problem.
+    InvalidFile {
+        file: String,
+        field: String,
+        problem: String,
+    },
+    /// A file that cannot be read (`not_found` when it does not exist).
+    Io {
+        file: String,
+        message: String,
+        not_found: bool,
+    },
 }
 
 impl Error {
@@ -73,11 +85,39 @@ impl fmt::Display for Error {
                 "the candidate set is empty: lower the threshold, widen the start grid or use arnold_state=\"start\""
             ),
             Error::Cancelled => write!(f, "the computation was cancelled"),
+            Error::InvalidFile {
+                file,
+                field,
+                problem,
+            } => write!(f, "invalid map file {file}: {field}: {problem}"),
+            Error::Io { file, message, .. } => write!(f, "cannot read {file}: {message}"),
         }
     }
 }
 
 impl std::error::Error for Error {}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidFile`].
+    pub fn file(file: &std::path::Path, field: &str, problem: impl Into<String>) -> Self {
+        Error::InvalidFile {
+            file: file.display().to_string(),
+            field: field.to_string(),
+            problem: problem.into(),
+        }
+    }
+
+    /// [`Error::Io`] from an I/O error on `file`.
+    pub fn io(file: &std::path::Path, e: &std::io::Error) -> Self {
+        Error::Io {
+            file: file.display().to_string(),
+            message: e.to_string(),
+            not_found: e.kind() == std::io::ErrorKind::NotFound,
+        }
+    }
+}
+/// The most points one trajectory, mirror run or plan returns unless the caller raises the limit.
+pub const DEFAULT_MAX_POINTS: u64 = 50_000_000;
 
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, Error>;
@@ -127,6 +167,24 @@ pub fn try_vec<T: Clone>(n: usize, value: T, what: &'static str) -> Result<Vec<T
 
 /// The default budget of working memory of one candidate search or plan, in bytes (2 GiB).
 pub const DEFAULT_MAX_MEMORY: u128 = 2 << 30;
+
+/// Checks that an integer from an outside caller (signed, so a negative value gets this message
+/// rather than an overflow) is at least `minimum`, and returns it as a count.
+pub fn count(name: &'static str, value: i64, minimum: usize) -> Result<usize> {
+    match usize::try_from(value) {
+        Ok(v) if v >= minimum => Ok(v),
+        _ => Err(Error::invalid(
+            name,
+            value,
+            format!("an integer >= {minimum}"),
+        )),
+    }
+}
+
+/// [`count`] for a value already held as `usize` (Rust callers of validated structs).
+pub fn count_usize(name: &'static str, value: usize, minimum: usize) -> Result<usize> {
+    count(name, i64::try_from(value).unwrap_or(i64::MAX), minimum).map(|_| value)
+}
 
 /// Checks that `requested <= limit`.
 pub fn within_limit(what: &'static str, requested: u128, limit: u128) -> Result<()> {

@@ -1,6 +1,6 @@
-//! Coverage by segments and by a robot or sensor footprint (SPEC §2, the methods beyond points):
-//! a cell counts when the path's straight segments pass within a radius `r` of it (`r = 0`: the
-//! cells the segments pass through).
+//! Coverage by segments and by a robot or sensor footprint (docs/conventions.md#coverage, the
+//! methods beyond points): a cell counts when the path's straight segments pass within a radius `r`
+//! of it (`r = 0`: the cells the segments pass through).
 
 use crate::error::{Error, Result};
 use crate::workplace::{Grid, Workplace};
@@ -60,7 +60,7 @@ fn point_box(p: [f64; 2], b: [f64; 4]) -> f64 {
 
 /// Distance from `p` to the segment `a → b`.
 #[inline]
-fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {
@@ -98,7 +98,7 @@ fn segment_hits_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> bool {
 
 /// Distance between the segment `a → b` and the closed box (0 if they meet). For two disjoint
 /// convex sets in the plane the minimum is attained at a vertex of one of them.
-fn segment_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> f64 {
+pub(crate) fn segment_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> f64 {
     if segment_hits_box(a, b, bx) {
         return 0.0;
     }
@@ -251,7 +251,7 @@ impl Workplace {
 
     /// Marks the cells that point `i` of `path` adds under `method` (the segment from point
     /// `i − 1`, or the point itself for `i = 0`).
-    fn mark(&self, path: &[[f64; 2]], i: usize, method: Method, grid: &mut Grid) {
+    pub(crate) fn mark(&self, path: &[[f64; 2]], i: usize, method: Method, grid: &mut Grid) {
         match method {
             Method::Points => {
                 grid.visit(self, path[i]);

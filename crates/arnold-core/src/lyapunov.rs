@@ -5,9 +5,10 @@
 use nalgebra::Matrix3;
 
 use crate::control::Control;
-use crate::dynamics::{check_state, Flow};
+use crate::dynamics::Flow;
 use crate::error::{finite, positive, Error, Result};
 use crate::integrate::{Integrator, Rhs};
+use crate::simulate::check_state;
 
 /// Settings of the estimate. Defaults: step 0.01, transient 100, averaging time 2000,
 /// re-orthonormalisation every 10 steps.

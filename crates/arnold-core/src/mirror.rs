@@ -1,9 +1,11 @@
-//! The mirror-mapping baseline (paper Figs. 15–16, SPEC §7): the robot follows its raw dynamics
-//! inside Ω and every step that would leave Ω is mirrored across the boundary it crosses.
+//! The mirror-mapping baseline (paper Figs. 15–16, docs/conventions.md#mirror-mapping): the robot
+//! follows its raw dynamics inside Ω and every step that would leave Ω is mirrored across the
+//! boundary it crosses.
 
 use crate::control::Control;
-use crate::dynamics::{check_state, Flow, Robot};
+use crate::dynamics::{Flow, Robot};
 use crate::error::{try_reserve, Error, Result};
+use crate::simulate::check_state;
 use crate::workplace::Workplace;
 
 /// What the mirror acts on.
@@ -75,13 +77,20 @@ fn mirror_axis(v: f64, len: f64, mut hit: impl FnMut(f64)) -> f64 {
 
 /// Folds `v` into `[0, len]` as seen in mirrors at 0 and `len`.
 #[inline]
-fn fold_axis(v: f64, len: f64) -> f64 {
+pub fn fold_axis(v: f64, len: f64) -> f64 {
     let m = v.rem_euclid(2.0 * len);
     if m > len {
         2.0 * len - m
     } else {
         m
     }
+}
+
+/// Folds every point of `path` into Ω as seen in mirrors at the walls (specular reflection).
+pub fn fold(ws: &Workplace, path: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    path.iter()
+        .map(|p| [fold_axis(p[0], ws.width()), fold_axis(p[1], ws.height())])
+        .collect()
 }
 
 /// The index of the mirror sheet holding `v` (changes by one at every wall crossing).

@@ -1,5 +1,5 @@
 //! The workplace Ω = [0, W] × [0, H] on a grid of square cells (paper Eqs. 10–12), the Map that
-//! compresses a trajectory into Ω (SPEC §3), and grid coverage.
+//! compresses a trajectory into Ω (docs/conventions.md#map), and grid coverage.
 
 use crate::error::{positive, within_limit, Error, Result};
 
@@ -113,14 +113,25 @@ impl Workplace {
     }
 
     /// Coverage rate by points (Eq. 11): the fraction of cells holding at least one point.
-    /// Points outside Ω are ignored. Other methods: [`Workplace::coverage_by`].
+    /// Points outside Ω are ignored. Other methods: `Workplace::coverage_by` (`crate::footprint`).
     pub fn coverage(&self, path: &[[f64; 2]]) -> f64 {
-        self.coverage_by(path, crate::footprint::Method::Points)
+        let mut grid = Grid::new(self);
+        for &p in path {
+            grid.visit(self, p);
+        }
+        grid.rate()
     }
 
     /// Coverage after each point, computed incrementally: `curve[i]` is the coverage of `path[..=i]`.
+    /// (Coverage by segments or a footprint builds on this module: see `crate::footprint`.)
     pub fn coverage_curve(&self, path: &[[f64; 2]]) -> Vec<f64> {
-        self.coverage_curve_by(path, crate::footprint::Method::Points)
+        let mut grid = Grid::new(self);
+        path.iter()
+            .map(|&p| {
+                grid.visit(self, p);
+                grid.rate()
+            })
+            .collect()
     }
 
     /// Visits per cell, row-major `(ny, nx)`.
@@ -134,7 +145,7 @@ impl Workplace {
         counts
     }
 
-    /// The Map (SPEC §3): per-axis min–max of the whole path onto Ω,
+    /// The Map (docs/conventions.md#map): per-axis min–max of the whole path onto Ω,
     /// `x' = (x − min x) / (max x − min x) · W`; a degenerate axis maps to the middle of Ω.
     pub fn compress(&self, path: &[[f64; 2]]) -> Vec<[f64; 2]> {
         let b = Bounds::of(path);

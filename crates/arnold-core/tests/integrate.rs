@@ -166,12 +166,13 @@ fn order_on_the_five_dimensional_robot() {
     }
 }
 
-/// SPEC §1: Heun is `k1 = h f(s)`, `k2 = h f(s + k1)`, `s ← s + (k1 + k2)/2` on the whole 5-D state,
-/// in this operation order (the NumPy reference depends on it bit for bit).
+/// Heun (docs/conventions.md#model) is `k1 = h f(s)`, `k2 = h f(s + k1)`, `s ← s + (k1 + k2)/2` on
+/// the whole 5-D state, in this operation order (the NumPy reference depends on it bit for bit).
 #[test]
 fn heun_operation_order_is_bit_exact() {
     let robot = Robot {
         arnold_state: ArnoldState::Fixed,
+        mode: Mode::Exact,
         ..Robot::default()
     };
     let (a, b, c, v, h) = (1.0f64, 0.5f64, 0.5f64, 1.0f64, 0.1f64);
@@ -264,7 +265,7 @@ fn arnold_robot(speed: f64, step: f64) -> arnold_core::Result<Robot> {
         step,
         Integrator::Heun,
         ArnoldState::Start,
-        Mode::Exact,
+        Mode::Fast,
     )
 }
 
@@ -292,7 +293,10 @@ fn parameter_validation() {
     assert_eq!(Arnold::new(1.0, 0.5, 0.5).unwrap(), Arnold::default());
     assert!(matches!(
         ArnoldState::explicit([0.0, 0.0, f64::INFINITY]),
-        Err(Error::InvalidParameter { name: "z0", .. })
+        Err(Error::InvalidParameter {
+            name: "arnold_state[2]",
+            ..
+        })
     ));
 
     for (s, m) in [
