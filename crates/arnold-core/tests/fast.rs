@@ -488,3 +488,113 @@ fn search_records_equal_the_single_fast_trajectories_paper() {
     let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
     check_against_single(&fast_robot(), &ws, &starts, &Search::paper());
 }
+
+#[test]
+fn sincos_is_accurate_for_every_finite_argument() {
+    // Arguments from every exponent (random bit patterns of finite doubles), subnormals, signed
+    // zeros, and neighbours of multiples of pi/2 near and far beyond the polynomial's range.
+    let mut rng = Rng(2019);
+    let mut x: Vec<f64> = (0..400_000)
+        .map(|_| {
+            let bits =
+                ((rng.next() * 2f64.powi(32)) as u64) << 32 | (rng.next() * 2f64.powi(32)) as u64;
+            f64::from_bits(bits)
+        })
+        .filter(|v| v.is_finite())
+        .collect();
+    x.extend([
+        0.0,
+        -0.0,
+        5e-324,
+        -5e-324,
+        2.2e-308,
+        f64::MAX,
+        -f64::MAX,
+        1e9,
+        -1e9,
+    ]);
+    x.extend([1e9 + 1.0, 3e15, 1e16, 1e18, 1e22, 1e300]);
+    for k in [1.0, 3.0, 1e3, 1e6, 6.3e8, 1e12, 1e15, 1e20] {
+        let m = (k * std::f64::consts::FRAC_PI_2).round() / std::f64::consts::FRAC_PI_2;
+        let c = m * std::f64::consts::FRAC_PI_2;
+        let mut v = c;
+        for _ in 0..20 {
+            x.extend([v, -v]);
+            v = f64::from_bits(v.to_bits() + 1);
+        }
+    }
+    let (mut s, mut c) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+    for path in fast::supported_paths() {
+        fast::sincos_slice_on(path, &x, &mut s, &mut c);
+        for i in 0..x.len() {
+            let (es, ec) = (x[i].sin(), x[i].cos());
+            if x[i].abs() <= 1e9 {
+                // About one ulp of values below 1 (the polynomial's range).
+                assert!((s[i] - es).abs() <= 1.2e-16, "{path}: sin({:e})", x[i]);
+                assert!((c[i] - ec).abs() <= 1.2e-16, "{path}: cos({:e})", x[i]);
+            } else {
+                // Beyond it, std's values exactly.
+                assert_eq!(s[i].to_bits(), es.to_bits(), "{path}: sin({:e})", x[i]);
+                assert_eq!(c[i].to_bits(), ec.to_bits(), "{path}: cos({:e})", x[i]);
+            }
+            // Odd and even: sin keeps the sign of a zero (sin(-0) = -0) and tiny arguments.
+            if x[i].abs() < 1e-8 {
+                assert_eq!(s[i], x[i], "{path}: sin({:e})", x[i]);
+                assert_eq!(s[i].is_sign_negative(), x[i].is_sign_negative());
+                assert_eq!(c[i], 1.0);
+            }
+        }
+    }
+    let (mut s, mut c) = ([0.0; 3], [0.0; 3]);
+    fast::sincos_slice(
+        &[f64::INFINITY, f64::NEG_INFINITY, f64::NAN],
+        &mut s,
+        &mut c,
+    );
+    assert!(s.iter().chain(&c).all(|v| v.is_nan()));
+}
+
+#[test]
+fn huge_flow_states_use_std_trig_in_every_lane_and_block_alike() {
+    // Lanes beyond the polynomial's range switch to std sin/cos; each lane keeps the bits it has
+    // alone, whatever shares its block.
+    let robot = fast_robot();
+    let k = Kernel::of(&robot).unwrap();
+    let starts: Vec<[f64; 2]> = (0..16)
+        .map(|i| match i % 4 {
+            0 => [1e18, 0.5 + i as f64],
+            1 => [-3e15, 7.0],
+            2 => [1e9 - 3.0 * i as f64, 1.0],
+            _ => [1.0 + i as f64, 2.0],
+        })
+        .collect();
+    let n = 300;
+    for path in fast::supported_paths() {
+        let (mut xs, mut ys) = (Vec::new(), Vec::new());
+        let stride = k.block_into_on(path, &starts, n, &mut xs, &mut ys).unwrap();
+        for (l, &s) in starts.iter().enumerate() {
+            let mut alone = Vec::new();
+            k.trajectory_into_on(Path::Scalar, s, n, &mut alone);
+            for (i, p) in alone.iter().enumerate() {
+                assert_eq!(
+                    xs[l * stride + i].to_bits(),
+                    p[0].to_bits(),
+                    "{path} lane {l}"
+                );
+                assert_eq!(
+                    ys[l * stride + i].to_bits(),
+                    p[1].to_bits(),
+                    "{path} lane {l}"
+                );
+            }
+            // Every step moves the robot at most v h.
+            for w in alone.windows(2) {
+                let d = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                assert!(
+                    d <= robot.speed * robot.step * (1.0 + 1e-12),
+                    "lane {l}: {d}"
+                );
+            }
+        }
+    }
+}
