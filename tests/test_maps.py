@@ -486,6 +486,30 @@ def test_start_in_an_obstacle_unknown_or_too_close_is_an_error() -> None:
         ws.coverage([(-1.5, -0.5), (1.0, 2.0)])
 
 
+def numpy_erosion(cls: np.ndarray, res: float, r: float) -> np.ndarray:
+    """Pixels whose centre is more than r from every non-free pixel square and the map's edge:
+    the obstacle mask grown by every pixel offset whose square comes within r of a centre."""
+    obst = cls != maps.FREE
+    ny, nx = obst.shape
+    k = int(math.ceil(r / res)) + 1
+    pad = np.pad(obst, k, constant_values=True)
+    near = np.zeros_like(obst)
+    for dy in range(-k, k + 1):
+        for dx in range(-k, k + 1):
+            if res * math.hypot(max(abs(dx) - 0.5, 0.0), max(abs(dy) - 0.5, 0.0)) <= r:
+                near |= pad[k + dy : k + dy + ny, k + dx : k + dx + nx]
+    return ~near
+
+
+@pytest.mark.parametrize("name", [*MRPB, "door", "corridor", "l_room"])
+@pytest.mark.parametrize("radius", [0.0, 0.2, 0.33])
+def test_erosion_matches_a_numpy_reference(name: str, radius: float) -> None:
+    y = DATA / ("mrpb/" if name in MRPB else "") / name / "map.yaml"
+    ws = ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=radius)
+    want = numpy_erosion(ws.pixel_classes(), ws.resolution, radius)
+    np.testing.assert_array_equal(ws.clear_pixels(), want)
+
+
 # Coverage on maps ---------------------------------------------------------------------------------------
 
 

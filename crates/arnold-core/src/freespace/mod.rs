@@ -340,11 +340,15 @@ impl FreeSpace {
 
     /// The first obstacle pixel within the radius of the short segment `a → b`: the parameter
     /// along `a → b` where the segment first comes that close, and the pixel's index.
-    fn piece_hit(&self, a: [f64; 2], b: [f64; 2]) -> Option<(f64, usize)> {
+    fn piece_hit(&self, a: [f64; 2], b: [f64; 2], entry: bool) -> Option<(f64, usize)> {
         let r = self.radius;
         let mut best: Option<(f64, usize)> = None;
         self.for_pixels_near(a, b, r, |i, bx| {
             if self.class[i] != FREE && crate::footprint::segment_box(a, b, bx) <= r {
+                if !entry {
+                    best = Some((0.0, i));
+                    return true;
+                }
                 let s = rounded_box_entry(a, b, bx, r);
                 if best.is_none_or(|(t, j)| s < t || (s == t && i < j)) {
                     best = Some((s, i));
@@ -360,6 +364,13 @@ impl FreeSpace {
     /// near the segment is tested as a square; far from obstacles the segment is skipped in
     /// steps of the known clearance (sphere tracing on the distance transform).
     pub fn first_hit(&self, a: [f64; 2], b: [f64; 2]) -> Option<Hit> {
+        self.trace(a, b, true)
+    }
+
+    /// [`FreeSpace::first_hit`]; without `entry` the first unclear pixel found stops the
+    /// search and the hit's `t` is only a lower bound of the first unclear point (what a yes/no
+    /// check needs).
+    fn trace(&self, a: [f64; 2], b: [f64; 2], entry: bool) -> Option<Hit> {
         let r = self.radius;
         let (w, h) = (self.width(), self.height());
         let border = if a.iter().chain(&b).all(|v| v.is_finite()) {
@@ -389,7 +400,7 @@ impl FreeSpace {
                     } else {
                         1.0
                     };
-                    if let Some((u, i)) = self.piece_hit(p, at(s1)) {
+                    if let Some((u, i)) = self.piece_hit(p, at(s1), entry) {
                         obstacle = Some((s + u * (s1 - s), i));
                         break;
                     }
@@ -425,13 +436,13 @@ impl FreeSpace {
     /// Whether the segment `a → b` (local frame) is clear.
     #[inline]
     pub fn segment_clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
-        self.first_hit(a, b).is_none()
+        self.trace(a, b, false).is_none()
     }
 
     /// Whether local point `p` is clear.
     #[inline]
     pub fn point_clear(&self, p: [f64; 2]) -> bool {
-        self.first_hit(p, p).is_none()
+        self.trace(p, p, false).is_none()
     }
 
     /// Every segment of `path` (local frame) that is not clear, with where it first becomes
