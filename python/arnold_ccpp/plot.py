@@ -103,7 +103,15 @@ def plot_map(
 
     from . import maps
 
-    ax = _axes(ax)
+    if ax is None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        # The map's aspect, plus room on the right for the legend.
+        aspect = ws.width / ws.height
+        _, ax = plt.subplots(figsize=(min(14.0, 3.2 + 5.0 * aspect), 5.0))
     cls = ws.pixel_classes()
     rgb = np.zeros((*cls.shape, 3))
     colours = dict(MAP_LAYERS)
