@@ -3,8 +3,6 @@
 //! Everything user-facing lives in the Python package `arnold_ccpp`; this private module
 //! (`arnold_ccpp._arnold`) only validates through the core's constructors and moves arrays.
 
-mod maps;
-
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -16,6 +14,8 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 
+mod drive;
+mod maps;
 mod plan;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
@@ -463,6 +463,8 @@ fn lyapunov_exponents<'py>(
 
 #[pymodule]
 mod _arnold {
+    #[pymodule_export]
+    use super::drive::{chaotic_drive_states, drive_track, drive_trajectory};
     #[pymodule_export]
     use super::maps::{map_from_classes, map_from_polygons, map_from_ros, PyMap};
     #[pymodule_export]

@@ -658,7 +658,9 @@ def test_nav_path_and_geojson_outputs(tmp_path: Path) -> None:
     assert feat["geometry"] == {"type": "LineString", "coordinates": path.tolist()}
     assert feat["properties"]["coverage"] == 0.5 and feat["properties"]["version"] == ac.__version__
     assert json.loads((tmp_path / "nav_path.json").read_text()) == nav
-    assert files == ["path.geojson", "nav_path.json"]
+    assert files == ["path.geojson", "nav_path.json", "nav_path.yaml"]
+    yaml_text = (tmp_path / "nav_path.yaml").read_text()
+    assert 'frame_id: "map"' in yaml_text and yaml_text.count("- header:") == len(path)
     assert not [f for f in os.listdir(tmp_path) if f.startswith(".tmp")]
 
 

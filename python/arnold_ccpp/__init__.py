@@ -14,6 +14,7 @@ the paper is silent or wrong.
 True
 """
 
+from . import drive
 from ._version import __version__
 from .analysis import CoverageCurve, coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
@@ -30,6 +31,7 @@ from .candidates import (
 )
 from .compare import Comparison
 from .compare import compare as compare_planners
+from .drive import DiffDrive
 from .errors import (
     ArnoldError,
     EmptyCandidatesError,
@@ -57,6 +59,7 @@ __all__ = [
     "ChaoticRobot",
     "Contraction",
     "CoverageCurve",
+    "DiffDrive",
     "EmptyCandidatesError",
     "LimitError",
     "MapWorkplace",
@@ -74,6 +77,7 @@ __all__ = [
     "compare_planners",
     "concat_candidates",
     "coverage_vs_iterations",
+    "drive",
     "greedy_candidates",
     "lyapunov_exponents",
     "measure",

@@ -1,7 +1,7 @@
 """Type stubs of the private native module (checked with ``python -m mypy.stubtest``)."""
 
 from collections.abc import Callable
-from typing import Any, final
+from typing import Any, ClassVar, final
 
 import numpy as np
 import numpy.typing as npt
@@ -16,10 +16,13 @@ __all__ = [
     "Section",
     "WorkplaceSpec",
     "build_candidates",
+    "chaotic_drive_states",
     "compress",
     "contract",
     "coverage",
     "coverage_curve",
+    "drive_track",
+    "drive_trajectory",
     "lyapunov_exponents",
     "map_from_classes",
     "map_from_polygons",
@@ -75,6 +78,10 @@ class CandidateSet:
         headings: str,
     ) -> CandidateSet: ...
     def __len__(self) -> int: ...
+    MAX_HORIZON: ClassVar[int]
+    DEFAULT_MAX_RECORDS: ClassVar[int]
+    PAPER_HORIZONS: ClassVar[list[int]]
+    PAPER_THRESHOLD: ClassVar[float]
     @property
     def starts(self) -> _F64: ...
     @property
@@ -233,6 +240,45 @@ def lyapunov_exponents(
     time: float,
     renormalize_every: int,
 ) -> tuple[float, float, float]: ...
+def drive_trajectory(
+    plan: _F64,
+    wheel_base: float,
+    max_wheel_speed: float,
+    max_accel: float,
+    max_angular_accel: float,
+    min_turn_radius: float | None,
+    corners: str,
+    tolerance: float,
+    turn_in_place: bool,
+    pinned: list[int],
+    ds: float,
+    dt: float,
+    max_samples: int,
+    progress: _Progress = None,
+) -> dict[str, Any]: ...
+def drive_track(
+    reference: _F64,
+    wheel_base: float,
+    max_wheel_speed: float,
+    max_accel: float,
+    max_angular_accel: float,
+    kx: float,
+    ky: float,
+    ktheta: float,
+    start: tuple[float, float, float],
+    noise: float,
+    seed: int,
+    progress: _Progress = None,
+) -> dict[str, Any]: ...
+def chaotic_drive_states(
+    robot: RobotSpec,
+    start: tuple[float, float],
+    n: int,
+    wheel_base: float,
+    max_wheel_speed: float,
+    gain: float,
+    max_points: int,
+) -> tuple[_F64, _F64]: ...
 
 @final
 class MapSpec:

@@ -98,9 +98,12 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
                    metavar=("LO", "HI", "STEP"),
                    help="raw start grid on both axes (default 0 10 0.1: the paper's)")  # fmt: skip
-    c.add_argument("--horizons", type=_horizons, default=list(range(800, 2000, 100)),
+    from .candidates import PAPER_HORIZONS, PAPER_THRESHOLD
+
+    c.add_argument("--horizons", type=_horizons, default=list(PAPER_HORIZONS),
                    help="LO:HI:STEP or a list (default 800:1900:100)")  # fmt: skip
-    c.add_argument("--threshold", type=float, default=0.40, help="default 0.40")
+    c.add_argument("--threshold", type=float, default=PAPER_THRESHOLD,
+                   help=f"default {PAPER_THRESHOLD:.2f}")  # fmt: skip
     c.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
     c.add_argument("--max-sections", type=int, default=1000)
     c.add_argument("--max-iterations", type=int, default=1_000_000)
@@ -121,6 +124,9 @@ def _parser() -> argparse.ArgumentParser:
     from .compare import add_parser as add_compare
 
     add_compare(sub, _add_common)
+    from ._cli_drive import add_parser as add_drive
+
+    add_drive(sub)
     return p
 
 
@@ -206,18 +212,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .planner import plan_coverage
 
     robot, ws = _robot_and_ws(args)
-    # Every argument is checked before the search starts, so a typo costs no time.
+    # Every argument is checked before the search starts, so a typo costs no time: the horizons,
+    # threshold and threads by build_candidates (the core's rules), the planner's here.
     v.fraction("--target", args.target)
-    v.fraction("--threshold", args.threshold)
     v.integer("--max-sections", args.max_sections, minimum=1)
     v.integer("--max-iterations", args.max_iterations, minimum=1)
-    if args.threads is not None:
-        v.integer("--threads", args.threads, minimum=1)
-    hs = args.horizons
-    if not hs or hs[0] < 1 or any(b <= a for a, b in zip(hs, hs[1:], strict=False)):
-        raise v.ParameterError(
-            f"invalid --horizons = {hs}: expected strictly increasing integers >= 1"
-        )
     starts = start_grid(*args.grid)
     out = _prepare_out(args.out, args.force)
     t0 = time.perf_counter()
@@ -323,6 +322,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return run_cli(args, robot, ws, lambda: _prepare_out(args.out, args.force))
 
 
+def _cmd_drive(args: argparse.Namespace) -> int:
+    from ._cli_drive import run
+
+    return run(args)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
@@ -331,6 +336,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "mirror": _cmd_mirror,
         "reproduce": _cmd_reproduce,
         "compare": _cmd_compare,
+        "drive": _cmd_drive,
     }
     try:
         return commands[args.command](args)
