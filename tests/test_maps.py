@@ -675,3 +675,16 @@ def test_results_are_frozen_and_workplaces_compare_by_content() -> None:
         a.pixel_classes()[0, 0] = 1
     with pytest.raises(TypeError):
         maps.MapWorkplace()
+
+
+def test_the_rectangle_is_unchanged_on_the_papers_mission() -> None:
+    # The map hooks are identities on a rectangle, so the paper's mission keeps the results the
+    # README states (5 sections, n = 7,700, 90.75 %; fast and exact modes agree on them).
+    ws = ac.Workplace(20.0, 20.0, 1.0)
+    assert ws._planning_point((10.0, 10.0)) == (10.0, 10.0)
+    path = np.zeros((3, 2))
+    assert ws._from_planning(path) is path
+    robot = ac.ChaoticRobot()
+    p = ac.plan_coverage(ws=ws, robot=robot, start=(10.0, 10.0), target=0.9)
+    assert ws._planned(p) is p
+    assert (len(p.sections), p.iterations, p.coverage) == (5, 7700, 0.9075)
