@@ -486,6 +486,30 @@ def test_start_in_an_obstacle_unknown_or_too_close_is_an_error() -> None:
         ws.coverage([(-1.5, -0.5), (1.0, 2.0)])
 
 
+def numpy_erosion(cls: np.ndarray, res: float, r: float) -> np.ndarray:
+    """Pixels whose centre is more than r from every non-free pixel square and the map's edge:
+    the obstacle mask grown by every pixel offset whose square comes within r of a centre."""
+    obst = cls != maps.FREE
+    ny, nx = obst.shape
+    k = int(math.ceil(r / res)) + 1
+    pad = np.pad(obst, k, constant_values=True)
+    near = np.zeros_like(obst)
+    for dy in range(-k, k + 1):
+        for dx in range(-k, k + 1):
+            if res * math.hypot(max(abs(dx) - 0.5, 0.0), max(abs(dy) - 0.5, 0.0)) <= r:
+                near |= pad[k + dy : k + dy + ny, k + dx : k + dx + nx]
+    return ~near
+
+
+@pytest.mark.parametrize("name", [*MRPB, "door", "corridor", "l_room"])
+@pytest.mark.parametrize("radius", [0.0, 0.2, 0.33])
+def test_erosion_matches_a_numpy_reference(name: str, radius: float) -> None:
+    y = DATA / ("mrpb/" if name in MRPB else "") / name / "map.yaml"
+    ws = ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=radius)
+    want = numpy_erosion(ws.pixel_classes(), ws.resolution, radius)
+    np.testing.assert_array_equal(ws.clear_pixels(), want)
+
+
 # Coverage on maps ---------------------------------------------------------------------------------------
 
 
@@ -634,7 +658,9 @@ def test_nav_path_and_geojson_outputs(tmp_path: Path) -> None:
     assert feat["geometry"] == {"type": "LineString", "coordinates": path.tolist()}
     assert feat["properties"]["coverage"] == 0.5 and feat["properties"]["version"] == ac.__version__
     assert json.loads((tmp_path / "nav_path.json").read_text()) == nav
-    assert files == ["path.geojson", "nav_path.json"]
+    assert files == ["path.geojson", "nav_path.json", "nav_path.yaml"]
+    yaml_text = (tmp_path / "nav_path.yaml").read_text()
+    assert 'frame_id: "map"' in yaml_text and yaml_text.count("- header:") == len(path)
     assert not [f for f in os.listdir(tmp_path) if f.startswith(".tmp")]
 
 
@@ -649,3 +675,16 @@ def test_results_are_frozen_and_workplaces_compare_by_content() -> None:
         a.pixel_classes()[0, 0] = 1
     with pytest.raises(TypeError):
         maps.MapWorkplace()
+
+
+def test_the_rectangle_is_unchanged_on_the_papers_mission() -> None:
+    # The map hooks are identities on a rectangle, so the paper's mission keeps the results the
+    # README states (5 sections, n = 7,700, 90.75 %; fast and exact modes agree on them).
+    ws = ac.Workplace(20.0, 20.0, 1.0)
+    assert ws._planning_point((10.0, 10.0)) == (10.0, 10.0)
+    path = np.zeros((3, 2))
+    assert ws._from_planning(path) is path
+    robot = ac.ChaoticRobot()
+    p = ac.plan_coverage(ws=ws, robot=robot, start=(10.0, 10.0), target=0.9)
+    assert ws._planned(p) is p
+    assert (len(p.sections), p.iterations, p.coverage) == (5, 7700, 0.9075)

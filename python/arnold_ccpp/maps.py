@@ -776,45 +776,45 @@ def path_feature(path: Any, properties: Mapping[str, Any] | None = None) -> dict
     }
 
 
+def _untimed(path: Any) -> Any:
+    """The path as the samples of a timed trajectory (all at t = 0, at rest), so the
+    ``nav_msgs/Path`` writers of :mod:`arnold_ccpp.drive` serve plans as well."""
+    from . import drive
+
+    p = v.points("path", path)
+    samples = np.zeros((p.shape[0], 8))
+    samples[:, 1:3] = p
+    samples[:, 3] = headings(p)
+
+    class Untimed(drive._Timed):
+        pass
+
+    u = Untimed()
+    u.samples = samples
+    return u
+
+
 def nav_path(path: Any, frame_id: str = "map") -> dict[str, Any]:
     """A ``nav_msgs/Path``-shaped dict: ``header.frame_id``, and one ``geometry_msgs/
     PoseStamped`` per point with position (x, y, 0) and the orientation quaternion of the yaw
-    along the path (:func:`headings`). Stamps are zero (the plan has no timing)."""
-    p = v.points("path", path)
-    yaw = headings(p)
-    stamp = {"sec": 0, "nanosec": 0}
-    header = {"stamp": stamp, "frame_id": frame_id}
-    return {
-        "header": header,
-        "poses": [
-            {
-                "header": header,
-                "pose": {
-                    "position": {"x": float(x), "y": float(y), "z": 0.0},
-                    "orientation": {
-                        "x": 0.0,
-                        "y": 0.0,
-                        "z": math.sin(a / 2.0),
-                        "w": math.cos(a / 2.0),
-                    },
-                },
-            }
-            for (x, y), a in zip(p.tolist(), yaw.tolist(), strict=True)
-        ],
-    }
+    along the path (:func:`headings`). Stamps are zero (a plan has no timing; ``arnold-ccpp
+    drive`` makes a timed one)."""
+    return _untimed(path).to_nav_path(frame_id)  # type: ignore[no-any-return]
 
 
 def write_outputs(
     out: str | os.PathLike[str], path: Any, properties: Mapping[str, Any]
 ) -> list[str]:
-    """Writes ``path.geojson`` (a LineString feature echoing ``properties``) and
-    ``nav_path.json`` (``nav_msgs/Path``-shaped; JSON is also YAML, so a ROS 2 node can load it
-    with either parser) into the folder ``out``, each atomically. Returns the file names."""
+    """Writes ``path.geojson`` (a LineString feature echoing ``properties``) and the
+    ``nav_msgs/Path``-shaped ``nav_path.json`` and ``nav_path.yaml`` (what a ROS 2 node loads
+    without this package) into the folder ``out``, each atomically. Returns the file names."""
     from ._io import write_json
 
     write_json(os.path.join(out, "path.geojson"), path_feature(path, properties))
-    write_json(os.path.join(out, "nav_path.json"), nav_path(path))
-    return ["path.geojson", "nav_path.json"]
+    u = _untimed(path)
+    u.write_nav_path(os.path.join(out, "nav_path.json"), format="json")
+    u.write_nav_path(os.path.join(out, "nav_path.yaml"), format="yaml")
+    return ["path.geojson", "nav_path.json", "nav_path.yaml"]
 
 
 def describe(ws: MapWorkplace, start: Sequence[float]) -> dict[str, Any]:
