@@ -26,12 +26,12 @@ COLUMNS = (
 )
 
 
-def _fmt(value: Any, spec: str, missing: str = "—") -> str:
+def _fmt(value: Any, pattern: str, missing: str = "—") -> str:
     if value is None:
         return missing
     if isinstance(value, float) and math.isinf(value):
         return "not reached"
-    return spec.format(value)
+    return pattern.format(value)
 
 
 def _table(rows: list[dict[str, Any]], extra: tuple[str, str] | None = None) -> list[str]:
@@ -39,8 +39,8 @@ def _table(rows: list[dict[str, Any]], extra: tuple[str, str] | None = None) -> 
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["planner"]]
-        for k, _, spec in COLUMNS:
-            cells.append(_fmt(r[k], spec, "not reached" if k.endswith("_target") else "—"))
+        for k, _, pattern in COLUMNS:
+            cells.append(_fmt(r[k], pattern, "not reached" if k.endswith("_target") else "—"))
         if extra:
             cells.append(str(r[extra[0]]))
         lines.append("| " + " | ".join(cells) + " |")
