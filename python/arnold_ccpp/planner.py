@@ -166,6 +166,11 @@ def _greedy_dict(g: _arnold.GreedyOptions) -> dict[str, Any]:
     return {name: getattr(g, name) for name in _GREEDY_NAMES}
 
 
+#: The greedy selection's defaults (``k``, ``min_section``, ``scoring``, ``iteration_cost``,
+#: ``cut``, ``margin``), as the core defines them.
+GREEDY_DEFAULTS: Mapping[str, Any] = v.deep_freeze(_greedy_dict(_GREEDY))
+
+
 def plan_coverage(
     ws: Workplace,
     robot: ChaoticRobot,
@@ -253,10 +258,10 @@ def plan_coverage(
         )
     c = candidates
     p = _arnold.plan(
-        ws._spec, robot._spec, s, c.records, options,
+        ws._spec, robot._spec, ws._planning_point(s), c.records, options,
         greedy if sel == "greedy" else None, progress,
     )  # fmt: skip
-    return Plan(
+    plan = Plan(
         path=p.path,
         sections=tuple(Section._of(x) for x in p.sections),
         coverage=p.coverage,
@@ -281,3 +286,4 @@ def plan_coverage(
             "candidates": c.params(),
         },
     )
+    return ws._planned(plan)  # a map workplace: map frame, coverage of the reachable free cells

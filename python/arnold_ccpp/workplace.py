@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from . import _arnold
 from . import _validate as v
+
+if TYPE_CHECKING:
+    from .maps import MapWorkplace
+    from .planner import Plan
 
 CoverageMethod = Literal["points", "segments", "footprint"]
 
@@ -54,6 +58,10 @@ class Workplace:
         for name in ("width", "height", "cell"):
             object.__setattr__(self, name, v.real(name, getattr(self, name), positive=True))
         _ = self._spec
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The native spec is rebuilt (and revalidated) on first use after unpickling.
+        return {k: x for k, x in self.__dict__.items() if k != "_spec"}
 
     @functools.cached_property
     def _spec(self) -> _arnold.WorkplaceSpec:
@@ -150,6 +158,63 @@ class Workplace:
         """Every point folded into Ω as seen in mirrors at the walls (specular reflection on each
         axis, the unfolded picture of a path that bounces off the walls): float64 ``(N, 2)``."""
         return self._spec.fold(v.points("path", path))
+
+    # Workplaces with walls (arnold_ccpp.maps) ----------------------------------------------------
+
+    @staticmethod
+    def from_ros_map(
+        yaml: Any, cell: float = 0.5, robot_radius: float = 0.0, *, max_pixels: int = 16_000_000
+    ) -> MapWorkplace:
+        """A workplace from a ROS ``map_server`` YAML and its image: see
+        :func:`arnold_ccpp.maps.from_ros_map`."""
+        from .maps import from_ros_map
+
+        return from_ros_map(yaml, cell, robot_radius, max_pixels=max_pixels)
+
+    @staticmethod
+    def from_polygon(
+        geometry: Any,
+        cell: float = 0.5,
+        robot_radius: float = 0.0,
+        *,
+        resolution: float | None = None,
+        margin: float = 0.0,
+        max_pixels: int = 16_000_000,
+    ) -> MapWorkplace:
+        """A workplace from a polygon with holes (WKT, GeoJSON, ``__geo_interface__``): see
+        :func:`arnold_ccpp.maps.from_polygon`."""
+        from .maps import from_polygon
+
+        return from_polygon(geometry, cell, robot_radius, resolution=resolution, margin=margin,
+                            max_pixels=max_pixels)  # fmt: skip
+
+    @staticmethod
+    def from_array(
+        occupancy: Any,
+        resolution: float,
+        origin: tuple[float, float] = (0.0, 0.0),
+        cell: float = 0.5,
+        robot_radius: float = 0.0,
+        *,
+        max_pixels: int = 16_000_000,
+    ) -> MapWorkplace:
+        """A workplace from an occupancy array (bool, or ROS values 0/100/-1): see
+        :func:`arnold_ccpp.maps.from_array`."""
+        from .maps import from_array
+
+        return from_array(occupancy, resolution, origin, cell, robot_radius,
+                          max_pixels=max_pixels)  # fmt: skip
+
+    # Planner hooks: a rectangle plans in its own frame; a map workplace overrides them.
+
+    def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
+        return p
+
+    def _planned(self, plan: Plan) -> Plan:
+        return plan
+
+    def _from_planning(self, points: np.ndarray) -> np.ndarray:
+        return points
 
 
 def _alias(name: str, value: Any, old: str, old_value: Any) -> Any:
