@@ -375,6 +375,20 @@ impl PyMap {
         Ok(d)
     }
 
+    /// Whether each point (map frame, (N, 2)) is clear for the robot (the checker's rule),
+    /// bool (N,).
+    fn clear<'py>(
+        &self,
+        py: Python<'py>,
+        pts: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let p = points(&pts, "points")?;
+        let f = self.inner.free();
+        let out: Vec<bool> =
+            py.detach(|| p.iter().map(|&q| f.point_clear(f.to_local(q))).collect());
+        Ok(out.into_pyarray(py))
+    }
+
     /// Exact distance (metres) from each point (map frame, (N, 2)) to the nearest occupied or
     /// unknown pixel or the map's edge (0 outside the map), float64 (N,).
     fn clearance<'py>(

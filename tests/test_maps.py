@@ -623,7 +623,8 @@ def test_a_step_through_a_thin_wall_is_caught() -> None:
     assert ws.is_clear(path).all()
     col = ws.collisions(path)
     assert len(col) == 1 and col.kinds == ("occupied",)
-    assert col.point[0, 0] == pytest.approx(0.5, abs=1e-12)
+    # Where the distance reaches robot_radius + 0.1 nm (exact tangencies are collisions).
+    assert col.point[0, 0] == pytest.approx(0.5 - 1e-10, abs=1e-12)
 
 
 def test_mrpb_maps_load_and_are_what_their_readme_says() -> None:
@@ -688,3 +689,39 @@ def test_the_rectangle_is_unchanged_on_the_papers_mission() -> None:
     p = ac.plan_coverage(ws=ws, robot=robot, start=(10.0, 10.0), target=0.9)
     assert ws._planned(p) is p
     assert (len(p.sections), p.iterations, p.coverage) == (5, 7700, 0.9075)
+
+
+def bfs_reference(clear: np.ndarray, start: tuple[int, int]) -> np.ndarray:
+    """4-connected flood fill of the clear pixels from ``start`` = (ix, iy)."""
+    ny, nx = clear.shape
+    seen = np.zeros_like(clear)
+    todo = [start]
+    seen[start[1], start[0]] = True
+    while todo:
+        x, y = todo.pop()
+        for u, w in ((x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)):
+            if 0 <= u < nx and 0 <= w < ny and clear[w, u] and not seen[w, u]:
+                seen[w, u] = True
+                todo.append((u, w))
+    return seen
+
+
+@settings(max_examples=40, deadline=None)
+@given(small_maps(), st.integers(0, 10**6))
+def test_reachable_pixels_match_a_flood_fill(
+    case: tuple[maps.MapWorkplace, np.ndarray], pick: int
+) -> None:
+    ws, _ = case
+    clear = ws.clear_pixels()
+    iy, ix = np.nonzero(clear)
+    if not len(ix):
+        with pytest.raises(ac.ParameterError):
+            ws.pixel_status((ws.origin[0] + ws.width / 2, ws.origin[1] + ws.height / 2))
+        return
+    k = pick % len(ix)
+    res = ws.resolution
+    start = (ws.origin[0] + (ix[k] + 0.5) * res, ws.origin[1] + (iy[k] + 0.5) * res)
+    want = bfs_reference(clear, (int(ix[k]), int(iy[k])))
+    np.testing.assert_array_equal(ws.pixel_status(start) == maps.REACHABLE, want)
+    # Every clear pixel is reachable, narrow or enclosed; every other one blocked.
+    np.testing.assert_array_equal(ws.pixel_status(start) == maps.BLOCKED, ~clear)

@@ -254,8 +254,10 @@ class MapWorkplace(Workplace):
         return (float(cx[k]), float(cy[k]))
 
     def is_clear(self, points: Any) -> np.ndarray:
-        """Whether each point (``(N, 2)``, map frame) is clear for the robot, bool ``(N,)``."""
-        return self.clearance(points) > self.robot_radius
+        """Whether each point (``(N, 2)``, map frame) is clear for the robot, bool ``(N,)``: more
+        than ``robot_radius`` (by 0.1 nm, so that exact tangencies are collisions) from every
+        occupied or unknown pixel and the map's edge."""
+        return v.frozen_array(self._handle.clear(v.points("points", points)))
 
     def clearance(self, points: Any) -> np.ndarray:
         """Exact distance (metres) from each point (``(N, 2)``, map frame) to the nearest

@@ -10,7 +10,8 @@
 //!
 //! The one rule: a position `p` is *clear* when its distance to every occupied or unknown pixel
 //! and to the outside of the map is greater than the robot radius `r` (so with `r = 0`, touching
-//! an obstacle pixel is a collision). A segment is clear when all of its points are.
+//! an obstacle pixel is a collision), by more than [`TANGENCY`] (0.1 nm, so that exact tangencies
+//! are collisions in any frame). A segment is clear when all of its points are.
 
 mod collide;
 pub mod edt;
@@ -26,6 +27,12 @@ use collide::{open_rect_exit, point_box, rounded_box_entry};
 pub const FREE: u8 = 0;
 pub const OCCUPIED: u8 = 1;
 pub const UNKNOWN: u8 = 2;
+
+/// A distance up to `radius + TANGENCY` (metres) from an obstacle is a collision. Positions exactly `radius` from
+/// an obstacle are common with round numbers (a pixel centre 3.5 pixels from a wall, a radius of
+/// 3.5 pixels); the margin, far above the rounding of coordinates and far below any physical
+/// length, makes such tangencies collisions whatever frame the coordinates were rounded in.
+pub const TANGENCY: f64 = 1e-10;
 
 /// Default largest map accepted, in pixels (4000 x 4000); larger maps are refused from their size
 /// (an image by its header) before anything is allocated. A parameter where maps are made.
@@ -186,7 +193,7 @@ impl FreeSpace {
             return true;
         }
         let d = (d2 as f64).sqrt();
-        let r = self.radius / self.res;
+        let r = self.reach() / self.res;
         if d - 0.5 <= r * (1.0 - 1e-12) - 1e-12 {
             false
         } else if d - std::f64::consts::FRAC_1_SQRT_2 > r * (1.0 + 1e-12) + 1e-12 {
@@ -215,6 +222,11 @@ impl FreeSpace {
     /// The robot radius the free space is eroded by.
     pub fn radius(&self) -> f64 {
         self.radius
+    }
+    /// The distance up to which an obstacle counts as hit: `radius + TANGENCY`.
+    #[inline]
+    fn reach(&self) -> f64 {
+        self.radius + TANGENCY
     }
     /// Width of the map, metres (`nx · resolution`).
     pub fn width(&self) -> f64 {
@@ -341,7 +353,7 @@ impl FreeSpace {
     /// The first obstacle pixel within the radius of the short segment `a → b`: the parameter
     /// along `a → b` where the segment first comes that close, and the pixel's index.
     fn piece_hit(&self, a: [f64; 2], b: [f64; 2], entry: bool) -> Option<(f64, usize)> {
-        let r = self.radius;
+        let r = self.reach();
         let mut best: Option<(f64, usize)> = None;
         self.for_pixels_near(a, b, r, |i, bx| {
             if self.class[i] != FREE && crate::footprint::segment_box(a, b, bx) <= r {
@@ -371,7 +383,7 @@ impl FreeSpace {
     /// search and the hit's `t` is only a lower bound of the first unclear point (what a yes/no
     /// check needs).
     fn trace(&self, a: [f64; 2], b: [f64; 2], entry: bool) -> Option<Hit> {
-        let r = self.radius;
+        let r = self.reach();
         let (w, h) = (self.width(), self.height());
         let border = if a.iter().chain(&b).all(|v| v.is_finite()) {
             open_rect_exit(a, b, [r, r], [w - r, h - r])

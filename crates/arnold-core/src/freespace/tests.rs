@@ -56,12 +56,13 @@ fn a_segment_through_a_thin_wall_is_caught_though_both_ends_are_clear() {
     let h = f.first_hit(a, b).unwrap();
     assert_eq!(h.kind, OCCUPIED);
     assert_eq!(h.pixel, Some((10, 10)));
-    assert!((h.point[0] - 0.5).abs() < 1e-12, "{h:?}");
-    assert!((h.t - 0.4).abs() < 1e-12);
+    // The hit is where the distance reaches radius + TANGENCY.
+    assert!((h.point[0] - (0.5 - TANGENCY)).abs() < 1e-12, "{h:?}");
+    assert!((h.t - (0.4 - TANGENCY / 0.5)).abs() < 1e-12);
     // With a radius, the hit comes r earlier.
     let f = FreeSpace::new(20, 20, 0.05, [0.0; 2], 0.1, f.classes().to_vec()).unwrap();
     let h = f.first_hit(a, b).unwrap();
-    assert!((h.point[0] - 0.4).abs() < 1e-12, "{h:?}");
+    assert!((h.point[0] - (0.4 - TANGENCY)).abs() < 1e-12, "{h:?}");
 }
 
 #[test]
@@ -74,7 +75,7 @@ fn the_edge_counts_as_an_obstacle() {
     );
     let h = f.first_hit([2.0, 1.5], [9.0, 1.5]).unwrap();
     assert_eq!(h.kind, BORDER);
-    assert!((h.point[0] - 3.5).abs() < 1e-12);
+    assert!((h.point[0] - (3.5 - TANGENCY)).abs() < 1e-12);
 }
 
 #[test]
@@ -158,8 +159,16 @@ fn a_narrow_door_leaves_the_far_room_unreachable_with_the_reason() {
     let cell = |x: f64, y: f64| reach.status[g.cell_index([x, y]).unwrap()];
     assert_eq!(cell(1.0, 1.0), CellStatus::Reachable);
     assert_eq!(cell(3.0, 1.0), CellStatus::Narrow);
-    // With a robot that fits (0.05 < 0.1), the far room is reachable.
+    // With a robot that fits (0.04 < 0.05, the distance from the door pixels' centres to the
+    // jambs), the far room is reachable; at exactly 0.05 it is not (a tangency is a collision).
     let f = map(&rows, 0.1, 0.05);
+    let mw = MapWorkplace::new(f, 0.5).unwrap();
+    let reach = mw.reach("start", [1.0, 1.0]).unwrap();
+    assert_eq!(
+        reach.status[mw.grid().cell_index([3.0, 1.0]).unwrap()],
+        CellStatus::Narrow
+    );
+    let f = map(&rows, 0.1, 0.04);
     let mw = MapWorkplace::new(f, 0.5).unwrap();
     let reach = mw.reach("start", [1.0, 1.0]).unwrap();
     assert_eq!(
