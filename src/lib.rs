@@ -127,8 +127,12 @@ fn points_out<'py>(py: Python<'py>, pts: Vec<[f64; 2]>) -> PyResult<Bound<'py, P
 }
 
 fn check_points(py: Python<'_>, n: usize, max_points: u64) -> PyResult<()> {
-    core::error::within_limit("n + 1 (points)", n as u128 + 1, max_points as u128)
-        .map_err(|e| to_py_err(py, e))
+    core::error::within_limit(
+        "n + 1 (points; raise max_points to allow more)",
+        n as u128 + 1,
+        max_points as u128,
+    )
+    .map_err(|e| to_py_err(py, e))
 }
 
 /// The chaotic robot's parameters, validated once (Python: `arnold_ccpp.ChaoticRobot`).

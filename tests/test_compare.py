@@ -68,7 +68,10 @@ def test_cli(tmp_path, capsys) -> None:
     assert cli.main(args) == 0
     assert "## Targets" in capsys.readouterr().out
     assert (out / "compare.csv").exists() and (out / "paths.png").exists()
-    # A non-empty folder needs --force; a bad option is a usage error.
+    # A folder compare wrote is refreshed; one holding other files needs --force; a bad option
+    # is a usage error.
+    assert cli.main(args) == 0
+    (out / "mine.txt").write_text("not arnold-ccpp's")
     assert cli.main(args) == cli.EXIT_USAGE
     assert cli.main([*args[:3], "--scoring", "area", "--force", *args[3:]]) == cli.EXIT_USAGE
     fresh = tmp_path / "never"

@@ -250,9 +250,10 @@ def test_a_failure_part_way_leaves_earlier_outputs_intact(tmp_path, monkeypatch,
     code = cli.main(["mirror", "--out", str(out), "--n", "200", "--quiet"])
     assert code == 1
     assert "disk full" in capsys.readouterr().err
-    assert sorted(os.listdir(out)) == ["path.csv", "report.json"]
+    assert _io.written_files(str(out)) == ["path.csv", "report.json"]
     assert json.loads((out / "report.json").read_text())["iterations"] == 200
-    assert len((out / "path.csv").read_text().splitlines()) == 202
+    # a '#' line on units and frame, the header, 201 points
+    assert len((out / "path.csv").read_text().splitlines()) == 203
 
 
 def test_out_must_be_a_folder(tmp_path, capsys):

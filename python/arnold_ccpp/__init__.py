@@ -29,6 +29,7 @@ from .candidates import (
     start_grid,
 )
 from .compare import Comparison
+from .defaults import auto_candidates
 from .errors import (
     ArnoldError,
     CancelledError,
@@ -65,6 +66,7 @@ __all__ = [
     "Section",
     "Workplace",
     "__version__",
+    "auto_candidates",
     "boustrophedon",
     "build_candidates",
     "concat_candidates",
@@ -78,3 +80,8 @@ __all__ = [
     "sensitivity",
     "start_grid",
 ]
+
+from ._annotations import resolve as _resolve_annotations
+
+_resolve_annotations(globals()[name] for name in __all__)
+del _resolve_annotations

@@ -37,17 +37,26 @@ def fraction(name: str, value: Any) -> float:
     return v
 
 
-def integer(name: str, value: Any, *, minimum: int = 0, maximum: int | None = None) -> int:
-    """An integer (Python or NumPy; bool rejected) >= ``minimum`` (and <= ``maximum``)."""
+def integer(
+    name: str,
+    value: Any,
+    *,
+    minimum: int = 0,
+    maximum: int | None = None,
+    raise_with: str | None = None,
+) -> int:
+    """An integer (Python or NumPy; bool rejected) >= ``minimum`` (and <= ``maximum``). Over
+    ``maximum`` is a :class:`LimitError` whose message names ``raise_with``, the keyword that raises
+    the limit, if there is one."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
     v = int(value)
     if v < minimum:
         raise ParameterError(f"invalid {name} = {v}: expected an integer >= {minimum}")
     if v > (MAX_INT if maximum is None else maximum):
+        hint = f"; raise it with {raise_with}= if intended" if raise_with else ""
         raise LimitError(
-            f"{name} = {v} exceeds the limit of {MAX_INT if maximum is None else maximum}; "
-            "raise the limit explicitly if intended"
+            f"{name} = {v} exceeds the limit of {MAX_INT if maximum is None else maximum}{hint}"
         )
     return v
 

@@ -48,7 +48,13 @@ def start_grid(
     if hi < lo:
         raise v.ParameterError(f"invalid hi = {hi}: expected hi >= lo = {lo}")
     per_axis = int(np.floor((hi - lo) / step + 1e-9)) + 1
-    v.integer("start grid size", per_axis * per_axis, minimum=1, maximum=max_starts)
+    v.integer(
+        "start grid size",
+        per_axis * per_axis,
+        minimum=1,
+        maximum=max_starts,
+        raise_with="max_starts",
+    )
     axis = lo + step * np.arange(per_axis, dtype=np.float64)
     xs, ys = np.meshgrid(axis, axis, indexing="ij")
     return np.column_stack([xs.ravel(), ys.ravel()])
@@ -99,6 +105,17 @@ class CandidateSet:
 
     def __len__(self) -> int:
         return int(self.horizons.shape[0])
+
+    def __repr__(self) -> str:
+        # one line: the arrays are thousands of records
+        hs = self.search_horizons
+        span = f"{hs[0]}..{hs[-1]}" if hs else "none"
+        return (
+            f"CandidateSet({len(self)} records from {self.n_selected} of {self.n_starts} starts, "
+            f"horizons {span}, threshold {self.threshold:g}, headings "
+            f"{','.join(self.heading_set) or self.robot.heading}, workplace {self.workplace.width:g} x "
+            f"{self.workplace.height:g} (cell {self.workplace.cell:g}))"
+        )
 
     def _heads(self) -> np.ndarray:
         assert self.headings is not None  # filled in by __post_init__
@@ -216,7 +233,12 @@ def build_candidates(
         pts = start_grid(max_starts=max_starts)
     else:
         pts = v.points("starts", starts)
-        v.integer("len(starts)", len(pts), maximum=v.integer("max_starts", max_starts, minimum=1))
+        v.integer(
+            "len(starts)",
+            len(pts),
+            maximum=v.integer("max_starts", max_starts, minimum=1),
+            raise_with="max_starts",
+        )
     if isinstance(horizons, str | bytes):
         raise TypeError("horizons must be an iterable of integers")
     hs = tuple(v.integer("horizons[]", h, minimum=1, maximum=MAX_HORIZON) for h in horizons)
@@ -225,6 +247,7 @@ def build_candidates(
         "records (starts x horizons)",
         len(pts) * len(hs),
         maximum=v.integer("max_records", max_records, minimum=1),
+        raise_with="max_records",
     )
     if threads is not None:
         threads = v.integer("threads", threads, minimum=1, maximum=1024)

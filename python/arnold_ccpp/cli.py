@@ -1,24 +1,62 @@
-"""The command line: ``arnold-ccpp plan`` (the paper's mission by default), ``arnold-ccpp mirror``,
-``arnold-ccpp reproduce`` (the paper's tables and figures beside ours) and ``arnold-ccpp compare``
-(every planner under the same metrics).
+"""The command line: ``arnold-ccpp plan`` (the paper's mission by default, with the greedy
+planner), ``arnold-ccpp mirror``, ``arnold-ccpp reproduce`` (the paper's tables and figures beside
+ours) and ``arnold-ccpp compare`` (every planner under the same metrics).
 
-Outputs are written atomically; bad arguments exit with status 2 and a one-line message, other
-failures with status 1.
+Outputs are written atomically; every failure is one line on stderr and an exit status of
+:data:`EXIT_STATUS_HELP`.
+
+Extending it: a verb defined in a module of its own (``add_parser(subparsers)`` and
+``run(args) -> int``) is one entry of :data:`VERB_MODULES`; a module that adds workplace arguments
+(``add_workplace_arguments(parser)`` and ``workplace_from_args(args)``, returning a Workplace or
+None to fall back to ``--width/--height/--cell``) is one entry of :data:`WORKPLACE_MODULES`.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import importlib
+import inspect
 import os
+import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from types import ModuleType
 from typing import Any
 
 from ._version import __version__
-from .errors import ArnoldError, ParameterError
+from .errors import ArnoldError, LimitError, ParameterError
 
+EXIT_OK = 0
+EXIT_FAILURE = 1
 EXIT_USAGE = 2
+EXIT_NOT_REACHED = 3
+EXIT_INTERRUPTED = 128 + signal.SIGINT
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+EXIT_STATUS_HELP = f"""exit status:
+  {EXIT_OK}    success (plan: the target coverage was reached)
+  {EXIT_FAILURE}    the work failed (a file could not be written, out of memory, an internal error)
+  {EXIT_USAGE}    bad arguments, or a request over a limit; nothing was computed
+  {EXIT_NOT_REACHED}    plan: target coverage not reached (files written; report.json says why)
+  {EXIT_INTERRUPTED}  interrupted (Ctrl-C); no partial file is left behind
+  {EXIT_TERMINATED}  terminated (SIGTERM); no partial file is left behind
+every failure prints one line on stderr (ARNOLD_CCPP_TRACEBACK=1 adds the traceback)."""
+
+#: Modules (in this package) that each define one more verb: ``add_parser(subparsers)`` adds its
+#: sub-parser and ``run(args) -> int`` runs it.
+VERB_MODULES: tuple[str, ...] = ()
+#: Modules (in this package) that add workplace arguments: ``add_workplace_arguments(parser)``
+#: and ``workplace_from_args(args) -> Workplace | None``.
+WORKPLACE_MODULES: tuple[str, ...] = ()
+#: Where ``plan`` and ``mirror`` write when ``--out`` is not given (relative to the current folder).
+DEFAULT_OUT = {"plan": os.path.join("out", "plan"), "mirror": os.path.join("out", "mirror")}
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread the way Ctrl-C raises KeyboardInterrupt, so that files
+    being written are removed and long calls stop."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -28,18 +66,30 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 
-def _horizons(text: str) -> list[int]:
-    """``800:1900:100`` (inclusive) or a comma list ``800,900``."""
+def _modules(names: Sequence[str]) -> list[ModuleType]:
+    return [importlib.import_module(f".{n}", __package__) for n in names]
+
+
+def _default(name: str) -> Any:
+    """A keyword default of plan_coverage (so the CLI never restates a default)."""
+    from .planner import plan_coverage
+
+    return inspect.signature(plan_coverage).parameters[name].default
+
+
+def _horizons(text: str) -> Sequence[int]:
+    """``800:1900:100`` (inclusive; kept as a range, so its size is checked before it exists) or
+    a comma list ``800,900``."""
     try:
         if ":" in text:
             lo, hi, step = (int(p) for p in text.split(":"))
             if step <= 0:
                 raise ValueError
-            return list(range(lo, hi + 1, step))
+            return range(lo, hi + 1, step)
         return [int(p) for p in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"invalid horizons {text!r}: expected LO:HI:STEP or a comma list of integers"
+            f"invalid horizons {text!r}: expected LO:HI:STEP (STEP > 0) or a comma list of integers"
         ) from None
 
 
@@ -57,13 +107,43 @@ def _arnold_state(text: str) -> Any:
     return parts
 
 
-def _add_common(p: argparse.ArgumentParser) -> None:
+def _integrator(text: str) -> str:
+    """``rk2`` is Heun's method (the paper's RK2)."""
+    names = {"heun": "heun", "rk2": "heun", "rk4": "rk4", "euler": "euler"}
+    if text not in names:
+        raise argparse.ArgumentTypeError(
+            f"invalid integrator {text!r}: expected heun (alias rk2), rk4 or euler"
+        )
+    return names[text]
+
+
+def add_workplace_arguments(p: argparse.ArgumentParser) -> None:
+    """The workplace and the robot's start; the hook of :data:`WORKPLACE_MODULES`."""
     g = p.add_argument_group("workplace")
     g.add_argument("--width", type=float, default=20.0, help="workplace width W (default 20)")
     g.add_argument("--height", type=float, default=20.0, help="workplace height H (default 20)")
     g.add_argument("--cell", type=float, default=1.0, help="grid cell side (default 1)")
     g.add_argument("--start", type=float, nargs=2, default=(10.0, 10.0), metavar=("X", "Y"),
                    help="robot start (default 10 10)")  # fmt: skip
+    for m in _modules(WORKPLACE_MODULES):
+        m.add_workplace_arguments(p)
+
+
+def workplace_from_args(args: argparse.Namespace) -> Any:
+    """The Workplace the arguments describe (a :data:`WORKPLACE_MODULES` module's, if it returns
+    one)."""
+    from .workplace import Workplace
+
+    for m in _modules(WORKPLACE_MODULES):
+        ws = m.workplace_from_args(args)
+        if ws is not None:
+            return ws
+    return Workplace(args.width, args.height, args.cell)
+
+
+def _add_common(p: argparse.ArgumentParser, out_help: str | None = None) -> None:
+    """Workplace, robot and output arguments shared by the verbs."""
+    add_workplace_arguments(p)
     r = p.add_argument_group("robot")
     r.add_argument("--a", type=float, default=1.0, help="Arnold A (default 1)")
     r.add_argument("--b", type=float, default=0.5, help="Arnold B (default 0.5)")
@@ -71,54 +151,152 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     r.add_argument("--heading", default="z", help="heading variable: z, x or y (default z)")
     r.add_argument("--speed", type=float, default=1.0, help="speed v (default 1)")
     r.add_argument("--step", type=float, default=0.1, help="integration step h (default 0.1)")
-    r.add_argument("--integrator", default="heun", help="heun, rk4 or euler (default heun)")
+    r.add_argument("--integrator", type=_integrator, default="heun",
+                   help="heun (alias rk2, the paper's), rk4 or euler (default heun)")  # fmt: skip
     r.add_argument("--arnold-state", type=_arnold_state, default="start",
                    help="start, fixed or X0,Y0,Z0 (default start)")  # fmt: skip
     r.add_argument("--mode", default="fast", help="sin/cos evaluation: fast (default) or exact")
     o = p.add_argument_group("output")
-    o.add_argument("--out", help="folder to write path.csv, report.json and plan.png into")
-    o.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
+    o.add_argument(
+        "--out",
+        help=out_help or "folder to write path.csv, report.json and plan.png into",
+    )
+    o.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a non-empty --out folder (a folder that only holds files arnold-ccpp "
+        "wrote there is refreshed without it)",
+    )
     o.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = _Parser(
-        prog="arnold-ccpp",
-        description="Chaotic complete-coverage path planning with the Arnold flow (Li et al. 2019).",
+def _verb(sub: Any, name: str, **kw: Any) -> argparse.ArgumentParser:
+    """A verb's sub-parser, its help ending with the exit statuses."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        name, epilog=EXIT_STATUS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter, **kw
     )
-    p.add_argument("--version", action="version", version=f"arnold-ccpp {__version__}")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    pl = sub.add_parser("plan", help="plan a complete-coverage path (default: the paper's mission)")
-    _add_common(pl)
-    c = pl.add_argument_group("candidates and planner")
-    c.add_argument("--target", type=float, default=0.90, help="coverage to reach (default 0.90)")
-    c.add_argument("--grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
-                   metavar=("LO", "HI", "STEP"),
+    return p
+
+
+def _add_plan(sub: Any) -> None:
+    from .candidates import PAPER_HORIZONS, PAPER_THRESHOLD
+    from .defaults import CANDIDATE_SET_NAMES
+
+    pl = _verb(
+        sub,
+        "plan",
+        help="plan a complete-coverage path (default: the paper's mission, greedy planner)",
+        description="Plan a continuous path that covers the workplace. Defaults: the paper's "
+        "mission (20 x 20, start (10, 10), target 90 %%) with the greedy planner and the "
+        "candidate set chosen from the workplace; --selection nearest --candidates paper is the "
+        "paper's own planner and set.",
+    )
+    _add_common(pl, f"folder to write path.csv, report.json and plan.png into (default "
+                    f"{DEFAULT_OUT['plan']})")  # fmt: skip
+    pl.set_defaults(out=DEFAULT_OUT["plan"])
+    c = pl.add_argument_group("candidate set")
+    c.add_argument("--candidates", choices=CANDIDATE_SET_NAMES, default="auto",
+                   help="auto (default): chosen from the workplace for the selection (greedy: "
+                        "headings z,x, horizons 100..800, no threshold; nearest: the paper's "
+                        "horizons, threshold keeping the 70%% best starts); paper: Algorithm 1 as "
+                        f"published (horizons 800..1900, threshold {PAPER_THRESHOLD:g}); greedy: "
+                        "the greedy planner's set")  # fmt: skip
+    c.add_argument("--grid", type=float, nargs=3, default=None, metavar=("LO", "HI", "STEP"),
                    help="raw start grid on both axes (default 0 10 0.1: the paper's)")  # fmt: skip
-    c.add_argument("--horizons", type=_horizons, default=list(range(800, 2000, 100)),
-                   help="LO:HI:STEP or a list (default 800:1900:100)")  # fmt: skip
-    c.add_argument("--threshold", type=float, default=0.40, help="default 0.40")
+    c.add_argument("--horizons", type=_horizons, default=None,
+                   help="LO:HI:STEP or a list; overrides the set's (paper: "
+                        f"{PAPER_HORIZONS[0]}:{PAPER_HORIZONS[-1]}:100)")  # fmt: skip
+    c.add_argument("--threshold", type=float, default=None,
+                   help="coverage the first horizon must reach; overrides the set's")  # fmt: skip
+    c.add_argument("--headings", default=None,
+                   help="comma list of headings to search (e.g. z,x); overrides the set's")  # fmt: skip
     c.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
-    c.add_argument("--max-sections", type=int, default=1000)
-    c.add_argument("--max-iterations", type=int, default=1_000_000)
-    c.add_argument("--allow-reuse", action="store_true", help="a candidate may be used again")
-    m = sub.add_parser("mirror", help="the mirror-mapping baseline")
-    _add_common(m)
+    g = pl.add_argument_group("planner")
+    g.add_argument("--selection", choices=("greedy", "nearest"), default="greedy",
+                   help="greedy (default; coverage-aware, the shortest paths) or nearest (the "
+                        "paper's rule)")  # fmt: skip
+    g.add_argument("--target", type=float, default=_default("target"),
+                   help=f"coverage to reach (default {_default('target'):g})")  # fmt: skip
+    g.add_argument("--max-sections", type=int, default=None,
+                   help="most sections (default: 1000, more on workplaces over 4000 cells)")  # fmt: skip
+    g.add_argument("--max-iterations", type=int, default=None,
+                   help="most iterations (default: 1000000, more over 10000 cells)")  # fmt: skip
+    g.add_argument("--allow-reuse", action="store_true", help="a candidate may be used again")
+    g.add_argument("--min-factor", type=float, default=_default("min_factor"),
+                   help=f"nearest: least contraction factor of the first tier (default "
+                        f"{_default('min_factor'):g})")  # fmt: skip
+    g.add_argument("--no-avoid-walls", action="store_true",
+                   help="nearest: the paper's literal rule (with --min-factor 0)")  # fmt: skip
+    add_greedy_arguments(g)
+
+
+def add_greedy_arguments(g: Any) -> None:
+    """The greedy selection's options (defaults are plan_coverage's)."""
+    g.add_argument("--k", type=int, default=_default("k"),
+                   help=f"greedy: candidates evaluated per section (default {_default('k')})")  # fmt: skip
+    g.add_argument("--min-section", type=int, default=_default("min_section"),
+                   help=f"greedy: shortest cut section in iterations (default "
+                        f"{_default('min_section')})")  # fmt: skip
+    g.add_argument("--scoring", default=_default("scoring"),
+                   help=f"greedy: length, iterations or mixed (default {_default('scoring')})")  # fmt: skip
+    g.add_argument("--iteration-cost", type=float, default=_default("iteration_cost"),
+                   help=f"greedy, mixed scoring: length charged per iteration (default "
+                        f"{_default('iteration_cost'):g})")  # fmt: skip
+    g.add_argument("--no-cut", action="store_true", help="greedy: append whole candidates")
+    g.add_argument("--margin", type=float, default=_default("margin"),
+                   help=f"greedy: least distance of a cut point from the walls (default "
+                        f"{_default('margin'):g})")  # fmt: skip
+
+
+def _add_mirror(sub: Any) -> None:
+    m = _verb(sub, "mirror", help="the mirror-mapping baseline")
+    _add_common(m, f"folder to write path.csv, report.json and plan.png into (default "
+                   f"{DEFAULT_OUT['mirror']})")  # fmt: skip
+    m.set_defaults(out=DEFAULT_OUT["mirror"])
     m.add_argument("--n", type=int, default=7121, help="iterations (default 7121)")
     m.add_argument("--mirror-mode", default="position", help="position or fold")
     m.add_argument("--until-reflections", type=int, default=None,
                    help="stop at this many reflections")  # fmt: skip
-    rp = sub.add_parser("reproduce", help="the paper's tables and figures beside ours (REPORT.md)")
+
+
+def _add_reproduce(sub: Any) -> None:
+    rp = _verb(sub, "reproduce", help="the paper's tables and figures beside ours (REPORT.md)")
     rp.add_argument("--out", required=True, help="folder for the report, its JSON and figures/")
     rp.add_argument("--quick", action="store_true", help="reduced version (coarse grid, seconds)")
     rp.add_argument("--report", default="REPORT.md",
                     help="report file name in --out (default REPORT.md; the JSON takes its stem)")  # fmt: skip
     rp.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
     rp.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Namespace], int]]]:
+    """The parser and the function that runs each verb."""
+    p = _Parser(
+        prog="arnold-ccpp",
+        description="Chaotic complete-coverage path planning with the Arnold flow (Li et al. 2019).",
+        epilog=EXIT_STATUS_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--version", action="version", version=f"arnold-ccpp {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_plan(sub)
+    _add_mirror(sub)
+    _add_reproduce(sub)
     from .compare import add_parser as add_compare
 
     add_compare(sub, _add_common)
-    return p
+    runners: dict[str, Callable[[argparse.Namespace], int]] = {
+        "plan": _cmd_plan,
+        "mirror": _cmd_mirror,
+        "reproduce": _cmd_reproduce,
+        "compare": _cmd_compare,
+    }
+    for mod in _modules(VERB_MODULES):
+        before = set(sub.choices)
+        mod.add_parser(sub)
+        for name in set(sub.choices) - before:
+            runners[name] = mod.run
+    return p, runners
 
 
 def _progress(label: str, quiet: bool) -> Callable[[int, int], None] | None:
@@ -141,26 +319,50 @@ def _progress(label: str, quiet: bool) -> Callable[[int, int], None] | None:
     return report
 
 
-def _prepare_out(out: str | None, force: bool) -> str | None:
+def _prepare_out(args: argparse.Namespace, *, create: bool = True) -> str | None:
+    """Checks ``--out`` and (with ``create``, else in :func:`_create_out` once there is something
+    to write) makes the folder. A folder that holds only what arnold-ccpp wrote there (its marker
+    lists every file) is refreshed; any other non-empty folder needs ``--force``."""
+    from . import _io
+
+    out = args.out
     if out is None:
         return None
+    ours = True
     if os.path.exists(out):
         if not os.path.isdir(out):
             raise ParameterError(f"invalid --out = {out!r}: exists and is not a folder")
-        if os.listdir(out) and not force:
+        ours = _io.refreshable(out) or not os.listdir(out)
+        if not ours and not args.force:
             raise ParameterError(
-                f"invalid --out = {out!r}: the folder is not empty (use --force to overwrite)"
+                f"invalid --out = {out!r}: the folder is not empty and holds files arnold-ccpp "
+                "did not write there (use --force to write into it anyway)"
             )
-    else:
-        os.makedirs(out)
+    args._mark_out = out if ours else None
+    if create:
+        _create_out(args)
     return out
+
+
+def _create_out(args: argparse.Namespace) -> None:
+    """Makes the checked ``--out`` folder; if it is arnold-ccpp's, marks it as being written."""
+    os.makedirs(args.out, exist_ok=True)
+    _mark_out(args, complete=False)
+
+
+def _mark_out(args: argparse.Namespace, *, complete: bool) -> None:
+    """Updates the marker of an output folder that holds only arnold-ccpp's files."""
+    from . import _io
+
+    folder = getattr(args, "_mark_out", None)
+    if folder is not None:
+        _io.write_marker(folder, args._run_info["command_line"], complete=complete)
 
 
 def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     from .robot import Arnold, ChaoticRobot
-    from .workplace import Workplace
 
-    ws = Workplace(args.width, args.height, args.cell)
+    ws = workplace_from_args(args)
     robot = ChaoticRobot(
         system=Arnold(args.a, args.b, args.c), heading=args.heading, speed=args.speed,
         step=args.step, integrator=args.integrator, arnold_state=args.arnold_state,
@@ -170,110 +372,207 @@ def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     return robot, ws
 
 
-def _finish(
-    out: str | None,
+def _write_outputs(
+    args: argparse.Namespace,
+    out: str,
     ws: Any,
     path: Any,
     report: dict[str, Any],
     title: str,
-    lines: list[str],
+    *,
+    extra: dict[str, Any],
     markers: Any = None,
-) -> None:
-    """Writes path.csv, report.json and plan.png (each atomically, in that order) and prints the
-    summary."""
+    sections: Sequence[int] | None = None,
+) -> list[str]:
+    """Writes path.csv, report.json and plan.png (each atomically, in that order); returns the
+    lines to print. Without matplotlib the figure is skipped with a note naming the extra."""
     from . import _io, plot
 
-    if out:
-        _io.write_path_csv(os.path.join(out, "path.csv"), path)
-        _io.write_json(os.path.join(out, "report.json"), report)
-        ax = plot.plot_path(ws, path, title=title, markers=markers)
+    _create_out(args)
+    _io.write_path_csv(os.path.join(out, "path.csv"), path, extra=extra)
+    _io.write_json(os.path.join(out, "report.json"), report)
+    written = ["path.csv", "report.json"]
+    try:
+        plot.require_matplotlib()
+    except ImportError as exc:
+        print(f"arnold-ccpp: note: plan.png not written: {exc}", file=sys.stderr)
+    else:
+        ax = plot.plot_path(
+            ws, path, ax=plot.new_axes(), title=title, markers=markers, sections=sections
+        )
         plot.save_figure(ax, os.path.join(out, "plan.png"))
-        lines.append(f"  wrote {out}/path.csv, report.json, plan.png")
-    print("\n".join(lines))
+        written.append("plan.png")
+    return [f"  wrote {', '.join(os.path.join(out, f) for f in written)}"]
+
+
+def _candidate_overrides(args: argparse.Namespace, n_starts: int) -> dict[str, Any]:
+    """``--horizons``, ``--threshold``, ``--headings`` given on the command line; the horizons'
+    count is checked against the records limit before the list exists."""
+    from .candidates import DEFAULT_MAX_RECORDS, MAX_HORIZON
+
+    over: dict[str, Any] = {}
+    hs = args.horizons
+    if hs is not None:
+        if len(hs) == 0:
+            raise ParameterError(f"invalid --horizons = {hs}: expected at least one horizon")
+        if len(hs) * n_starts > DEFAULT_MAX_RECORDS:
+            raise LimitError(
+                f"--horizons gives {len(hs):,} horizons for {n_starts:,} starts: "
+                f"{len(hs) * n_starts:,} records, over the limit of {DEFAULT_MAX_RECORDS:,} "
+                "(give fewer horizons or a coarser --grid)"
+            )
+        if max(hs) > MAX_HORIZON:
+            raise LimitError(
+                f"--horizons reaches {max(hs):,} iterations, over the longest horizon accepted "
+                f"({MAX_HORIZON:,})"
+            )
+        over["horizons"] = list(hs)
+    if args.threshold is not None:
+        over["threshold"] = args.threshold
+    if args.headings is not None:
+        over["headings"] = tuple(h.strip() for h in args.headings.split(","))
+    return over
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     from . import _validate as v
-    from .candidates import build_candidates, start_grid
-    from .planner import plan_coverage
+    from .candidates import start_grid
+    from .defaults import named_candidates
+    from .planner import greedy_options, plan_coverage
 
     robot, ws = _robot_and_ws(args)
     # Every argument is checked before the search starts, so a typo costs no time.
     v.fraction("--target", args.target)
-    v.fraction("--threshold", args.threshold)
-    v.integer("--max-sections", args.max_sections, minimum=1)
-    v.integer("--max-iterations", args.max_iterations, minimum=1)
+    greedy = greedy_options(
+        {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
+         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin}
+    )  # fmt: skip
+    v.fraction("--min-factor", args.min_factor)
     if args.threads is not None:
         v.integer("--threads", args.threads, minimum=1)
-    hs = args.horizons
-    if not hs or hs[0] < 1 or any(b <= a for a, b in zip(hs, hs[1:], strict=False)):
-        raise v.ParameterError(
-            f"invalid --horizons = {hs}: expected strictly increasing integers >= 1"
-        )
-    starts = start_grid(*args.grid)
-    out = _prepare_out(args.out, args.force)
+    grid = tuple(args.grid) if args.grid is not None else (0.0, 10.0, 0.1)
+    starts = start_grid(*grid)
+    overrides = _candidate_overrides(args, len(starts))
+    out = _prepare_out(args, create=False)
     t0 = time.perf_counter()
-    cands = build_candidates(
-        robot, ws, starts, args.horizons, args.threshold, threads=args.threads,
-        progress=_progress("candidates (starts)", args.quiet),
+    cands = named_candidates(
+        args.candidates, ws, robot, args.selection, starts=starts, threads=args.threads,
+        progress=_progress("candidates (starts)", args.quiet), **overrides,
     )  # fmt: skip
     t1 = time.perf_counter()
     p = plan_coverage(
-        ws, robot, tuple(args.start), args.target, cands, max_sections=args.max_sections,
-        max_iterations=args.max_iterations, allow_reuse=args.allow_reuse,
+        ws=ws, robot=robot, start=tuple(args.start), target=args.target, candidates=cands,
+        max_sections=args.max_sections, max_iterations=args.max_iterations,
+        allow_reuse=args.allow_reuse, min_factor=args.min_factor,
+        avoid_walls=not args.no_avoid_walls, selection=args.selection,
+        progress=_progress("plan (sections, of at most)", args.quiet), **greedy,
     )  # fmt: skip
     t2 = time.perf_counter()
     report = p.to_json_dict()
-    report["parameters"]["start_grid"] = list(args.grid)
+    report["parameters"]["candidates"]["name"] = args.candidates
+    report["parameters"]["start_grid"] = list(grid)
     report["timing_s"] = {"candidates": round(t1 - t0, 3), "plan": round(t2 - t1, 3)}
+    report["run"] = args._run_info
+    reached = p.status == "reached"
+    at = f"first reached at iteration {p.reached_at}" if p.reached_at is not None else "not reached"
     lines = [
-        f"arnold-ccpp {__version__} plan: {ws.width:g} x {ws.height:g} (cell {ws.cell:g}), "
-        f"start ({args.start[0]:g}, {args.start[1]:g}), target {p.target:.0%}",
+        f"arnold-ccpp {__version__} plan: {ws.width:g} x {ws.height:g} (cell {ws.cell:g}, "
+        f"{ws.n_cells} cells), start ({args.start[0]:g}, {args.start[1]:g}), target "
+        f"{p.target:.0%}",
+        f"  planner: {args.selection}"
+        + (
+            " (the recommended; --selection nearest is the paper's rule)"
+            if args.selection == "greedy"
+            else " (the paper's rule)"
+        ),  # fmt: skip
         f"  robot: heading {robot.heading}, v {robot.speed:g}, h {robot.step:g}, "
         f"{robot.integrator}, arnold_state {robot.arnold_state}, mode {robot.mode}",
-        f"  candidates: {cands.n_selected} of {cands.n_starts} starts passed {cands.threshold:.0%}"
-        f" -> {len(cands)} records ({t1 - t0:.2f} s)",
+        f"  candidates ({args.candidates}): {cands.n_selected} of {cands.n_starts} starts passed "
+        f"{cands.threshold:.4g}, headings {','.join(cands.heading_set)}, horizons "
+        f"{cands.search_horizons[0]}..{cands.search_horizons[-1]} -> {len(cands)} records "
+        f"({t1 - t0:.2f} s)",
         f"  status: {p.status} ({p.reason})",
         f"  coverage: {p.coverage:.2%} after {len(p.sections)} sections, {p.iterations} "
-        f"iterations (target first reached at {p.reached_at})",
-        f"  path length: {p.length:.1f}",
+        f"iterations ({at}; {t2 - t1:.2f} s)",
+        f"  path length: {p.length + 0.0:.1f}",  # + 0.0: an empty path prints 0.0, not -0.0
     ]
     for i, s in enumerate(p.sections[:12]):
         lines.append(
-            f"    #{i + 1:<3} raw start ({s.start[0]:.1f}, {s.start[1]:.1f}) n={s.n:<5} "
-            f"factors ({s.factors[0]:.2f}, {s.factors[1]:.2f}) -> {s.coverage:.2%}"
+            f"    #{i + 1:<3} raw start ({s.start[0]:.1f}, {s.start[1]:.1f}) {s.heading} "
+            f"n={s.n:<5} used {s.used:<5} factors ({s.factors[0]:.2f}, {s.factors[1]:.2f}) "
+            f"-> {s.coverage:.2%}"
         )
     if len(p.sections) > 12:
         lines.append(f"    ... {len(p.sections) - 12} more sections in report.json")
-    title = f"{len(p.sections)} sections, n = {p.iterations}, coverage {p.coverage:.1%}"
-    _finish(out, ws, p.path, report, title, lines)
-    return 0
+    if out:
+        import numpy as np
+
+        first = [s.first_index for s in p.sections]
+        section = np.maximum(np.searchsorted(first, np.arange(len(p.path)), "right") - 1, 0)
+        title = (
+            f"{args.selection}: {len(p.sections)} sections, n = {p.iterations}, coverage "
+            f"{p.coverage:.1%}"
+        )
+        lines += _write_outputs(
+            args, out, ws, p.path, report, title, extra={"section": section}, sections=first
+        )
+    print("\n".join(lines))
+    if not reached:
+        print(
+            f"arnold-ccpp: target {p.target:.0%} not reached ({p.reason}); exit status "
+            f"{EXIT_NOT_REACHED}",
+            file=sys.stderr,
+        )
+    return EXIT_OK if reached else EXIT_NOT_REACHED
+
+
+def _mirror_report(run: Any) -> dict[str, Any]:
+    """The run's report with its mirror mode under ``mirror_mode`` (``mode`` stays the robot's
+    sin/cos mode only)."""
+    report = run.to_json_dict()
+    for d in (report, report.get("parameters", {})):
+        if "mode" in d:
+            d["mirror_mode"] = d.pop("mode")
+    return report
 
 
 def _cmd_mirror(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from . import _validate as v
     from .mirror import mirror_mapping
 
     robot, ws = _robot_and_ws(args)
     v.integer("--n", args.n, minimum=1)
     v.choice("--mirror-mode", args.mirror_mode, ("position", "fold"))
-    out = _prepare_out(args.out, args.force)
+    if args.until_reflections is not None:
+        v.integer("--until-reflections", args.until_reflections, minimum=0)
+    out = _prepare_out(args, create=False)
     run = mirror_mapping(
         ws, robot, tuple(args.start), args.n, args.mirror_mode,
         until_reflections=args.until_reflections,
     )  # fmt: skip
+    rate = run.reflections / run.iterations if run.iterations else 0.0
     lines = [
-        f"arnold-ccpp {__version__} mirror ({run.mode}): {ws.width:g} x {ws.height:g}, start "
-        f"({args.start[0]:g}, {args.start[1]:g})",
+        f"arnold-ccpp {__version__} mirror ({args.mirror_mode}): {ws.width:g} x {ws.height:g}, "
+        f"start ({args.start[0]:g}, {args.start[1]:g})",
         f"  iterations {run.iterations}, reflections n_f = {run.reflections}, "
-        f"coverage {run.coverage:.2%}, {run.reflections / run.iterations:.3f} reflections/step",
+        f"coverage {run.coverage:.2%}, {rate:.3f} reflections/step",
     ]
-    title = (
-        f"mirror ({run.mode}): n_f = {run.reflections}, n = {run.iterations}, "
-        f"coverage {run.coverage:.2%}"
-    )
-    _finish(out, ws, run.path, run.to_json_dict(), title, lines, run.reflection_points)
-    return 0
+    if out:
+        report = _mirror_report(run)
+        report["run"] = args._run_info
+        title = (
+            f"mirror ({args.mirror_mode}): n_f = {run.reflections}, n = {run.iterations}, "
+            f"coverage {run.coverage:.2%}"
+        )
+        before = np.searchsorted(run.reflection_steps, np.arange(len(run.path)), "right")
+        lines += _write_outputs(
+            args, out, ws, run.path, report, title, extra={"reflections": before},
+            markers=run.reflection_points,
+        )  # fmt: skip
+    print("\n".join(lines))
+    return EXIT_OK
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -282,7 +581,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from . import reproduce
 
     name = reproduce.check_report_name("--report", args.report)
-    out = _prepare_out(args.out, args.force)
+    out = _prepare_out(args)
     assert out is not None
     cmd = ["arnold-ccpp", "reproduce", "--out", out]
     cmd += ["--quick"] if args.quick else []
@@ -303,33 +602,88 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         f"{os.path.join(out, name)}, {stem}.json and {len(res['figures'])} figures in "
         f"{os.path.join(out, 'figures')} ({res['elapsed_s']:.1f} s)"
     )
-    return 0
+    return EXIT_OK
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import run_cli
 
     robot, ws = _robot_and_ws(args)
-    return run_cli(args, robot, ws, lambda: _prepare_out(args.out, args.force))
+    return run_cli(args, robot, ws, lambda: _prepare_out(args))
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """While running, SIGTERM raises :class:`Terminated` in the main thread (as Ctrl-C raises
+    KeyboardInterrupt): open atomic writes remove their temporary files and long calls stop."""
+
+    def handler(signum: int, frame: Any) -> None:
+        raise Terminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status."""
-    args = _parser().parse_args(argv)
-    commands = {
-        "plan": _cmd_plan,
-        "mirror": _cmd_mirror,
-        "reproduce": _cmd_reproduce,
-        "compare": _cmd_compare,
-    }
-    try:
-        return commands[args.command](args)
-    except (ParameterError, TypeError) as exc:
-        print(f"arnold-ccpp: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("arnold-ccpp: interrupted", file=sys.stderr)
-        return 130
-    except (ArnoldError, OSError) as exc:
-        print(f"arnold-ccpp: failed: {exc}", file=sys.stderr)
-        return 1
+    """Entry point; returns the exit status (see :data:`EXIT_STATUS_HELP`)."""
+    from . import _io
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    with _sigterm_raises():
+        try:
+            parser, runners = _parser()
+            args = parser.parse_args(argv)
+            args._run_info = _io.run_info(argv)
+            status = runners[args.command](args)
+            if status in (EXIT_OK, EXIT_NOT_REACHED):
+                _mark_out(args, complete=True)
+            return status
+        except (ParameterError, TypeError) as exc:
+            _traceback()
+            print(f"arnold-ccpp: error: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_USAGE
+        except BrokenPipeError:
+            # the reader of stdout went away (e.g. `| head`): nothing more can be said there
+            with contextlib.suppress(OSError):
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return EXIT_FAILURE
+        except KeyboardInterrupt:
+            print("arnold-ccpp: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except Terminated:
+            print("arnold-ccpp: terminated", file=sys.stderr)
+            return EXIT_TERMINATED
+        except MemoryError:
+            _traceback()
+            print("arnold-ccpp: failed: out of memory", file=sys.stderr)
+            return EXIT_FAILURE
+        except (ArnoldError, OSError) as exc:
+            _traceback()
+            print(f"arnold-ccpp: failed: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_FAILURE
+        except Exception as exc:
+            _traceback()
+            print(
+                f"arnold-ccpp: internal error: {type(exc).__name__}: {_one_line(exc)} (please "
+                "report it; ARNOLD_CCPP_TRACEBACK=1 shows where)",
+                file=sys.stderr,
+            )
+            return EXIT_FAILURE
+
+
+def _traceback() -> None:
+    if os.environ.get("ARNOLD_CCPP_TRACEBACK"):
+        import traceback
+
+        traceback.print_exc()

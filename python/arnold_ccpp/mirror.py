@@ -67,7 +67,7 @@ def mirror_mapping(
         raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
     s = ws.check_inside("start", start)
     mp = v.integer("max_points", max_points, minimum=2)
-    n = v.integer("n", n, minimum=1, maximum=mp - 1)
+    n = v.integer("n", n, minimum=1, maximum=mp - 1, raise_with="max_points")
     m = v.choice("mode", mode, ("position", "fold"))
     ur = None if until_reflections is None else v.integer("until_reflections", until_reflections)
     d = _arnold.mirror_mapping(ws._spec, robot._spec, s, n, m, ur, mp)

@@ -14,9 +14,8 @@ from .candidates import (
     CandidateSet,
     Progress,
     _same_but_heading,
-    build_candidates,
-    greedy_candidates,
 )
+from .defaults import auto_candidates, max_iterations_for, max_sections_for
 from .errors import EmptyCandidatesError
 from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
 from .workplace import Workplace
@@ -124,6 +123,29 @@ def greedy_options(options: dict[str, Any]) -> dict[str, Any]:
     return {name: _GREEDY_CHECKS[name](x) for name, x in options.items()}
 
 
+def _empty_set_message(c: CandidateSet) -> str:
+    """Why a set is empty and only the remedies that would help."""
+    hints = []
+    if c.robot.arnold_state != "start":
+        # A fixed flow state gives every start a translated copy of one path: after the Map,
+        # every start covers the same cells, so no threshold separates them.
+        hints.append(
+            f"arnold_state={c.robot.arnold_state!r} gives every start the same coverage; "
+            "use arnold_state='start'"
+        )
+    elif c.threshold > 0:
+        hints.append(
+            f"lower the threshold below {c.threshold:g}, or let auto_candidates(ws, robot) "
+            "(CLI: --candidates auto) take it from the workplace"
+        )
+    else:
+        hints.append("give more raw starts")
+    return (
+        f"invalid candidates: the set is empty (none of its {c.n_starts} starts reached the "
+        f"threshold {c.threshold:g} on {c.workplace.n_cells} cells); " + "; ".join(hints)
+    )
+
+
 def plan_coverage(
     ws: Workplace,
     robot: ChaoticRobot,
@@ -131,8 +153,8 @@ def plan_coverage(
     target: float = 0.90,
     candidates: CandidateSet | None = None,
     *,
-    max_sections: int = 1000,
-    max_iterations: int = 1_000_000,
+    max_sections: int | None = None,
+    max_iterations: int | None = None,
     allow_reuse: bool = False,
     min_factor: float = 0.5,
     avoid_walls: bool = True,
@@ -171,10 +193,13 @@ def plan_coverage(
     is the next end, so the path stays continuous. If none of the ``k`` adds a cell, the section
     is a transit towards the nearest uncovered cell (``k`` doubling until one helps).
 
-    ``candidates`` defaults to the paper's set (``build_candidates(robot, ws)``) for ``"nearest"``
-    and to :func:`greedy_candidates` (headings z and x, short horizons) for ``"greedy"``. A given
-    set must have been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes
-    headings).
+    ``candidates`` defaults to :func:`~arnold_ccpp.defaults.auto_candidates` for the selection:
+    for ``"greedy"`` the set of :func:`greedy_candidates` (headings z and x, short horizons), for
+    ``"nearest"`` the paper's horizons with a threshold taken from the workplace (the paper's own
+    set is ``build_candidates(robot, ws)``). ``max_sections`` and ``max_iterations`` default to
+    :func:`~arnold_ccpp.defaults.max_sections_for` and ``max_iterations_for`` (1,000 and
+    1,000,000 up to 4,000 and 10,000 cells, more on larger workplaces). A given set must have
+    been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes headings).
     """
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
@@ -182,10 +207,16 @@ def plan_coverage(
         raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
     s = ws.check_inside("start", start)
     tgt = v.fraction("target", target)
-    ms = v.integer("max_sections", max_sections, minimum=1)
+    ms = v.integer(
+        "max_sections", max_sections_for(ws) if max_sections is None else max_sections, minimum=1
+    )
     # A plan overshoots max_iterations by at most one section, so this bounds the path's memory.
     mp = v.integer("max_points", max_points, minimum=2)
-    mi = v.integer("max_iterations", max_iterations, minimum=1, maximum=mp - 1)
+    if max_iterations is None:
+        max_iterations = min(max_iterations_for(ws), mp - 1)
+    mi = v.integer(
+        "max_iterations", max_iterations, minimum=1, maximum=mp - 1, raise_with="max_points"
+    )
     mf = v.fraction("min_factor", min_factor)
     if not isinstance(avoid_walls, bool):
         raise TypeError(f"avoid_walls must be a bool, got {type(avoid_walls).__name__}")
@@ -197,9 +228,7 @@ def plan_coverage(
          "cut": cut, "margin": margin}
     )  # fmt: skip
     if candidates is None:
-        candidates = (
-            build_candidates(robot, ws) if sel == "nearest" else greedy_candidates(robot, ws)
-        )
+        candidates = auto_candidates(ws, robot, sel)
     elif not isinstance(candidates, CandidateSet):
         raise TypeError(
             f"candidates must be an arnold_ccpp.CandidateSet, got {type(candidates).__name__}"
@@ -212,11 +241,7 @@ def plan_coverage(
             "regenerates each trajectory with the robot given, so they must match"
         )
     if len(candidates) == 0:
-        raise EmptyCandidatesError(
-            "invalid candidates: the set is empty (no start reached the threshold "
-            f"{candidates.threshold}); lower the threshold, widen the start grid or use "
-            "arnold_state='start'"
-        )
+        raise EmptyCandidatesError(_empty_set_message(candidates))
     c = candidates
     d = _arnold.plan(
         ws._spec, robot._spec, s, c.starts, c.horizons.tolist(), c.mapped_starts, c.mapped_ends,

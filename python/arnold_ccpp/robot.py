@@ -146,7 +146,7 @@ class ChaoticRobot:
         """
         s = v.point("start", start)
         mp = v.integer("max_points", max_points, minimum=2, maximum=v.MAX_INT)
-        n = v.integer("n", n, minimum=1, maximum=mp - 1)
+        n = v.integer("n", n, minimum=1, maximum=mp - 1, raise_with="max_points")
         return _arnold.trajectory(self._spec, s, n, mp)
 
     def states(
@@ -155,5 +155,5 @@ class ChaoticRobot:
         """Full states ``(x, y, z, xr, yr)`` after each of ``n`` iterations: float64 ``(n + 1, 5)``."""
         s = v.point("start", start)
         mp = v.integer("max_points", max_points, minimum=2, maximum=v.MAX_INT)
-        n = v.integer("n", n, minimum=1, maximum=mp - 1)
+        n = v.integer("n", n, minimum=1, maximum=mp - 1, raise_with="max_points")
         return _arnold.states(self._spec, s, n, mp)

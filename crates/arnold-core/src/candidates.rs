@@ -152,7 +152,7 @@ pub fn build_candidates<F: Flow>(
     }
     let n_max = search.n_max();
     within_limit(
-        "search steps (starts x largest horizon)",
+        "search steps (starts x largest horizon; a fixed limit)",
         starts.len() as u128 * n_max as u128,
         MAX_SEARCH_STEPS,
     )?;

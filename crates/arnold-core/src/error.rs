@@ -12,7 +12,8 @@ pub enum Error {
         value: String,
         expected: String,
     },
-    /// A request whose output or working memory would exceed a stated limit.
+    /// A request whose output or working memory would exceed a stated limit. `what` names the
+    /// quantity and, where a caller can raise the limit, how (the message advises nothing else).
     TooLarge {
         what: &'static str,
         requested: u128,
@@ -54,17 +55,16 @@ impl fmt::Display for Error {
                 what,
                 requested,
                 limit,
-            } => write!(
-                f,
-                "{what} = {requested} exceeds the limit of {limit}; raise the limit explicitly if this is intended"
-            ),
+            } => write!(f, "{what} = {requested} exceeds the limit of {limit}"),
             Error::NonFinite { step } => {
-                write!(f, "the integration produced a non-finite state at step {step}")
+                write!(
+                    f,
+                    "the integration produced a non-finite state at step {step}"
+                )
             }
-            Error::EmptyCandidates => write!(
-                f,
-                "the candidate set is empty: lower the threshold, widen the start grid or use arnold_state=\"start\""
-            ),
+            // The binding says why (it knows the set's threshold and seeding) before this is
+            // reached; the core has nothing to advise.
+            Error::EmptyCandidates => write!(f, "the candidate set is empty"),
             Error::Cancelled => write!(f, "the computation was cancelled"),
         }
     }

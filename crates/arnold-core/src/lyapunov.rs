@@ -54,7 +54,7 @@ impl LyapunovOptions {
         }
         let steps = (self.transient + self.time) / self.step;
         crate::error::within_limit(
-            "Lyapunov steps ((transient + time) / step)",
+            "Lyapunov steps ((transient + time) / step; a fixed limit)",
             steps.min(1e30) as u128,
             MAX_LYAPUNOV_STEPS,
         )

@@ -44,7 +44,7 @@ impl Workplace {
         let qy = height / cell;
         // Checked in floating point first so a tiny cell cannot overflow the usize conversion.
         within_limit(
-            "cells",
+            "cells (a fixed limit: use a larger cell)",
             (qx.ceil() * qy.ceil()).min(1e30) as u128,
             MAX_CELLS,
         )?;
