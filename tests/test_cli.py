@@ -67,6 +67,10 @@ def test_path_csv_columns_hold_what_they_say(tmp_path):
     assert main(["plan", "--out", str(out), *GRID, "--quiet"]) == 0
     _, header, rows = read_path_csv(out / "path.csv")
     col = {name: rows[:, i] for i, name in enumerate(header)}
+    # the README's recipe reads the same table
+    table = np.genfromtxt(out / "path.csv", delimiter=",", names=True, skip_header=1)
+    assert table.dtype.names == tuple(header)
+    np.testing.assert_array_equal(table["x"], col["x"])
     report = json.loads((out / "report.json").read_text())
     xy = np.column_stack([col["x"], col["y"]])
     np.testing.assert_array_equal(col["index"], np.arange(len(rows)))

@@ -15,7 +15,7 @@ True
 """
 
 from ._version import __version__
-from .analysis import coverage_vs_iterations, lyapunov_exponents, sensitivity
+from .analysis import CoverageCurve, coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
 from .candidates import (
     GREEDY_HEADINGS,
@@ -29,10 +29,10 @@ from .candidates import (
     start_grid,
 )
 from .compare import Comparison
+from .compare import compare as compare_planners
 from .defaults import auto_candidates
 from .errors import (
     ArnoldError,
-    CancelledError,
     EmptyCandidatesError,
     LimitError,
     NonFiniteError,
@@ -51,11 +51,11 @@ __all__ = [
     "PAPER_THRESHOLD",
     "Arnold",
     "ArnoldError",
-    "CancelledError",
     "CandidateSet",
     "Comparison",
     "ChaoticRobot",
     "Contraction",
+    "CoverageCurve",
     "EmptyCandidatesError",
     "LimitError",
     "Metrics",
@@ -69,6 +69,7 @@ __all__ = [
     "auto_candidates",
     "boustrophedon",
     "build_candidates",
+    "compare_planners",
     "concat_candidates",
     "coverage_vs_iterations",
     "greedy_candidates",

@@ -83,7 +83,7 @@ def write_path_csv(
     header ``index,<extra columns>,x,y,arc_length,heading`` and one row per point, full float
     precision (repr round-trips). ``extra`` maps column names to integer arrays with one entry per
     point (e.g. the plan's section index). Read it with ``numpy.genfromtxt(p, delimiter=",",
-    names=True, comments="#")`` or ``pandas.read_csv(p, comment="#")``."""
+    names=True, skip_header=1)`` or ``pandas.read_csv(p, comment="#")``."""
     pts = np.asarray(points, dtype=np.float64)
     arc, heading = path_columns(pts)
     cols = dict(extra or {})

@@ -408,7 +408,7 @@ def _write_outputs(
 def _candidate_overrides(args: argparse.Namespace, n_starts: int) -> dict[str, Any]:
     """``--horizons``, ``--threshold``, ``--headings`` given on the command line; the horizons'
     count is checked against the records limit before the list exists."""
-    from .candidates import DEFAULT_MAX_RECORDS, MAX_HORIZON
+    from .candidates import DEFAULT_MAX_RECORDS
 
     over: dict[str, Any] = {}
     hs = args.horizons
@@ -420,11 +420,6 @@ def _candidate_overrides(args: argparse.Namespace, n_starts: int) -> dict[str, A
                 f"--horizons gives {len(hs):,} horizons for {n_starts:,} starts: "
                 f"{len(hs) * n_starts:,} records, over the limit of {DEFAULT_MAX_RECORDS:,} "
                 "(give fewer horizons or a coarser --grid)"
-            )
-        if max(hs) > MAX_HORIZON:
-            raise LimitError(
-                f"--horizons reaches {max(hs):,} iterations, over the longest horizon accepted "
-                f"({MAX_HORIZON:,})"
             )
         over["horizons"] = list(hs)
     if args.threshold is not None:
@@ -526,16 +521,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return EXIT_OK if reached else EXIT_NOT_REACHED
 
 
-def _mirror_report(run: Any) -> dict[str, Any]:
-    """The run's report with its mirror mode under ``mirror_mode`` (``mode`` stays the robot's
-    sin/cos mode only)."""
-    report = run.to_json_dict()
-    for d in (report, report.get("parameters", {})):
-        if "mode" in d:
-            d["mirror_mode"] = d.pop("mode")
-    return report
-
-
 def _cmd_mirror(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -560,7 +545,7 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
         f"coverage {run.coverage:.2%}, {rate:.3f} reflections/step",
     ]
     if out:
-        report = _mirror_report(run)
+        report = run.to_json_dict()
         report["run"] = args._run_info
         title = (
             f"mirror ({args.mirror_mode}): n_f = {run.reflections}, n = {run.iterations}, "

@@ -50,14 +50,15 @@ def max_sections_for(ws: Workplace) -> int:
 
 def max_iterations_for(ws: Workplace) -> int:
     """Default ``max_iterations`` of a plan on ``ws``: 1,000,000, or 100 per cell on workplaces
-    of more than 10,000 cells, at most ``DEFAULT_MAX_POINTS - 1`` (the path's memory limit)."""
+    of more than 10,000 cells, at most half of ``DEFAULT_MAX_POINTS`` (the path's memory limit,
+    which must also hold the last section)."""
     _check_ws(ws)
-    return min(max(BASE_MAX_ITERATIONS, 100 * ws.n_cells), DEFAULT_MAX_POINTS - 1)
+    return min(max(BASE_MAX_ITERATIONS, 100 * ws.n_cells), DEFAULT_MAX_POINTS // 2)
 
 
 def auto_threshold(
-    robot: ChaoticRobot,
     ws: Workplace,
+    robot: ChaoticRobot,
     starts: np.ndarray | None = None,
     horizon: int = PAPER_HORIZONS[0],
     keep: float = KEEP_FRACTION,
@@ -70,7 +71,7 @@ def auto_threshold(
     coverages of their mapped trajectories at ``horizon`` iterations. One candidate search with a
     single horizon; the result does not depend on ``threads``."""
     k = v.fraction("keep", keep)
-    first = build_candidates(robot, ws, starts, (horizon,), 0.0, threads=threads, progress=progress)
+    first = build_candidates(ws, robot, starts, (horizon,), 0.0, threads=threads, progress=progress)
     if len(first) == 0:
         return 0.0
     return float(np.quantile(first.coverage, 1.0 - k, method="lower"))
@@ -139,9 +140,9 @@ def named_candidates(
     if thr is None:
         if not hs:
             raise v.ParameterError("invalid horizons = (): expected at least one horizon")
-        thr = auto_threshold(robot, ws, starts, hs[0], threads=threads, progress=progress)
+        thr = auto_threshold(ws, robot, starts, hs[0], threads=threads, progress=progress)
     return build_candidates(
-        robot, ws, starts, hs, thr, threads=threads, progress=progress, headings=heads
+        ws, robot, starts, hs, thr, threads=threads, progress=progress, headings=heads
     )
 
 
