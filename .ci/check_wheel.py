@@ -23,7 +23,9 @@ def main(path: str) -> int:
                 f = zf.extract(lib, tmp)
                 syms = subprocess.run(["objdump", "-T", f], check=True, capture_output=True,
                                       text=True).stdout  # fmt: skip
-                needed |= {tuple(map(int, v.split("."))) for v in re.findall(r"GLIBC_([\d.]+)", syms)}
+                needed |= {
+                    tuple(map(int, v.split("."))) for v in re.findall(r"GLIBC_([\d.]+)", syms)
+                }
                 debug = subprocess.run(["readelf", "-S", f], check=True, capture_output=True,
                                        text=True).stdout  # fmt: skip
                 if ".debug_info" in debug or ".symtab" in debug:

@@ -5,7 +5,7 @@
 
 Each check runs the command or call the README names, formats the result the way the README
 prints it and looks for that text in README.md. A change to the code that moves a number makes
-this fail until the README is regenerated. Not checked here (too slow for CI, regenerate by
+this fail until the README is regenerated. Whitespace (line breaks) is not compared. Not checked here (too slow for CI, regenerate by
 hand with the command the README gives): the comparison table of ``arnold-ccpp compare`` (20
 random starts), docs/paper-reproduction.md (``arnold-ccpp reproduce``, about a minute and a
 half) and every timing (machine-dependent).
@@ -62,12 +62,38 @@ def fast_mode_candidates() -> list[str]:
     """How many of the paper's candidate coverages fast mode changes."""
     ws = ac.Workplace()
     sets = {
-        m: ac.build_candidates(ws, ac.ChaoticRobot(mode=m), threshold=0.0) for m in ("fast", "exact")
+        m: ac.build_candidates(ws, ac.ChaoticRobot(mode=m), threshold=0.0)
+        for m in ("fast", "exact")
     }
     f, e = sets["fast"], sets["exact"]
     assert len(f) == len(e)
     changed = int(np.count_nonzero(f.coverage != e.coverage))
-    return [f"{changed} of {len(f):,} records"]
+    return [f"{changed} of {len(f):,} records at threshold 0"]
+
+
+def modes_on_long_trajectories() -> list[str]:
+    """Mirror mapping of the paper's mission in both sin/cos modes, and the greedy plan (same in
+    both)."""
+    ws = ac.Workplace()
+    runs = {
+        m: ac.mirror_mapping(ws, ac.ChaoticRobot(mode=m), (10.0, 10.0), 7121, "position")
+        for m in ("fast", "exact")
+    }
+    f, e = runs["fast"], runs["exact"]
+    plans = [
+        ac.plan_coverage(ws, ac.ChaoticRobot(mode=m), (10.0, 10.0), 0.90, selection="greedy")
+        for m in ("fast", "exact")
+    ]
+    g = [
+        f"{len(p.sections)} sections, {p.iterations:,} iterations, {_pct(p.coverage)}"
+        for p in plans
+    ]
+    assert g[0] == g[1], f"fast and exact greedy plans differ: {g}"
+    return [
+        f"{f.reflections:,} reflections and {_pct(f.coverage)} in fast mode, "
+        f"{e.reflections:,} and {_pct(e.coverage)} in exact",
+        f"the same {g[0]} for the greedy one in both modes",
+    ]
 
 
 def defaults_table() -> list[str]:
@@ -88,6 +114,7 @@ CHECKS: dict[str, Callable[[], list[str]]] = {
     "the first command's result": mission_first_command,
     "the paper's planner on the paper's mission": mission_paper_planner,
     "fast mode's changes to the paper's candidate set": fast_mode_candidates,
+    "fast and exact mode on long trajectories": modes_on_long_trajectories,
     "the defaults table (benches/bench_defaults.py)": defaults_table,
 }
 
@@ -100,11 +127,11 @@ def main() -> int:
         print("\n".join(CHECKS))
         return 0
     with open(os.path.join(ROOT, "README.md")) as fh:
-        readme = fh.read()
+        readme = " ".join(fh.read().split())  # line breaks and indentation do not matter
     failed = 0
     for name, check in CHECKS.items():
         for text in check():
-            if text in readme:
+            if " ".join(text.split()) in readme:
                 print(f"ok      {name}: {text}")
             else:
                 failed += 1
