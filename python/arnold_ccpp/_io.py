@@ -102,6 +102,25 @@ def write_path_csv(
             )  # fmt: skip
 
 
+def read_path_csv(path: str | os.PathLike[str]) -> np.ndarray:
+    """The ``x, y`` columns of a path CSV as float64 ``(n, 2)``: the files :func:`write_path_csv`
+    writes (``#`` lines, then a header naming the columns) and plain ``x,y`` files alike. Raises
+    ValueError naming the file when there is no ``x`` and ``y`` header or a row is not numbers."""
+    with open(path, encoding="utf-8", newline="") as fh:
+        rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+    header = [c.strip() for c in rows[0]] if rows else []
+    if "x" not in header or "y" not in header:
+        raise ValueError(f"invalid path file {os.fspath(path)!r}: expected a header with x and y")
+    ix, iy = header.index("x"), header.index("y")
+    try:
+        pts = np.array([[float(r[ix]), float(r[iy])] for r in rows[1:]], dtype=np.float64)
+    except (ValueError, IndexError):
+        raise ValueError(
+            f"invalid path file {os.fspath(path)!r}: the x and y of every row must be numbers"
+        ) from None
+    return pts.reshape(-1, 2)
+
+
 def run_info(argv: list[str]) -> dict[str, Any]:
     """What made a report: the command line, a UTC timestamp and the versions of Python, NumPy
     and the package (with the platform)."""

@@ -46,7 +46,7 @@ every failure prints one line on stderr (ARNOLD_CCPP_TRACEBACK=1 adds the traceb
 
 #: Modules (in this package) that each define one more verb: ``add_parser(subparsers)`` adds its
 #: sub-parser and ``run(args) -> int`` runs it.
-VERB_MODULES: tuple[str, ...] = ()
+VERB_MODULES: tuple[str, ...] = ("_cli_drive",)
 #: Modules (in this package) that add workplace arguments: ``add_workplace_arguments(parser)``
 #: and ``workplace_from_args(args) -> Workplace | None``.
 WORKPLACE_MODULES: tuple[str, ...] = ()
@@ -319,12 +319,21 @@ def _progress(label: str, quiet: bool) -> Callable[[int, int], None] | None:
     return report
 
 
-def _prepare_out(args: argparse.Namespace, *, create: bool = True) -> str | None:
+def _prepare_out(
+    args: argparse.Namespace | str | None, force: bool = False, *, create: bool = True
+) -> str | None:
     """Checks ``--out`` and (with ``create``, else in :func:`_create_out` once there is something
     to write) makes the folder. A folder that holds only what arnold-ccpp wrote there (its marker
-    lists every file) is refreshed; any other non-empty folder needs ``--force``."""
+    lists every file) is refreshed; any other non-empty folder needs ``--force``. Given the
+    arguments, the folder is marked as arnold-ccpp's when the verb succeeds; given only the
+    folder and ``force`` (a verb module's call), it is checked and made but not marked."""
     from . import _io
 
+    if not isinstance(args, argparse.Namespace):
+        args = argparse.Namespace(out=args, force=force, _run_info=None)
+        create, mark = True, False
+    else:
+        mark = True
     out = args.out
     if out is None:
         return None
@@ -338,7 +347,7 @@ def _prepare_out(args: argparse.Namespace, *, create: bool = True) -> str | None
                 f"invalid --out = {out!r}: the folder is not empty and holds files arnold-ccpp "
                 "did not write there (use --force to write into it anyway)"
             )
-    args._mark_out = out if ours else None
+    args._mark_out = out if ours and mark else None
     if create:
         _create_out(args)
     return out
@@ -436,7 +445,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .planner import greedy_options, plan_coverage
 
     robot, ws = _robot_and_ws(args)
-    # Every argument is checked before the search starts, so a typo costs no time.
+    # Every argument is checked before the search starts, so a typo costs no time: the horizons,
+    # threshold and threads by build_candidates (the core's rules), the planner's here.
     v.fraction("--target", args.target)
     greedy = greedy_options(
         {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
