@@ -378,3 +378,17 @@ def test_without_matplotlib_plan_still_writes_path_and_report(tmp_path):
     assert (out / "path.csv").exists() and (out / "report.json").exists()
     assert not (out / "plan.png").exists()
     assert "arnold-ccpp[plot]" in r.stderr
+
+
+def test_read_path_csv_takes_both_layouts(tmp_path):
+    pts = np.array([[0.5, 1.0], [2.0, 3.25], [2.0, 3.25]])
+    new = tmp_path / "new.csv"
+    _io.write_path_csv(new, pts, extra={"section": np.array([0, 0, 1])})
+    np.testing.assert_array_equal(_io.read_path_csv(new), pts)
+    old = tmp_path / "old.csv"
+    old.write_text("x,y\n0.5,1.0\n2.0,3.25\n2.0,3.25\n")
+    np.testing.assert_array_equal(_io.read_path_csv(old), pts)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="header"):
+        _io.read_path_csv(bad)
