@@ -14,6 +14,8 @@ half) and every timing (machine-dependent).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import sys
@@ -37,7 +39,8 @@ def mission_first_command() -> list[str]:
     """The README's first command: the paper's mission with the CLI's defaults (greedy)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "paper-mission")
-        status = cli.main(["plan", "--out", out, "--quiet"])
+        with contextlib.redirect_stdout(io.StringIO()):
+            status = cli.main(["plan", "--out", out, "--quiet"])
         assert status == 0, f"arnold-ccpp plan exited {status}"
         with open(os.path.join(out, "report.json")) as fh:
             r = json.load(fh)
