@@ -169,7 +169,10 @@ def test_defaults_come_from_the_core() -> None:
     assert sig["min_section"].default == greedy.min_section
     assert sig["margin"].default == greedy.margin
     assert sig["target"].default == core.target == 0.90
-    assert sig["max_sections"].default == core.max_sections
+    # the guards are sized from the workplace; on the paper's they are the core's defaults
+    assert sig["max_sections"].default is None and sig["max_iterations"].default is None
+    assert ac.defaults.max_sections_for(ac.Workplace()) == core.max_sections
+    assert ac.defaults.max_iterations_for(ac.Workplace()) == core.max_iterations
     assert sig["max_points"].default == core.max_points
 
 

@@ -16,6 +16,7 @@ from typing import Literal
 
 import numpy as np
 
+from . import _arnold
 from . import _validate as v
 from .candidates import (
     GREEDY_HEADINGS,
@@ -35,9 +36,9 @@ CANDIDATE_SET_NAMES: tuple[str, ...] = ("auto", "paper", "greedy")
 #: Share of raw starts the workplace-aware threshold keeps: the share the paper's 40 % keeps on
 #: the paper's workplace (7,134 of 10,201 starts, 69.9 %).
 KEEP_FRACTION = 0.70
-#: The guards of the paper's workplace; larger workplaces get proportionally more.
-BASE_MAX_SECTIONS = 1000
-BASE_MAX_ITERATIONS = 1_000_000
+#: The guards of the paper's workplace (the core's defaults); larger workplaces get more.
+BASE_MAX_SECTIONS: int = _arnold.PlanOptions().max_sections
+BASE_MAX_ITERATIONS: int = _arnold.PlanOptions().max_iterations
 
 
 def max_sections_for(ws: Workplace) -> int:
