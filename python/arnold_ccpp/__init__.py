@@ -40,6 +40,7 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section, plan_coverage
@@ -54,6 +55,7 @@ __all__ = [
     "Arnold",
     "ArnoldError",
     "CandidateSet",
+    "Collisions",
     "Comparison",
     "ChaoticRobot",
     "Contraction",
@@ -61,11 +63,13 @@ __all__ = [
     "DiffDrive",
     "EmptyCandidatesError",
     "LimitError",
+    "MapWorkplace",
     "Metrics",
     "MirrorRun",
     "NonFiniteError",
     "ParameterError",
     "Plan",
+    "Reachability",
     "Section",
     "Workplace",
     "__version__",

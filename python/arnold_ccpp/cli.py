@@ -49,7 +49,7 @@ every failure prints one line on stderr (ARNOLD_CCPP_TRACEBACK=1 adds the traceb
 VERB_MODULES: tuple[str, ...] = ("_cli_drive",)
 #: Modules (in this package) that add workplace arguments: ``add_workplace_arguments(parser)``
 #: and ``workplace_from_args(args) -> Workplace | None``.
-WORKPLACE_MODULES: tuple[str, ...] = ()
+WORKPLACE_MODULES: tuple[str, ...] = ("_cli_workplace",)
 #: Where ``plan`` and ``mirror`` write when ``--out`` is not given (relative to the current folder).
 DEFAULT_OUT = {"plan": os.path.join("out", "plan"), "mirror": os.path.join("out", "mirror")}
 
@@ -396,11 +396,14 @@ def _write_outputs(
     """Writes path.csv, report.json and plan.png (each atomically, in that order); returns the
     lines to print. Without matplotlib the figure is skipped with a note naming the extra."""
     from . import _io, plot
+    from ._cli_workplace import map_report, write_map_outputs
 
+    lines = map_report(ws, path, report)
     _create_out(args)
     _io.write_path_csv(os.path.join(out, "path.csv"), path, extra=extra)
+    written = ["path.csv", *write_map_outputs(out, ws, path, report)]
     _io.write_json(os.path.join(out, "report.json"), report)
-    written = ["path.csv", "report.json"]
+    written.append("report.json")
     try:
         plot.require_matplotlib()
     except ImportError as exc:
@@ -411,7 +414,7 @@ def _write_outputs(
         )
         plot.save_figure(ax, os.path.join(out, "plan.png"))
         written.append("plan.png")
-    return [f"  wrote {', '.join(os.path.join(out, f) for f in written)}"]
+    return [*lines, f"  wrote {', '.join(os.path.join(out, f) for f in written)}"]
 
 
 def _candidate_overrides(args: argparse.Namespace, n_starts: int) -> dict[str, Any]:
@@ -601,9 +604,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
+    from ._cli_workplace import require_rectangle
     from .compare import run_cli
 
     robot, ws = _robot_and_ws(args)
+
+    require_rectangle(ws, "compare")
     return run_cli(args, robot, ws, lambda: _prepare_out(args))
 
 

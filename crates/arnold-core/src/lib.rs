@@ -18,6 +18,8 @@
 //! - [`lyapunov`]: the exponents of §2;
 //! - [`drive`]: the two-wheeled robot of Eqs. 4–5, timed trajectories and tracking;
 //! - [`footprint`]: coverage by segments and by a footprint radius;
+//! - [`freespace`]: real workplaces (maps, polygons), the robot radius, reachability and the
+//!   collision checker;
 //! - [`fast`]: fast mode, vectorised polynomial sincos and the fused block search.
 
 pub mod candidates;
@@ -28,6 +30,7 @@ pub mod dynamics;
 pub mod error;
 pub mod fast;
 pub mod footprint;
+pub mod freespace;
 pub mod greedy;
 pub mod integrate;
 pub mod lyapunov;
@@ -45,6 +48,7 @@ pub use control::Control;
 pub use dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
 pub use error::{Error, Result};
 pub use footprint::Method;
+pub use freespace::{CellStatus, FreeSpace, Hit, MapWorkplace, Reach};
 pub use integrate::{Integrator, Mode, Rhs};
 pub use lyapunov::{lyapunov_exponents, LyapunovOptions};
 pub use mirror::{mirror_mapping, MirrorMode, MirrorRun};
