@@ -3,18 +3,20 @@ outputs (path.geojson, nav_path.json, map facts and collisions in report.json, t
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from arnold_ccpp import cli, maps, plot
+from arnold_ccpp import _io, cli, maps, plot
 
 DATA = Path(__file__).parent / "data" / "maps"
-QUICK = ["--grid", "0", "10", "1", "--horizons", "800:900:100", "--threshold", "0.2",
-         "--max-iterations", "20000", "--quiet"]  # fmt: skip
+# The nearest planner on the paper's set, as these tests were written for; the CLI's default is
+# now the greedy planner, which on a map can end "not reached" (exit 3) where nearest reaches.
+QUICK = ["--selection", "nearest", "--candidates", "paper", "--grid", "0", "10", "1",
+         "--horizons", "800:900:100", "--threshold", "0.2", "--max-iterations", "20000",
+         "--quiet"]  # fmt: skip
 
 
 def run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
@@ -33,9 +35,7 @@ def test_plan_on_a_ros_map_writes_every_output(
     code, text, _ = run(argv, capsys)
     assert code == 0
     assert "narrower than the robot" in text and "collisions:" in text
-    with open(out / "path.csv") as fh:
-        rows = list(csv.reader(fh))
-    path = np.array([[float(x), float(y)] for x, y in rows[1:]])
+    path = _io.read_path_csv(out / "path.csv")
     assert tuple(path[0]) == (1.0, 2.0)  # the start, in the map frame
     report = json.loads((out / "report.json").read_text())
     reach = report["map"]["reachability"]
@@ -72,9 +72,7 @@ def test_mirror_on_a_map_runs_in_the_map_frame(
             "1", "1", "--n", "300", "--out", str(tmp_path / "m"), "--quiet"]  # fmt: skip
     code, text, _ = run(argv, capsys)
     assert code == 0, text
-    with open(tmp_path / "m" / "path.csv") as fh:
-        rows = list(csv.reader(fh))[1:]
-    pts = np.array(rows, dtype=float)
+    pts = _io.read_path_csv(tmp_path / "m" / "path.csv")
     assert tuple(pts[0]) == (1.0, 1.0)
     # The L-room map spans [-1, 11] x [-2, 8]: the run stays in that rectangle.
     assert pts[:, 0].min() >= -1.0 and pts[:, 0].max() <= 11.0
