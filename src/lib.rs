@@ -149,8 +149,12 @@ pub(crate) fn readonly<'py, T>(arr: Bound<'py, T>) -> PyResult<Bound<'py, T>> {
 }
 
 fn check_points(py: Python<'_>, n: usize, max_points: u64) -> PyResult<()> {
-    core::error::within_limit("n + 1 (points)", n as u128 + 1, max_points as u128)
-        .map_err(|e| to_py_err(py, e))
+    core::error::within_limit(
+        "n + 1 (points; raise max_points to allow more)",
+        n as u128 + 1,
+        max_points as u128,
+    )
+    .map_err(|e| to_py_err(py, e))
 }
 
 /// The chaotic robot's parameters, validated once (Python: `arnold_ccpp.ChaoticRobot`).

@@ -213,9 +213,13 @@ pub(crate) fn build_candidates(
     let pts = points(&starts, "starts")?;
     let search = Search::from_signed(&horizons, threshold)
         .and_then(|s| {
-            core::error::within_limit("len(starts)", pts.len() as u128, max_starts as u128)?;
             core::error::within_limit(
-                "records (starts x horizons)",
+                "len(starts) (raise max_starts to allow more)",
+                pts.len() as u128,
+                max_starts as u128,
+            )?;
+            core::error::within_limit(
+                "records (starts x horizons; raise max_records to allow more)",
                 pts.len() as u128 * s.horizons.len() as u128,
                 max_records as u128,
             )?;

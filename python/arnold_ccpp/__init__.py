@@ -31,6 +31,7 @@ from .candidates import (
 )
 from .compare import Comparison
 from .compare import compare as compare_planners
+from .defaults import auto_candidates
 from .drive import DiffDrive
 from .errors import (
     ArnoldError,
@@ -72,6 +73,7 @@ __all__ = [
     "Section",
     "Workplace",
     "__version__",
+    "auto_candidates",
     "boustrophedon",
     "build_candidates",
     "compare_planners",
@@ -87,3 +89,8 @@ __all__ = [
     "sensitivity",
     "start_grid",
 ]
+
+from ._annotations import resolve as _resolve_annotations
+
+_resolve_annotations(globals()[name] for name in __all__)
+del _resolve_annotations

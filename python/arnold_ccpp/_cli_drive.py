@@ -4,7 +4,6 @@ trajectory for a differential-drive base, tracked in simulation, with files a ro
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import os
@@ -86,15 +85,12 @@ def _read_plan(report_path: str, path_csv: str | None) -> tuple[dict[str, Any], 
     if not isinstance(report, dict):
         raise ParameterError(f"invalid --plan = {report_path!r}: expected a JSON object")
     csv_path = path_csv or os.path.join(os.path.dirname(report_path), "path.csv")
-    with open(csv_path, encoding="utf-8", newline="") as fh:
-        rows = list(csv.reader(fh))
-    if not rows or [c.strip() for c in rows[0][:2]] != ["x", "y"]:
-        raise ParameterError(f"invalid plan path {csv_path!r}: expected a header 'x,y'")
+    from ._io import read_path_csv
+
     try:
-        pts = np.array([[float(r[0]), float(r[1])] for r in rows[1:]], dtype=np.float64)
-    except (ValueError, IndexError):
-        raise ParameterError(f"invalid plan path {csv_path!r}: rows must be two numbers") from None
-    return report, pts.reshape(-1, 2)
+        return report, read_path_csv(csv_path)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
 
 
 def _workplace(report: dict[str, Any], args: argparse.Namespace) -> Any:

@@ -227,7 +227,7 @@ pub fn plan_with<F: Flow + Clone>(
     validate_records(ws, cands)?;
     let longest = cands.iter().map(|c| c.n).max().unwrap_or(0);
     within_limit(
-        "max_iterations + longest candidate + 1 (points of the plan)",
+        "max_iterations + longest candidate + 1 (points of the plan; raise max_points to allow more)",
         opts.max_iterations as u128 + longest as u128 + 1,
         opts.max_points as u128,
     )?;
