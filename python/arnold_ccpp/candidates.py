@@ -184,6 +184,17 @@ class CandidateSet:
     def __len__(self) -> int:
         return len(self.records)
 
+    def __repr__(self) -> str:
+        # one line: the arrays are thousands of records
+        hs = self.search_horizons
+        span = f"{hs[0]}..{hs[-1]}" if hs else "none"
+        return (
+            f"CandidateSet({len(self)} records from {self.n_selected} of {self.n_starts} starts, "
+            f"horizons {span}, threshold {self.threshold:g}, headings "
+            f"{','.join(self.heading_set) or self.robot.heading}, workplace {self.workplace.width:g} x "
+            f"{self.workplace.height:g} (cell {self.workplace.cell:g}))"
+        )
+
     def _heads(self) -> np.ndarray:
         assert self.headings is not None  # filled in by __post_init__
         return self.headings

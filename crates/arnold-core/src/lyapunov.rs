@@ -54,7 +54,7 @@ impl LyapunovOptions {
             ));
         }
         crate::error::within_limit(
-            "Lyapunov steps (transient / step + max(time / step, renormalize_every))",
+            "Lyapunov steps (transient / step + max(time / step, renormalize_every); a fixed limit)",
             self.work().min(1e30) as u128,
             MAX_LYAPUNOV_STEPS,
         )

@@ -70,7 +70,7 @@ impl Search {
             ));
         }
         within_limit(
-            "horizons[-1]",
+            "horizons[-1] (a fixed limit)",
             *horizons.last().expect("checked non-empty") as u128,
             MAX_HORIZON as u128,
         )?;
