@@ -30,6 +30,7 @@ pub(crate) fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
         core::Error::TooLarge { .. } => "LimitError",
         core::Error::EmptyCandidates => "EmptyCandidatesError",
         core::Error::NonFinite { .. } => "NonFiniteError",
+        core::Error::OutOfMemory { .. } => "LimitError",
         // Only Ctrl-C or a failing progress callback cancels, and run_long re-raises those.
         core::Error::Cancelled => return PyKeyboardInterrupt::new_err(err.to_string()),
         core::Error::InvalidFile { .. } => "ParameterError",
@@ -54,7 +55,9 @@ pub(crate) fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
 
 /// Runs `work` without the GIL on a worker thread while this thread polls for Ctrl-C
 /// (`check_signals`) and reports progress to `progress(done, total)` about every 100 ms.
-/// A signal or a failing callback cancels the work and is re-raised.
+/// A signal or a failing callback cancels the work and is re-raised. The work runs on the
+/// core's fork-safe thread pool (`arnold_core::pool`), so a child made by `os.fork` or
+/// `multiprocessing` after a parallel call gets a pool of its own instead of hanging.
 pub(crate) fn run_long<T: Send>(
     py: Python<'_>,
     progress: Option<Py<PyAny>>,
@@ -67,7 +70,9 @@ pub(crate) fn run_long<T: Send>(
             let (tx, rx) = mpsc::channel::<()>();
             let control = &control;
             let handle = scope.spawn(move || {
-                let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(control)));
+                let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    core::pool::install(None, || work(control)).and_then(|r| r)
+                }));
                 let _ = tx.send(());
                 out
             });
@@ -290,11 +295,13 @@ fn integrate<'py>(
     check_points(py, n, max_points)?;
     let r = &robot.inner;
     let s = [start.0, start.1];
-    let flat = run_long(py, None, |_| {
+    let flat = run_long(py, None, |control| {
         Ok(if full {
-            r.states(s, n).into_flattened()
+            r.try_states(s, n, control)?.into_flattened()
         } else {
-            r.trajectory(s, n).into_flattened()
+            let mut out = Vec::new();
+            r.try_trajectory_into(s, n, control, &mut out)?;
+            out.into_flattened()
         })
     })?;
     flat.into_pyarray(py)
@@ -420,8 +427,18 @@ fn mirror_mapping<'py>(
     check_points(py, n, max_points)?;
     let mode = MirrorMode::parse(mode).map_err(|e| to_py_err(py, e))?;
     let (r, w) = (&robot.inner, &ws.inner);
-    let run = run_long(py, None, |_| {
-        core::mirror_mapping(w, r, [start.0, start.1], n, mode, until_reflections)
+    let max_reflections = usize::try_from(max_points).unwrap_or(usize::MAX);
+    let run = run_long(py, None, |control| {
+        core::mirror::mirror_mapping_with(
+            w,
+            r,
+            [start.0, start.1],
+            n,
+            mode,
+            until_reflections,
+            max_reflections,
+            control,
+        )
     })?;
     let d = PyDict::new(py);
     d.set_item("path", points_out(py, run.path)?)?;

@@ -193,10 +193,11 @@ impl PyCandidates {
 }
 
 /// Algorithm 1 on `starts` (float64 `(N, 2)`) with `horizons` and `threshold`; the record limits
-/// `max_starts` and `max_records` are checked before any work. Returns a `CandidateSet`.
+/// `max_starts` and `max_records` and the budget `max_memory` (bytes of working memory) are
+/// checked before any work. Returns a `CandidateSet`.
 #[pyfunction]
 #[pyo3(signature = (robot, ws, starts, horizons, threshold, threads = None, progress = None,
-                    max_starts = u64::MAX, max_records = u64::MAX))]
+                    max_starts = u64::MAX, max_records = u64::MAX, max_memory = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn build_candidates(
     py: Python<'_>,
@@ -209,9 +210,10 @@ pub(crate) fn build_candidates(
     progress: Option<Py<PyAny>>,
     max_starts: u64,
     max_records: u64,
+    max_memory: Option<u64>,
 ) -> PyResult<PyCandidates> {
     let pts = points(&starts, "starts")?;
-    let search = Search::from_signed(&horizons, threshold)
+    let mut search = Search::from_signed(&horizons, threshold)
         .and_then(|s| {
             core::error::within_limit(
                 "len(starts) (raise max_starts to allow more)",
@@ -226,6 +228,9 @@ pub(crate) fn build_candidates(
             Ok(s)
         })
         .map_err(|e| to_py_err(py, e))?;
+    if let Some(m) = max_memory {
+        search.max_memory = m as u128;
+    }
     let (r, w) = (&robot.inner, &ws.inner);
     let records = run_long(py, progress, |control| {
         core::build_candidates(r, w, pts, &search, threads, control)

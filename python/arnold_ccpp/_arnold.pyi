@@ -211,6 +211,7 @@ def build_candidates(
     progress: _Progress = None,
     max_starts: int = ...,
     max_records: int = ...,
+    max_memory: int | None = None,
 ) -> CandidateSet: ...
 def plan(
     ws: WorkplaceSpec,

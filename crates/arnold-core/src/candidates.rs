@@ -17,7 +17,12 @@ pub use crate::records::{
 /// Algorithm 1: records, in the order of `starts` then of the horizons, every (start, horizon) of
 /// each start whose first-horizon mapped coverage reaches the threshold.
 ///
-/// `control` is polled once per block of [`BLOCK`] starts; a cancel returns [`Error::Cancelled`].
+/// The working memory (per worker: the positions of one trajectory, or of a block of [`BLOCK`] in
+/// fast mode, and a grid) is estimated first and refused above `search.max_memory` with
+/// [`Error::TooLarge`]; it does not grow with the number of starts. `control` is polled every
+/// [`CHECK_EVERY`](crate::control::CHECK_EVERY) integration steps; a cancel returns
+/// [`Error::Cancelled`]. A trajectory whose position stops being finite is
+/// [`Error::NonFinite`] (the first such start in `starts` order, whatever the thread count).
 pub fn build_candidates<F: Flow>(
     robot: &Robot<F>,
     ws: &Workplace,
@@ -42,20 +47,43 @@ pub fn build_candidates<F: Flow>(
         starts.len() as u128 * n_max as u128,
         MAX_SEARCH_STEPS,
     )?;
+    let workers = match threads {
+        Some(0) => return Err(Error::invalid("threads", 0, "an integer >= 1 or None")),
+        Some(t) => t,
+        None => crate::pool::current()?.current_num_threads(),
+    };
+    let kernel = robot
+        .fast_kernel()
+        .filter(|_| crate::fast::block_fits(search.n_max()));
+    let per_worker = match kernel {
+        Some(_) => crate::fast::search_bytes(ws, search),
+        None => trajectory_bytes(ws, search),
+    };
+    within_limit(
+        "search working memory in bytes (threads x per-thread buffers; raise max_memory)",
+        workers.min(starts.len().div_ceil(BLOCK)).max(1) as u128 * per_worker,
+        search.max_memory,
+    )?;
     control.set_total(starts.len() as u64);
-    if let Some(kernel) = robot.fast_kernel() {
+    if let Some(kernel) = kernel {
         return crate::fast::search(&kernel, ws, starts, search, threads, control);
     }
     for_blocks(
         starts,
         threads,
         control,
-        || (Grid::new(ws), Vec::with_capacity(n_max + 1)),
+        || Ok((Grid::try_new(ws)?, Vec::new())),
         |(grid, traj), block, out| {
             for &s in block {
-                robot.trajectory_into(s, n_max, traj);
-                score(ws, search, traj, grid, out);
+                robot.try_trajectory_into(s, n_max, control, traj)?;
+                score(ws, search, traj, grid, out, control)?;
             }
+            Ok(())
         },
     )
+}
+
+/// Working memory of one worker that scores one trajectory at a time: its positions and a grid.
+pub(crate) fn trajectory_bytes(ws: &Workplace, search: &Search) -> u128 {
+    (search.n_max() as u128 + 1) * 16 + ws.n_cells() as u128 * 4
 }

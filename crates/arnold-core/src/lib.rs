@@ -37,6 +37,7 @@ pub mod lyapunov;
 pub mod mirror;
 pub mod nearest;
 pub mod planner;
+pub mod pool;
 pub mod records;
 pub mod selection;
 pub mod simulate;

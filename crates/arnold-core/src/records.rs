@@ -3,10 +3,12 @@
 //! and the fast search run on (so the fast search depends on this module, not on
 //! [`crate::candidates`], which dispatches to it).
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use rayon::prelude::*;
 
-use crate::control::Control;
-use crate::error::{unit_interval, within_limit, Error, Result};
+use crate::control::{Control, CHECK_EVERY};
+use crate::error::{unit_interval, within_limit, Error, Result, DEFAULT_MAX_MEMORY};
 use crate::workplace::{Bounds, Grid, Workplace};
 
 /// Starts handed to one rayon task (docs/conventions.md#performance).
@@ -45,6 +47,9 @@ const HORIZONS_RULE: &str = "strictly increasing integers >= 1";
 pub struct Search {
     pub horizons: Vec<usize>,
     pub threshold: f64,
+    /// Budget of the search's working memory in bytes (all workers together; the records are
+    /// bounded separately by their count). Default [`DEFAULT_MAX_MEMORY`].
+    pub max_memory: u128,
 }
 
 impl Search {
@@ -73,6 +78,7 @@ impl Search {
         Ok(Search {
             horizons,
             threshold,
+            max_memory: DEFAULT_MAX_MEMORY,
         })
     }
 
@@ -94,6 +100,7 @@ impl Search {
         Search {
             horizons: (800..=1900).step_by(100).collect(),
             threshold: 0.40,
+            max_memory: DEFAULT_MAX_MEMORY,
         }
     }
 
@@ -153,14 +160,16 @@ pub fn validate_records(ws: &Workplace, records: &[Candidate]) -> Result<()> {
 }
 
 /// Scores the mapped prefixes of one trajectory `traj` (positions, `n_max + 1` rows) and appends a
-/// record per horizon if the first horizon reaches the threshold.
+/// record per horizon if the first horizon reaches the threshold. `control` is polled every
+/// [`CHECK_EVERY`] points binned.
 pub(crate) fn score(
     ws: &Workplace,
     search: &Search,
     traj: &[[f64; 2]],
     grid: &mut Grid,
     out: &mut Vec<Candidate>,
-) {
+    control: &Control,
+) -> Result<()> {
     let mut bounds = Bounds::EMPTY;
     let mut upto = 0usize;
     for (k, &n) in search.horizons.iter().enumerate() {
@@ -169,13 +178,16 @@ pub(crate) fn score(
         }
         upto = n + 1;
         grid.clear();
-        for &p in &traj[..=n] {
-            // The Map puts every point in Ω, so the index always exists.
-            grid.visit(ws, ws.map_point(&bounds, p));
+        for chunk in traj[..=n].chunks(CHECK_EVERY) {
+            control.check()?;
+            for &p in chunk {
+                // The Map puts every point in Ω, so the index always exists.
+                grid.visit(ws, ws.map_point(&bounds, p));
+            }
         }
         let coverage = grid.rate();
         if k == 0 && coverage < search.threshold {
-            return;
+            return Ok(());
         }
         out.push(Candidate {
             start: traj[0],
@@ -185,50 +197,55 @@ pub(crate) fn score(
             coverage,
         });
     }
+    Ok(())
 }
 
-/// Runs `f` on a rayon pool of `threads` threads (`None`: the global pool).
+/// Runs `f` on a rayon pool of `threads` threads (`None`: the process's pool, which is fork-safe:
+/// see [`crate::pool`]).
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
-    match threads {
-        None => Ok(f()),
-        Some(0) => Err(Error::invalid("threads", 0, "an integer >= 1 or None")),
-        Some(t) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .map_err(|e| {
-                    Error::invalid("threads", t, format!("a usable thread count ({e})"))
-                })?;
-            Ok(pool.install(f))
-        }
-    }
+    crate::pool::install(threads, f)
 }
 
 /// Runs `score_block(scratch, block, out)` over blocks of [`BLOCK`] starts on `threads` rayon
 /// threads, one `scratch` per worker, polling `control` per block; the records come back in
-/// block order, so the output does not depend on the thread count.
+/// block order, so the output does not depend on the thread count. An error of `score_block`
+/// stops the blocks after it; the error returned is that of the first failing block in order
+/// (every block before it still runs), so it does not depend on the thread count either.
 pub(crate) fn for_blocks<S>(
     starts: &[[f64; 2]],
     threads: Option<usize>,
     control: &Control,
-    scratch: impl Fn() -> S + Sync + Send,
-    score_block: impl Fn(&mut S, &[[f64; 2]], &mut Vec<Candidate>) + Sync + Send,
+    scratch: impl Fn() -> Result<S> + Sync + Send,
+    score_block: impl Fn(&mut S, &[[f64; 2]], &mut Vec<Candidate>) -> Result<()> + Sync + Send,
 ) -> Result<Vec<Candidate>> {
-    let blocks: Vec<Vec<Candidate>> = with_threads(threads, || {
+    let failed = AtomicUsize::new(usize::MAX);
+    let blocks: Vec<Result<Vec<Candidate>>> = with_threads(threads, || {
         starts
             .par_chunks(BLOCK)
-            .map_init(scratch, |sc, block| {
+            .enumerate()
+            .map_init(&scratch, |sc, (b, block)| {
                 let mut out = Vec::new();
-                if !control.is_cancelled() {
-                    score_block(sc, block, &mut out);
-                    control.advance(block.len() as u64);
+                if control.is_cancelled() || b > failed.load(Ordering::Relaxed) {
+                    return Ok(out);
                 }
-                out
+                let sc = sc.as_mut().map_err(|e| e.clone())?;
+                match score_block(sc, block, &mut out) {
+                    Ok(()) => {
+                        control.advance(block.len() as u64);
+                        Ok(out)
+                    }
+                    Err(e) => {
+                        failed.fetch_min(b, Ordering::Relaxed);
+                        Err(e)
+                    }
+                }
             })
             .collect()
     })?;
-    if control.is_cancelled() {
-        return Err(Error::Cancelled);
+    control.check()?;
+    let mut all = Vec::new();
+    for block in blocks {
+        all.extend(block?);
     }
-    Ok(blocks.into_iter().flatten().collect())
+    Ok(all)
 }
