@@ -133,16 +133,22 @@ fn trig<S: Simd, const K: usize, const STD: bool>(s: S, x: [S::V; K]) -> ([S::V;
     (so, co)
 }
 
+/// `|v| > bound`, or `v` is not a number.
+#[inline(always)]
+pub(crate) fn beyond(v: f64, bound: f64) -> bool {
+    v.is_nan() || v.abs() > bound
+}
+
 /// Per vector, the lanes whose x, y or z is not within `bound` in magnitude (or not finite).
 #[inline(always)]
 fn outside<S: Simd, const K: usize>(s: S, u: &States<S::V, K>, bound: f64) -> [[bool; 8]; K] {
     let mut out = [[false; 8]; K];
-    for c in 0..3 {
+    for uc in u.iter().take(3) {
         for (k, o) in out.iter_mut().enumerate() {
             let mut b = [0.0; 8];
-            s.store(u[c][k], &mut b);
+            s.store(uc[k], &mut b);
             for j in 0..S::LANES {
-                o[j] |= !(b[j].abs() <= bound);
+                o[j] |= beyond(b[j], bound);
             }
         }
     }

@@ -330,7 +330,7 @@ pub fn sincos_slice(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
 pub fn sincos_slice_on(path: Path, x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
     sincos_poly_on(path, x, sin, cos);
     for ((&v, sn), cs) in x.iter().zip(sin.iter_mut()).zip(cos.iter_mut()) {
-        if !(v.abs() <= kernel::TRIG_LIMIT) {
+        if kernel::beyond(v, kernel::TRIG_LIMIT) {
             (*sn, *cs) = (v.sin(), v.cos());
         }
     }
