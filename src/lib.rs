@@ -16,6 +16,7 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 
+mod drive;
 mod plan;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
@@ -465,6 +466,8 @@ fn lyapunov_exponents<'py>(
 mod _arnold {
     #[pymodule_export]
     use super::maps::{map_from_classes, map_from_polygons, map_from_ros, PyMap};
+    #[pymodule_export]
+    use super::drive::{chaotic_drive_states, drive_track, drive_trajectory};
     #[pymodule_export]
     use super::plan::{
         build_candidates, plan, PyCandidates, PyGreedyOptions, PyPlan, PyPlanOptions, PySection,

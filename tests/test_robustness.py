@@ -188,7 +188,7 @@ INTERRUPT_SCRIPT = textwrap.dedent(
             print("ready", done, total, flush=True)
     t0 = time.perf_counter()
     try:
-        ac.build_candidates(robot, ac.Workplace(), starts, threads=1, progress=progress)
+        ac.build_candidates(ac.Workplace(), robot, starts, threads=1, progress=progress)
     except KeyboardInterrupt:
         print("interrupted after", time.perf_counter() - t0, flush=True)
         sys.exit(42)
@@ -258,7 +258,7 @@ def test_a_failing_progress_callback_stops_the_search():
     robot = ac.ChaoticRobot(mode="exact")
     t0 = time.perf_counter()
     with pytest.raises(RuntimeError, match="stop here"):
-        ac.build_candidates(robot, WS, ac.start_grid(0, 10, 0.025), threads=1, progress=boom)
+        ac.build_candidates(WS, robot, ac.start_grid(0, 10, 0.025), threads=1, progress=boom)
     elapsed = time.perf_counter() - t0
     # Called once (the first report, about 100 ms in), mid-search, and never again.
     assert len(calls) == 1
