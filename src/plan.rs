@@ -9,9 +9,10 @@ use core::planner::{
 };
 use core::{Candidate, GreedyOptions, Heading, PlanOptions, Selection};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
+use crate::maps::PyMap;
 use crate::{points, points_out, readonly, run_long, to_py_err, PyRobot, PyWorkplace};
 use core::error::DEFAULT_MAX_POINTS;
 
@@ -375,6 +376,11 @@ pub(crate) struct PyPlan {
     reached_at: Option<usize>,
     reason: &'static str,
     path_length: f64,
+    /// On a map, each transit as `(first_index, steps)`: it leaves from row `first_index` of
+    /// `path` and appends `steps` rows.
+    transits: Vec<(usize, usize)>,
+    /// Total length of the transits.
+    transit_length: f64,
 }
 
 impl PyPlan {
@@ -393,15 +399,22 @@ impl PyPlan {
             reached_at: p.reached_at,
             reason: p.reason.as_str(),
             path_length,
+            transits: p
+                .transits
+                .iter()
+                .map(|t| (t.first_index, t.steps))
+                .collect(),
+            transit_length: p.transits.iter().map(|t| t.length).sum(),
         })
     }
 }
 
 /// The planner of §6 from `start` over `candidates` with `options`; `greedy` selects the
 /// coverage-aware selection with its options (`None`: the paper's nearest rule). Every record is
-/// regenerated with `robot` but its own heading.
+/// regenerated with `robot` but its own heading. With `map` (whose coverage grid must be `ws`),
+/// the plan avoids the map's obstacles and covers its cells reachable from `start` (local frame).
 #[pyfunction]
-#[pyo3(signature = (ws, robot, start, candidates, options, greedy = None, progress = None))]
+#[pyo3(signature = (ws, robot, start, candidates, options, greedy = None, progress = None, map = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     py: Python<'_>,
@@ -412,21 +425,41 @@ pub(crate) fn plan(
     options: &PyPlanOptions,
     greedy: Option<&PyGreedyOptions>,
     progress: Option<Py<PyAny>>,
+    map: Option<&PyMap>,
 ) -> PyResult<PyPlan> {
     let selection = greedy.map_or(Selection::Nearest, |g| Selection::Greedy(g.inner));
     let (r, w, o) = (&robot.inner, &ws.inner, &options.inner);
     let c = candidates;
+    let m = map.map(|m| m.inner.clone());
+    if m.as_ref().is_some_and(|m| m.grid() != w) {
+        return Err(PyValueError::new_err(
+            "invalid map: its coverage grid is not the workplace ws",
+        ));
+    }
     let p = run_long(py, progress, |control| {
-        core::plan_with(
-            w,
-            r,
-            [start.0, start.1],
-            &c.records,
-            Some(&c.headings),
-            o,
-            &selection,
-            control,
-        )
+        let s = [start.0, start.1];
+        match &m {
+            None => core::plan_with(
+                w,
+                r,
+                s,
+                &c.records,
+                Some(&c.headings),
+                o,
+                &selection,
+                control,
+            ),
+            Some(m) => core::plan_on_map(
+                m,
+                r,
+                s,
+                &c.records,
+                Some(&c.headings),
+                o,
+                &selection,
+                control,
+            ),
+        }
     })?;
     PyPlan::from_core(py, p)
 }

@@ -354,47 +354,22 @@ class MapWorkplace(Workplace):
         frame the planner works in."""
         return self._local_point(self.check_inside("start", p))
 
-    def _planned(self, plan: Any) -> Any:
-        """Turns a plan made in the local rectangle into the map frame, measured on the reachable
-        free cells: the path is cut where that coverage first reaches the plan's target.
+    def _obstacle_map(self) -> Any:
+        return self._handle
 
-        The planners of this version do not avoid obstacles on maps: their paths are checked,
-        not constrained (see :meth:`collisions`)."""
-        path = self.to_map(plan.path)
-        curve = self.coverage_curve(path)
-        hit = np.flatnonzero(curve >= plan.target)
-        end = int(hit[0]) if hit.size else len(path) - 1
-        path = v.frozen_array(np.ascontiguousarray(path[: end + 1]))
-        sections = [s for s in plan.sections if s.first_index < max(end, 1)]
-        ends = [s.first_index for s in sections[1:]] + [end]
-        sections = [
+    def _planned(self, plan: Any) -> Any:
+        """Moves a plan made in the local frame (avoiding the obstacles, measured on the cells
+        reachable from its start) into the map frame."""
+        sections = tuple(
             dataclasses.replace(
                 s,
                 onto=tuple(self.to_map([s.onto])[0].tolist()),
                 mapped_start=tuple(self.to_map([s.mapped_start])[0].tolist()),
-                used=min(s.used, e - s.first_index),
-                coverage_after=float(curve[e]),
             )
-            for s, e in zip(sections, ends, strict=True)
-        ]
-        if hit.size:
-            reason = "target reached"
-        elif plan.reason == "target reached":
-            reason = "target reached on the bounding rectangle, not on the reachable free cells"
-        else:
-            reason = plan.reason
-        segs = np.diff(path, axis=0)
-        return dataclasses.replace(
-            plan,
-            path=path,
-            sections=tuple(sections),
-            coverage=float(curve[end]),
-            iterations=end,
-            status="reached" if hit.size else "not reached",
-            reason=reason,
-            reached_at=end if hit.size else None,
-            path_length=float(np.hypot(segs[:, 0], segs[:, 1]).sum()),
+            for s in plan.sections
         )
+        path = v.frozen_array(np.ascontiguousarray(self.to_map(plan.path)))
+        return dataclasses.replace(plan, path=path, sections=sections)
 
 
 # Construction ------------------------------------------------------------------------------------

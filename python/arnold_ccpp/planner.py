@@ -99,6 +99,12 @@ class Plan:
     path_length: float
     target: float
     parameters: Mapping[str, Any]
+    transits: tuple[tuple[int, int], ...] = ()
+    """On a map workplace, each transit (a shortest collision-free route to uncovered space,
+    driven when no chaotic section adds a cell) as ``(first_index, steps)``: it leaves from row
+    ``first_index`` of ``path`` and appends ``steps`` rows. Empty on a rectangle."""
+    transit_length: float = 0.0
+    """Total length of the transits (``transit_length / path_length`` is the transit share)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parameters", v.deep_freeze(dict(self.parameters)))
@@ -124,6 +130,8 @@ class Plan:
             "n_points": int(self.path.shape[0]),
             "n_sections": len(self.sections),
             "sections": [s.to_json_dict() for s in self.sections],
+            "transits": [list(t) for t in self.transits],
+            "transit_length": self.transit_length,
             "parameters": v.thaw(self.parameters),
         }
 
@@ -254,7 +262,7 @@ def plan_coverage(
     c = candidates
     p = _arnold.plan(
         ws._spec, robot._spec, ws._planning_point(s), c.records, options,
-        greedy if sel == "greedy" else None, progress,
+        greedy if sel == "greedy" else None, progress, ws._obstacle_map(),
     )  # fmt: skip
     plan = Plan(
         path=p.path,
@@ -265,6 +273,8 @@ def plan_coverage(
         reason=p.reason,
         reached_at=p.reached_at,
         path_length=p.path_length,
+        transits=tuple((int(a), int(b)) for a, b in p.transits),
+        transit_length=p.transit_length,
         target=options.target,
         parameters={
             "workplace": ws.params(),

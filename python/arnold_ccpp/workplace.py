@@ -209,6 +209,10 @@ class Workplace:
     def _planned(self, plan: Plan) -> Plan:
         return plan
 
+    def _obstacle_map(self) -> Any:
+        """The map the planner must avoid obstacles on (None: a plain rectangle)."""
+        return None
+
 
 def _alias(name: str, value: Any, old: str, old_value: Any) -> Any:
     """The value of a renamed parameter given by its new or (deprecated) old keyword."""

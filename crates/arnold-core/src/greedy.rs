@@ -14,6 +14,7 @@ use rayon::prelude::*;
 use crate::candidates::Candidate;
 use crate::contraction::axis_maps;
 use crate::dynamics::{Flow, Heading, Robot};
+use crate::freespace::FreeSpace;
 use crate::nearest::k_nearest;
 use crate::workplace::{Bounds, Grid, Workplace};
 
@@ -72,7 +73,8 @@ pub struct Evaluation {
 /// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` against the
 /// covered cells of `grid`; `seen` is a scratch grid. See the module documentation for the cut.
 /// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_to_free`])
-/// it also finds the allowed cut point nearest an uncovered cell.
+/// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
+/// the candidate ends before its first segment that is not clear for the robot.
 pub fn evaluate(
     ws: &Workplace,
     mapped: impl Iterator<Item = [f64; 2]>,
@@ -80,6 +82,7 @@ pub fn evaluate(
     grid: &Grid,
     seen: &mut Grid,
     dist: Option<&[u32]>,
+    free: Option<&FreeSpace>,
     opts: &GreedyOptions,
 ) -> Evaluation {
     let mut mapped = mapped;
@@ -102,6 +105,10 @@ pub fn evaluate(
     for (j, p) in mapped.enumerate() {
         let j = j + 1;
         let q = [maps[0].apply(p[0], w), maps[1].apply(p[1], h)];
+        if free.is_some_and(|f| !f.segment_clear(prev, q)) {
+            // On a map the candidate ends at its first collision.
+            break;
+        }
         length += (q[0] - prev[0]).hypot(q[1] - prev[1]);
         prev = q;
         let cell = ws.cell_index(q);
@@ -153,6 +160,15 @@ pub fn evaluate(
     best
 }
 
+/// The greedy choice at an end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pick {
+    /// Append candidate `.0`'s first `.1` iterations, contracted onto the end.
+    Section(usize, usize),
+    /// No candidate adds a cell without a collision: drive a transit (maps only).
+    Transit,
+}
+
 /// Per cell, the distance (in cells, 8-neighbour steps, i.e. Chebyshev) to the nearest uncovered
 /// cell of `grid`; `u32::MAX` everywhere if every cell is covered.
 pub fn distance_to_free(ws: &Workplace, grid: &Grid) -> Vec<u32> {
@@ -191,6 +207,7 @@ fn evaluate_all<F: Flow>(
     grid: &Grid,
     e: [f64; 2],
     dist: Option<&[u32]>,
+    free: Option<&FreeSpace>,
     opts: &GreedyOptions,
 ) -> Vec<Evaluation> {
     idx.par_iter()
@@ -203,7 +220,7 @@ fn evaluate_all<F: Flow>(
                     .trajectory_into(c.start, c.n, traj);
                 let b = Bounds::of(traj);
                 let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
-                evaluate(ws, mapped, e, grid, seen, dist, opts)
+                evaluate(ws, mapped, e, grid, seen, dist, free, opts)
             },
         )
         .collect()
@@ -225,9 +242,10 @@ pub fn choose<F: Flow>(
     used: &[bool],
     grid: &Grid,
     e: [f64; 2],
+    free: Option<&FreeSpace>,
     opts: &GreedyOptions,
     scratch: &mut Scratch,
-) -> Option<(usize, usize)> {
+) -> Option<Pick> {
     let mut k = opts.k;
     let mut from = 0usize;
     let mut dist: Option<Vec<u32>> = None;
@@ -244,6 +262,7 @@ pub fn choose<F: Flow>(
             grid,
             e,
             dist.as_deref(),
+            free,
             opts,
         );
         let mut best: Option<(usize, Evaluation)> = None;
@@ -253,7 +272,11 @@ pub fn choose<F: Flow>(
             }
         }
         if let Some((ci, ev)) = best {
-            return Some((ci, ev.used));
+            return Some(Pick::Section(ci, ev.used));
+        }
+        if free.is_some() {
+            // On a map a transit follows the free space instead.
+            return Some(Pick::Transit);
         }
         match &dist {
             None => {
@@ -272,13 +295,13 @@ pub fn choose<F: Flow>(
                     }
                 }
                 if let Some((_, ci, j)) = transit {
-                    return Some((ci, j));
+                    return Some(Pick::Section(ci, j));
                 }
             }
         }
         if near.len() < k {
             // Every unused candidate was scored and none helps.
-            return Some((first, cands[first].n));
+            return Some(Pick::Section(first, cands[first].n));
         }
         from = near.len();
         k = k.saturating_mul(2);
@@ -327,6 +350,7 @@ mod tests {
             [0.5, 0.5],
             &grid,
             &mut seen,
+            None,
             None,
             o,
         )
@@ -379,6 +403,7 @@ mod tests {
             &grid,
             &mut seen,
             Some(&dist),
+            None,
             &o,
         );
         // Gains 1, 1, 1, 2 over j = 1..=4: best rate 1 at j = 1; the cut nearest a free cell

@@ -40,6 +40,7 @@ pub mod planner;
 pub mod records;
 pub mod selection;
 pub mod simulate;
+pub mod transit;
 pub mod workplace;
 
 pub use candidates::{build_candidates, Candidate, Search};
@@ -52,6 +53,6 @@ pub use freespace::{CellStatus, FreeSpace, Hit, MapWorkplace, Reach};
 pub use integrate::{Integrator, Mode, Rhs};
 pub use lyapunov::{lyapunov_exponents, LyapunovOptions};
 pub use mirror::{mirror_mapping, MirrorMode, MirrorRun};
-pub use planner::{plan, plan_with, Plan, PlanOptions, Section, StopReason};
+pub use planner::{plan, plan_on_map, plan_with, Plan, PlanOptions, Section, StopReason, Transit};
 pub use selection::{GreedyOptions, Scoring, Selection};
 pub use workplace::{Bounds, Grid, Workplace};

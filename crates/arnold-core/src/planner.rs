@@ -10,9 +10,11 @@ use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::{
     count, count_usize, unit_interval, within_limit, Error, Result, DEFAULT_MAX_POINTS,
 };
-use crate::greedy;
+use crate::freespace::MapWorkplace;
+use crate::greedy::{self, Pick};
 use crate::nearest::nearest;
 use crate::selection::Selection;
+use crate::transit::{Obstacles, TransitScratch};
 use crate::workplace::{Grid, Workplace};
 
 /// Why a plan stopped.
@@ -26,6 +28,9 @@ pub enum StopReason {
     MaxIterations,
     /// Every candidate was used (and reuse was not allowed).
     CandidatesExhausted,
+    /// On a map: no uncovered reachable cell can be reached any more (cannot happen while the
+    /// coverage is below 1, reported rather than looped on).
+    NoReachableCell,
 }
 
 impl StopReason {
@@ -35,6 +40,7 @@ impl StopReason {
             StopReason::MaxSections => "max_sections exhausted",
             StopReason::MaxIterations => "max_iterations exhausted",
             StopReason::CandidatesExhausted => "candidates used up",
+            StopReason::NoReachableCell => "no uncovered reachable cell left",
         }
     }
 }
@@ -149,12 +155,26 @@ pub struct Section {
 pub struct Plan {
     pub path: Vec<[f64; 2]>,
     pub sections: Vec<Section>,
+    /// On a map, the transits between chaotic sections (empty on a rectangle).
+    pub transits: Vec<Transit>,
     pub coverage: f64,
     /// Total iterations: the sum of the sections' `used` iterations (`path.len() - 1`).
     pub iterations: usize,
     /// Iteration at which the coverage first reached the target.
     pub reached_at: Option<usize>,
     pub reason: StopReason,
+}
+
+/// A transit: a shortest collision-free route to uncovered space, driven when no chaotic section
+/// adds a cell (maps only, see [`crate::transit`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transit {
+    /// Index in the path of its first point (the end it leaves from).
+    pub first_index: usize,
+    /// Points it appends.
+    pub steps: usize,
+    /// Its length.
+    pub length: f64,
 }
 
 impl Plan {
@@ -209,6 +229,52 @@ pub fn plan_with<F: Flow + Clone>(
     selection: &Selection,
     control: &Control,
 ) -> Result<Plan> {
+    plan_core(
+        ws, robot, start, cands, headings, opts, selection, None, control,
+    )
+}
+
+/// [`plan_with`] on a map workplace (local frame): sections end before their first collision,
+/// coverage counts the cells reachable from `start`, and a transit (see [`crate::transit`])
+/// follows every section that adds no cell.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_on_map<F: Flow + Clone>(
+    map: &MapWorkplace,
+    robot: &Robot<F>,
+    start: [f64; 2],
+    cands: &[Candidate],
+    headings: Option<&[Heading]>,
+    opts: &PlanOptions,
+    selection: &Selection,
+    control: &Control,
+) -> Result<Plan> {
+    let reach = map.reach("start", start)?;
+    let obstacles = Obstacles::new(map, &reach);
+    plan_core(
+        map.grid(),
+        robot,
+        start,
+        cands,
+        headings,
+        opts,
+        selection,
+        Some(&obstacles),
+        control,
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plan_core<F: Flow + Clone>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    start: [f64; 2],
+    cands: &[Candidate],
+    headings: Option<&[Heading]>,
+    opts: &PlanOptions,
+    selection: &Selection,
+    obstacles: Option<&Obstacles>,
+    control: &Control,
+) -> Result<Plan> {
     ws.check_inside("start", start)?;
     if cands.is_empty() {
         return Err(Error::EmptyCandidates);
@@ -235,13 +301,21 @@ pub fn plan_with<F: Flow + Clone>(
     let heading_of = |i: usize| headings.map_or(robot.heading, |h| h[i]);
     let mut used = vec![false; cands.len()];
     let mut grid = Grid::new(ws);
+    let offset = obstacles.map_or(0, |o| o.seed(&mut grid));
+    let rate = |g: &Grid| obstacles.map_or_else(|| g.rate(), |o| o.rate(g, offset));
+    let free = obstacles.map(|o| o.free);
     let mut path = vec![start];
     grid.visit(ws, start);
-    let mut reached_at = (grid.rate() >= opts.target).then_some(0);
+    let mut reached_at = (rate(&grid) >= opts.target).then_some(0);
     let mut sections = Vec::new();
+    let mut transits = Vec::new();
     let mut raw = Vec::new();
     let mut iterations = 0usize;
     let mut scratch = greedy::Scratch::default();
+    let mut transit_scratch = TransitScratch::default();
+    // Whether the last section added no cell (on a map: drive a transit next).
+    let mut stuck = false;
+    let transit_step = ws.cell() / 2.0;
     control.set_total(opts.max_sections as u64);
     let reason = loop {
         if reached_at.is_some() {
@@ -258,8 +332,9 @@ pub fn plan_with<F: Flow + Clone>(
         }
         let e = *path.last().expect("path starts non-empty");
         let choice = match selection {
+            _ if stuck => Some(Pick::Transit),
             Selection::Nearest => nearest(ws, cands, &used, e, opts.min_factor, opts.avoid_walls)
-                .map(|ci| (ci, cands[ci].n)),
+                .map(|ci| Pick::Section(ci, cands[ci].n)),
             Selection::Greedy(g) => greedy::choose(
                 ws,
                 &robots,
@@ -268,12 +343,36 @@ pub fn plan_with<F: Flow + Clone>(
                 &used,
                 &grid,
                 e,
+                free,
                 g,
                 &mut scratch,
             ),
         };
-        let Some((ci, n_used)) = choice else {
-            break StopReason::CandidatesExhausted;
+        let (ci, n_used) = match (choice, obstacles) {
+            (None, _) => break StopReason::CandidatesExhausted,
+            (Some(Pick::Section(ci, n)), _) => (ci, n),
+            (Some(Pick::Transit), None) => unreachable!("transits are only picked on maps"),
+            (Some(Pick::Transit), Some(o)) => {
+                stuck = false;
+                let Some(route) = o.transit(ws, &grid, &path, transit_step, &mut transit_scratch)
+                else {
+                    break StopReason::NoReachableCell;
+                };
+                let first_index = path.len() - 1;
+                path.extend_from_slice(&route);
+                for (i, &p) in path.iter().enumerate().skip(first_index + 1) {
+                    if grid.visit(ws, p) && reached_at.is_none() && rate(&grid) >= opts.target {
+                        reached_at = Some(i);
+                    }
+                }
+                iterations += route.len();
+                transits.push(Transit {
+                    first_index,
+                    steps: route.len(),
+                    length: path_length(&path[first_index..]),
+                });
+                continue;
+            }
         };
         if !opts.allow_reuse {
             used[ci] = true;
@@ -286,10 +385,25 @@ pub fn plan_with<F: Flow + Clone>(
         let first_index = path.len() - 1;
         path.pop();
         contract_into(ws, &mapped[..=n_used], e, &maps, &mut path);
+        let mut n_used = n_used;
+        if let Some(f) = free {
+            // A section ends before its first collision (the greedy has already cut there).
+            if let Some((s, _)) = f.first_collision(&path[first_index..]) {
+                path.truncate(first_index + s + 1);
+                n_used = s;
+            }
+        }
+        let before = grid.covered();
         for (i, &p) in path.iter().enumerate().skip(first_index + 1) {
-            if grid.visit(ws, p) && reached_at.is_none() && grid.rate() >= opts.target {
+            if grid.visit(ws, p) && reached_at.is_none() && rate(&grid) >= opts.target {
                 reached_at = Some(i);
             }
+        }
+        stuck = free.is_some() && grid.covered() == before;
+        if n_used == 0 {
+            // Not even its first step was clear: nothing to record.
+            control.advance(1);
+            continue;
         }
         iterations += n_used;
         sections.push(Section {
@@ -302,14 +416,15 @@ pub fn plan_with<F: Flow + Clone>(
             target: e,
             factors: [maps[0].factor, maps[1].factor],
             first_index,
-            coverage_after: grid.rate(),
+            coverage_after: rate(&grid),
         });
         control.advance(1);
     };
     Ok(Plan {
-        coverage: grid.rate(),
+        coverage: rate(&grid),
         path,
         sections,
+        transits,
         iterations,
         reached_at,
         reason,

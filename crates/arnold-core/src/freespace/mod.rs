@@ -469,6 +469,12 @@ impl FreeSpace {
     /// clear and joined by a clear segment to the centre of its own pixel or of one of its eight
     /// neighbours (tried in that order). `None` otherwise.
     pub fn attach(&self, p: [f64; 2]) -> Option<u32> {
+        self.attach_pixel(p)
+            .map(|(ix, iy)| self.safe_label[iy * self.nx + ix])
+    }
+
+    /// The pixel through which [`FreeSpace::attach`] joins `p` to the clear pixels.
+    pub fn attach_pixel(&self, p: [f64; 2]) -> Option<(usize, usize)> {
         if !self.point_clear(p) {
             return None;
         }
@@ -491,7 +497,7 @@ impl FreeSpace {
             }
             let (jx, jy) = (jx as usize, jy as usize);
             let l = self.safe_label[jy * self.nx + jx];
-            (l != 0 && self.segment_clear(p, self.pixel_centre(jx, jy))).then_some(l)
+            (l != 0 && self.segment_clear(p, self.pixel_centre(jx, jy))).then_some((jx, jy))
         })
     }
 }

@@ -1,0 +1,225 @@
+//! Planning on map workplaces: what the planner needs of the free space, and *transits*.
+//!
+//! On a map the chaotic sections are cut at their first collision (see [`crate::greedy`] and
+//! [`crate::planner`]), and coverage counts only the reachable free cells. When no chaotic section
+//! adds a cell, the planner drives a transit: the shortest route, through the centres of the clear
+//! pixels (4-connected, the same graph that defines reachability), from the current end to the
+//! nearest uncovered reachable cell, smoothed by string pulling wherever the straight segment is
+//! clear, and sampled every half cell so that the cells it crosses count as covered.
+//!
+//! Why a route through adjacent clear pixel centres is collision-free: the obstacles are pixel
+//! squares on the same lattice as the centres, so along a segment between two adjacent centres the
+//! distance to any obstacle square (and to the map's edge) is smallest at one of the two ends,
+//! and both ends are clear.
+
+use std::collections::VecDeque;
+
+use crate::freespace::{cell_centre, FreeSpace, MapWorkplace, Reach};
+use crate::planner::path_length;
+use crate::workplace::{Grid, Workplace};
+
+const NONE: u32 = u32::MAX;
+
+/// The free space of a map as the planner sees it, for one start.
+#[derive(Debug)]
+pub struct Obstacles<'a> {
+    pub free: &'a FreeSpace,
+    /// Per coverage cell: whether it counts (is reachable from the start).
+    pub counted: Vec<bool>,
+    /// Number of counted cells.
+    pub n_counted: usize,
+    /// Per pixel: the first counted cell whose centre attaches through it (`NONE` if none);
+    /// `next_cell[c]` chains the others.
+    pixel_cell: Vec<u32>,
+    next_cell: Vec<u32>,
+}
+
+/// Buffers of the transit search, reused between transits.
+#[derive(Debug, Default)]
+pub struct TransitScratch {
+    stamp: Vec<u32>,
+    parent: Vec<u32>,
+    generation: u32,
+    queue: VecDeque<u32>,
+}
+
+impl<'a> Obstacles<'a> {
+    /// The planner's view of `map` for the cells of `reach`.
+    pub fn new(map: &'a MapWorkplace, reach: &Reach) -> Self {
+        let free = map.free();
+        let ws = map.grid();
+        let counted = reach.counted();
+        let n_counted = reach.n_reachable;
+        let mut pixel_cell = vec![NONE; free.nx() * free.ny()];
+        let mut next_cell = vec![NONE; counted.len()];
+        for (c, _) in counted.iter().enumerate().filter(|(_, &k)| k).rev() {
+            let q = cell_centre(ws, c % ws.nx(), c / ws.nx());
+            if let Some((px, py)) = free.attach_pixel(q) {
+                let p = py * free.nx() + px;
+                next_cell[c] = pixel_cell[p];
+                pixel_cell[p] = c as u32;
+            }
+        }
+        Obstacles {
+            free,
+            counted,
+            n_counted,
+            pixel_cell,
+            next_cell,
+        }
+    }
+
+    /// Marks every cell that does not count as covered in `grid` (so that the greedy selection
+    /// never seeks it); returns how many were marked.
+    pub fn seed(&self, grid: &mut Grid) -> usize {
+        for (i, &c) in self.counted.iter().enumerate() {
+            if !c {
+                grid.visit_index(i);
+            }
+        }
+        grid.covered()
+    }
+
+    /// Covered counted cells over counted cells, for a grid [`Obstacles::seed`]ed with `offset`
+    /// cells (1 when nothing counts).
+    pub fn rate(&self, grid: &Grid, offset: usize) -> f64 {
+        if self.n_counted == 0 {
+            1.0
+        } else {
+            (grid.covered() - offset) as f64 / self.n_counted as f64
+        }
+    }
+
+    /// The uncovered counted cell of pixel `p`, if any.
+    fn target_at(&self, grid: &Grid, p: usize) -> Option<usize> {
+        let mut c = self.pixel_cell[p];
+        while c != NONE {
+            if !grid.is_covered(c as usize) {
+                return Some(c as usize);
+            }
+            c = self.next_cell[c as usize];
+        }
+        None
+    }
+
+    /// A transit from the end of `path` (local frame, collision-free) to the centre of the
+    /// nearest (along the clear pixels) uncovered counted cell of `grid`: the points to append
+    /// after the end, the last being that centre. `None` when no uncovered counted cell can be
+    /// reached. `step` is the largest spacing of the returned points.
+    pub fn transit(
+        &self,
+        ws: &Workplace,
+        grid: &Grid,
+        path: &[[f64; 2]],
+        step: f64,
+        scratch: &mut TransitScratch,
+    ) -> Option<Vec<[f64; 2]>> {
+        let f = self.free;
+        let nx = f.nx();
+        // The end joins the clear pixels, or the path is walked back to a point that does.
+        let mut route: Vec<[f64; 2]> = Vec::new();
+        let mut from = None;
+        for &q in path.iter().rev() {
+            route.push(q);
+            if let Some(px) = f.attach_pixel(q) {
+                from = Some(px.1 * nx + px.0);
+                break;
+            }
+        }
+        let from = from?;
+        let n = nx * f.ny();
+        if scratch.stamp.len() != n {
+            scratch.stamp = vec![0; n];
+            scratch.parent = vec![NONE; n];
+            scratch.generation = 0;
+        }
+        scratch.generation = scratch.generation.wrapping_add(1);
+        if scratch.generation == 0 {
+            scratch.stamp.fill(0);
+            scratch.generation = 1;
+        }
+        let g = scratch.generation;
+        let safe = f.safe_labels();
+        scratch.queue.clear();
+        scratch.queue.push_back(from as u32);
+        scratch.stamp[from] = g;
+        scratch.parent[from] = NONE;
+        let mut found = None;
+        while let Some(p) = scratch.queue.pop_front() {
+            let p = p as usize;
+            if let Some(c) = self.target_at(grid, p) {
+                found = Some((p, c));
+                break;
+            }
+            let (ix, iy) = (p % nx, p / nx);
+            let mut push = |j: usize| {
+                if safe[j] != 0 && scratch.stamp[j] != g {
+                    scratch.stamp[j] = g;
+                    scratch.parent[j] = p as u32;
+                    scratch.queue.push_back(j as u32);
+                }
+            };
+            if ix > 0 {
+                push(p - 1);
+            }
+            if ix + 1 < nx {
+                push(p + 1);
+            }
+            if iy > 0 {
+                push(p - nx);
+            }
+            if iy + 1 < f.ny() {
+                push(p + nx);
+            }
+        }
+        let (mut p, c) = found?;
+        let mut pixels = Vec::new();
+        while p as u32 != NONE {
+            pixels.push(p);
+            p = scratch.parent[p] as usize;
+            if p == NONE as usize {
+                break;
+            }
+        }
+        route.extend(pixels.iter().rev().map(|&p| f.pixel_centre(p % nx, p / nx)));
+        route.push(cell_centre(ws, c % ws.nx(), c / ws.nx()));
+        route.dedup();
+        let smooth = pull_string(f, &route);
+        Some(densify(&smooth, step)[1..].to_vec())
+    }
+}
+
+/// String pulling: from each kept point, jump to the farthest following point of `route` reached
+/// by a clear straight segment (scanning forward until the first that is not). Consecutive
+/// points of `route` must be joined by clear segments; so is every segment of the result.
+pub fn pull_string(f: &FreeSpace, route: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let Some(&first) = route.first() else {
+        return Vec::new();
+    };
+    let mut out = vec![first];
+    let mut a = 0;
+    while a + 1 < route.len() {
+        let mut j = a + 1;
+        while j + 1 < route.len() && f.segment_clear(route[a], route[j + 1]) {
+            j += 1;
+        }
+        out.push(route[j]);
+        a = j;
+    }
+    out
+}
+
+/// `poly` with each segment split into equal pieces no longer than `step`; its vertices kept.
+pub fn densify(poly: &[[f64; 2]], step: f64) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = poly.first().copied().into_iter().collect();
+    for w in poly.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let pieces = (path_length(w) / step).ceil().max(1.0) as usize;
+        for i in 1..pieces {
+            let t = i as f64 / pieces as f64;
+            out.push([a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]);
+        }
+        out.push(b);
+    }
+    out
+}
