@@ -223,7 +223,15 @@ def plan_coverage(
     larger than the set evaluates every unused candidate.
 
     ``candidates`` defaults to the paper's set (``build_candidates(ws, robot)``) for ``"nearest"``
-    and to :func:`greedy_candidates` (headings z and x, short horizons) for ``"greedy"``. A given
+    on a rectangle and to :func:`greedy_candidates` (headings z and x, short horizons) otherwise.
+
+    On a map workplace (:mod:`arnold_ccpp.maps`) the plan avoids obstacles: every section ends
+    before its first segment that comes within ``robot_radius`` of an occupied or unknown pixel or
+    the map's edge (the greedy scores each candidate only up to there), coverage counts the free
+    cells reachable from ``start``, and when a section adds no cell (the greedy: none of the ``k``
+    adds one) a *transit* follows: the shortest route through the clear pixels to the nearest
+    uncovered reachable cell, straightened wherever a straight segment is clear (``Plan.transits``,
+    ``Plan.transit_length``). Every transit covers a new cell, so a plan always ends. A given
     set must have been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes
     headings). The plan is refused (``LimitError``) if ``max_iterations`` plus the longest
     candidate exceeds ``max_points``.
@@ -245,9 +253,10 @@ def plan_coverage(
     sel = v.choice("selection", selection, ("nearest", "greedy"))
     greedy = _greedy_spec(k, min_section, scoring, iteration_cost, cut, margin)
     if candidates is None:
-        candidates = (
-            build_candidates(ws, robot) if sel == "nearest" else greedy_candidates(ws, robot)
-        )
+        # The paper's set is made for its 20 x 20 square; on a map the nearest rule takes the
+        # greedy's set (short horizons, two headings), whose records fit between obstacles.
+        paper = sel == "nearest" and ws._obstacle_map() is None
+        candidates = build_candidates(ws, robot) if paper else greedy_candidates(ws, robot)
     elif not isinstance(candidates, CandidateSet):
         raise TypeError(
             f"candidates must be an arnold_ccpp.CandidateSet, got {type(candidates).__name__}"

@@ -1,0 +1,152 @@
+"""Planning on map workplaces: every plan is held to the collision checker, its coverage of the
+reachable free cells never decreases and its status tells the truth."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import arnold_ccpp as ac
+from arnold_ccpp import maps
+
+DATA = Path(__file__).parent / "data" / "maps"
+ROBOT = ac.ChaoticRobot()
+
+
+def check_plan(
+    ws: maps.MapWorkplace, p: ac.Plan, start: tuple[float, float], target: float
+) -> None:
+    """The properties every plan on a map must have."""
+    path = np.asarray(p.path)
+    assert path.shape[1] == 2 and path.shape[0] == p.iterations + 1
+    assert tuple(path[0]) == pytest.approx(start, abs=1e-9)
+    # Collision-free for the robot radius, segment by segment (the exact checker).
+    hits = ws.collisions(path)
+    assert len(hits.segment) == 0, f"{len(hits.segment)} collisions, first at {hits.point[:1]}"
+    # Coverage of the reachable free cells, recomputed from the path, never decreases, and the
+    # plan reports exactly it.
+    curve = ws.coverage_curve(path)
+    assert np.all(np.diff(curve) >= 0)
+    assert p.coverage == pytest.approx(curve[-1], abs=1e-12)
+    reached = curve[-1] >= target
+    assert (p.status == "reached") == reached
+    if reached:
+        assert p.reason == "target reached"
+        assert p.reached_at == int(np.flatnonzero(curve >= target)[0])
+    else:
+        assert p.reached_at is None and p.reason != "target reached"
+    # Sections and transits tile the path in order, and the transit length is theirs.
+    pieces = sorted(
+        [(s.first_index, s.used) for s in p.sections] + list(p.transits), key=lambda t: t[0]
+    )
+    at = 0
+    for first, steps in pieces:
+        assert first == at
+        at += steps
+    assert at == p.iterations
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    tl = sum(seg[a : a + n].sum() for a, n in p.transits)
+    assert p.transit_length == pytest.approx(tl, rel=1e-9, abs=1e-12)
+    # Transits are sampled at most every half cell.
+    for a, n in p.transits:
+        assert np.all(seg[a : a + n] <= ws.cell / 2 + 1e-9)
+
+
+MAPS = [
+    ("l_room", lambda: ac.Workplace.from_ros_map(DATA / "l_room" / "map.yaml", cell=0.5,
+                                                 robot_radius=0.2), (1.0, 1.0)),
+    ("door", lambda: ac.Workplace.from_ros_map(DATA / "door" / "map.yaml", cell=0.5,
+                                               robot_radius=0.2), (1.0, 2.0)),
+    ("corridor", lambda: ac.Workplace.from_ros_map(DATA / "corridor" / "map.yaml", cell=0.5,
+                                                   robot_radius=0.2), (2.0, 3.0)),
+    ("field", lambda: ac.Workplace.from_polygon(DATA / "field.geojson", cell=1.0,
+                                                robot_radius=0.3), (2.0, 2.0)),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("selection", ["greedy", "nearest"])
+@pytest.mark.parametrize(("name", "make", "start"), MAPS, ids=[m[0] for m in MAPS])
+def test_every_planner_on_every_test_map(name: str, make, start, selection: str) -> None:
+    ws = make()
+    target = 0.99 if selection == "greedy" else 0.9
+    p = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=target, selection=selection)
+    check_plan(ws, p, start, target)
+    # Both planners reach their target on these maps: a transit always covers a new cell.
+    assert p.status == "reached", p.reason
+
+
+def test_a_shipped_mrpb_map_to_99_percent() -> None:
+    ws = ac.Workplace.from_ros_map(DATA / "mrpb" / "room02" / "map.yaml", cell=0.5,
+                                   robot_radius=0.2)  # fmt: skip
+    start = (float(ws.origin[0] + ws.width / 2), float(ws.origin[1] + ws.height / 2))
+    if not ws.is_clear([start])[0]:
+        pix = ws.clear_pixels()
+        iy, ix = np.nonzero(pix)
+        start = tuple(
+            ws.to_map([[(ix[0] + 0.5) * ws.resolution, (iy[0] + 0.5) * ws.resolution]])[0]
+        )
+    p = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=0.99, selection="greedy")
+    check_plan(ws, p, start, 0.99)
+    assert p.status == "reached"
+    # The chaotic sections are the bulk of the path.
+    assert p.transit_length < 0.5 * p.path_length
+
+
+def test_a_plan_that_runs_out_says_so() -> None:
+    ws = MAPS[1][1]()
+    p = ac.plan_coverage(ws=ws, robot=ROBOT, start=(1.0, 2.0), target=0.99, selection="greedy",
+                         max_sections=3)  # fmt: skip
+    check_plan(ws, p, (1.0, 2.0), 0.99)
+    assert p.status == "not reached" and p.reason == "max_sections exhausted"
+    assert len(p.sections) == 3
+
+
+def test_the_rectangle_plans_as_before_without_transits() -> None:
+    ws = ac.Workplace(20.0, 20.0, 1.0)
+    p = ac.plan_coverage(ws=ws, robot=ROBOT, start=(10.0, 10.0), target=0.9, selection="greedy")
+    assert p.transits == () and p.transit_length == 0.0
+    assert p.status == "reached"
+
+
+@st.composite
+def random_maps(draw: st.DrawFn) -> tuple[maps.MapWorkplace, tuple[float, float]]:
+    """Random rectangles and discs as obstacles on a 10 m x 8 m map (0.1 m pixels), a random
+    robot radius and a random clear start."""
+    nx, ny, res = 100, 80, 0.1
+    occ = np.zeros((ny, nx), dtype=bool)
+    yy, xx = np.mgrid[0:ny, 0:nx]
+    for _ in range(draw(st.integers(0, 4))):
+        x0, y0 = draw(st.integers(0, nx - 1)), draw(st.integers(0, ny - 1))
+        w, h = draw(st.integers(1, 40)), draw(st.integers(1, 40))
+        occ[y0 : y0 + h, x0 : x0 + w] = True
+    for _ in range(draw(st.integers(0, 4))):
+        cx, cy, r = draw(st.floats(0, nx)), draw(st.floats(0, ny)), draw(st.floats(1, 12))
+        occ |= (xx + 0.5 - cx) ** 2 + (yy + 0.5 - cy) ** 2 <= r * r
+    radius = draw(st.sampled_from([0.0, 0.1, 0.25]))
+    ws = ac.Workplace.from_array(occ, resolution=res, origin=(-2.0, 1.0), cell=0.5,
+                                 robot_radius=radius)  # fmt: skip
+    clear = ws.clear_pixels()
+    iy, ix = np.nonzero(clear)
+    if ix.size == 0:
+        from hypothesis import reject
+
+        reject()
+    i = draw(st.integers(0, ix.size - 1))
+    start = ws.to_map([[(ix[i] + 0.5) * res, (iy[i] + 0.5) * res]])[0]
+    return ws, (float(start[0]), float(start[1]))
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_maps(), st.sampled_from(["greedy", "nearest"]), st.sampled_from([0.6, 0.95]))
+def test_random_maps_hold_the_same_properties(
+    m: tuple[maps.MapWorkplace, tuple[float, float]], selection: str, target: float
+) -> None:
+    ws, start = m
+    p = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=target, selection=selection,
+                         k=60)  # fmt: skip
+    check_plan(ws, p, start, target)
+    assert p.status == "reached", p.reason
