@@ -75,6 +75,7 @@ pub struct Evaluation {
 /// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_to_free`])
 /// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
 /// the candidate ends before its first segment that is not clear for the robot.
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     ws: &Workplace,
     mapped: impl Iterator<Item = [f64; 2]>,

@@ -173,13 +173,10 @@ impl<'a> Obstacles<'a> {
             }
         }
         let (mut p, c) = found?;
-        let mut pixels = Vec::new();
-        while p as u32 != NONE {
-            pixels.push(p);
+        let mut pixels = vec![p];
+        while scratch.parent[p] != NONE {
             p = scratch.parent[p] as usize;
-            if p == NONE as usize {
-                break;
-            }
+            pixels.push(p);
         }
         route.extend(pixels.iter().rev().map(|&p| f.pixel_centre(p % nx, p / nx)));
         route.push(cell_centre(ws, c % ws.nx(), c / ws.nx()));
@@ -222,4 +219,102 @@ pub fn densify(poly: &[[f64; 2]], step: f64) -> Vec<[f64; 2]> {
         out.push(b);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::freespace::{FREE, OCCUPIED};
+
+    /// A 10 x 6 pixel map (1 m pixels) with a wall at column 4 from row 0 to row 4: the way from
+    /// the left to the right goes over its top.
+    fn walled() -> MapWorkplace {
+        let (nx, ny) = (10, 6);
+        let mut class = vec![FREE; nx * ny];
+        for iy in 0..5 {
+            class[iy * nx + 4] = OCCUPIED;
+        }
+        MapWorkplace::new(
+            FreeSpace::new(nx, ny, 1.0, [0.0, 0.0], 0.2, class).unwrap(),
+            1.0,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_transit_goes_round_the_wall_without_a_collision() {
+        let map = walled();
+        let reach = map.reach("start", [1.5, 1.5]).unwrap();
+        let ob = Obstacles::new(&map, &reach);
+        let ws = map.grid();
+        let mut grid = Grid::new(ws);
+        let offset = ob.seed(&mut grid);
+        // Every cell left of the wall covered: the nearest uncovered ones are over the wall.
+        for iy in 0..6 {
+            for ix in 0..4 {
+                grid.visit_index(iy * 10 + ix);
+            }
+        }
+        grid.visit_index(5 * 10 + 4);
+        let before = ob.rate(&grid, offset);
+        let route = ob
+            .transit(
+                ws,
+                &grid,
+                &[[1.5, 1.5]],
+                0.5,
+                &mut TransitScratch::default(),
+            )
+            .unwrap();
+        let mut full = vec![[1.5, 1.5]];
+        full.extend(&route);
+        assert!(map.free().first_collision(&full).is_none());
+        assert!(full.windows(2).all(|w| path_length(w) <= 0.5 + 1e-12));
+        // It ends on the centre of an uncovered counted cell right of the wall, via the gap.
+        let end = *full.last().unwrap();
+        let c = ws.cell_index(end).unwrap();
+        assert!(ob.counted[c] && !grid.is_covered(c) && end[0] > 5.0);
+        assert_eq!(end, cell_centre(ws, c % 10, c / 10));
+        assert!(full.iter().any(|q| q[1] > 5.0 - 1e-9));
+        for &q in &route {
+            grid.visit(ws, q);
+        }
+        assert!(ob.rate(&grid, offset) > before);
+        // Nothing left to reach: no transit.
+        for i in 0..60 {
+            grid.visit_index(i);
+        }
+        assert!(ob
+            .transit(ws, &grid, &full, 0.5, &mut TransitScratch::default())
+            .is_none());
+    }
+
+    #[test]
+    fn densify_keeps_vertices_and_bounds_steps() {
+        let d = densify(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.25]], 0.3);
+        assert_eq!(d.first(), Some(&[0.0, 0.0]));
+        assert_eq!(d.last(), Some(&[1.0, 0.25]));
+        assert!(d.contains(&[1.0, 0.0]));
+        assert_eq!(d.len(), 1 + 4 + 1);
+        assert!(d.windows(2).all(|w| path_length(w) <= 0.3));
+    }
+
+    #[test]
+    fn pull_string_keeps_only_needed_corners() {
+        let map = walled();
+        let f = map.free();
+        // Up the left side, over the wall, down the right side: only the corners remain.
+        let route: Vec<[f64; 2]> = (1..=5)
+            .map(|y| [3.5, y as f64 + 0.5])
+            .chain((4..=5).map(|x| [x as f64 + 0.5, 5.5]))
+            .chain((1..=5).rev().map(|y| [5.5, y as f64 + 0.5]))
+            .collect();
+        let s = pull_string(f, &route);
+        assert!(s.len() < route.len());
+        assert!(f.first_collision(&s).is_none());
+        assert_eq!(
+            (s[0], *s.last().unwrap()),
+            (route[0], *route.last().unwrap())
+        );
+    }
 }
