@@ -201,7 +201,7 @@ class Workplace:
         return from_array(occupancy, resolution, origin, cell, robot_radius,
                           max_pixels=max_pixels)  # fmt: skip
 
-    # Planner hooks: a rectangle plans in its own frame; a map workplace overrides both.
+    # Planner hooks: a rectangle plans in its own frame; a map workplace overrides them.
 
     def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
         return p
@@ -212,6 +212,9 @@ class Workplace:
     def _obstacle_map(self) -> Any:
         """The map the planner must avoid obstacles on (None: a plain rectangle)."""
         return None
+
+    def _from_planning(self, points: np.ndarray) -> np.ndarray:
+        return points
 
 
 def _alias(name: str, value: Any, old: str, old_value: Any) -> Any:
