@@ -18,6 +18,7 @@ use numpy::{
 
 mod drive;
 mod plan;
+mod planmaps;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -472,6 +473,8 @@ mod _arnold {
     use super::plan::{
         build_candidates, plan, PyCandidates, PyGreedyOptions, PyPlan, PyPlanOptions, PySection,
     };
+    #[pymodule_export]
+    use super::planmaps::{map_reflect, map_sweep};
     #[pymodule_export]
     use super::{
         compress, contract, coverage, coverage_curve, lyapunov_exponents, mirror_mapping, states,

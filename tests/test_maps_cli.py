@@ -85,11 +85,17 @@ def test_mirror_on_a_map_runs_in_the_map_frame(
     ("extra", "code", "needle"),
     [
         (["--map", "/nonexistent/map.yaml"], 1, "cannot read"),
-        (["--map", str(DATA / "door" / "map.yaml"), "--wkt", "POLYGON ((0 0, 1 0, 1 1, 0 0))"],
-         2, "give one workplace"),
+        (
+            ["--map", str(DATA / "door" / "map.yaml"), "--wkt", "POLYGON ((0 0, 1 0, 1 1, 0 0))"],
+            2,
+            "give one workplace",
+        ),
         (["--robot-radius", "0.3"], 2, "--robot-radius"),
-        (["--map", str(DATA / "door" / "map.yaml"), "--start", "-1.5", "-0.5"], 2,
-         "a clear point near the map's centre is"),
+        (
+            ["--map", str(DATA / "door" / "map.yaml"), "--start", "-1.5", "-0.5"],
+            2,
+            "a clear point near the map's centre is",
+        ),
         (["--wkt", "LINESTRING (0 0, 1 1)"], 2, "POLYGON"),
     ],
 )

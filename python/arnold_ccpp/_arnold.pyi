@@ -27,6 +27,8 @@ __all__ = [
     "map_from_classes",
     "map_from_polygons",
     "map_from_ros",
+    "map_reflect",
+    "map_sweep",
     "mirror_mapping",
     "plan",
     "states",
@@ -222,6 +224,10 @@ def plan(
     progress: _Progress = None,
     map: MapSpec | None = None,
 ) -> Plan: ...
+def map_sweep(map: MapSpec, start: tuple[float, float], step: float) -> _F64: ...
+def map_reflect(
+    map: MapSpec, start: tuple[float, float], steps: _F64, turn: bool
+) -> tuple[_F64, list[tuple[int, int]]]: ...
 def mirror_mapping(
     ws: WorkplaceSpec,
     robot: RobotSpec,

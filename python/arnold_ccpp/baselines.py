@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _arnold
 from . import _validate as v
 from .metrics import resample
 from .workplace import Workplace
@@ -36,7 +37,9 @@ def random_walk(
 ) -> np.ndarray:
     """A correlated random walk at constant speed: every iteration moves ``speed · step`` along
     the heading, and the heading diffuses, ``θ ← θ + turn · √step · N(0, 1)`` (``turn`` in rad per
-    √time; the initial heading is uniform). The walls reflect specularly. It stops once the
+    √time; the initial heading is uniform). The walls reflect specularly (on a map workplace
+    every obstacle edge too, within ``robot_radius``; the bounce points are extra rows, so the
+    path is collision-free). It stops once the
     coverage reaches ``target`` (``None``: runs ``max_iterations``), or after ``max_iterations``.
     Deterministic for a given ``seed``.
     """
@@ -50,10 +53,17 @@ def random_walk(
     theta = rng.uniform(0.0, 2.0 * np.pi) + np.concatenate(
         [[0.0], np.cumsum(sigma * rng.standard_normal(n - 1))]
     )
-    # The unfolded walk, then mirrored into Ω: the same law as reflecting at every wall.
-    x = np.concatenate([[x0], x0 + np.cumsum(ds * np.cos(theta))])
-    y = np.concatenate([[y0], y0 + np.cumsum(ds * np.sin(theta))])
-    path = ws.fold(np.column_stack([x, y]))
+    handle = ws._obstacle_map()
+    if handle is None:
+        # The unfolded walk, then mirrored into Ω: the same law as reflecting at every wall.
+        x = np.concatenate([[x0], x0 + np.cumsum(ds * np.cos(theta))])
+        y = np.concatenate([[y0], y0 + np.cumsum(ds * np.sin(theta))])
+        path = ws.fold(np.column_stack([x, y]))
+    else:
+        # On a map every obstacle edge reflects too (and turns the later steps with it).
+        steps = np.ascontiguousarray(np.column_stack([ds * np.cos(theta), ds * np.sin(theta)]))
+        local, _ = _arnold.map_reflect(handle, ws._planning_point((x0, y0)), steps, True)
+        path = ws._from_planning(local)
     return path if target is None else until_target(ws, path, target)
 
 
@@ -79,6 +89,16 @@ def sweep_lanes(ws: Workplace, start: tuple[float, float]) -> np.ndarray:
     return np.vstack([[sx, sy], lanes])
 
 
+def map_sweep(ws: Workplace, start: tuple[float, float], step: float) -> np.ndarray:
+    """The sweep on a map workplace: a grid serpentine over the cells reachable from ``start``
+    (lanes along x through the cell centres, turning up or down when the lane's next cell is
+    covered, blocked or out of straight clear sight), joined by the planner's transits (shortest
+    collision-free routes to the nearest uncovered reachable cell) where no neighbour is left,
+    until every reachable cell is covered. Points at most ``step`` apart, map frame."""
+    local = _arnold.map_sweep(ws._obstacle_map(), ws._planning_point(start), step)
+    return np.asarray(ws._from_planning(local))
+
+
 def boustrophedon(
     ws: Workplace,
     start: tuple[float, float] = (10.0, 10.0),
@@ -89,7 +109,10 @@ def boustrophedon(
 ) -> np.ndarray:
     """The boustrophedon sweep of :func:`sweep_lanes` walked at ``speed · step`` per iteration
     (the last point is the last sample before the sweep's end). Stops once the coverage reaches
-    ``target`` (``None``: the whole sweep)."""
+    ``target`` (``None``: the whole sweep). On a map workplace it is :func:`map_sweep`."""
     ds = v.real("speed", speed, positive=True) * v.real("step", step, positive=True)
+    if ws._obstacle_map() is not None:
+        path = map_sweep(ws, ws.check_inside("start", start), ds)
+        return path if target is None else until_target(ws, path, target)
     path = resample(sweep_lanes(ws, start), ds)
     return path if target is None else until_target(ws, path, target)

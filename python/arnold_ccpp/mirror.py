@@ -54,6 +54,29 @@ class MirrorRun:
         }
 
 
+def _reflected(
+    handle: Any,
+    robot: ChaoticRobot,
+    start: tuple[float, float],
+    n: int,
+    mode: str,
+    until: int | None,
+    max_points: int,
+) -> dict[str, np.ndarray]:
+    """Mirror mapping on a map (local frame): the raw steps, reflected at every obstacle edge
+    and at the boundary; ``"fold"`` mirrors the later steps too, ``"position"`` only the rest of
+    the step that met the obstacle. The bounce points are rows of the path."""
+    raw = _arnold.trajectory(robot._spec, start, n, max_points)
+    path, bounces = _arnold.map_reflect(handle, start, np.ascontiguousarray(np.diff(raw, axis=0)),
+                                        mode == "fold")  # fmt: skip
+    rows = np.array([b[0] for b in bounces], dtype=np.int64)
+    steps = np.array([b[1] + 1 for b in bounces], dtype=np.int64)
+    if until is not None and len(rows) >= until:
+        rows, steps = rows[:until], steps[:until]
+        path = path[: (rows[-1] if until else 0) + 1]
+    return {"path": path, "reflection_steps": steps, "reflection_points": path[rows]}
+
+
 def mirror_mapping(
     ws: Workplace,
     robot: ChaoticRobot,
@@ -70,7 +93,13 @@ def mirror_mapping(
     ``mirror_mode="position"`` (default) mirrors only the position (the heading keeps its value,
     so the robot hugs the wall, as in the paper's Fig. 16); ``"fold"`` mirrors the direction of
     travel too (the path is the raw path seen in the mirrors). Runs ``n`` iterations, or stops
-    once ``until_reflections`` mirrorings have happened. ``mode`` is a deprecated alias of
+    once ``until_reflections`` mirrorings have happened.
+
+    On a map workplace the walls, furniture and unknown space are mirrors too: a step that would
+    come within ``robot_radius`` of them stops just short and its rest is mirrored in the
+    obstacle's normal there (``"fold"`` mirrors every later step as well), so the path never
+    collides; the bounce points are rows of ``path`` (so it has more than ``n + 1`` rows when it
+    bounced) and ``reflection_steps`` gives the iteration of each. ``mode`` is a deprecated alias of
     ``mirror_mode`` (``mode`` on the robot is the sin/cos evaluation).
     """
     if mode is not None:
@@ -87,7 +116,11 @@ def mirror_mapping(
     m = v.choice("mirror_mode", "position" if mirror_mode is None else mirror_mode,
                  ("position", "fold"))  # fmt: skip
     ur = None if until_reflections is None else v.integer("until_reflections", until_reflections)
-    d = _arnold.mirror_mapping(ws._spec, robot._spec, ws._planning_point(s), n, m, ur, mp)
+    handle = ws._obstacle_map()
+    if handle is None:
+        d = _arnold.mirror_mapping(ws._spec, robot._spec, ws._planning_point(s), n, m, ur, mp)
+    else:
+        d = _reflected(handle, robot, ws._planning_point(s), n, m, ur, mp)
     path = v.frozen_array(ws._from_planning(d["path"]))  # a map workplace: back to the map frame
     return MirrorRun(
         path=path,

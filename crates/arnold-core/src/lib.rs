@@ -38,6 +38,7 @@ pub mod mirror;
 pub mod nearest;
 pub mod planner;
 pub mod records;
+pub mod reflect;
 pub mod selection;
 pub mod simulate;
 pub mod transit;

@@ -184,6 +184,54 @@ impl<'a> Obstacles<'a> {
         let smooth = pull_string(f, &route);
         Some(densify(&smooth, step)[1..].to_vec())
     }
+    /// The sweep baseline on a map: a grid serpentine over the counted cells from `start`
+    /// (local frame). From the current cell it steps to the next cell of its lane (along x) if
+    /// that cell is uncovered, counted and in clear straight sight, else to the cell above or
+    /// below (turning the lane, boustrophedon), else it drives a [`Obstacles::transit`] to the
+    /// nearest uncovered counted cell; it ends when every counted cell is covered. Points are at
+    /// most `step` apart; every segment is clear.
+    pub fn sweep(&self, ws: &Workplace, start: [f64; 2], step: f64) -> Vec<[f64; 2]> {
+        let mut grid = Grid::new(ws);
+        let offset = self.seed(&mut grid);
+        let mut scratch = TransitScratch::default();
+        let mut path = vec![start];
+        grid.visit(ws, start);
+        let (nx, ny) = (ws.nx() as i64, ws.ny() as i64);
+        let (mut dir, mut vdir) = (1i64, 1i64);
+        while self.rate(&grid, offset) < 1.0 {
+            let e = *path.last().expect("non-empty");
+            let Some(i) = ws.cell_index(e) else { break };
+            let (ix, iy) = ((i % ws.nx()) as i64, (i / ws.nx()) as i64);
+            let mut next = None;
+            for (k, (dx, dy)) in [(dir, 0), (0, vdir), (0, -vdir)].into_iter().enumerate() {
+                let (jx, jy) = (ix + dx, iy + dy);
+                if jx < 0 || jy < 0 || jx >= nx || jy >= ny {
+                    continue;
+                }
+                let c = (jy * nx + jx) as usize;
+                let q = cell_centre(ws, jx as usize, jy as usize);
+                if self.counted[c] && !grid.is_covered(c) && self.free.segment_clear(e, q) {
+                    if k > 0 {
+                        dir = -dir;
+                    }
+                    if k == 2 {
+                        vdir = -vdir;
+                    }
+                    next = Some(densify(&[e, q], step)[1..].to_vec());
+                    break;
+                }
+            }
+            let Some(route) = next.or_else(|| self.transit(ws, &grid, &path, step, &mut scratch))
+            else {
+                break;
+            };
+            for &q in &route {
+                grid.visit(ws, q);
+            }
+            path.extend(route);
+        }
+        path
+    }
 }
 
 /// String pulling: from each kept point, jump to the farthest following point of `route` reached
