@@ -38,6 +38,9 @@ pub(crate) fn map_sweep<'py>(
     readonly(points_out(py, path)?)
 }
 
+/// A reflected walk and its bounces `(row, step)`.
+type Reflected<'py> = (Bound<'py, PyArray2<f64>>, Vec<(usize, usize)>);
+
 /// The walk from `start` (local frame) by the raw `steps` (`(N, 2)` displacements), reflected
 /// at every obstacle edge and at the map's boundary (`turn`: mirrors apply to the later steps
 /// too). Returns `(path, bounces)`: the path (start, bounce points and step ends, local frame)
@@ -49,7 +52,7 @@ pub(crate) fn map_reflect<'py>(
     start: (f64, f64),
     steps: PyReadonlyArray2<'py, f64>,
     turn: bool,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<(usize, usize)>)> {
+) -> PyResult<Reflected<'py>> {
     let d = points(&steps, "steps")?.to_vec();
     if let Some(i) = d
         .iter()

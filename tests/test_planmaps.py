@@ -150,3 +150,50 @@ def test_random_maps_hold_the_same_properties(
                          k=60)  # fmt: skip
     check_plan(ws, p, start, target)
     assert p.status == "reached", p.reason
+
+
+# Baselines on maps ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("name", "make", "start"), MAPS, ids=[m[0] for m in MAPS])
+def test_baselines_on_every_test_map_are_collision_free(name: str, make, start) -> None:
+    ws = make()
+    # The sweep covers every reachable cell, with points at most speed * step apart.
+    sweep = ac.boustrophedon(ws, start, target=None)
+    assert tuple(sweep[0]) == pytest.approx(start)
+    assert len(ws.collisions(sweep).segment) == 0
+    assert ws.coverage(sweep) == 1.0
+    assert np.all(np.hypot(*np.diff(sweep, axis=0).T) <= 0.1 + 1e-9)
+    part = ac.boustrophedon(ws, start, target=0.5)
+    assert ws.coverage(part) >= 0.5 and ws.coverage(part[:-1]) < 0.5
+    # The random walk and mirror mapping (both modes) reflect at obstacles: no collision.
+    walk = ac.random_walk(ws, start, target=None, max_iterations=3000, seed=3)
+    assert len(ws.collisions(walk).segment) == 0
+    # Steps keep at most their length (bounce points split a step, never lengthen it).
+    assert np.all(np.hypot(*np.diff(walk, axis=0).T) <= 0.1 + 1e-9)
+    for mode in ("position", "fold"):
+        run = ac.mirror_mapping(ws, ROBOT, start, n=3000, mirror_mode=mode)
+        assert len(ws.collisions(run.path).segment) == 0
+        assert run.reflections > 0
+        np.testing.assert_array_equal(run.path[0], start)
+        # Each reflection point is a row of the path.
+        rows = {tuple(p) for p in run.path}
+        assert all(tuple(p) in rows for p in run.reflection_points)
+    first = ac.mirror_mapping(ws, ROBOT, start, n=3000, mirror_mode="fold", until_reflections=2)
+    assert first.reflections == 2
+    np.testing.assert_array_equal(first.path[-1], first.reflection_points[-1])
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_maps(), st.integers(0, 2**32 - 1))
+def test_baselines_on_random_maps(
+    m: tuple[maps.MapWorkplace, tuple[float, float]], seed: int
+) -> None:
+    ws, start = m
+    sweep = ac.boustrophedon(ws, start, target=None)
+    assert len(ws.collisions(sweep).segment) == 0
+    assert ws.coverage(sweep) == 1.0
+    walk = ac.random_walk(ws, start, target=None, max_iterations=1500, seed=seed % 1000)
+    assert len(ws.collisions(walk).segment) == 0
+    run = ac.mirror_mapping(ws, ROBOT, start, n=1500, mirror_mode="fold")
+    assert len(ws.collisions(run.path).segment) == 0
