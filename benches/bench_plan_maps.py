@@ -1,6 +1,6 @@
 """Planning on the shipped maps: time, collisions, transit share and length against the sweep.
 
-    python benches/bench_maps.py [--maps maze,room02] [--target 0.99] [--starts 1]
+    python benches/bench_plan_maps.py [--maps maze,room02] [--target 0.99] [--starts 1]
 
 For each map (cell 0.5 m, robot radius 0.2 m) and each start (the first is the clear pixel
 centre nearest the map's centre; further ones are random clear pixel centres from seed 0),

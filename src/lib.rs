@@ -3,8 +3,6 @@
 //! Everything user-facing lives in the Python package `arnold_ccpp`; this private module
 //! (`arnold_ccpp._arnold`) only validates through the core's constructors and moves arrays.
 
-mod maps;
-
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -17,6 +15,7 @@ use numpy::{
 };
 
 mod drive;
+mod maps;
 mod plan;
 mod planmaps;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError};
