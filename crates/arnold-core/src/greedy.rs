@@ -14,6 +14,7 @@ use rayon::prelude::*;
 use crate::candidates::Candidate;
 use crate::contraction::axis_maps;
 use crate::dynamics::{Flow, Heading, Robot};
+use crate::fast::{Kernel, LANES};
 use crate::freespace::FreeSpace;
 use crate::nearest::k_nearest;
 use crate::workplace::{Bounds, Grid, Workplace};
@@ -198,6 +199,11 @@ pub fn distance_to_free(ws: &Workplace, grid: &Grid) -> Vec<u32> {
 }
 
 /// Evaluates the candidates `idx` in parallel (the output order is `idx`'s, whatever the threads).
+///
+/// In fast mode the trajectories are integrated [`LANES`] at a time by the block kernel (the
+/// candidates grouped by heading and horizon), which gives the same bits as one at a time
+/// (the fast module's tests hold the block search to the scalar reference) at a fraction of the
+/// cost.
 #[allow(clippy::too_many_arguments)]
 fn evaluate_all<F: Flow>(
     ws: &Workplace,
@@ -211,6 +217,44 @@ fn evaluate_all<F: Flow>(
     free: Option<&FreeSpace>,
     opts: &GreedyOptions,
 ) -> Vec<Evaluation> {
+    let eval = |traj: &[[f64; 2]], seen: &mut Grid| {
+        let b = Bounds::of(traj);
+        let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
+        evaluate(ws, mapped, e, grid, seen, dist, free, opts)
+    };
+    if let Some(blocks) = fast_blocks(robots, cands, heading_of, idx) {
+        let done: Vec<Vec<(usize, Evaluation)>> = blocks
+            .par_iter()
+            .map_init(
+                || (Vec::new(), Vec::new(), Vec::new(), Grid::new(ws)),
+                |(xs, ys, traj, seen), (kernel, n, members)| {
+                    let starts: Vec<[f64; 2]> =
+                        members.iter().map(|&(_, ci)| cands[ci].start).collect();
+                    let stride = kernel
+                        .block_into(&starts, *n, xs, ys)
+                        .expect("1 to LANES starts");
+                    members
+                        .iter()
+                        .enumerate()
+                        .map(|(l, &(pos, _))| {
+                            traj.clear();
+                            let o = l * stride;
+                            traj.extend((0..=*n).map(|i| [xs[o + i], ys[o + i]]));
+                            (pos, eval(traj, seen))
+                        })
+                        .collect()
+                },
+            )
+            .collect();
+        let mut out = vec![None; idx.len()];
+        for (pos, ev) in done.into_iter().flatten() {
+            out[pos] = Some(ev);
+        }
+        return out
+            .into_iter()
+            .map(|x| x.expect("every candidate evaluated"))
+            .collect();
+    }
     idx.par_iter()
         .map_init(
             || (Vec::new(), Grid::new(ws)),
@@ -219,12 +263,40 @@ fn evaluate_all<F: Flow>(
                 robots
                     .get(heading_of(ci))
                     .trajectory_into(c.start, c.n, traj);
-                let b = Bounds::of(traj);
-                let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
-                evaluate(ws, mapped, e, grid, seen, dist, free, opts)
+                eval(traj, seen)
             },
         )
         .collect()
+}
+
+/// A block of candidates integrated together: the kernel of their heading, their horizon and
+/// `(position in idx, candidate)` of each (at most [`LANES`]).
+type Block = (Kernel, usize, Vec<(usize, usize)>);
+
+/// The candidates `idx` in blocks of one heading and horizon, in a fixed order (`None` unless
+/// the robot is in fast mode).
+fn fast_blocks<F: Flow>(
+    robots: &Robots<F>,
+    cands: &[Candidate],
+    heading_of: &(dyn Fn(usize) -> Heading + Sync),
+    idx: &[usize],
+) -> Option<Vec<Block>> {
+    let kernels = [Heading::X, Heading::Y, Heading::Z].map(|h| robots.get(h).fast_kernel());
+    let mut groups: std::collections::BTreeMap<(usize, usize), Vec<(usize, usize)>> =
+        std::collections::BTreeMap::new();
+    for (pos, &ci) in idx.iter().enumerate() {
+        let h = heading_of(ci).index();
+        kernels[h].as_ref()?;
+        groups.entry((h, cands[ci].n)).or_default().push((pos, ci));
+    }
+    let mut blocks = Vec::new();
+    for ((h, n), members) in groups {
+        let kernel = kernels[h].as_ref().expect("checked above");
+        for chunk in members.chunks(LANES) {
+            blocks.push((kernel.clone(), n, chunk.to_vec()));
+        }
+    }
+    Some(blocks)
 }
 
 /// The greedy choice at end `e`: `(candidate index, iterations to keep)`, or `None` when no
@@ -428,6 +500,51 @@ mod tests {
         );
         grid.visit_index(0);
         assert!(distance_to_free(&ws, &grid).iter().all(|&d| d == u32::MAX));
+    }
+
+    #[test]
+    fn block_evaluation_gives_the_same_bits_as_one_at_a_time() {
+        let (ws, robot, cands, heads) = setup();
+        assert!(robot.fast_kernel().is_some());
+        let robots = Robots::new(&robot);
+        let heading_of = |i: usize| heads[i];
+        let mut grid = Grid::new(&ws);
+        for i in (0..ws.n_cells()).step_by(3) {
+            grid.visit_index(i);
+        }
+        let idx: Vec<usize> = (0..cands.len()).step_by(7).collect();
+        let o = GreedyOptions::default();
+        let e = [9.3, 10.7];
+        let got = evaluate_all(
+            &ws,
+            &robots,
+            &cands,
+            &heading_of,
+            &idx,
+            &grid,
+            e,
+            None,
+            None,
+            &o,
+        );
+        let mut seen = Grid::new(&ws);
+        for (&ci, ev) in idx.iter().zip(&got) {
+            let traj = robots
+                .get(heads[ci])
+                .trajectory(cands[ci].start, cands[ci].n);
+            let b = Bounds::of(&traj);
+            let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
+            let want = evaluate(&ws, mapped, e, &grid, &mut seen, None, None, &o);
+            assert_eq!(
+                (ev.used, ev.gain, ev.length.to_bits(), ev.score.to_bits()),
+                (
+                    want.used,
+                    want.gain,
+                    want.length.to_bits(),
+                    want.score.to_bits()
+                )
+            );
+        }
     }
 
     /// A small mixed-heading candidate set on the paper's workplace.
