@@ -181,7 +181,7 @@ impl<'a> Obstacles<'a> {
         route.extend(pixels.iter().rev().map(|&p| f.pixel_centre(p % nx, p / nx)));
         route.push(cell_centre(ws, c % ws.nx(), c / ws.nx()));
         route.dedup();
-        let smooth = pull_string(f, &route);
+        let smooth = pull_string(f, &route, step);
         Some(densify(&smooth, step)[1..].to_vec())
     }
     /// The sweep baseline on a map: a grid serpentine over the counted cells from `start`
@@ -210,7 +210,7 @@ impl<'a> Obstacles<'a> {
                 }
                 let c = (jy * nx + jx) as usize;
                 let q = cell_centre(ws, jx as usize, jy as usize);
-                if self.counted[c] && !grid.is_covered(c) && self.free.segment_clear(e, q) {
+                if self.counted[c] && !grid.is_covered(c) && pieces_clear(self.free, e, q, step) {
                     if k > 0 {
                         dir = -dir;
                     }
@@ -234,10 +234,20 @@ impl<'a> Obstacles<'a> {
     }
 }
 
+/// Whether the pieces [`densify`] splits segment `a`–`b` into (at most `step` long) are all
+/// clear: exactly the segments a densified path will hold (a segment that grazes a pixel corner
+/// can be clear while a piece of it, its ends rounded, is not).
+pub fn pieces_clear(f: &FreeSpace, a: [f64; 2], b: [f64; 2], step: f64) -> bool {
+    densify(&[a, b], step)
+        .windows(2)
+        .all(|w| f.segment_clear(w[0], w[1]))
+}
+
 /// String pulling: from each kept point, jump to the farthest following point of `route` reached
-/// by a clear straight segment (scanning forward until the first that is not). Consecutive
-/// points of `route` must be joined by clear segments; so is every segment of the result.
-pub fn pull_string(f: &FreeSpace, route: &[[f64; 2]]) -> Vec<[f64; 2]> {
+/// by a straight segment whose pieces (see [`pieces_clear`]) are clear, scanning forward until
+/// the first that is not. Consecutive points of `route` must be joined that way (a route through
+/// adjacent clear pixel centres is); so is every segment of the result.
+pub fn pull_string(f: &FreeSpace, route: &[[f64; 2]], step: f64) -> Vec<[f64; 2]> {
     let Some(&first) = route.first() else {
         return Vec::new();
     };
@@ -245,7 +255,7 @@ pub fn pull_string(f: &FreeSpace, route: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let mut a = 0;
     while a + 1 < route.len() {
         let mut j = a + 1;
-        while j + 1 < route.len() && f.segment_clear(route[a], route[j + 1]) {
+        while j + 1 < route.len() && pieces_clear(f, route[a], route[j + 1], step) {
             j += 1;
         }
         out.push(route[j]);
@@ -357,9 +367,9 @@ mod tests {
             .chain((4..=5).map(|x| [x as f64 + 0.5, 5.5]))
             .chain((1..=5).rev().map(|y| [5.5, y as f64 + 0.5]))
             .collect();
-        let s = pull_string(f, &route);
+        let s = pull_string(f, &route, 0.25);
         assert!(s.len() < route.len());
-        assert!(f.first_collision(&s).is_none());
+        assert!(f.first_collision(&densify(&s, 0.25)).is_none());
         assert_eq!(
             (s[0], *s.last().unwrap()),
             (route[0], *route.last().unwrap())
