@@ -126,10 +126,9 @@ def random_maps(draw: st.DrawFn) -> tuple[maps.MapWorkplace, tuple[float, float]
     for _ in range(draw(st.integers(0, 4))):
         cx, cy, r = draw(st.floats(0, nx)), draw(st.floats(0, ny)), draw(st.floats(1, 12))
         occ |= (xx + 0.5 - cx) ** 2 + (yy + 0.5 - cy) ** 2 <= r * r
-    # Radii off the pixel lattice's distances: at distance == radius exactly (radius 0 on a
-    # pixel corner, 0.05 from a centre to the next pixel) the clear-pixel classification and
-    # the checker can disagree by rounding; the shipped maps' 0.2 m on 0.05 m pixels is off it.
-    radius = draw(st.sampled_from([0.12, 0.17, 0.23]))
+    # 0 and 0.05 (half a pixel) put pixel corners and neighbouring pixels at exactly the radius
+    # from pixel centres: ties the planner's clear-pixel routes must get right.
+    radius = draw(st.sampled_from([0.0, 0.05, 0.12, 0.17, 0.25]))
     ws = ac.Workplace.from_array(occ, resolution=res, origin=(-2.0, 1.0), cell=0.5,
                                  robot_radius=radius)  # fmt: skip
     clear = ws.clear_pixels()
