@@ -16,9 +16,10 @@ from .candidates import (
     CandidateSet,
     Progress,
     _same_but_heading,
-    build_candidates,
     greedy_candidates,
 )
+from .defaults import auto_candidates, max_iterations_for, max_sections_for
+from .errors import EmptyCandidatesError
 from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
 from .workplace import Workplace
 
@@ -179,6 +180,28 @@ def _greedy_dict(g: _arnold.GreedyOptions) -> dict[str, Any]:
 GREEDY_DEFAULTS: Mapping[str, Any] = v.deep_freeze(_greedy_dict(_GREEDY))
 
 
+def _empty_set_message(c: CandidateSet) -> str:
+    """Why a set is empty and only the remedy that would help."""
+    if c.robot.arnold_state != "start":
+        # A fixed flow state gives every start a translated copy of one path: after the Map,
+        # every start covers the same cells, so no threshold separates them.
+        hint = (
+            f"arnold_state={c.robot.arnold_state!r} gives every start the same coverage; "
+            "use arnold_state='start'"
+        )
+    elif c.threshold > 0:
+        hint = (
+            f"lower the threshold below {c.threshold:g}, or let auto_candidates(ws, robot) "
+            "(CLI: --candidates auto) take it from the workplace"
+        )
+    else:
+        hint = "give more raw starts"
+    return (
+        f"invalid candidates: the set is empty (none of its {c.n_starts} starts reached the "
+        f"threshold {c.threshold:g} on {c.workplace.n_cells} cells); {hint}"
+    )
+
+
 def plan_coverage(
     ws: Workplace,
     robot: ChaoticRobot,
@@ -186,8 +209,8 @@ def plan_coverage(
     target: float = _PLAN.target,
     candidates: CandidateSet | None = None,
     *,
-    max_sections: int = _PLAN.max_sections,
-    max_iterations: int = _PLAN.max_iterations,
+    max_sections: int | None = None,
+    max_iterations: int | None = None,
     allow_reuse: bool = _PLAN.allow_reuse,
     min_factor: float = _PLAN.min_factor,
     avoid_walls: bool = _PLAN.avoid_walls,
@@ -227,18 +250,22 @@ def plan_coverage(
     is a transit towards the nearest uncovered cell (``k`` doubling until one helps). A ``k``
     larger than the set evaluates every unused candidate.
 
-    ``candidates`` defaults to the paper's set (``build_candidates(ws, robot)``) for ``"nearest"``
-    on a rectangle and to :func:`greedy_candidates` (headings z and x, short horizons) otherwise.
-
     On a map workplace (:mod:`arnold_ccpp.maps`) the plan avoids obstacles: every section ends
     before its first segment that comes within ``robot_radius`` of an occupied or unknown pixel or
     the map's edge (the greedy scores each candidate only up to there), coverage counts the free
     cells reachable from ``start``, and when a section adds no cell (the greedy: none of the ``k``
     adds one) a *transit* follows: the shortest route through the clear pixels to the nearest
     uncovered reachable cell, straightened wherever a straight segment is clear (``Plan.transits``,
-    ``Plan.transit_length``). Every transit covers a new cell, so a plan always ends. A given
-    set must have been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes
-    headings). The plan is refused (``LimitError``) if ``max_iterations`` plus the longest
+    ``Plan.transit_length``). Every transit covers a new cell, so a plan always ends.
+
+    ``candidates`` defaults to :func:`~arnold_ccpp.defaults.auto_candidates` for the selection
+    (on a map workplace, :func:`greedy_candidates` for both selections):
+    for ``"greedy"`` the set of :func:`greedy_candidates` (headings z and x, short horizons), for
+    ``"nearest"`` the paper's horizons with a threshold taken from the workplace (the paper's own
+    set is ``build_candidates(ws, robot)``). ``max_sections`` and ``max_iterations`` default to
+    :func:`~arnold_ccpp.defaults.max_sections_for` and ``max_iterations_for`` (1,000 and
+    1,000,000 up to 4,000 and 10,000 cells, more on larger workplaces). A given set must have
+    been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes headings). The plan is refused (``LimitError``) if ``max_iterations`` plus the longest
     candidate exceeds ``max_points``.
 
     Values are checked by the core before any work (``ParameterError`` naming the parameter);
@@ -249,6 +276,12 @@ def plan_coverage(
     if not isinstance(robot, ChaoticRobot):
         raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
     s = v.point("start", start)
+    if max_sections is None:
+        max_sections = max_sections_for(ws)
+    if max_iterations is None:
+        max_iterations = max_iterations_for(ws)
+        if isinstance(max_points, int) and not isinstance(max_points, bool) and max_points > 1:
+            max_iterations = min(max_iterations, max_points // 2)
     options = _arnold.PlanOptions(
         v.number("target", target), v.index("max_sections", max_sections),
         v.index("max_iterations", max_iterations), v.boolean("allow_reuse", allow_reuse),
@@ -258,10 +291,10 @@ def plan_coverage(
     sel = v.choice("selection", selection, ("nearest", "greedy"))
     greedy = _greedy_spec(k, min_section, scoring, iteration_cost, cut, margin)
     if candidates is None:
-        # The paper's set is made for its 20 x 20 square; on a map the nearest rule takes the
-        # greedy's set (short horizons, two headings), whose records fit between obstacles.
-        paper = sel == "nearest" and ws._obstacle_map() is None
-        candidates = build_candidates(ws, robot) if paper else greedy_candidates(ws, robot)
+        # On a map the nearest rule takes the greedy's set (short horizons, two headings), whose
+        # records fit between obstacles (tested on every test map).
+        on_map = sel == "nearest" and ws._obstacle_map() is not None
+        candidates = greedy_candidates(ws, robot) if on_map else auto_candidates(ws, robot, sel)
     elif not isinstance(candidates, CandidateSet):
         raise TypeError(
             f"candidates must be an arnold_ccpp.CandidateSet, got {type(candidates).__name__}"
@@ -274,6 +307,8 @@ def plan_coverage(
             "regenerates each trajectory with the robot given, so they must match"
         )
     c = candidates
+    if len(c) == 0:
+        raise EmptyCandidatesError(_empty_set_message(c))
     p = _arnold.plan(
         ws._spec, robot._spec, ws._planning_point(s), c.records, options,
         greedy if sel == "greedy" else None, progress, ws._obstacle_map(),
