@@ -16,6 +16,7 @@ from .candidates import (
     CandidateSet,
     Progress,
     _same_but_heading,
+    greedy_candidates,
 )
 from .defaults import auto_candidates, max_iterations_for, max_sections_for
 from .errors import EmptyCandidatesError
@@ -99,6 +100,12 @@ class Plan:
     path_length: float
     target: float
     parameters: Mapping[str, Any]
+    transits: tuple[tuple[int, int], ...] = ()
+    """On a map workplace, each transit (a shortest collision-free route to uncovered space,
+    driven when no chaotic section adds a cell) as ``(first_index, steps)``: it leaves from row
+    ``first_index`` of ``path`` and appends ``steps`` rows. Empty on a rectangle."""
+    transit_length: float = 0.0
+    """Total length of the transits (``transit_length / path_length`` is the transit share)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parameters", v.deep_freeze(dict(self.parameters)))
@@ -124,6 +131,8 @@ class Plan:
             "n_points": int(self.path.shape[0]),
             "n_sections": len(self.sections),
             "sections": [s.to_json_dict() for s in self.sections],
+            "transits": [list(t) for t in self.transits],
+            "transit_length": self.transit_length,
             "parameters": v.thaw(self.parameters),
         }
 
@@ -241,7 +250,16 @@ def plan_coverage(
     is a transit towards the nearest uncovered cell (``k`` doubling until one helps). A ``k``
     larger than the set evaluates every unused candidate.
 
-    ``candidates`` defaults to :func:`~arnold_ccpp.defaults.auto_candidates` for the selection:
+    On a map workplace (:mod:`arnold_ccpp.maps`) the plan avoids obstacles: every section ends
+    before its first segment that comes within ``robot_radius`` of an occupied or unknown pixel or
+    the map's edge (the greedy scores each candidate only up to there), coverage counts the free
+    cells reachable from ``start``, and when a section adds no cell (the greedy: none of the ``k``
+    adds one) a *transit* follows: the shortest route through the clear pixels to the nearest
+    uncovered reachable cell, straightened wherever a straight segment is clear (``Plan.transits``,
+    ``Plan.transit_length``). Every transit covers a new cell, so a plan always ends.
+
+    ``candidates`` defaults to :func:`~arnold_ccpp.defaults.auto_candidates` for the selection
+    (on a map workplace, :func:`greedy_candidates` for both selections):
     for ``"greedy"`` the set of :func:`greedy_candidates` (headings z and x, short horizons), for
     ``"nearest"`` the paper's horizons with a threshold taken from the workplace (the paper's own
     set is ``build_candidates(ws, robot)``). ``max_sections`` and ``max_iterations`` default to
@@ -273,7 +291,10 @@ def plan_coverage(
     sel = v.choice("selection", selection, ("nearest", "greedy"))
     greedy = _greedy_spec(k, min_section, scoring, iteration_cost, cut, margin)
     if candidates is None:
-        candidates = auto_candidates(ws, robot, sel)
+        # On a map the nearest rule takes the greedy's set (short horizons, two headings), whose
+        # records fit between obstacles (tested on every test map).
+        on_map = sel == "nearest" and ws._obstacle_map() is not None
+        candidates = greedy_candidates(ws, robot) if on_map else auto_candidates(ws, robot, sel)
     elif not isinstance(candidates, CandidateSet):
         raise TypeError(
             f"candidates must be an arnold_ccpp.CandidateSet, got {type(candidates).__name__}"
@@ -290,7 +311,7 @@ def plan_coverage(
         raise EmptyCandidatesError(_empty_set_message(c))
     p = _arnold.plan(
         ws._spec, robot._spec, ws._planning_point(s), c.records, options,
-        greedy if sel == "greedy" else None, progress,
+        greedy if sel == "greedy" else None, progress, ws._obstacle_map(),
     )  # fmt: skip
     plan = Plan(
         path=p.path,
@@ -301,6 +322,8 @@ def plan_coverage(
         reason=p.reason,
         reached_at=p.reached_at,
         path_length=p.path_length,
+        transits=tuple((int(a), int(b)) for a, b in p.transits),
+        transit_length=p.transit_length,
         target=options.target,
         parameters={
             "workplace": ws.params(),

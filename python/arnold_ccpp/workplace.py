@@ -213,6 +213,10 @@ class Workplace:
     def _planned(self, plan: Plan) -> Plan:
         return plan
 
+    def _obstacle_map(self) -> Any:
+        """The map the planner must avoid obstacles on (None: a plain rectangle)."""
+        return None
+
     def _from_planning(self, points: np.ndarray) -> np.ndarray:
         return points
 

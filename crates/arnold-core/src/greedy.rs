@@ -16,7 +16,10 @@ use crate::contraction::axis_maps;
 use crate::control::Control;
 use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::Result;
+use crate::fast::{block_fits, Kernel, LANES};
+use crate::freespace::FreeSpace;
 use crate::nearest::k_nearest;
+use crate::simulate::check_state;
 use crate::workplace::{Bounds, Grid, Workplace};
 
 pub use crate::selection::{
@@ -74,7 +77,9 @@ pub struct Evaluation {
 /// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` against the
 /// covered cells of `grid`; `seen` is a scratch grid. See the module documentation for the cut.
 /// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_to_free`])
-/// it also finds the allowed cut point nearest an uncovered cell.
+/// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
+/// the candidate ends before its first segment that is not clear for the robot.
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     ws: &Workplace,
     mapped: impl Iterator<Item = [f64; 2]>,
@@ -82,6 +87,7 @@ pub fn evaluate(
     grid: &Grid,
     seen: &mut Grid,
     dist: Option<&[u32]>,
+    free: Option<&FreeSpace>,
     opts: &GreedyOptions,
 ) -> Evaluation {
     let mut mapped = mapped;
@@ -104,6 +110,10 @@ pub fn evaluate(
     for (j, p) in mapped.enumerate() {
         let j = j + 1;
         let q = [maps[0].apply(p[0], w), maps[1].apply(p[1], h)];
+        if free.is_some_and(|f| !f.segment_clear(prev, q)) {
+            // On a map the candidate ends at its first collision.
+            break;
+        }
         length += (q[0] - prev[0]).hypot(q[1] - prev[1]);
         prev = q;
         let cell = ws.cell_index(q);
@@ -155,6 +165,15 @@ pub fn evaluate(
     best
 }
 
+/// The greedy choice at an end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pick {
+    /// Append candidate `.0`'s first `.1` iterations, contracted onto the end.
+    Section(usize, usize),
+    /// No candidate adds a cell without a collision: drive a transit (maps only).
+    Transit,
+}
+
 /// Per cell, the distance (in cells, 8-neighbour steps, i.e. Chebyshev) to the nearest uncovered
 /// cell of `grid`; `u32::MAX` everywhere if every cell is covered.
 pub fn distance_to_free(ws: &Workplace, grid: &Grid) -> Vec<u32> {
@@ -183,6 +202,11 @@ pub fn distance_to_free(ws: &Workplace, grid: &Grid) -> Vec<u32> {
 }
 
 /// Evaluates the candidates `idx` in parallel (the output order is `idx`'s, whatever the threads).
+///
+/// In fast mode the trajectories are integrated [`LANES`] at a time by the block kernel (the
+/// candidates grouped by heading and horizon), which gives the same bits as one at a time
+/// (the fast module's tests hold the block search to the scalar reference) at a fraction of the
+/// cost.
 #[allow(clippy::too_many_arguments)]
 fn evaluate_all<F: Flow>(
     ws: &Workplace,
@@ -193,9 +217,53 @@ fn evaluate_all<F: Flow>(
     grid: &Grid,
     e: [f64; 2],
     dist: Option<&[u32]>,
+    free: Option<&FreeSpace>,
     opts: &GreedyOptions,
     control: &Control,
 ) -> Result<Vec<Evaluation>> {
+    let eval = |traj: &[[f64; 2]], seen: &mut Grid| {
+        let b = Bounds::of(traj);
+        let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
+        evaluate(ws, mapped, e, grid, seen, dist, free, opts)
+    };
+    if let Some(blocks) = fast_blocks(robots, cands, heading_of, idx) {
+        let done: Vec<Result<Vec<(usize, Evaluation)>>> = blocks
+            .par_iter()
+            .map_init(
+                || (Vec::new(), Vec::new(), Vec::new(), Grid::new(ws)),
+                |(xs, ys, traj, seen), (kernel, n, members)| {
+                    control.check()?;
+                    let starts: Vec<[f64; 2]> =
+                        members.iter().map(|&(_, ci)| cands[ci].start).collect();
+                    let stride = kernel.block_into(&starts, *n, xs, ys)?;
+                    members
+                        .iter()
+                        .enumerate()
+                        .map(|(l, &(pos, _))| {
+                            traj.clear();
+                            let o = l * stride;
+                            traj.extend((0..=*n).map(|i| [xs[o + i], ys[o + i]]));
+                            for (i, p) in traj.iter().enumerate() {
+                                check_state(i, p)?;
+                            }
+                            Ok((pos, eval(traj, seen)))
+                        })
+                        .collect()
+                },
+            )
+            .collect();
+        // The first failing block in order, whatever the thread count.
+        let mut out = vec![None; idx.len()];
+        for block in done {
+            for (pos, ev) in block? {
+                out[pos] = Some(ev);
+            }
+        }
+        return Ok(out
+            .into_iter()
+            .map(|x| x.expect("every candidate evaluated"))
+            .collect());
+    }
     idx.par_iter()
         .map_init(
             || (Vec::new(), Grid::new(ws)),
@@ -204,12 +272,44 @@ fn evaluate_all<F: Flow>(
                 robots
                     .get(heading_of(ci))
                     .try_trajectory_into(c.start, c.n, control, traj)?;
-                let b = Bounds::of(traj);
-                let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
-                Ok(evaluate(ws, mapped, e, grid, seen, dist, opts))
+                Ok(eval(traj, seen))
             },
         )
         .collect()
+}
+
+/// A block of candidates integrated together: the kernel of their heading, their horizon and
+/// `(position in idx, candidate)` of each (at most [`LANES`]).
+type Block = (Kernel, usize, Vec<(usize, usize)>);
+
+/// The candidates `idx` in blocks of one heading and horizon, in a fixed order (`None` unless
+/// the robot is in fast mode).
+fn fast_blocks<F: Flow>(
+    robots: &Robots<F>,
+    cands: &[Candidate],
+    heading_of: &(dyn Fn(usize) -> Heading + Sync),
+    idx: &[usize],
+) -> Option<Vec<Block>> {
+    let kernels = [Heading::X, Heading::Y, Heading::Z].map(|h| robots.get(h).fast_kernel());
+    let mut groups: std::collections::BTreeMap<(usize, usize), Vec<(usize, usize)>> =
+        std::collections::BTreeMap::new();
+    for (pos, &ci) in idx.iter().enumerate() {
+        let h = heading_of(ci).index();
+        kernels[h].as_ref()?;
+        if !block_fits(cands[ci].n) {
+            // Too long for a block's memory: one trajectory at a time instead.
+            return None;
+        }
+        groups.entry((h, cands[ci].n)).or_default().push((pos, ci));
+    }
+    let mut blocks = Vec::new();
+    for ((h, n), members) in groups {
+        let kernel = kernels[h].as_ref().expect("checked above");
+        for chunk in members.chunks(LANES) {
+            blocks.push((kernel.clone(), n, chunk.to_vec()));
+        }
+    }
+    Some(blocks)
 }
 
 /// The greedy choice at end `e`: `(candidate index, iterations to keep)`, or `None` when no
@@ -230,10 +330,11 @@ pub fn choose<F: Flow>(
     used: &[bool],
     grid: &Grid,
     e: [f64; 2],
+    free: Option<&FreeSpace>,
     opts: &GreedyOptions,
     scratch: &mut Scratch,
     control: &Control,
-) -> Result<Option<(usize, usize)>> {
+) -> Result<Option<Pick>> {
     let mut k = opts.k;
     let mut from = 0usize;
     let mut dist: Option<Vec<u32>> = None;
@@ -252,6 +353,7 @@ pub fn choose<F: Flow>(
             grid,
             e,
             dist.as_deref(),
+            free,
             opts,
             control,
         )?;
@@ -262,7 +364,11 @@ pub fn choose<F: Flow>(
             }
         }
         if let Some((ci, ev)) = best {
-            return Ok(Some((ci, ev.used)));
+            return Ok(Some(Pick::Section(ci, ev.used)));
+        }
+        if free.is_some() {
+            // On a map a transit follows the free space instead.
+            return Ok(Some(Pick::Transit));
         }
         match &dist {
             None => {
@@ -281,13 +387,13 @@ pub fn choose<F: Flow>(
                     }
                 }
                 if let Some((_, ci, j)) = transit {
-                    return Ok(Some((ci, j)));
+                    return Ok(Some(Pick::Section(ci, j)));
                 }
             }
         }
         if near.len() < k {
             // Every unused candidate was scored and none helps.
-            return Ok(Some((first, cands[first].n)));
+            return Ok(Some(Pick::Section(first, cands[first].n)));
         }
         from = near.len();
         k = k.saturating_mul(2);
@@ -336,6 +442,7 @@ mod tests {
             [0.5, 0.5],
             &grid,
             &mut seen,
+            None,
             None,
             o,
         )
@@ -388,6 +495,7 @@ mod tests {
             &grid,
             &mut seen,
             Some(&dist),
+            None,
             &o,
         );
         // Gains 1, 1, 1, 2 over j = 1..=4: best rate 1 at j = 1; the cut nearest a free cell
@@ -411,6 +519,53 @@ mod tests {
         );
         grid.visit_index(0);
         assert!(distance_to_free(&ws, &grid).iter().all(|&d| d == u32::MAX));
+    }
+
+    #[test]
+    fn block_evaluation_gives_the_same_bits_as_one_at_a_time() {
+        let (ws, robot, cands, heads) = setup();
+        assert!(robot.fast_kernel().is_some());
+        let robots = Robots::new(&robot);
+        let heading_of = |i: usize| heads[i];
+        let mut grid = Grid::new(&ws);
+        for i in (0..ws.n_cells()).step_by(3) {
+            grid.visit_index(i);
+        }
+        let idx: Vec<usize> = (0..cands.len()).step_by(7).collect();
+        let o = GreedyOptions::default();
+        let e = [9.3, 10.7];
+        let got = evaluate_all(
+            &ws,
+            &robots,
+            &cands,
+            &heading_of,
+            &idx,
+            &grid,
+            e,
+            None,
+            None,
+            &o,
+            &Control::new(),
+        )
+        .expect("finite candidates, not cancelled");
+        let mut seen = Grid::new(&ws);
+        for (&ci, ev) in idx.iter().zip(&got) {
+            let traj = robots
+                .get(heads[ci])
+                .trajectory(cands[ci].start, cands[ci].n);
+            let b = Bounds::of(&traj);
+            let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
+            let want = evaluate(&ws, mapped, e, &grid, &mut seen, None, None, &o);
+            assert_eq!(
+                (ev.used, ev.gain, ev.length.to_bits(), ev.score.to_bits()),
+                (
+                    want.used,
+                    want.gain,
+                    want.length.to_bits(),
+                    want.score.to_bits()
+                )
+            );
+        }
     }
 
     /// A small mixed-heading candidate set on the paper's workplace.
