@@ -171,7 +171,7 @@ LONG_CALLS = {
     ),
     "search-fast": (
         "fast",
-        "ac.build_candidates(slow, ac.Workplace(), [[1.0, 1.0]], [int(2e7 * scale)], 0.0)",
+        "ac.build_candidates(slow, ac.Workplace(), [[1.0, 1.0]], [int(6e7 * scale)], 0.0)",
     ),
     # A fast block of 16 starts with many horizons: the scoring of one block is long.
     "search-fast-block": (
@@ -180,14 +180,14 @@ LONG_CALLS = {
         "range(100_000, 100_000 + int(4000 * scale)), 0.0)",
     ),
     "trajectory": ("exact", "slow.trajectory((1.0, 1.0), int(2e7 * scale))"),
-    "states": ("exact", "slow.states((1.0, 1.0), int(1e7 * scale))"),
+    "states": ("exact", "slow.states((1.0, 1.0), int(2.5e7 * scale))"),
     "mirror": (
         "exact",
         "ac.mirror_mapping(ac.Workplace(), slow, (10.0, 10.0), int(2e7 * scale))",
     ),
     # (A long unrenormalised stretch overflows the tangent matrix, a NonFiniteError, so the long
     # unit is the transient.)
-    "lyapunov": ("exact", "ac.lyapunov_exponents(time=1.0, transient=1e5 * scale)"),
+    "lyapunov": ("exact", "ac.lyapunov_exponents(time=1.0, transient=4e5 * scale)"),
     # The greedy planner evaluating candidates whose trajectories are long.
     "plan-greedy": (
         "exact",
