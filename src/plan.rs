@@ -440,7 +440,7 @@ impl PyPlan {
                 .iter()
                 .map(|t| (t.first_index, t.steps))
                 .collect(),
-            transit_length: p.transits.iter().map(|t| t.length).sum(),
+            transit_length: p.transits.iter().map(|t| t.length).sum::<f64>() + 0.0,
         })
     }
 }

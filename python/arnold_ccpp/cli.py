@@ -410,7 +410,12 @@ def _write_outputs(
         print(f"arnold-ccpp: note: plan.png not written: {exc}", file=sys.stderr)
     else:
         ax = plot.plot_path(
-            ws, path, ax=plot.new_axes(), title=title, markers=markers, sections=sections
+            ws,
+            path,
+            ax=plot.new_axes(plot.figure_size(ws)),
+            title=title,
+            markers=markers,
+            sections=sections,
         )
         plot.save_figure(ax, os.path.join(out, "plan.png"))
         written.append("plan.png")

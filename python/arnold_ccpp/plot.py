@@ -33,6 +33,17 @@ def new_axes(figsize: tuple[float, float] = (6.0, 6.0)) -> Any:
     return Figure(figsize=figsize).subplots()
 
 
+def figure_size(ws: Any) -> tuple[float, float]:
+    """Figure size (inches) for a plot of ``ws``: square for a rectangle workplace; for a map, its
+    aspect plus room on the right for the layer legend."""
+    from .maps import MapWorkplace
+
+    if isinstance(ws, MapWorkplace):
+        aspect = ws.width / ws.height
+        return (min(14.0, 3.2 + 5.0 * aspect), 5.0)
+    return (6.0, 6.0)
+
+
 def _axes(ax: Any) -> Any:
     if ax is None:
         require_matplotlib()
@@ -178,9 +189,7 @@ def plot_map(
         require_matplotlib()
         import matplotlib.pyplot as plt
 
-        # The map's aspect, plus room on the right for the legend.
-        aspect = ws.width / ws.height
-        _, ax = plt.subplots(figsize=(min(14.0, 3.2 + 5.0 * aspect), 5.0))
+        _, ax = plt.subplots(figsize=figure_size(ws))
     cls = ws.pixel_classes()
     rgb = np.zeros((*cls.shape, 3))
     colours = dict(MAP_LAYERS)

@@ -187,9 +187,11 @@ impl Plan {
 
 /// Euclidean length of a polyline.
 pub fn path_length(path: &[[f64; 2]]) -> f64 {
+    // `+ 0.0`: an empty f64 sum is -0.0; a path of one point has length +0.
     path.windows(2)
         .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-        .sum()
+        .sum::<f64>()
+        + 0.0
 }
 
 /// Plans a continuous path from `start` with the nearest-candidate rule. Each chosen candidate's

@@ -119,13 +119,14 @@ fn check_plan(p: &Plan, cands: &[Candidate], start: [f64; 2], opts: &PlanOptions
     }
 }
 
-/// From (10, 10) on 20 x 20 with a 0.5-step grid the planner reaches 90 % (measured
-/// there: 10 sections, n = 11,900, 90.5 %).
-/// The path length is the sum of the segment lengths (3-4-5 and 0-6 triangles: exact in f64).
+/// The path length is the sum of the segment lengths (3-4-5 and 0-6 triangles: exact in f64);
+/// a path without segments has length +0 (not the -0.0 of an empty f64 sum, which prints "-0").
 #[test]
 fn path_length_sums_the_segments() {
-    assert_eq!(path_length(&[]), 0.0);
-    assert_eq!(path_length(&[[1.0, 2.0]]), 0.0);
+    for p in [&[][..], &[[1.0, 2.0]][..]] {
+        let l = path_length(p);
+        assert!(l == 0.0 && l.is_sign_positive(), "{l:?}");
+    }
     assert_eq!(
         path_length(&[[0.0, 0.0], [3.0, 4.0], [3.0, 10.0], [3.0, 10.0]]),
         11.0
