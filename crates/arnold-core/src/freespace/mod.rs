@@ -613,24 +613,12 @@ impl MapWorkplace {
     /// Classifies every coverage cell for a robot starting at local point `start`; an error if
     /// the start is not clear (named `name`).
     pub fn reach(&self, name: &'static str, start: [f64; 2]) -> Result<Reach> {
-        let label = self.start_label(name, start)?;
-        let (px, py) = self.free.pixel_of(start);
-        let start_free = self.free.free_label[py * self.free.nx + px];
+        let classify = self.classifier(name, start)?;
         let status: Vec<CellStatus> = self
             .cell_label
             .iter()
             .zip(&self.cell_free_label)
-            .map(|(&l, &fl)| {
-                if l == 0 {
-                    CellStatus::Blocked
-                } else if l == label {
-                    CellStatus::Reachable
-                } else if fl == start_free {
-                    CellStatus::Narrow
-                } else {
-                    CellStatus::Enclosed
-                }
-            })
+            .map(|(&l, &fl)| classify(l, fl))
             .collect();
         let n_reachable = status
             .iter()
@@ -643,28 +631,41 @@ impl MapWorkplace {
         })
     }
 
+    /// The rule that classifies a cell or pixel for `start` from its clear-component label `l`
+    /// and its free-component label `fl`: 0 is not clear (blocked); the start's clear component
+    /// is reachable; the start's free component otherwise is behind a narrow passage; the rest
+    /// is walled off.
+    fn classifier(
+        &self,
+        name: &'static str,
+        start: [f64; 2],
+    ) -> Result<impl Fn(u32, u32) -> CellStatus> {
+        let label = self.start_label(name, start)?;
+        let (px, py) = self.free.pixel_of(start);
+        let start_free = self.free.free_label[py * self.free.nx + px];
+        Ok(move |l: u32, fl: u32| {
+            if l == 0 {
+                CellStatus::Blocked
+            } else if l == label {
+                CellStatus::Reachable
+            } else if fl == start_free {
+                CellStatus::Narrow
+            } else {
+                CellStatus::Enclosed
+            }
+        })
+    }
+
     /// Classifies every *pixel* for a start, as [`MapWorkplace::reach`] classifies cells: by
     /// its centre (clear and in the start's component, clear elsewhere behind a narrow passage
     /// or walled off, or not clear). Row-major `(ny, nx)` of the pixel grid.
     pub fn pixel_status(&self, name: &'static str, start: [f64; 2]) -> Result<Vec<CellStatus>> {
-        let label = self.start_label(name, start)?;
+        let classify = self.classifier(name, start)?;
         let f = &self.free;
-        let (px, py) = f.pixel_of(start);
-        let start_free = f.free_label[py * f.nx + px];
         Ok(f.safe_label
             .iter()
             .zip(&f.free_label)
-            .map(|(&l, &fl)| {
-                if l == 0 {
-                    CellStatus::Blocked
-                } else if l == label {
-                    CellStatus::Reachable
-                } else if fl == start_free {
-                    CellStatus::Narrow
-                } else {
-                    CellStatus::Enclosed
-                }
-            })
+            .map(|(&l, &fl)| classify(l, fl))
             .collect())
     }
 
