@@ -71,15 +71,15 @@ pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (p[0] - (a[0] + t * dx)).hypot(p[1] - (a[1] + t * dy))
 }
 
-/// Whether the segment `a → b` meets the closed box (Liang–Barsky clipping).
-fn segment_hits_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> bool {
+/// The first parameter `s ∈ [0, 1]` at which `a + s (b − a)` lies in the closed box
+/// `[x0, x1] × [y0, y1]`, or `None` (Liang–Barsky).
+pub(crate) fn box_entry(a: [f64; 2], d: [f64; 2], bx: [f64; 4]) -> Option<f64> {
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    let d = [b[0] - a[0], b[1] - a[1]];
     for k in 0..2 {
         let (lo, hi) = (bx[2 * k], bx[2 * k + 1]);
         if d[k] == 0.0 {
             if a[k] < lo || a[k] > hi {
-                return false;
+                return None;
             }
         } else {
             let (mut u, mut v) = ((lo - a[k]) / d[k], (hi - a[k]) / d[k]);
@@ -89,11 +89,16 @@ fn segment_hits_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> bool {
             t0 = t0.max(u);
             t1 = t1.min(v);
             if t0 > t1 {
-                return false;
+                return None;
             }
         }
     }
-    true
+    Some(t0)
+}
+
+/// Whether the segment `a → b` meets the closed box (Liang–Barsky clipping).
+fn segment_hits_box(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> bool {
+    box_entry(a, [b[0] - a[0], b[1] - a[1]], bx).is_some()
 }
 
 /// Distance between the segment `a → b` and the closed box (0 if they meet). For two disjoint

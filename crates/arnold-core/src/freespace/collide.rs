@@ -2,30 +2,7 @@
 //! axis-aligned box (the box grown by a disc of radius `r`), and of the open rectangle that keeps
 //! a disc of radius `r` inside the map.
 
-/// The first parameter `s ∈ [0, 1]` at which `a + s (b − a)` lies in the closed box
-/// `[x0, x1] × [y0, y1]`, or `None` (Liang–Barsky).
-fn box_entry(a: [f64; 2], d: [f64; 2], bx: [f64; 4]) -> Option<f64> {
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for k in 0..2 {
-        let (lo, hi) = (bx[2 * k], bx[2 * k + 1]);
-        if d[k] == 0.0 {
-            if a[k] < lo || a[k] > hi {
-                return None;
-            }
-        } else {
-            let (mut u, mut v) = ((lo - a[k]) / d[k], (hi - a[k]) / d[k]);
-            if u > v {
-                std::mem::swap(&mut u, &mut v);
-            }
-            t0 = t0.max(u);
-            t1 = t1.min(v);
-            if t0 > t1 {
-                return None;
-            }
-        }
-    }
-    Some(t0)
-}
+use crate::footprint::box_entry;
 
 /// The first `s ∈ [0, 1]` at which `a + s d` is within `r` of `c`, or `None`.
 fn disc_entry(a: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> Option<f64> {
