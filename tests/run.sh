@@ -10,12 +10,7 @@
 # run too (--include-ignored).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# Three fast-mode tests are known failures, open defects listed in the README's Errors and limits
-# (sin(-0) sign, a step near |z| = 1e9, a non-finite premise): skipped here, runnable with --ignored.
-cargo test -p arnold-core -- --include-ignored \
-    --skip sincos_is_accurate_for_every_finite_argument \
-    --skip huge_flow_states_use_std_trig_in_every_lane_and_block_alike \
-    --skip degenerate_robots_defer_to_the_reference_and_non_finite_ones_fail
+cargo test -p arnold-core -- --include-ignored
 python -m pytest "$@" || {
     status=$?
     # pytest's 5 is "no tests collected": never a pass

@@ -341,7 +341,6 @@ fn search_records_equal_the_single_fast_trajectories() {
 }
 
 #[test]
-#[ignore = "known failure (open): Arnold(1e308, ...) positions stay finite for 60 steps, so the test's premise fails; run with --ignored"]
 fn degenerate_robots_defer_to_the_reference_and_non_finite_ones_fail() {
     let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
     let search = Search::new(vec![50, 60], 0.0).unwrap();
@@ -353,13 +352,30 @@ fn degenerate_robots_defer_to_the_reference_and_non_finite_ones_fail() {
         ..Robot::default()
     };
     check_against_single(&flat, &ws, &starts, &search);
-    // Huge coefficients overflow to non-finite states: the search fails with the step at which
-    // the first start's position stops being finite, in either mode and on every thread count.
-    for mode in [Mode::Fast, Mode::Exact] {
-        let wild = Robot {
+    // Robots whose states must overflow: huge coefficients with a long step (h f(u) is
+    // 10 * 1e308 = inf in the first stage, so x is inf, sin x NaN, and the heading and position
+    // follow within two steps), and a huge speed (h v = 1e309 = inf moves the position to inf
+    // or NaN at the first step). The search fails with the step at which the first start's
+    // position stops being finite, in either mode and on every thread count.
+    let wild_robots = [
+        Robot {
             flow: Arnold::new(1e308, 1e308, 1e308).unwrap(),
-            mode,
+            step: 10.0,
             ..Robot::default()
+        },
+        Robot {
+            speed: 1e308,
+            step: 10.0,
+            ..Robot::default()
+        },
+    ];
+    for (mode, base) in [Mode::Fast, Mode::Exact]
+        .into_iter()
+        .flat_map(|m| wild_robots.iter().map(move |r| (m, r)))
+    {
+        let wild = Robot {
+            mode,
+            ..base.clone()
         };
         let traj = wild.trajectory(starts[0], 60);
         let bad = traj
@@ -491,7 +507,6 @@ fn search_records_equal_the_single_fast_trajectories_paper() {
 }
 
 #[test]
-#[ignore = "known failure (open): fast sin(-0.0) returns +0.0; run with --ignored"]
 fn sincos_is_accurate_for_every_finite_argument() {
     // Arguments from every exponent (random bit patterns of finite doubles), subnormals, signed
     // zeros, and neighbours of multiples of pi/2 near and far beyond the polynomial's range.
@@ -534,6 +549,13 @@ fn sincos_is_accurate_for_every_finite_argument() {
                 // About one ulp of values below 1 (the polynomial's range).
                 assert!((s[i] - es).abs() <= 1.2e-16, "{path}: sin({:e})", x[i]);
                 assert!((c[i] - ec).abs() <= 1.2e-16, "{path}: cos({:e})", x[i]);
+                // And std's sign (near multiples of pi/2 the error bound alone allows a flip).
+                assert_eq!(
+                    s[i].is_sign_negative(),
+                    es.is_sign_negative(),
+                    "{path}: sign of sin({:e})",
+                    x[i]
+                );
             } else {
                 // Beyond it, std's values exactly.
                 assert_eq!(s[i].to_bits(), es.to_bits(), "{path}: sin({:e})", x[i]);
@@ -557,7 +579,6 @@ fn sincos_is_accurate_for_every_finite_argument() {
 }
 
 #[test]
-#[ignore = "known failure (open): a step near |z| = 1e9 moves 3e-8 more than v h; run with --ignored"]
 fn huge_flow_states_use_std_trig_in_every_lane_and_block_alike() {
     // Lanes beyond the polynomial's range switch to std sin/cos; each lane keeps the bits it has
     // alone, whatever shares its block.
@@ -590,11 +611,15 @@ fn huge_flow_states_use_std_trig_in_every_lane_and_block_alike() {
                     "{path} lane {l}"
                 );
             }
-            // Every step moves the robot at most v h.
+            // Every step moves the robot at most v h, up to the rounding of the stored positions:
+            // a coordinate of magnitude m is kept to half an ulp of m (1.2e-7 / 2 at 1e9), so the
+            // bound on each displacement component grows by the ulps of both ends.
+            let ulp = |v: f64| f64::from_bits(v.abs().to_bits() + 1) - v.abs();
             for w in alone.windows(2) {
                 let d = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                let slack = (ulp(w[0][0]) + ulp(w[1][0])).hypot(ulp(w[0][1]) + ulp(w[1][1]));
                 assert!(
-                    d <= robot.speed * robot.step * (1.0 + 1e-12),
+                    d <= robot.speed * robot.step * (1.0 + 1e-12) + slack,
                     "lane {l}: {d}"
                 );
             }

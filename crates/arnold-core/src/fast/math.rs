@@ -12,7 +12,9 @@
 //! - Polynomials: the coefficients of the fdlibm kernels (`k_sin.c`, `k_cos.c`, Sun Microsystems
 //!   1993, "freely granted"), minimax on |r| ≤ π/4 with an error below 2^−58:
 //!   `sin r = r + r·z·(S1 + z S2 + … + z⁵ S6)` and `cos r = 1 − (z/2 − z²·(C1 + … + z⁵ C6))`,
-//!   `z = r²`, the bracket of cos (below 0.31) rounded once before `1 − ·`.
+//!   `z = r²`, the bracket of cos (below 0.31) rounded once before `1 − ·`. sin takes the sign
+//!   bit of `r` before its last reduction step (it has that sign on the interval), so that
+//!   `sin(−0) = −0` as in std.
 //!
 //! Measured (tests/fast.rs): max |fast − std| = 1.11e-16 (one ulp of values below 1) over
 //! 3.5 million arguments with |x| up to 1e9; against correctly rounded values (mpmath) the worst
@@ -70,8 +72,8 @@ pub(crate) fn sincos_k<S: Simd, const K: usize>(s: S, x: [S::V; K]) -> ([S::V; K
     let t = each!(|i| s.fma(x[i], c(FRAC_2_PI), c(MAGIC)));
     let k = each!(|i| s.sub(t[i], c(MAGIC)));
     let r = each!(|i| s.fnma(k[i], c(PIO2_1), x[i]));
-    let r = each!(|i| s.fnma(k[i], c(PIO2_2), r[i]));
-    let r = each!(|i| s.fnma(k[i], c(PIO2_3), r[i]));
+    let r2 = each!(|i| s.fnma(k[i], c(PIO2_2), r[i]));
+    let r = each!(|i| s.fnma(k[i], c(PIO2_3), r2[i]));
     let z = each!(|i| s.mul(r[i], r[i]));
 
     let p = each!(|i| s.fma(c(S6), z[i], c(S5)));
@@ -80,6 +82,14 @@ pub(crate) fn sincos_k<S: Simd, const K: usize>(s: S, x: [S::V; K]) -> ([S::V; K
     let p = each!(|i| s.fma(p[i], z[i], c(S2)));
     let p = each!(|i| s.fma(p[i], z[i], c(S1)));
     let sin = each!(|i| s.fma(s.mul(r[i], z[i]), p[i], r[i]));
+    // sin(-0) = -0, as std: on |r| <= pi/4 sin r has the sign of r, so OR-ing in a sign bit that
+    // is r's changes only a zero. The sign is taken from r2, which keeps x = -0 as -0 (the last
+    // reduction step adds +0 = -0 * P3, P3 < 0, and turns it into +0). r2 and r differ by
+    // |k P3| < 5e-25 within the polynomial's range, while the doubles there come no closer than
+    // about 1e-18 to a multiple of pi/2 (the expected nearest of 2^62 doubles to 6.4e8
+    // multiples), so their signs agree for every other argument (tests/fast.rs checks the sign
+    // against std at the neighbours of multiples of pi/2).
+    let sin = each!(|i| s.or_sign(sin[i], r2[i]));
 
     let q = each!(|i| s.fma(c(C6), z[i], c(C5)));
     let q = each!(|i| s.fma(q[i], z[i], c(C4)));

@@ -45,6 +45,9 @@ pub(crate) trait Simd: Copy {
     fn min(self, a: Self::V, b: Self::V) -> Self::V;
     /// `if a > b { a } else { b }` (x86 `maxpd`).
     fn max(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `a` with the sign bit of `b` OR-ed into it: `a` where `b` is non-negative, `-|a|` where
+    /// `b` has its sign bit set (the sincos uses it to keep `sin(-0) = -0`).
+    fn or_sign(self, a: Self::V, b: Self::V) -> Self::V;
 
     /// The quadrant fix-up of the sincos: `t` holds `k mod 4` in the two low bits of its mantissa
     /// (it is `x · 2/π + 1.5·2^52`), `(s, c)` are sin and cos of the reduced argument. Returns
@@ -244,6 +247,10 @@ impl Simd for Scalar {
         }
     }
     #[inline(always)]
+    fn or_sign(self, a: f64, b: f64) -> f64 {
+        f64::from_bits(a.to_bits() | (b.to_bits() & SIGN))
+    }
+    #[inline(always)]
     fn quadrant(self, t: f64, s: f64, c: f64) -> (f64, f64) {
         let q = t.to_bits();
         let (s1, c1) = if q & 1 != 0 { (c, s) } else { (s, c) };
@@ -334,6 +341,13 @@ mod x86 {
         #[inline(always)]
         fn max(self, a: __m256d, b: __m256d) -> __m256d {
             unsafe { _mm256_max_pd(a, b) }
+        }
+        #[inline(always)]
+        fn or_sign(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe {
+                let sign = _mm256_castsi256_pd(_mm256_set1_epi64x(SIGN as i64));
+                _mm256_or_pd(a, _mm256_and_pd(b, sign))
+            }
         }
         #[inline(always)]
         fn quadrant(self, t: __m256d, s: __m256d, c: __m256d) -> (__m256d, __m256d) {
@@ -665,6 +679,18 @@ mod x86 {
         #[inline(always)]
         fn max(self, a: __m512d, b: __m512d) -> __m512d {
             unsafe { _mm512_max_pd(a, b) }
+        }
+        #[inline(always)]
+        fn or_sign(self, a: __m512d, b: __m512d) -> __m512d {
+            unsafe {
+                let sign = _mm512_set1_epi64(SIGN as i64);
+                // 0xF8: a | (b & c)
+                _mm512_castsi512_pd(_mm512_ternarylogic_epi64::<0xF8>(
+                    _mm512_castpd_si512(a),
+                    _mm512_castpd_si512(b),
+                    sign,
+                ))
+            }
         }
         #[inline(always)]
         fn quadrant(self, t: __m512d, s: __m512d, c: __m512d) -> (__m512d, __m512d) {
