@@ -3,7 +3,9 @@
 
 use arnold_core as core;
 use core::candidates::{validate_records, Search, DEFAULT_MAX_RECORDS, MAX_HORIZON};
-use core::greedy::{DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MARGIN, DEFAULT_MIN_SECTION};
+use core::greedy::{
+    DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MARGIN, DEFAULT_MAX_SECTION, DEFAULT_MIN_SECTION,
+};
 use core::planner::{
     DEFAULT_MAX_ITERATIONS, DEFAULT_MAX_SECTIONS, DEFAULT_MIN_FACTOR, DEFAULT_TARGET,
 };
@@ -108,6 +110,7 @@ impl PyCandidates {
                     mapped_start: ms[i],
                     mapped_end: me[i],
                     coverage: cov[i],
+                    raw_bounds: None,
                 });
             }
             validate_records(&ws.inner, &records)?;
@@ -121,6 +124,30 @@ impl PyCandidates {
 
     fn __len__(&self) -> usize {
         self.records.len()
+    }
+
+    /// The records of `sets` one after the other, each with its heading (and the raw bounds a
+    /// search stored, which a set made from arrays lacks). The caller checks that the sets were
+    /// built on one workplace by robots that differ at most in their heading.
+    #[staticmethod]
+    fn concat(py: Python<'_>, sets: Vec<PyRef<'_, PyCandidates>>) -> PyResult<Self> {
+        let total: u128 = sets.iter().map(|s| s.records.len() as u128).sum();
+        core::error::within_limit(
+            "records (rows of the sets together)",
+            total,
+            DEFAULT_MAX_RECORDS as u128,
+        )
+        .map_err(|e| to_py_err(py, e))?;
+        Ok(PyCandidates {
+            records: sets
+                .iter()
+                .flat_map(|s| s.records.iter().copied())
+                .collect(),
+            headings: sets
+                .iter()
+                .flat_map(|s| s.headings.iter().copied())
+                .collect(),
+        })
     }
 
     /// The longest horizon a record may have.
@@ -325,7 +352,8 @@ impl PyGreedyOptions {
     #[new]
     #[pyo3(signature = (k = DEFAULT_K as i64, min_section = DEFAULT_MIN_SECTION as i64,
                         scoring = "mixed", iteration_cost = DEFAULT_ITERATION_COST, cut = true,
-                        margin = DEFAULT_MARGIN))]
+                        margin = DEFAULT_MARGIN, max_section = DEFAULT_MAX_SECTION as i64))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         k: i64,
@@ -334,13 +362,22 @@ impl PyGreedyOptions {
         iteration_cost: f64,
         cut: bool,
         margin: f64,
+        max_section: i64,
     ) -> PyResult<Self> {
-        GreedyOptions::new(k, min_section, scoring, iteration_cost, cut, margin)
-            .map(|inner| PyGreedyOptions {
-                inner,
-                iteration_cost,
-            })
-            .map_err(|e| to_py_err(py, e))
+        GreedyOptions::new(
+            k,
+            min_section,
+            scoring,
+            iteration_cost,
+            cut,
+            max_section,
+            margin,
+        )
+        .map(|inner| PyGreedyOptions {
+            inner,
+            iteration_cost,
+        })
+        .map_err(|e| to_py_err(py, e))
     }
 
     #[getter]
@@ -366,6 +403,10 @@ impl PyGreedyOptions {
     #[getter]
     fn margin(&self) -> f64 {
         self.inner.margin
+    }
+    #[getter]
+    fn max_section(&self) -> usize {
+        self.inner.max_section
     }
 }
 

@@ -28,7 +28,7 @@ GREEDY_HEADINGS = ("z", "x")
 #: Most raw starts one search takes unless ``max_starts`` is raised.
 DEFAULT_MAX_STARTS = 10_000_000
 #: Most (start, horizon) records one search may return unless ``max_records`` is raised
-#: (56 bytes each: 20 M records are 1.1 GB), as the core defines it; a hand-made set is held to it.
+#: (104 bytes each: 20 M records are 2.1 GB), as the core defines it; a hand-made set is held to it.
 DEFAULT_MAX_RECORDS: int = _arnold.CandidateSet.DEFAULT_MAX_RECORDS
 #: Default budget of a search's working memory in bytes (2 GiB; ``max_memory`` raises it): per
 #: thread, the positions of one trajectory (16 bytes per step) or, in fast mode, of a block of
@@ -246,22 +246,13 @@ def concat_candidates(*sets: CandidateSet) -> CandidateSet:
         if c.search_horizons != first.search_horizons or c.threshold != first.threshold:
             raise v.ParameterError("invalid sets: built with different horizons or thresholds")
 
-    def cat(name: str) -> np.ndarray:
-        return np.concatenate([getattr(c, name) for c in sets])
-
-    return CandidateSet(
-        starts=cat("starts"),
-        horizons=cat("horizons"),
-        mapped_starts=cat("mapped_starts"),
-        mapped_ends=cat("mapped_ends"),
-        coverage=cat("coverage"),
-        robot=first.robot,
-        workplace=first.workplace,
-        threshold=first.threshold,
-        search_horizons=first.search_horizons,
-        n_starts=sum(c.n_starts for c in sets),
-        headings=np.concatenate([c._heads() for c in sets]),
-    )
+    # The core's records are joined as they are (validated already, and keeping the raw bounds
+    # that let the greedy planner integrate only what it scores).
+    records = _arnold.CandidateSet.concat([c.records for c in sets])
+    return CandidateSet._of(
+        records, first.robot, first.workplace, first.threshold, first.search_horizons,
+        sum(c.n_starts for c in sets),
+    )  # fmt: skip
 
 
 def ws_robot(ws: Any, robot: Any) -> tuple[Workplace, ChaoticRobot]:

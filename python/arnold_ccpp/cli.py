@@ -243,6 +243,9 @@ def add_greedy_arguments(g: Any) -> None:
                    help=f"greedy, mixed scoring: length charged per iteration (default "
                         f"{_default('iteration_cost'):g})")  # fmt: skip
     g.add_argument("--no-cut", action="store_true", help="greedy: append whole candidates")
+    g.add_argument("--max-section", type=int, default=_default("max_section"),
+                   help=f"greedy: longest cut section in iterations; candidates are scored over "
+                        f"this many (default {_default('max_section')})")  # fmt: skip
     g.add_argument("--margin", type=float, default=_default("margin"),
                    help=f"greedy: least distance of a cut point from the walls (default "
                         f"{_default('margin'):g})")  # fmt: skip
@@ -458,7 +461,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     v.fraction("--target", args.target)
     greedy = greedy_options(
         {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
-         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin}
+         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin,
+         "max_section": args.max_section}
     )  # fmt: skip
     v.fraction("--min-factor", args.min_factor)
     if args.threads is not None:

@@ -141,12 +141,13 @@ class Plan:
 _PLAN = _arnold.PlanOptions()
 #: The greedy selection's defaults, as the core defines them.
 _GREEDY = _arnold.GreedyOptions()
-_GREEDY_NAMES = ("k", "min_section", "scoring", "iteration_cost", "cut", "margin")
+_GREEDY_NAMES = ("k", "min_section", "scoring", "iteration_cost", "cut", "margin", "max_section")
 
 
 def greedy_options(options: Mapping[str, Any]) -> dict[str, Any]:
     """Options of the greedy selection (any of the keyword arguments of :func:`plan_coverage`
-    named ``k``, ``min_section``, ``scoring``, ``iteration_cost``, ``cut``, ``margin``),
+    named ``k``, ``min_section``, ``scoring``, ``iteration_cost``, ``cut``, ``margin``,
+    ``max_section``),
     validated by the core with the defaults filled in; returns them normalised."""
     unknown = sorted(set(options) - set(_GREEDY_NAMES))
     if unknown:
@@ -161,13 +162,14 @@ def _greedy_spec(
     iteration_cost: Any = _GREEDY.iteration_cost,
     cut: Any = _GREEDY.cut,
     margin: Any = _GREEDY.margin,
+    max_section: Any = _GREEDY.max_section,
 ) -> _arnold.GreedyOptions:
     if not isinstance(scoring, str):
         raise TypeError(f"scoring must be a string, got {type(scoring).__name__}")
     return _arnold.GreedyOptions(
         v.index("k", k), v.index("min_section", min_section), scoring,
         v.number("iteration_cost", iteration_cost), v.boolean("cut", cut),
-        v.number("margin", margin),
+        v.number("margin", margin), v.index("max_section", max_section),
     )  # fmt: skip
 
 
@@ -176,7 +178,7 @@ def _greedy_dict(g: _arnold.GreedyOptions) -> dict[str, Any]:
 
 
 #: The greedy selection's defaults (``k``, ``min_section``, ``scoring``, ``iteration_cost``,
-#: ``cut``, ``margin``), as the core defines them.
+#: ``cut``, ``margin``, ``max_section``), as the core defines them.
 GREEDY_DEFAULTS: Mapping[str, Any] = v.deep_freeze(_greedy_dict(_GREEDY))
 
 
@@ -223,6 +225,7 @@ def plan_coverage(
     iteration_cost: float = _GREEDY.iteration_cost,
     cut: bool = _GREEDY.cut,
     margin: float = _GREEDY.margin,
+    max_section: int = _GREEDY.max_section,
 ) -> Plan:
     """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
 
@@ -245,8 +248,9 @@ def plan_coverage(
     contracted onto it and scored by the new cells they cover per unit of cost; ``scoring`` is
     ``"length"`` (path length), ``"iterations"`` or ``"mixed"`` (``length + iteration_cost ·
     iterations``). With ``cut`` a section keeps only the prefix with the best score, at least
-    ``min_section`` iterations long and ending at least ``margin`` from every wall; its last point
-    is the next end, so the path stays continuous. If none of the ``k`` adds a cell, the section
+    ``min_section`` and at most ``max_section`` iterations long (a candidate is integrated and
+    scored over its first ``max_section`` iterations only) and ending at least ``margin`` from
+    every wall; its last point is the next end, so the path stays continuous. If none of the ``k`` adds a cell, the section
     is a transit towards the nearest uncovered cell (``k`` doubling until one helps). A ``k``
     larger than the set evaluates every unused candidate.
 
@@ -289,7 +293,7 @@ def plan_coverage(
         v.index("max_points", max_points),
     )  # fmt: skip
     sel = v.choice("selection", selection, ("nearest", "greedy"))
-    greedy = _greedy_spec(k, min_section, scoring, iteration_cost, cut, margin)
+    greedy = _greedy_spec(k, min_section, scoring, iteration_cost, cut, margin, max_section)
     if candidates is None:
         # On a map the nearest rule takes the greedy's set (short horizons, two headings), whose
         # records fit between obstacles (tested on every test map).

@@ -24,7 +24,7 @@ use crate::workplace::{Bounds, Grid, Workplace};
 
 pub use crate::selection::{
     GreedyOptions, Scoring, Selection, DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MARGIN,
-    DEFAULT_MIN_SECTION,
+    DEFAULT_MAX_SECTION, DEFAULT_MIN_SECTION,
 };
 
 /// One robot per heading variable, all otherwise equal to a base robot: the planner regenerates
@@ -114,7 +114,11 @@ pub fn evaluate(
             // On a map the candidate ends at its first collision.
             break;
         }
-        length += (q[0] - prev[0]).hypot(q[1] - prev[1]);
+        // sqrt of the sum of squares, not hypot: the points are inside the workplace, so
+        // neither overflows nor underflows matter, and libm's correctly rounded hypot was a
+        // quarter of a plan's time.
+        let (dx, dy) = (q[0] - prev[0], q[1] - prev[1]);
+        length += (dx * dx + dy * dy).sqrt();
         prev = q;
         let cell = ws.cell_index(q);
         if let Some(i) = cell {
@@ -221,12 +225,15 @@ fn evaluate_all<F: Flow>(
     opts: &GreedyOptions,
     control: &Control,
 ) -> Result<Vec<Evaluation>> {
-    let eval = |traj: &[[f64; 2]], seen: &mut Grid| {
-        let b = Bounds::of(traj);
-        let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
+    // `traj`: the raw positions, at least to the candidate's window.
+    let eval = |c: &Candidate, traj: &[[f64; 2]], seen: &mut Grid| {
+        let b = c.raw_bounds.unwrap_or_else(|| Bounds::of(traj));
+        let mapped = traj[..=opts.window(c.n)]
+            .iter()
+            .map(|&p| ws.map_point(&b, p));
         evaluate(ws, mapped, e, grid, seen, dist, free, opts)
     };
-    if let Some(blocks) = fast_blocks(robots, cands, heading_of, idx) {
+    if let Some(blocks) = fast_blocks(robots, cands, heading_of, idx, opts) {
         let done: Vec<Result<Vec<(usize, Evaluation)>>> = blocks
             .par_iter()
             .map_init(
@@ -239,14 +246,14 @@ fn evaluate_all<F: Flow>(
                     members
                         .iter()
                         .enumerate()
-                        .map(|(l, &(pos, _))| {
+                        .map(|(l, &(pos, ci))| {
                             traj.clear();
                             let o = l * stride;
                             traj.extend((0..=*n).map(|i| [xs[o + i], ys[o + i]]));
                             for (i, p) in traj.iter().enumerate() {
                                 check_state(i, p)?;
                             }
-                            Ok((pos, eval(traj, seen)))
+                            Ok((pos, eval(&cands[ci], traj, seen)))
                         })
                         .collect()
                 },
@@ -269,26 +276,59 @@ fn evaluate_all<F: Flow>(
             || (Vec::new(), Grid::new(ws)),
             |(traj, seen), &ci| {
                 let c = &cands[ci];
-                robots
-                    .get(heading_of(ci))
-                    .try_trajectory_into(c.start, c.n, control, traj)?;
-                Ok(eval(traj, seen))
+                robots.get(heading_of(ci)).try_trajectory_into(
+                    c.start,
+                    steps_needed(c, opts.window(c.n)),
+                    control,
+                    traj,
+                )?;
+                Ok(eval(c, traj, seen))
             },
         )
         .collect()
 }
 
-/// A block of candidates integrated together: the kernel of their heading, their horizon and
-/// `(position in idx, candidate)` of each (at most [`LANES`]).
+/// How many steps of record `c` must be integrated to Map its first `m` iterations: `m` with
+/// its stored raw bounds, its whole horizon without (a hand-made record).
+pub(crate) fn steps_needed(c: &Candidate, m: usize) -> usize {
+    if c.raw_bounds.is_some() {
+        m
+    } else {
+        c.n
+    }
+}
+
+/// The Map of the first `m + 1` points of record `c`'s trajectory (`m <= c.n`) into `mapped`,
+/// `raw` holding the raw positions integrated by `robot` (see [`steps_needed`]). Bit for bit the
+/// prefix of the whole record's Map.
+pub(crate) fn map_prefix<F: Flow>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    c: &Candidate,
+    m: usize,
+    control: &Control,
+    raw: &mut Vec<[f64; 2]>,
+    mapped: &mut Vec<[f64; 2]>,
+) -> Result<()> {
+    robot.try_trajectory_into(c.start, steps_needed(c, m), control, raw)?;
+    let b = c.raw_bounds.unwrap_or_else(|| Bounds::of(raw));
+    mapped.clear();
+    mapped.extend(raw[..=m].iter().map(|&p| ws.map_point(&b, p)));
+    Ok(())
+}
+
+/// A block of candidates integrated together: the kernel of their heading, the steps to
+/// integrate and `(position in idx, candidate)` of each (at most [`LANES`]).
 type Block = (Kernel, usize, Vec<(usize, usize)>);
 
-/// The candidates `idx` in blocks of one heading and horizon, in a fixed order (`None` unless
-/// the robot is in fast mode).
+/// The candidates `idx` in blocks of one heading and number of steps, in a fixed order (`None`
+/// unless the robot is in fast mode).
 fn fast_blocks<F: Flow>(
     robots: &Robots<F>,
     cands: &[Candidate],
     heading_of: &(dyn Fn(usize) -> Heading + Sync),
     idx: &[usize],
+    opts: &GreedyOptions,
 ) -> Option<Vec<Block>> {
     let kernels = [Heading::X, Heading::Y, Heading::Z].map(|h| robots.get(h).fast_kernel());
     let mut groups: std::collections::BTreeMap<(usize, usize), Vec<(usize, usize)>> =
@@ -296,11 +336,13 @@ fn fast_blocks<F: Flow>(
     for (pos, &ci) in idx.iter().enumerate() {
         let h = heading_of(ci).index();
         kernels[h].as_ref()?;
-        if !block_fits(cands[ci].n) {
+        let c = &cands[ci];
+        let steps = steps_needed(c, opts.window(c.n));
+        if !block_fits(steps) {
             // Too long for a block's memory: one trajectory at a time instead.
             return None;
         }
-        groups.entry((h, cands[ci].n)).or_default().push((pos, ci));
+        groups.entry((h, steps)).or_default().push((pos, ci));
     }
     let mut blocks = Vec::new();
     for ((h, n), members) in groups {
@@ -418,6 +460,7 @@ mod tests {
             min_section,
             scoring,
             cut,
+            max_section: DEFAULT_MAX_SECTION,
             margin,
         }
     }

@@ -134,6 +134,7 @@ mod tests {
             mapped_start: [x, 0.0],
             mapped_end: [0.0, 0.0],
             coverage,
+            raw_bounds: None,
         };
         let cands = [
             c(3.0, 0.5),

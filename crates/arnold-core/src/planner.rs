@@ -345,7 +345,7 @@ fn plan_sections<F: Flow + Clone>(
     let mut reached_at = (rate(&grid) >= opts.target).then_some(0);
     let mut sections = Vec::new();
     let mut transits = Vec::new();
-    let mut raw = Vec::new();
+    let (mut raw, mut mapped) = (Vec::new(), Vec::new());
     let mut iterations = 0usize;
     let mut scratch = greedy::Scratch::default();
     let mut transit_scratch = TransitScratch::default();
@@ -416,10 +416,15 @@ fn plan_sections<F: Flow + Clone>(
         }
         let c = &cands[ci];
         let heading = heading_of(ci);
-        robots
-            .get(heading)
-            .try_trajectory_into(c.start, c.n, control, &mut raw)?;
-        let mapped = ws.compress(&raw);
+        greedy::map_prefix(
+            ws,
+            robots.get(heading),
+            c,
+            n_used,
+            control,
+            &mut raw,
+            &mut mapped,
+        )?;
         let maps = axis_maps(ws, mapped[0], e);
         let first_index = path.len() - 1;
         path.pop();

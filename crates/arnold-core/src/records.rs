@@ -17,8 +17,8 @@ pub const BLOCK: usize = 16;
 /// The largest number of integration steps one search may do by default.
 pub const MAX_SEARCH_STEPS: u128 = 20_000_000_000;
 
-/// The most records one candidate set may hold unless the caller raises the limit (56 bytes each:
-/// 20 M records are 1.1 GB).
+/// The most records one candidate set may hold unless the caller raises the limit (104 bytes each:
+/// 20 M records are 2.1 GB).
 pub const DEFAULT_MAX_RECORDS: u64 = 20_000_000;
 
 /// The longest horizon a search or a candidate record may have.
@@ -38,6 +38,11 @@ pub struct Candidate {
     pub mapped_end: [f64; 2],
     /// Coverage of this horizon's own mapped trajectory.
     pub coverage: f64,
+    /// Bounds of the raw trajectory's positions over the whole horizon (`0..=n`), which the Map
+    /// of this record uses: with them a prefix of the record is Mapped exactly as in the whole
+    /// record without integrating the rest. `None` for records made by hand, whose trajectory
+    /// is then integrated to the horizon to find them.
+    pub raw_bounds: Option<Bounds>,
 }
 
 const HORIZONS_RULE: &str = "strictly increasing integers >= 1";
@@ -195,6 +200,7 @@ pub(crate) fn score(
             mapped_start: ws.map_point(&bounds, traj[0]),
             mapped_end: ws.map_point(&bounds, traj[n]),
             coverage,
+            raw_bounds: Some(bounds),
         });
     }
     Ok(())

@@ -61,6 +61,11 @@ pub struct GreedyOptions {
     pub scoring: Scoring,
     /// Whether a section may be cut short.
     pub cut: bool,
+    /// When cutting, the longest section kept, in iterations: a candidate is evaluated (and
+    /// integrated) over its first `max_section` iterations only. The planner's sections are
+    /// short (on an empty 80 x 80 workplace the median is 13 iterations of candidates 100 to 800
+    /// long), so this is where most of the evaluation's work went.
+    pub max_section: usize,
     /// A cut point must lie at least this far (length units) from every wall. An end on a wall
     /// would make the next contraction collapse that axis (`e == 0 < s` maps the whole trajectory
     /// onto the wall, docs/conventions.md#contraction), and the planner could stall there. (This
@@ -75,6 +80,8 @@ pub const DEFAULT_K: usize = 400;
 pub const DEFAULT_MIN_SECTION: usize = 10;
 /// Default iteration cost of [`Scoring::Mixed`].
 pub const DEFAULT_ITERATION_COST: f64 = 0.05;
+/// Default of [`GreedyOptions::max_section`].
+pub const DEFAULT_MAX_SECTION: usize = 200;
 /// Default of [`GreedyOptions::margin`].
 pub const DEFAULT_MARGIN: f64 = 0.5;
 
@@ -85,12 +92,23 @@ impl Default for GreedyOptions {
             min_section: DEFAULT_MIN_SECTION,
             scoring: Scoring::Mixed(DEFAULT_ITERATION_COST),
             cut: true,
+            max_section: DEFAULT_MAX_SECTION,
             margin: DEFAULT_MARGIN,
         }
     }
 }
 
 impl GreedyOptions {
+    /// How many iterations of a candidate of horizon `n` are evaluated: `n` when not cutting,
+    /// else at most `max_section`.
+    pub fn window(&self, n: usize) -> usize {
+        if self.cut {
+            n.min(self.max_section)
+        } else {
+            n
+        }
+    }
+
     /// Validated options from an outside caller (signed counts, so negatives get a clear message).
     /// `k` may exceed the number of candidates: every unused candidate is then evaluated.
     pub fn new(
@@ -99,13 +117,16 @@ impl GreedyOptions {
         scoring: &str,
         iteration_cost: f64,
         cut: bool,
+        max_section: i64,
         margin: f64,
     ) -> Result<Self> {
+        let min_section = count("min_section", min_section, 1)?;
         let o = GreedyOptions {
             k: count("k", k, 1)?,
-            min_section: count("min_section", min_section, 1)?,
+            min_section,
             scoring: Scoring::parse(scoring, iteration_cost)?,
             cut,
+            max_section: count("max_section", max_section, min_section)?,
             margin,
         };
         o.validate()?;
@@ -115,6 +136,7 @@ impl GreedyOptions {
     pub fn validate(&self) -> Result<()> {
         count_usize("k", self.k, 1)?;
         count_usize("min_section", self.min_section, 1)?;
+        count_usize("max_section", self.max_section, self.min_section)?;
         if !(self.margin.is_finite() && self.margin >= 0.0) {
             return Err(Error::invalid(
                 "margin",

@@ -8,7 +8,7 @@ use std::sync::Mutex;
 
 use arnold_core::fast::{self, Kernel, Path};
 use arnold_core::{
-    build_candidates, plan, Arnold, ArnoldState, Candidate, Control, Error, Flow, Heading,
+    build_candidates, plan, Arnold, ArnoldState, Bounds, Candidate, Control, Error, Flow, Heading,
     Integrator, Mode, PlanOptions, Robot, Search, Workplace,
 };
 use common::bits;
@@ -50,7 +50,7 @@ fn grid_starts(step: f64, count: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
-fn all_bits(cs: &[Candidate]) -> Vec<[u64; 8]> {
+fn all_bits(cs: &[Candidate]) -> Vec<[u64; 12]> {
     cs.iter().map(bits).collect()
 }
 
@@ -255,7 +255,7 @@ fn small_search() -> (Workplace, Vec<[f64; 2]>, Search) {
 fn search_is_bit_identical_on_every_path_and_thread_count() {
     let (ws, starts, search) = small_search();
     let c = Control::new();
-    let mut reference: Option<Vec<[u64; 8]>> = None;
+    let mut reference: Option<Vec<[u64; 12]>> = None;
     for robot in [
         fast_robot(),
         variants().swap_remove(12),
@@ -308,6 +308,7 @@ fn check_against_single(robot: &Robot, ws: &Workplace, starts: &[[f64; 2]], sear
                 mapped_start: mapped[0],
                 mapped_end: mapped[n],
                 coverage: ws.coverage(&mapped),
+                raw_bounds: Some(Bounds::of(&traj[..=n])),
             });
         }
     }

@@ -336,6 +336,7 @@ fn score_lane<S: Simd>(
             mapped_start: ws.map_point(&b, start),
             mapped_end: ws.map_point(&b, [x[n], y[n]]),
             coverage,
+            raw_bounds: Some(b),
         });
     }
     true

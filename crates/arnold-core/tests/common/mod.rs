@@ -52,7 +52,10 @@ pub fn in_rect(p: [f64; 2], w: f64, h: f64) -> bool {
 }
 
 /// Every field of a candidate record as bits, for bit-for-bit comparisons.
-pub fn bits(c: &Candidate) -> [u64; 8] {
+pub fn bits(c: &Candidate) -> [u64; 12] {
+    let b = c
+        .raw_bounds
+        .map_or([f64::NAN; 4], |b| [b.min[0], b.min[1], b.max[0], b.max[1]]);
     [
         c.start[0].to_bits(),
         c.start[1].to_bits(),
@@ -62,5 +65,9 @@ pub fn bits(c: &Candidate) -> [u64; 8] {
         c.mapped_end[0].to_bits(),
         c.mapped_end[1].to_bits(),
         c.coverage.to_bits(),
+        b[0].to_bits(),
+        b[1].to_bits(),
+        b[2].to_bits(),
+        b[3].to_bits(),
     ]
 }
