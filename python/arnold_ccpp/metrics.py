@@ -18,7 +18,8 @@ whole if it never does, so planners that overshoot are not charged for it):
 - **visits**: a visit to a cell is a maximal run of consecutive samples inside it.
   ``revisits`` = visits per visited cell (1 means every cell was entered once);
   ``evenness_cv`` = coefficient of variation (population standard deviation / mean) of the visit
-  counts over *all* cells of the workplace (0 is perfectly even).
+  counts over the cells coverage counts: *all* cells of a rectangle, the free cells reachable
+  from the path's start on a map (0 is perfectly even).
 - **transition entropy**: the moves between consecutive visits, ``(Δix, Δiy)`` in cells, and the
   plug-in conditional entropy ``H(move_t | move_{t-1})`` in bits per move. Pooling moves over
   cells keeps the estimate meaningful on paths that enter each cell only once or twice
@@ -34,6 +35,17 @@ whole if it never does, so planners that overshoot are not charged for it):
   caller supplies it: for a chaotic path, :func:`generator_lyapunov` of the flow states that
   generated it (a plan's sections weighted by their iterations; a mirror run's one state); 0 for a
   sweep; ``None`` for a random process. Starts in a regular island of the Arnold flow give about 0.
+- **turns**: the heading changes between consecutive segments of the path (zero-length segments
+  skipped), each wrapped into [-π, π]: ``turns`` counts those larger than ``turn_threshold``
+  (default 0.1 rad) in magnitude, ``turning`` is the sum of all their magnitudes (radians).
+- **collisions** (map workplaces only, of the whole path): the segments that
+  :meth:`~arnold_ccpp.maps.MapWorkplace.collisions` reports; ``None`` on a rectangle.
+- **transit share**: the caller's transit length (the part of the path that is not the planner's
+  own motion, e.g. a plan's shortest-route transits on a map) over the whole path's length;
+  ``None`` when the caller does not know it.
+
+On a map workplace the path is in the map frame and Ω is the map's rectangle from its origin;
+path lengths and Δ are metres.
 """
 
 from __future__ import annotations
@@ -54,6 +66,15 @@ from .workplace import Workplace
 DEFAULT_SPACING = 0.25
 #: The adversary's look-ahead Δ (path-length units).
 DEFAULT_HORIZON = 2.0
+#: Heading change (radians) above which a change between two segments counts as a turn.
+TURN_THRESHOLD = 0.1
+
+
+def bounds(ws: Workplace) -> tuple[np.ndarray, np.ndarray]:
+    """Ω's lower-left and upper-right corners in the workplace's frame (a map's rectangle starts
+    at its origin): two float64 ``(2,)``."""
+    lo = np.asarray(getattr(ws, "origin", (0.0, 0.0)), dtype=np.float64)
+    return lo, lo + np.array([ws.width, ws.height])
 
 
 def cumulative_length(path: np.ndarray) -> np.ndarray:
@@ -95,14 +116,19 @@ def visit_sequence(ws: Workplace, samples: np.ndarray) -> np.ndarray:
     return xy[new]
 
 
-def visit_stats(ws: Workplace, visits: np.ndarray) -> tuple[float, float]:
+def visit_stats(
+    ws: Workplace, visits: np.ndarray, counted: np.ndarray | None = None
+) -> tuple[float, float]:
     """``(revisits, evenness_cv)`` of a visit sequence: visits per visited cell, and the
-    coefficient of variation of the visit counts over all cells."""
+    coefficient of variation of the visit counts over the cells ``counted`` (bool ``(ny, nx)``;
+    default all cells)."""
     ny, nx = ws.shape
     counts = np.bincount(visits[:, 1] * nx + visits[:, 0], minlength=nx * ny).astype(np.float64)
     visited = int(np.count_nonzero(counts))
     revisits = float(counts.sum() / visited) if visited else 0.0
-    mean = counts.mean()
+    if counted is not None:
+        counts = counts[np.asarray(counted, dtype=bool).ravel()]
+    mean = counts.mean() if len(counts) else 0.0
     return revisits, float(counts.std() / mean) if mean > 0 else 0.0
 
 
@@ -136,8 +162,8 @@ def hit_rates(ws: Workplace, samples: np.ndarray, lookahead: int) -> tuple[float
     ny, nx = ws.shape
     cells = cell_xy(ws, samples) @ np.array([1, nx])
     guess = samples[ts] + m * (samples[ts] - samples[ts - 1])
-    guess[:, 0] = np.clip(guess[:, 0], 0.0, ws.width)
-    guess[:, 1] = np.clip(guess[:, 1], 0.0, ws.height)
+    lo, hi = bounds(ws)
+    guess = np.clip(guess, lo, hi)
     velocity = float(np.mean(cell_xy(ws, guess) @ np.array([1, nx]) == cells[ts + m]))
     # Markov: table[a] = {b: (count, last time seen)}.
     table: dict[int, dict[int, tuple[int, int]]] = {}
@@ -153,6 +179,19 @@ def hit_rates(ws: Workplace, samples: np.ndarray, lookahead: int) -> tuple[float
         pred = max(seen.items(), key=lambda kv: kv[1])[0] if seen else cl[t]
         hits += pred == cl[t + m]
     return velocity, hits / len(ts), len(ts)
+
+
+def turns(path: Any, threshold: float = TURN_THRESHOLD) -> tuple[int, float]:
+    """``(turns, turning)`` of a path (see the module documentation): the heading changes larger
+    than ``threshold`` radians, and the sum of every change's magnitude."""
+    from .maps import headings
+
+    th = v.real("turn_threshold", threshold, minimum=0.0)
+    pts = v.points("path", path)
+    keep = np.concatenate([[True], np.any(np.diff(pts, axis=0) != 0, axis=1)])
+    yaw = headings(pts[keep])[:-1]  # one heading per segment
+    dtheta = np.abs((np.diff(yaw) + np.pi) % (2 * np.pi) - np.pi)
+    return int(np.count_nonzero(dtheta > th)), float(dtheta.sum())
 
 
 @dataclass(frozen=True)
@@ -177,6 +216,12 @@ class Metrics:
     lyapunov: float | None
     spacing: float
     horizon: float
+    turns: int
+    turning: float
+    """Sum of the heading changes' magnitudes (radians)."""
+    collisions: int | None
+    """Colliding segments of the whole path on a map; None on a rectangle."""
+    transit_share: float | None
     curve_coverage: np.ndarray
     """Coverage after each point of the whole path; the index is the iteration."""
     curve_length: np.ndarray
@@ -211,6 +256,10 @@ class Metrics:
             "lyapunov": self.lyapunov,
             "spacing": self.spacing,
             "horizon": self.horizon,
+            "turns": self.turns,
+            "turning": self.turning,
+            "collisions": self.collisions,
+            "transit_share": self.transit_share,
         }
 
 
@@ -223,18 +272,23 @@ def measure(
     lyapunov: float | None = None,
     spacing: float = DEFAULT_SPACING,
     horizon: float = DEFAULT_HORIZON,
+    transit_length: float | None = None,
+    turn_threshold: float = TURN_THRESHOLD,
 ) -> Metrics:
     """All metrics of ``path`` (float ``(N, 2)`` inside Ω) on ``ws``; ``lyapunov`` is the largest
-    Lyapunov exponent of the path's generator, passed through (see the module documentation)."""
+    Lyapunov exponent of the path's generator and ``transit_length`` the length of its transits,
+    both passed through (see the module documentation)."""
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
     pts = v.points("path", path)
-    if not (np.all((pts >= 0) & (pts <= [ws.width, ws.height]))):
+    lo, hi = bounds(ws)
+    if not (np.all((pts >= lo) & (pts <= hi))):
         raise v.ParameterError("invalid path: every point must lie in the workplace")
     tgt = v.fraction("target", target)
     d = v.real("spacing", spacing, positive=True)
     hz = v.real("horizon", horizon, positive=True)
     lle = None if lyapunov is None else v.real("lyapunov", lyapunov)
+    tl = None if transit_length is None else v.real("transit_length", transit_length, minimum=0.0)
     curve = ws.coverage_curve(pts)
     length = cumulative_length(pts)
     hit = np.flatnonzero(curve >= tgt)
@@ -242,8 +296,19 @@ def measure(
     head = pts if reach is None else pts[: reach + 1]
     samples = resample(head, d)
     visits = visit_sequence(ws, samples)
-    revisits, cv = visit_stats(ws, visits)
+    from .maps import REACHABLE, MapWorkplace
+
+    counted = None
+    if isinstance(ws, MapWorkplace):  # evenness over the cells coverage counts
+        counted = ws.reachability(tuple(pts[0])).status == REACHABLE
+    revisits, cv = visit_stats(ws, visits, counted)
     vel, mark, _ = hit_rates(ws, samples, max(1, round(hz / d)))
+    n_turns, turning = turns(head, turn_threshold)
+    total = float(length[-1])
+    if tl is not None and tl > total * (1 + 1e-9) + 1e-12:
+        raise v.ParameterError(
+            f"invalid transit_length = {tl}: expected at most the path's length {total}"
+        )
     return Metrics(
         planner=planner,
         target=tgt,
@@ -260,6 +325,10 @@ def measure(
         lyapunov=lle,
         spacing=d,
         horizon=hz,
+        turns=n_turns,
+        turning=turning,
+        collisions=len(ws.collisions(pts)) if isinstance(ws, MapWorkplace) else None,
+        transit_share=None if tl is None else (min(1.0, tl / total) if total > 0 else 0.0),
         curve_coverage=v.frozen_array(curve),
         curve_length=v.frozen_array(length),
     )
