@@ -123,8 +123,9 @@ def add_workplace_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--width", type=float, default=20.0, help="workplace width W (default 20)")
     g.add_argument("--height", type=float, default=20.0, help="workplace height H (default 20)")
     g.add_argument("--cell", type=float, default=1.0, help="grid cell side (default 1)")
-    g.add_argument("--start", type=float, nargs=2, default=(10.0, 10.0), metavar=("X", "Y"),
-                   help="robot start (default 10 10)")  # fmt: skip
+    g.add_argument("--start", type=float, nargs=2, default=None, metavar=("X", "Y"),
+                   help="robot start (default 10 10; on a map the clear pixel centre nearest "
+                        "the map's centre)")  # fmt: skip
     for m in _modules(WORKPLACE_MODULES):
         m.add_workplace_arguments(p)
 
@@ -369,9 +370,14 @@ def _mark_out(args: argparse.Namespace, *, complete: bool) -> None:
 
 
 def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
+    from .maps import MapWorkplace, default_start
     from .robot import Arnold, ChaoticRobot
 
     ws = workplace_from_args(args)
+    # Not given: the paper's (10, 10) on a rectangle, a clear point on a map (said in the output).
+    args.start_suggested = args.start is None and isinstance(ws, MapWorkplace)
+    if args.start is None:
+        args.start = default_start(ws)
     robot = ChaoticRobot(
         system=Arnold(args.a, args.b, args.c), heading=args.heading, speed=args.speed,
         step=args.step, integrator=args.integrator, arnold_state=args.arnold_state,
@@ -379,6 +385,16 @@ def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     )  # fmt: skip
     ws.check_inside("--start", tuple(args.start))
     return robot, ws
+
+
+def _start_text(args: argparse.Namespace) -> str:
+    """``start (x, y)`` for a verb's first line; a start that was not given is rounded to 2
+    decimals and said where it comes from."""
+    x, y = (float(c) for c in args.start)
+    if not args.start_suggested:
+        return f"start ({x:g}, {y:g})"
+    x, y = (round(c, 2) + 0.0 for c in (x, y))  # + 0.0: -0.0 prints as 0
+    return f"start ({x:.2f}, {y:.2f}) (not given: the clear pixel centre nearest the map's centre)"
 
 
 def _write_outputs(
@@ -490,8 +506,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     at = f"first reached at iteration {p.reached_at}" if p.reached_at is not None else "not reached"
     lines = [
         f"arnold-ccpp {__version__} plan: {ws.width:g} x {ws.height:g} (cell {ws.cell:g}, "
-        f"{ws.n_cells} cells), start ({args.start[0]:g}, {args.start[1]:g}), target "
-        f"{p.target:.0%}",
+        f"{ws.n_cells} cells), {_start_text(args)}, target {p.target:.0%}",
         f"  planner: {args.selection}"
         + (
             " (the recommended; --selection nearest is the paper's rule)"
@@ -558,7 +573,7 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
     rate = run.reflections / run.iterations if run.iterations else 0.0
     lines = [
         f"arnold-ccpp {__version__} mirror ({args.mirror_mode}): {ws.width:g} x {ws.height:g}, "
-        f"start ({args.start[0]:g}, {args.start[1]:g})",
+        f"{_start_text(args)}",
         f"  iterations {run.iterations}, reflections n_f = {run.reflections}, "
         f"coverage {run.coverage:.2%}, {rate:.3f} reflections/step",
     ]

@@ -398,6 +398,21 @@ class MapWorkplace(Workplace):
         return dataclasses.replace(plan, path=path, sections=sections)
 
 
+def default_start(ws: Workplace) -> tuple[float, float]:
+    """The start used when none is given: (10, 10) on a rectangle (the paper's mission); on a map
+    :meth:`MapWorkplace.suggest_start`, the clear pixel centre nearest the map's centre (a
+    ParameterError if no pixel is clear)."""
+    if not isinstance(ws, MapWorkplace):
+        return (10.0, 10.0)
+    s = ws.suggest_start()
+    if s is None:
+        raise ParameterError(
+            "invalid workplace: the map has no clear point for the robot (every pixel is within "
+            f"robot_radius = {ws.robot_radius:g} m of an obstacle, unknown space or the edge)"
+        )
+    return s
+
+
 # Construction ------------------------------------------------------------------------------------
 
 
