@@ -120,9 +120,3 @@ def test_plot_map_names_every_layer() -> None:
     import matplotlib.pyplot as plt
 
     plt.close(ax.figure)
-
-
-def test_compare_refuses_a_map_clearly(capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, err = run(["compare", "--map", str(DATA / "door" / "map.yaml"), "--start", "1", "2",
-                        "--quiet"], capsys)  # fmt: skip
-    assert code == 2 and "rectangles only" in err

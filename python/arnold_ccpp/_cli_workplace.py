@@ -106,14 +106,3 @@ def write_map_outputs(out: str, ws: Workplace, path: Any, report: dict[str, Any]
     props["parameters"] = report.get("parameters", {})
     props["collisions"] = report.get("collisions", {}).get("count")
     return maps.write_outputs(out, path, props)
-
-
-def require_rectangle(ws: Workplace, verb: str) -> None:
-    """Refuses a map workplace for a verb that does not handle one yet."""
-    from . import maps
-
-    if isinstance(ws, maps.MapWorkplace):
-        raise ParameterError(
-            f"invalid --map/--polygon/--wkt for {verb}: {verb} runs on rectangles only in this "
-            "version (plan and mirror take a map)"
-        )

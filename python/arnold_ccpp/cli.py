@@ -624,12 +624,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from ._cli_workplace import require_rectangle
     from .compare import run_cli
 
     robot, ws = _robot_and_ws(args)
-
-    require_rectangle(ws, "compare")
     return run_cli(args, robot, ws, lambda: _prepare_out(args))
 
 

@@ -9,6 +9,11 @@ starts drawn uniformly in the workplace from a fixed seed; the table gives the m
 and the medians over the random starts, and checks the greedy planner's targets
 (docs/conventions.md#comparison).
 
+On a map workplace (docs/compare-on-maps.md) every planner avoids the obstacles; the mission
+starts at the map's suggested start, the target is 99 % of the reachable free cells, the random
+starts are clear pixel centres, and the report adds collisions, transit share and turns, the
+map's targets (the greedy against the sweep) and map.png.
+
 Layout: :mod:`.runner` (the runs and their rows, the targets), :mod:`.report` (Markdown, CSV,
 JSON), :mod:`.figures` (coverage curves, paths) and :mod:`.cli` (the subcommand).
 """
@@ -20,6 +25,9 @@ from .runner import (
     GREEDY,
     HIT_RATE_BELOW_SWEEP,
     HIT_RATE_SLACK,
+    MAP_HIT_RATE_RATIO,
+    MAP_LENGTH_RATIO,
+    MAP_TARGET,
     MAX_ITERATIONS,
     MAX_LENGTH,
     MIRROR_FOLD,
@@ -30,6 +38,7 @@ from .runner import (
     Comparison,
     Run,
     compare,
+    map_starts,
 )
 
 __all__ = [
@@ -38,6 +47,9 @@ __all__ = [
     "GREEDY",
     "HIT_RATE_BELOW_SWEEP",
     "HIT_RATE_SLACK",
+    "MAP_HIT_RATE_RATIO",
+    "MAP_LENGTH_RATIO",
+    "MAP_TARGET",
     "MAX_ITERATIONS",
     "MAX_LENGTH",
     "MIRROR_FOLD",
@@ -49,6 +61,7 @@ __all__ = [
     "Run",
     "add_parser",
     "compare",
+    "map_starts",
     "run_cli",
     "to_csv",
     "to_markdown",

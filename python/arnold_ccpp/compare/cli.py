@@ -8,6 +8,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from .. import _validate as v
 from ..baselines import DEFAULT_MAX_ITERATIONS
 from ..candidates import GREEDY_HEADINGS
 from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING
@@ -25,16 +26,23 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
     add_common(p)
     for action in p._actions:  # the shared --out help names the plan command's files
         if action.dest == "out":
-            action.help = "folder for compare.md, compare.csv, report.json, coverage.png, paths.png"
+            action.help = (
+                "folder for compare.md, compare.csv, report.json, coverage.png, "
+                "paths.png (and map.png on a map)"
+            )
     g = p.add_argument_group("comparison")
-    g.add_argument("--target", type=float, default=0.90, help="coverage to reach (default 0.90)")
+    g.add_argument("--target", type=float, default=None,
+                   help="coverage to reach (default 0.90; on a map 0.99 of the reachable free "
+                        "cells)")  # fmt: skip
     g.add_argument("--random-starts", type=int, default=20,
                    help="random starts for the medians (default 20)")  # fmt: skip
     g.add_argument("--seed", type=int, default=2019, help="seed of the random starts and walk")
-    g.add_argument("--spacing", type=float, default=DEFAULT_SPACING,
-                   help=f"path length between samples (default {DEFAULT_SPACING:g})")  # fmt: skip
+    g.add_argument("--spacing", type=float, default=None,
+                   help=f"path length between samples (default {DEFAULT_SPACING:g}; on a map a "
+                        "quarter of a cell)")  # fmt: skip
     g.add_argument("--horizon", type=float, default=DEFAULT_HORIZON,
-                   help=f"adversary look-ahead Δ in path length (default {DEFAULT_HORIZON:g})")  # fmt: skip
+                   help=f"adversary look-ahead Δ in path length (default {DEFAULT_HORIZON:g}; "
+                        "metres on a map)")  # fmt: skip
     g.add_argument("--nearest-grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
                    metavar=("LO", "HI", "STEP"), help="raw starts of the paper's set (default 0 10 0.1)")  # fmt: skip
     g.add_argument("--greedy-grid", type=float, nargs=3, default=(0.0, 10.0, 0.1),
@@ -54,8 +62,9 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
     g.add_argument("--no-cut", action="store_true", help="greedy: append whole candidates")
     g.add_argument("--margin", type=float, default=d["margin"],
                    help=f"greedy: least distance of a cut point from the walls (default {d['margin']:g})")  # fmt: skip
-    g.add_argument("--max-iterations", type=int, default=20_000,
-                   help="cap of the candidate planners (default 20000)")  # fmt: skip
+    g.add_argument("--max-iterations", type=int, default=None,
+                   help="cap of the candidate planners (default 20000; on a map the planner's "
+                        "default for the workplace)")  # fmt: skip
     g.add_argument("--baseline-iterations", type=int, default=DEFAULT_MAX_ITERATIONS,
                    help=f"cap of the baselines (default {DEFAULT_MAX_ITERATIONS})")  # fmt: skip
     g.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
@@ -78,6 +87,9 @@ def run_cli(
         {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
          "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin}
     )  # fmt: skip
+    if args.target is not None:
+        v.fraction("--target", args.target)
+    v.integer("--random-starts", args.random_starts, minimum=1)
     out = prepare_out()
     c = compare(
         ws, robot, tuple(args.start), args.target, n_random=args.random_starts, seed=args.seed,
@@ -90,7 +102,13 @@ def run_cli(
     )  # fmt: skip
     text = to_markdown(c)
     if out:
-        files = write(c, ws, out)
+        files = write(c, ws, out, args._run_info)
         text += f"\nwrote {', '.join(os.path.join(out, f) for f in files)}\n"
     print(text)
+    collided = [r for r in (*c.mission, *c.random) if r.metrics.collisions]
+    if collided:
+        runs = ", ".join(f"{r.planner} from ({r.start[0]:.2f}, {r.start[1]:.2f}): "
+                         f"{r.metrics.collisions}" for r in collided[:5])  # fmt: skip
+        print(f"compare: warning: {len(collided)} runs collide ({runs}); see the targets",
+              file=sys.stderr)  # fmt: skip
     return 0
