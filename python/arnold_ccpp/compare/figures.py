@@ -99,8 +99,10 @@ def plot_map_comparison(c: Comparison, ws: Workplace) -> Any:
         r = next(x for x in c.mission if x.planner == name)
         m = r.metrics
         to = "not reached" if not m.reached else f"{m.length_to_target:.0f} m to target"
-        plot_path(ws, r.path, ax=fig.add_subplot(grid[0, col]),
-                  title=f"{name}: {m.coverage:.1%}, {to}, {m.collisions} collisions")  # fmt: skip
+        ax = plot_path(ws, r.path, ax=fig.add_subplot(grid[0, col]),
+                       title=f"{name}: {m.coverage:.1%}, {to}, {m.collisions} collisions")  # fmt: skip
+        if col == 1:  # the same layers as on the left, whose legend has room
+            ax.get_legend().remove()
     ax = fig.add_subplot(grid[1, :])
     _length_curves(ax, c)
     ax.legend(fontsize=8, loc="upper left")

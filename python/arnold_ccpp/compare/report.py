@@ -121,19 +121,23 @@ def to_markdown(c: Comparison) -> str:
         val = t["value"]
         shown = t.get("shown") or _fmt(val, "{:.1%}" if "hit rate" in t["target"] else "{:.0f}")
         lines.append(f"| {t['scope']} | {t['target']} | {shown} | {'yes' if t['met'] else 'NO'} |")
+    which = (
+        "the map's targets hold each model to its own limit"
+        if c.on_map
+        else "a target uses the better of the two"
+    )
     lines += [
         "",
         "Iterations and lengths are counted up to the point where the coverage first reaches the "
         "target; revisits, evenness, entropy and hit rates are measured on that part of the path "
         "(the whole path if the target is never reached). The hit rates are those of an online "
         "adversary guessing the robot's cell Δ ahead by constant-velocity extrapolation or by a "
-        "first-order Markov model of the transitions seen so far; a target uses the better of "
-        "the two. See `arnold_ccpp.metrics` for the definitions.",
+        f"first-order Markov model of the transitions seen so far; {which}. See "
+        "`arnold_ccpp.metrics` for the definitions.",
         "",
     ]
     if c.on_map:
-        lines[-1:] = [
-            "",
+        lines += [
             "On the map: coverage counts the free cells reachable from each run's start; "
             "collisions are the path's segments that come within the robot radius of an "
             "occupied or unknown pixel or the map's edge (whole path; the median table sums "
@@ -141,9 +145,8 @@ def to_markdown(c: Comparison) -> str:
             "over their path length (0 for the reflecting baselines; — for the sweep, whose "
             "transits the core does not tell apart); turns count the heading changes above "
             f"{TURN_THRESHOLD:g} rad between consecutive segments and total turning sums the "
-            "magnitudes of all of them, up to the target. The targets hold each of the "
-            "adversary's two models to its own limit. A planner that does not reach the target says why in the "
-            "status column of the mission table and in compare.csv.",
+            "magnitudes of all of them, up to the target. A run that does not reach the target "
+            "says why in the status column of the mission table and in compare.csv.",
             "",
         ]
     return "\n".join(lines)
