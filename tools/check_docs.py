@@ -6,8 +6,8 @@
 Each check runs the command or call the README names, formats the result the way the README
 prints it and looks for that text in README.md. A change to the code that moves a number makes
 this fail until the README is regenerated. Whitespace (line breaks) is not compared. Not checked here (too slow for CI, regenerate by
-hand with the command the README gives): the comparison table of ``arnold-ccpp compare`` (20
-random starts), docs/paper-reproduction.md (``arnold-ccpp reproduce``, about a minute and a
+hand with the command the README gives): the comparison tables of ``arnold-ccpp compare`` (20
+random starts; the rectangle's and the office01add map's, docs/compare-on-maps.md), docs/paper-reproduction.md (``arnold-ccpp reproduce``, about a minute and a
 half) and every timing (machine-dependent).
 """
 
