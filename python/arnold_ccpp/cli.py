@@ -231,6 +231,17 @@ def _add_plan(sub: Any) -> None:
     add_greedy_arguments(g)
 
 
+def greedy_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The greedy options of :func:`add_greedy_arguments`, validated by the core."""
+    from .planner import greedy_options
+
+    return greedy_options(
+        {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
+         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin,
+         "max_section": args.max_section}
+    )  # fmt: skip
+
+
 def add_greedy_arguments(g: Any) -> None:
     """The greedy selection's options (defaults are plan_coverage's)."""
     g.add_argument("--k", type=int, default=_default("k"),
@@ -469,17 +480,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from . import _validate as v
     from .candidates import start_grid
     from .defaults import named_candidates
-    from .planner import greedy_options, plan_coverage
+    from .planner import plan_coverage
 
     robot, ws = _robot_and_ws(args)
     # Every argument is checked before the search starts, so a typo costs no time: the horizons,
     # threshold and threads by build_candidates (the core's rules), the planner's here.
     v.fraction("--target", args.target)
-    greedy = greedy_options(
-        {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
-         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin,
-         "max_section": args.max_section}
-    )  # fmt: skip
+    greedy = greedy_from_args(args)
     v.fraction("--min-factor", args.min_factor)
     if args.threads is not None:
         v.integer("--threads", args.threads, minimum=1)

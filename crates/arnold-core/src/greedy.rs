@@ -18,7 +18,7 @@ use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::Result;
 use crate::fast::{block_fits, Kernel, LANES};
 use crate::freespace::FreeSpace;
-use crate::nearest::k_nearest;
+use crate::nearest::NearIndex;
 use crate::simulate::check_state;
 use crate::workplace::{Bounds, Grid, Workplace};
 
@@ -56,6 +56,8 @@ impl<F: Flow> Robots<F> {
 #[derive(Debug, Default)]
 pub struct Scratch {
     near: Vec<usize>,
+    /// The bucket index of the plan's candidates, built on the first section.
+    index: Option<NearIndex>,
 }
 
 /// The evaluation of one candidate contracted onto the current end.
@@ -381,7 +383,10 @@ pub fn choose<F: Flow>(
     let mut from = 0usize;
     let mut dist: Option<Vec<u32>> = None;
     loop {
-        k_nearest(cands, used, e, k, &mut scratch.near);
+        scratch
+            .index
+            .get_or_insert_with(|| NearIndex::new(cands))
+            .k_nearest(cands, used, e, k, &mut scratch.near);
         let near = &scratch.near;
         let Some(&first) = near.first() else {
             return Ok(None);

@@ -48,13 +48,7 @@ pub fn k_nearest(cands: &[Candidate], used: &[bool], e: [f64; 2], k: usize, out:
         if used[index] {
             continue;
         }
-        let item = Near::of(c, e, index);
-        if heap.len() < k {
-            heap.push(item);
-        } else if item < *heap.peek().expect("k >= 1") {
-            heap.pop();
-            heap.push(item);
-        }
+        push(&mut heap, k, Near::of(c, e, index));
     }
     out.clear();
     out.extend(heap.into_sorted_vec().into_iter().map(|x| x.index));
@@ -74,6 +68,148 @@ impl Near {
 }
 
 /// Whether `p` lies on a wall of Ω.
+/// A bucket grid over the candidates' mapped starts that answers [`k_nearest`] without looking
+/// at every record: the buckets are visited ring by ring outwards from the end, and the search
+/// stops once no bucket left can hold a record nearer than the `k`-th kept. The kept set and its
+/// order are [`k_nearest`]'s (the same heap under the same total order), tested against it.
+#[derive(Debug, Clone)]
+pub struct NearIndex {
+    lo: [f64; 2],
+    size: f64,
+    nx: usize,
+    ny: usize,
+    /// Margin subtracted from a ring's distance bound, covering the rounding of the bucket
+    /// assignment and of the squared distances.
+    slack: f64,
+    /// `items[offsets[b]..offsets[b + 1]]`: the records of bucket `b` (row-major).
+    offsets: Vec<usize>,
+    items: Vec<usize>,
+}
+
+/// About this many records per bucket.
+const PER_BUCKET: f64 = 16.0;
+/// At most this many buckets per axis.
+const MAX_BUCKETS: usize = 2048;
+
+impl NearIndex {
+    pub fn new(cands: &[Candidate]) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for c in cands {
+            for a in 0..2 {
+                lo[a] = lo[a].min(c.mapped_start[a]);
+                hi[a] = hi[a].max(c.mapped_start[a]);
+            }
+        }
+        if cands.is_empty() {
+            (lo, hi) = ([0.0; 2], [0.0; 2]);
+        }
+        let span = [hi[0] - lo[0], hi[1] - lo[1]];
+        let wanted = (cands.len() as f64 / PER_BUCKET).max(1.0);
+        let longest = span[0].max(span[1]);
+        let mut size = (span[0].max(longest * 1e-3) * span[1].max(longest * 1e-3) / wanted).sqrt();
+        size = size.max(longest / (MAX_BUCKETS - 1) as f64);
+        if !(size.is_finite() && size > 0.0) {
+            // All starts on one point (or none): one bucket.
+            size = 1.0;
+        }
+        let count = |s: f64| ((s / size) as usize + 1).min(MAX_BUCKETS);
+        let (nx, ny) = (count(span[0]), count(span[1]));
+        let scale = lo[0]
+            .abs()
+            .max(lo[1].abs())
+            .max(hi[0].abs())
+            .max(hi[1].abs());
+        let mut index = NearIndex {
+            lo,
+            size,
+            nx,
+            ny,
+            slack: 1e-9 * (scale + size),
+            offsets: vec![0; nx * ny + 1],
+            items: vec![0; cands.len()],
+        };
+        let bucket_of: Vec<usize> = cands.iter().map(|c| index.bucket(c.mapped_start)).collect();
+        for &b in &bucket_of {
+            index.offsets[b + 1] += 1;
+        }
+        for b in 0..nx * ny {
+            index.offsets[b + 1] += index.offsets[b];
+        }
+        let mut fill = index.offsets.clone();
+        for (i, &b) in bucket_of.iter().enumerate() {
+            index.items[fill[b]] = i;
+            fill[b] += 1;
+        }
+        index
+    }
+
+    fn cell(&self, v: f64, axis: usize, n: usize) -> usize {
+        let t = ((v - self.lo[axis]) / self.size).floor();
+        if t >= 0.0 {
+            (t as usize).min(n - 1)
+        } else {
+            0
+        }
+    }
+
+    fn bucket(&self, p: [f64; 2]) -> usize {
+        self.cell(p[1], 1, self.ny) * self.nx + self.cell(p[0], 0, self.nx)
+    }
+
+    /// [`k_nearest`] of `cands` (the records this index was built on).
+    pub fn k_nearest(
+        &self,
+        cands: &[Candidate],
+        used: &[bool],
+        e: [f64; 2],
+        k: usize,
+        out: &mut Vec<usize>,
+    ) {
+        let mut heap: BinaryHeap<Near> = BinaryHeap::with_capacity(k.min(cands.len()) + 1);
+        let (bx, by) = (
+            self.cell(e[0], 0, self.nx) as isize,
+            self.cell(e[1], 1, self.ny) as isize,
+        );
+        let rings = self.nx.max(self.ny) as isize;
+        for r in 0..=rings {
+            // Ring r: the buckets at Chebyshev distance r from e's bucket.
+            for jy in (by - r).max(0)..=(by + r).min(self.ny as isize - 1) {
+                let edge = jy == by - r || jy == by + r;
+                let step = if edge { 1 } else { 2 * r.max(1) };
+                let mut jx = bx - r;
+                while jx <= bx + r {
+                    if jx >= 0 && jx < self.nx as isize {
+                        let b = jy as usize * self.nx + jx as usize;
+                        for &index in &self.items[self.offsets[b]..self.offsets[b + 1]] {
+                            if !used[index] {
+                                push(&mut heap, k, Near::of(&cands[index], e, index));
+                            }
+                        }
+                    }
+                    jx += step;
+                }
+            }
+            // Every record of ring r + 1 and beyond is at least r bucket sides from e.
+            let bound = (r as f64 * self.size - self.slack).max(0.0);
+            if heap.len() == k && heap.peek().is_some_and(|w| bound * bound > w.d) {
+                break;
+            }
+        }
+        out.clear();
+        out.extend(heap.into_sorted_vec().into_iter().map(|x| x.index));
+    }
+}
+
+/// Keeps the `k` least items of `heap` (its top the worst kept).
+fn push(heap: &mut BinaryHeap<Near>, k: usize, item: Near) {
+    if heap.len() < k {
+        heap.push(item);
+    } else if item < *heap.peek().expect("k >= 1") {
+        heap.pop();
+        heap.push(item);
+    }
+}
+
 fn on_wall(ws: &Workplace, p: [f64; 2]) -> bool {
     p[0] <= 0.0 || p[0] >= ws.width() || p[1] <= 0.0 || p[1] >= ws.height()
 }
@@ -149,5 +285,63 @@ mod tests {
         let used = [false, false, true, false, false];
         k_nearest(&cands, &used, [0.0, 0.0], 10, &mut out);
         assert_eq!(out, vec![4, 1, 3, 0]);
+    }
+
+    /// A small deterministic generator (xorshift) for the index test.
+    fn uniform(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn the_index_answers_as_the_scan_does() {
+        // Spread, clustered, duplicated and degenerate (one point, one line) sets of mapped
+        // starts; ends inside and far outside their extent; some records used; k from 1 to more
+        // than the set.
+        let mut st = 0x9e3779b97f4a7c15u64;
+        for case in 0..60 {
+            let n = [1, 2, 7, 50, 300, 2000][case % 6];
+            let kind = case % 5;
+            let cands: Vec<Candidate> = (0..n)
+                .map(|i| {
+                    let (u, v) = (uniform(&mut st), uniform(&mut st));
+                    let p = match kind {
+                        0 => [u * 20.0, v * 20.0],
+                        1 => [3.0 + 0.01 * u, 5.0 + 0.01 * v],
+                        2 => [(u * 4.0).floor(), (v * 4.0).floor()],
+                        3 => [7.0, 7.0],
+                        _ => [u * 80.0, 2.0],
+                    };
+                    Candidate {
+                        start: [0.0, 0.0],
+                        n: 1,
+                        mapped_start: p,
+                        mapped_end: p,
+                        coverage: (i % 3) as f64 / 4.0,
+                        raw_bounds: None,
+                    }
+                })
+                .collect();
+            let index = NearIndex::new(&cands);
+            let used: Vec<bool> = (0..n).map(|_| uniform(&mut st) < 0.3).collect();
+            for q in 0..20 {
+                let e = if q % 4 == 3 {
+                    [
+                        uniform(&mut st) * 400.0 - 200.0,
+                        uniform(&mut st) * 400.0 - 200.0,
+                    ]
+                } else {
+                    cands[q % n].mapped_start
+                };
+                for k in [1, 3, 16, 400, n + 5] {
+                    let (mut want, mut got) = (Vec::new(), Vec::new());
+                    k_nearest(&cands, &used, e, k, &mut want);
+                    index.k_nearest(&cands, &used, e, k, &mut got);
+                    assert_eq!(got, want, "case {case}, e {e:?}, k {k}");
+                }
+            }
+        }
     }
 }

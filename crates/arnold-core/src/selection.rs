@@ -62,9 +62,13 @@ pub struct GreedyOptions {
     /// Whether a section may be cut short.
     pub cut: bool,
     /// When cutting, the longest section kept, in iterations: a candidate is evaluated (and
-    /// integrated) over its first `max_section` iterations only. The planner's sections are
-    /// short (on an empty 80 x 80 workplace the median is 13 iterations of candidates 100 to 800
-    /// long), so this is where most of the evaluation's work went.
+    /// integrated) over its first `max_section` iterations only (its Map still uses the bounds
+    /// of its whole horizon, stored in the record). Without this limit the sections are short
+    /// anyway (on an empty 80 x 80 workplace a median of 13 and a 99th percentile of 288
+    /// iterations of candidates 100 to 800 long), so most of the evaluation's work went into
+    /// iterations no section kept; the default 150 made that plan 2.3 times faster and 4 %
+    /// shorter, and left the paper's mission and the maps' plans unchanged
+    /// (docs/planning-on-maps.md#speed).
     pub max_section: usize,
     /// A cut point must lie at least this far (length units) from every wall. An end on a wall
     /// would make the next contraction collapse that axis (`e == 0 < s` maps the whole trajectory
@@ -81,7 +85,7 @@ pub const DEFAULT_MIN_SECTION: usize = 10;
 /// Default iteration cost of [`Scoring::Mixed`].
 pub const DEFAULT_ITERATION_COST: f64 = 0.05;
 /// Default of [`GreedyOptions::max_section`].
-pub const DEFAULT_MAX_SECTION: usize = 200;
+pub const DEFAULT_MAX_SECTION: usize = 150;
 /// Default of [`GreedyOptions::margin`].
 pub const DEFAULT_MARGIN: f64 = 0.5;
 

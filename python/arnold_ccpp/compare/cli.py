@@ -12,8 +12,6 @@ from .. import _validate as v
 from ..baselines import DEFAULT_MAX_ITERATIONS
 from ..candidates import GREEDY_HEADINGS
 from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING
-from ..planner import GREEDY_DEFAULTS
-from ..planner import greedy_options as check_greedy_options
 from ..robot import ChaoticRobot
 from ..workplace import Workplace
 from .report import to_markdown, write
@@ -22,6 +20,8 @@ from .runner import compare
 
 def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) -> None:
     """The ``compare`` subcommand's arguments."""
+    from ..cli import add_greedy_arguments
+
     p = sub.add_parser("compare", help="every planner on one mission, under the same metrics")
     add_common(p)
     for action in p._actions:  # the shared --out help names the plan command's files
@@ -49,19 +49,7 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
                    metavar=("LO", "HI", "STEP"), help="raw starts of the greedy set (default 0 10 0.1)")  # fmt: skip
     g.add_argument("--greedy-headings", default=",".join(GREEDY_HEADINGS),
                    help="headings of the greedy set (default z,x)")  # fmt: skip
-    d = GREEDY_DEFAULTS
-    g.add_argument("--k", type=int, default=d["k"],
-                   help=f"greedy: candidates evaluated (default {d['k']})")  # fmt: skip
-    g.add_argument("--min-section", type=int, default=d["min_section"],
-                   help=f"greedy: shortest cut section in iterations (default {d['min_section']})")  # fmt: skip
-    g.add_argument("--scoring", default=d["scoring"],
-                   help=f"greedy: length, iterations or mixed (default {d['scoring']})")  # fmt: skip
-    g.add_argument("--iteration-cost", type=float, default=d["iteration_cost"],
-                   help="greedy, mixed scoring: length charged per iteration "
-                        f"(default {d['iteration_cost']:g})")  # fmt: skip
-    g.add_argument("--no-cut", action="store_true", help="greedy: append whole candidates")
-    g.add_argument("--margin", type=float, default=d["margin"],
-                   help=f"greedy: least distance of a cut point from the walls (default {d['margin']:g})")  # fmt: skip
+    add_greedy_arguments(g)
     g.add_argument("--max-iterations", type=int, default=None,
                    help="cap of the candidate planners (default 20000; on a map the planner's "
                         "default for the workplace)")  # fmt: skip
@@ -78,15 +66,13 @@ def run_cli(
 ) -> int:
     """Runs ``compare`` for the CLI (``prepare_out`` makes the output folder once the arguments
     are checked); prints the Markdown report."""
+    from ..cli import greedy_from_args
 
     def say(msg: str) -> None:
         if not args.quiet:
             print(f"compare: {msg}", file=sys.stderr, flush=True)
 
-    greedy = check_greedy_options(
-        {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
-         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin}
-    )  # fmt: skip
+    greedy = greedy_from_args(args)
     if args.target is not None:
         v.fraction("--target", args.target)
     v.integer("--random-starts", args.random_starts, minimum=1)
