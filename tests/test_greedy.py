@@ -143,6 +143,40 @@ def test_concat_candidates_keeps_records_and_headings() -> None:
         ac.build_candidates(ROBOT, WS, starts, (100,), 0.0, headings="zx")
 
 
+def test_max_section_bounds_the_sections_and_is_named_when_wrong(mixed: ac.CandidateSet) -> None:
+    p = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.7, mixed, selection="greedy", k=40,
+                         max_section=25)  # fmt: skip
+    check_invariants(p)
+    assert all(s.used <= 25 for s in p.sections)
+    assert any(s.used == 25 for s in p.sections), "the limit never bound: the test proves nothing"
+    assert p.parameters["greedy"]["max_section"] == 25
+    with pytest.raises(ac.ParameterError, match=r"max_section.*-3.*>= 1"):
+        ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, mixed, selection="greedy", max_section=-3)
+    with pytest.raises(ac.ParameterError, match=r"max_section.*4.*>= 10"):
+        ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, mixed, selection="greedy", max_section=4)
+
+
+def test_sets_without_stored_bounds_plan_the_same_path(mixed: ac.CandidateSet) -> None:
+    # A set made from arrays (or unpickled) has no raw bounds, so the planner integrates each
+    # record to its horizon to find them; a set from the search (or concat_candidates) stored
+    # them and integrates only what the greedy scores. Both give the same plan, bit for bit.
+    import pickle
+
+    by_hand = ac.CandidateSet(
+        starts=mixed.starts, horizons=mixed.horizons, mapped_starts=mixed.mapped_starts,
+        mapped_ends=mixed.mapped_ends, coverage=mixed.coverage, robot=mixed.robot,
+        workplace=mixed.workplace, threshold=mixed.threshold,
+        search_horizons=mixed.search_horizons, n_starts=mixed.n_starts, headings=mixed.headings,
+    )  # fmt: skip
+    kw = {"selection": "greedy", "k": 40}
+    want = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.8, mixed, **kw)
+    assert want.status == "reached"
+    for cands in (by_hand, pickle.loads(pickle.dumps(mixed))):
+        got = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.8, cands, **kw)
+        np.testing.assert_array_equal(got.path, want.path)
+        assert [s.used for s in got.sections] == [s.used for s in want.sections]
+
+
 def test_robot_check_allows_the_heading_to_differ_only_for_mixed_sets(mixed) -> None:
     x_robot = dataclasses.replace(ROBOT, heading="x")
     p = ac.plan_coverage(WS, x_robot, (10.0, 10.0), 0.3, mixed, selection="greedy", k=10)
@@ -165,6 +199,9 @@ def test_robot_check_allows_the_heading_to_differ_only_for_mixed_sets(mixed) -> 
         ({"margin": -0.5}, ac.ParameterError),
         ({"cut": "yes"}, TypeError),
         ({"k": 2.5}, TypeError),
+        ({"max_section": 0}, ac.ParameterError),
+        ({"max_section": 9}, ac.ParameterError),  # below min_section (10)
+        ({"max_section": 1.5}, TypeError),
     ],
 )
 def test_bad_greedy_parameters(mixed: ac.CandidateSet, kwargs: dict, error: type) -> None:

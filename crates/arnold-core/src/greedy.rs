@@ -602,7 +602,9 @@ mod tests {
                 .get(heads[ci])
                 .trajectory(cands[ci].start, cands[ci].n);
             let b = Bounds::of(&traj);
-            let mapped = traj.iter().map(|&p| ws.map_point(&b, p));
+            let mapped = traj[..=o.window(cands[ci].n)]
+                .iter()
+                .map(|&p| ws.map_point(&b, p));
             let want = evaluate(&ws, mapped, e, &grid, &mut seen, None, None, &o);
             assert_eq!(
                 (ev.used, ev.gain, ev.length.to_bits(), ev.score.to_bits()),
@@ -618,8 +620,12 @@ mod tests {
 
     /// A small mixed-heading candidate set on the paper's workplace.
     fn setup() -> (Workplace, Robot, Vec<Candidate>, Vec<Heading>) {
+        setup_for(Robot::default())
+    }
+
+    /// [`setup`] built by `robot` (and its variants in heading).
+    fn setup_for(robot: Robot) -> (Workplace, Robot, Vec<Candidate>, Vec<Heading>) {
         let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
-        let robot = Robot::default();
         let starts: Vec<[f64; 2]> = (0..11)
             .flat_map(|i| (0..11).map(move |j| [i as f64, j as f64]))
             .collect();
@@ -635,6 +641,102 @@ mod tests {
             cands.extend(c);
         }
         (ws, robot, cands, heads)
+    }
+
+    #[test]
+    fn a_window_scores_the_prefix_of_the_whole_candidate() {
+        // Fast mode (block kernel) and exact mode (one trajectory at a time), records with the
+        // raw bounds the search stored and without (made by hand, integrated to the horizon):
+        // each candidate is scored on the first `max_section` points of its whole record's Map.
+        use crate::integrate::Mode;
+        for mode in [Mode::Fast, Mode::Exact] {
+            let (ws, robot, cands, heads) = setup_for(Robot {
+                mode,
+                ..Robot::default()
+            });
+            assert!(cands.iter().all(|c| c.raw_bounds.is_some()));
+            let stripped: Vec<Candidate> = cands
+                .iter()
+                .map(|c| Candidate {
+                    raw_bounds: None,
+                    ..*c
+                })
+                .collect();
+            let robots = Robots::new(&robot);
+            let heading_of = |i: usize| heads[i];
+            let mut grid = Grid::new(&ws);
+            for i in (0..ws.n_cells()).step_by(4) {
+                grid.visit_index(i);
+            }
+            let idx: Vec<usize> = (0..cands.len()).step_by(5).collect();
+            let e = [9.3, 10.7];
+            let mut seen = Grid::new(&ws);
+            for window in [10, 57, 150, 1000] {
+                let o = GreedyOptions {
+                    max_section: window,
+                    ..GreedyOptions::default()
+                };
+                let run = |cs: &[Candidate]| {
+                    evaluate_all(
+                        &ws,
+                        &robots,
+                        cs,
+                        &heading_of,
+                        &idx,
+                        &grid,
+                        e,
+                        None,
+                        None,
+                        &o,
+                        &Control::new(),
+                    )
+                    .expect("finite candidates, not cancelled")
+                };
+                let (got, by_hand) = (run(&cands), run(&stripped));
+                for ((&ci, ev), hand) in idx.iter().zip(&got).zip(&by_hand) {
+                    let c = &cands[ci];
+                    let traj = robots.get(heads[ci]).trajectory(c.start, c.n);
+                    let b = Bounds::of(&traj);
+                    assert_eq!(c.raw_bounds, Some(b));
+                    let m = window.min(c.n);
+                    let mapped = traj[..=m].iter().map(|&p| ws.map_point(&b, p));
+                    let want = evaluate(&ws, mapped, e, &grid, &mut seen, None, None, &o);
+                    let key =
+                        |v: &Evaluation| (v.used, v.gain, v.length.to_bits(), v.score.to_bits());
+                    assert_eq!(key(ev), key(&want), "{mode:?}, window {window}");
+                    assert_eq!(key(hand), key(&want), "{mode:?}, window {window}");
+                    assert!(ev.used <= m);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn greedy_sections_are_at_most_max_section_long() {
+        let (_, _, _, heads) = setup();
+        for max_section in [10, 25] {
+            let sel = Selection::Greedy(GreedyOptions {
+                k: 60,
+                max_section,
+                ..GreedyOptions::default()
+            });
+            let p = run([10.0, 10.0], 0.7, Some(&heads), &sel).unwrap();
+            assert!(p.sections.len() > 5);
+            assert!(p.sections.iter().all(|s| s.used <= max_section));
+            assert!(p.sections.iter().any(|s| s.used == max_section));
+        }
+        // Shorter than min_section is refused, naming the option.
+        let bad = GreedyOptions {
+            max_section: 5,
+            ..GreedyOptions::default()
+        };
+        assert!(matches!(
+            bad.validate(),
+            Err(Error::InvalidParameter {
+                name: "max_section",
+                ..
+            })
+        ));
     }
 
     /// Plans on the set of [`setup`] from `start` to `target` with `sel`.
