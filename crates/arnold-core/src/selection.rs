@@ -66,8 +66,8 @@ pub struct GreedyOptions {
     /// of its whole horizon, stored in the record). Without this limit the sections are short
     /// anyway (on an empty 80 x 80 workplace a median of 13 and a 99th percentile of 288
     /// iterations of candidates 100 to 800 long), so most of the evaluation's work went into
-    /// iterations no section kept; the default 150 made that plan 2.3 times faster and 4 %
-    /// shorter, and left the paper's mission and the maps' plans unchanged
+    /// iterations no section kept; the default 150 made that plan 2.2 times faster and 4.5 %
+    /// shorter, and left the paper's mission and the shipped maps' plans unchanged
     /// (docs/planning-on-maps.md#speed).
     pub max_section: usize,
     /// A cut point must lie at least this far (length units) from every wall. An end on a wall
