@@ -1,0 +1,68 @@
+"""How predictable the greedy planner is on the shipped maps, against the sweep baseline.
+
+    python benches/bench_hit_rates.py [--maps maze,room02] [--starts 21] [--greedy '{"k": 100}']
+
+For each MRPB map (cell 0.5 m, robot radius 0.2 m) and each start (``ws.suggest_start()`` and
+``compare.map_starts(ws, starts - 1, 2019)``, the random starts of ``arnold-ccpp compare --map``),
+plans with the greedy planner to 99 % of the reachable free cells, runs the boustrophedon sweep
+to the same coverage, and measures both as ``compare`` does (``metrics.measure``: samples every
+0.125 m, the adversary's look-ahead Δ = 2 m). Prints per map the medians over the starts of the
+greedy's hit rates over the sweep's (constant velocity and Markov) and of its length to 99 % over
+the sweep's. ``--greedy`` passes greedy options (JSON) to ``plan_coverage``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+import arnold_ccpp as ac
+from arnold_ccpp import metrics
+from arnold_ccpp.compare import map_starts
+
+MAPS = Path(__file__).resolve().parents[1] / "tests" / "data" / "maps" / "mrpb"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--maps", default="maze,narrow_graph,office01add,office02,room02")
+    ap.add_argument("--starts", type=int, default=21)
+    ap.add_argument("--greedy", default="{}", help="greedy options as JSON (default: none)")
+    a = ap.parse_args()
+    greedy = json.loads(a.greedy)
+    robot = ac.ChaoticRobot()
+    every = []
+    for name in a.maps.split(","):
+        ws = ac.Workplace.from_ros_map(MAPS / name / "map.yaml", cell=0.5, robot_radius=0.2)
+        starts = [ws.suggest_start()] + [tuple(p) for p in map_starts(ws, a.starts - 1, 2019)]
+        rows = []
+        for s in starts:
+            sweep = ac.boustrophedon(ws, s, target=0.99)
+            ms = metrics.measure(ws, sweep, target=0.99, spacing=0.125, horizon=2.0)
+            p = ac.plan_coverage(ws=ws, robot=robot, start=s, target=0.99, selection="greedy",
+                                 **greedy)  # fmt: skip
+            mg = metrics.measure(ws, p.path, target=0.99, spacing=0.125, horizon=2.0)
+            length = mg.length_to_target if mg.length_to_target is not None else np.inf
+            rows.append((
+                mg.hit_rate_velocity / ms.hit_rate_velocity,
+                mg.hit_rate_markov, ms.hit_rate_markov,
+                length / ms.length_to_target,
+            ))  # fmt: skip
+        every += rows
+        hv, gm, sm, ln = (np.array(c) for c in zip(*rows, strict=True))
+        print(
+            f"{name:12s} over {len(rows)} starts: hit rate (constant velocity) / sweep's: median "
+            f"{np.median(hv):.2f} (max {hv.max():.2f}); Markov hit rate: greedy {np.median(gm):.1%}, "
+            f"sweep {np.median(sm):.1%}; length to 99 % / sweep's: median {np.median(ln):.2f} "
+            f"(max {ln.max():.2f})",
+            flush=True,
+        )
+    hv = np.array([r[0] for r in every])
+    print(f"all maps: hit rate (constant velocity) / sweep's median {np.median(hv):.2f}")
+
+
+if __name__ == "__main__":
+    main()
