@@ -52,12 +52,13 @@ impl<F: Flow> Robots<F> {
     }
 }
 
-/// Buffers reused between sections.
+/// Buffers reused between the sections of one plan.
 #[derive(Debug, Default)]
 pub struct Scratch {
     near: Vec<usize>,
-    /// The bucket index of the plan's candidates, built on the first section.
-    index: Option<NearIndex>,
+    /// The bucket index of the plan's candidates, built on the first section, with the
+    /// address and length of the records it was built on (rebuilt for other records).
+    index: Option<(NearIndex, usize, usize)>,
 }
 
 /// The evaluation of one candidate contracted onto the current end.
@@ -383,10 +384,16 @@ pub fn choose<F: Flow>(
     let mut from = 0usize;
     let mut dist: Option<Vec<u32>> = None;
     loop {
-        scratch
+        let key = (cands.as_ptr() as usize, cands.len());
+        if scratch
             .index
-            .get_or_insert_with(|| NearIndex::new(cands))
-            .k_nearest(cands, used, e, k, &mut scratch.near);
+            .as_ref()
+            .is_none_or(|&(_, p, n)| (p, n) != key)
+        {
+            scratch.index = Some((NearIndex::new(cands), key.0, key.1));
+        }
+        let (index, _, _) = scratch.index.as_ref().expect("built above");
+        index.k_nearest(cands, used, e, k, &mut scratch.near);
         let near = &scratch.near;
         let Some(&first) = near.first() else {
             return Ok(None);
@@ -439,8 +446,9 @@ pub fn choose<F: Flow>(
             }
         }
         if near.len() < k {
-            // Every unused candidate was scored and none helps.
-            return Ok(Some(Pick::Section(first, cands[first].n)));
+            // Every unused candidate was scored and none helps: the nearest, as much of it as a
+            // section may keep.
+            return Ok(Some(Pick::Section(first, opts.window(cands[first].n))));
         }
         from = near.len();
         k = k.saturating_mul(2);

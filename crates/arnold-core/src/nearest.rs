@@ -67,7 +67,6 @@ impl Near {
     }
 }
 
-/// Whether `p` lies on a wall of Ω.
 /// A bucket grid over the candidates' mapped starts that answers [`k_nearest`] without looking
 /// at every record: the buckets are visited ring by ring outwards from the end, and the search
 /// stops once no bucket left can hold a record nearer than the `k`-th kept. The kept set and its
@@ -106,13 +105,28 @@ impl NearIndex {
         let span = [hi[0] - lo[0], hi[1] - lo[1]];
         let wanted = (cands.len() as f64 / PER_BUCKET).max(1.0);
         let longest = span[0].max(span[1]);
-        let mut size = (span[0].max(longest * 1e-3) * span[1].max(longest * 1e-3) / wanted).sqrt();
+        // Square buckets of about PER_BUCKET records each (as square roots, so that huge spans
+        // do not overflow), at most MAX_BUCKETS per axis.
+        let side = |s: f64| s.max(longest * 1e-3).sqrt();
+        let mut size = side(span[0]) * side(span[1]) / wanted.sqrt();
         size = size.max(longest / (MAX_BUCKETS - 1) as f64);
         if !(size.is_finite() && size > 0.0) {
-            // All starts on one point (or none): one bucket.
-            size = 1.0;
+            // All starts on one point (or none), or spans beyond f64: one bucket per axis
+            // length that is finite, else a single bucket.
+            size = if longest.is_finite() && longest > 0.0 {
+                longest
+            } else {
+                1.0
+            };
         }
-        let count = |s: f64| ((s / size) as usize + 1).min(MAX_BUCKETS);
+        let count = |s: f64| {
+            let c = (s / size).floor();
+            if c.is_finite() && c >= 0.0 {
+                (c.min((MAX_BUCKETS - 1) as f64) as usize) + 1
+            } else {
+                1
+            }
+        };
         let (nx, ny) = (count(span[0]), count(span[1]));
         let scale = lo[0]
             .abs()
@@ -210,6 +224,7 @@ fn push(heap: &mut BinaryHeap<Near>, k: usize, item: Near) {
     }
 }
 
+/// Whether `p` lies on a wall of Ω.
 fn on_wall(ws: &Workplace, p: [f64; 2]) -> bool {
     p[0] <= 0.0 || p[0] >= ws.width() || p[1] <= 0.0 || p[1] >= ws.height()
 }
@@ -308,7 +323,8 @@ mod tests {
                 .map(|i| {
                     let (u, v) = (uniform(&mut st), uniform(&mut st));
                     let p = match kind {
-                        0 => [u * 20.0, v * 20.0],
+                        0 if case % 2 == 0 => [u * 20.0, v * 20.0],
+                        0 => [u * 1e300 - 5e299, v * 1e160],
                         1 => [3.0 + 0.01 * u, 5.0 + 0.01 * v],
                         2 => [(u * 4.0).floor(), (v * 4.0).floor()],
                         3 => [7.0, 7.0],
