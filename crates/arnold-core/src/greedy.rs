@@ -590,20 +590,7 @@ mod tests {
         let idx: Vec<usize> = (0..cands.len()).step_by(7).collect();
         let o = GreedyOptions::default();
         let e = [9.3, 10.7];
-        let got = evaluate_all(
-            &ws,
-            &robots,
-            &cands,
-            &heading_of,
-            &idx,
-            &grid,
-            e,
-            None,
-            None,
-            &o,
-            &Control::new(),
-        )
-        .expect("finite candidates, not cancelled");
+        let got = evaluate_plain(&ws, &robots, &cands, &heading_of, &idx, &grid, e, &o);
         let mut seen = Grid::new(&ws);
         for (&ci, ev) in idx.iter().zip(&got) {
             let traj = robots
@@ -624,6 +611,34 @@ mod tests {
                 )
             );
         }
+    }
+
+    /// [`evaluate_all`] on a rectangle (no transit distances, no map), never cancelled.
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_plain(
+        ws: &Workplace,
+        robots: &Robots<crate::dynamics::Arnold>,
+        cands: &[Candidate],
+        heading_of: &(dyn Fn(usize) -> Heading + Sync),
+        idx: &[usize],
+        grid: &Grid,
+        e: [f64; 2],
+        o: &GreedyOptions,
+    ) -> Vec<Evaluation> {
+        evaluate_all(
+            ws,
+            robots,
+            cands,
+            heading_of,
+            idx,
+            grid,
+            e,
+            None,
+            None,
+            o,
+            &Control::new(),
+        )
+        .expect("finite candidates, not cancelled")
     }
 
     /// A small mixed-heading candidate set on the paper's workplace.
@@ -685,20 +700,7 @@ mod tests {
                     ..GreedyOptions::default()
                 };
                 let run = |cs: &[Candidate]| {
-                    evaluate_all(
-                        &ws,
-                        &robots,
-                        cs,
-                        &heading_of,
-                        &idx,
-                        &grid,
-                        e,
-                        None,
-                        None,
-                        &o,
-                        &Control::new(),
-                    )
-                    .expect("finite candidates, not cancelled")
+                    evaluate_plain(&ws, &robots, cs, &heading_of, &idx, &grid, e, &o)
                 };
                 let (got, by_hand) = (run(&cands), run(&stripped));
                 for ((&ci, ev), hand) in idx.iter().zip(&got).zip(&by_hand) {
