@@ -352,7 +352,8 @@ impl PyGreedyOptions {
     #[new]
     #[pyo3(signature = (k = DEFAULT_K as i64, min_section = DEFAULT_MIN_SECTION as i64,
                         scoring = "mixed", iteration_cost = DEFAULT_ITERATION_COST, cut = true,
-                        margin = DEFAULT_MARGIN, max_section = DEFAULT_MAX_SECTION as i64))]
+                        margin = DEFAULT_MARGIN, max_section = DEFAULT_MAX_SECTION as i64,
+                        max_scale = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -363,6 +364,7 @@ impl PyGreedyOptions {
         cut: bool,
         margin: f64,
         max_section: i64,
+        max_scale: Option<f64>,
     ) -> PyResult<Self> {
         GreedyOptions::new(
             k,
@@ -372,6 +374,7 @@ impl PyGreedyOptions {
             cut,
             max_section,
             margin,
+            max_scale,
         )
         .map(|inner| PyGreedyOptions {
             inner,
@@ -407,6 +410,10 @@ impl PyGreedyOptions {
     #[getter]
     fn max_section(&self) -> usize {
         self.inner.max_section
+    }
+    #[getter]
+    fn max_scale(&self) -> Option<f64> {
+        self.inner.max_scale
     }
 }
 

@@ -199,3 +199,56 @@ def test_baselines_on_random_maps(
     assert len(ws.collisions(walk).segment) == 0
     run = ac.mirror_mapping(ws, ROBOT, start, n=1500, mirror_mode="fold")
     assert len(ws.collisions(run.path).segment) == 0
+
+
+def section_steps(p: ac.Plan) -> np.ndarray:
+    """The lengths of the steps inside the plan's chaotic sections (transits left out)."""
+    seg = np.hypot(*np.diff(np.asarray(p.path), axis=0).T)
+    return np.concatenate([seg[s.first_index : s.first_index + s.used] for s in p.sections])
+
+
+def test_max_scale_bounds_how_far_a_section_stretches_the_robot() -> None:
+    # A section's step is its raw step (at most v·h long) stretched by the Map and shrunk by the
+    # contraction, axis by axis; max_scale caps the product of the two, so no section step is
+    # longer than max_scale · v·h. Without a limit the Map stretches this map's sections.
+    ws = MAPS[0][1]()
+    start = MAPS[0][2]
+    vh = ROBOT.speed * ROBOT.step
+    unlimited = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=0.9,
+                                 selection="greedy", max_scale=float("inf"))  # fmt: skip
+    check_plan(ws, unlimited, start, 0.9)
+    assert section_steps(unlimited).max() > 1.5 * vh, "the Map never stretched: proves nothing"
+    for scale in (1.0, 0.4):
+        p = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=0.9, selection="greedy",
+                             max_scale=scale)  # fmt: skip
+        check_plan(ws, p, start, 0.9)
+        assert p.status == "reached"
+        assert p.parameters["greedy"]["max_scale"] == scale
+        assert section_steps(p).max() <= scale * vh * (1 + 1e-9)
+        # The limit binds: some steps are near it (a cap applied twice would halve them).
+        assert section_steps(p).max() > 0.8 * scale * vh
+
+
+def test_max_scale_defaults_to_the_robots_own_scale_on_maps_only() -> None:
+    ws = MAPS[0][1]()
+    start = MAPS[0][2]
+
+    def plan(w: ac.Workplace, s: tuple[float, float], **kw: float) -> ac.Plan:
+        return ac.plan_coverage(ws=w, robot=ROBOT, start=s, target=0.9, selection="greedy", **kw)
+
+    default = plan(ws, start)
+    assert default.parameters["greedy"]["max_scale"] is None
+    np.testing.assert_array_equal(default.path, plan(ws, start, max_scale=1.0).path)
+    assert not np.array_equal(default.path, plan(ws, start, max_scale=float("inf")).path)
+    rect = ac.Workplace(20.0, 20.0, 1.0)
+    default = plan(rect, (10.0, 10.0))
+    np.testing.assert_array_equal(default.path, plan(rect, (10.0, 10.0), max_scale=np.inf).path)
+    assert not np.array_equal(default.path, plan(rect, (10.0, 10.0), max_scale=1.0).path)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])
+def test_max_scale_must_be_positive(bad: float) -> None:
+    with pytest.raises(ac.ParameterError, match=r"max_scale = (0|-1|NaN|nan).*> 0"):
+        ac.plan_coverage(ws=ac.Workplace(), robot=ROBOT, selection="greedy", max_scale=bad)
+    with pytest.raises(TypeError, match="max_scale"):
+        ac.plan_coverage(ws=ac.Workplace(), robot=ROBOT, selection="greedy", max_scale="1")

@@ -137,6 +137,7 @@ class GreedyOptions:
         cut: bool = True,
         margin: float = ...,
         max_section: int = ...,
+        max_scale: float | None = None,
     ) -> GreedyOptions: ...
     @property
     def k(self) -> int: ...
@@ -152,6 +153,8 @@ class GreedyOptions:
     def margin(self) -> float: ...
     @property
     def max_section(self) -> int: ...
+    @property
+    def max_scale(self) -> float | None: ...
 
 @final
 class Section:

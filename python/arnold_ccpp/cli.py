@@ -238,7 +238,7 @@ def greedy_from_args(args: argparse.Namespace) -> dict[str, Any]:
     return greedy_options(
         {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
          "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin,
-         "max_section": args.max_section}
+         "max_section": args.max_section, "max_scale": args.max_scale}
     )  # fmt: skip
 
 
@@ -258,6 +258,9 @@ def add_greedy_arguments(g: Any) -> None:
     g.add_argument("--max-section", type=int, default=_default("max_section"),
                    help=f"greedy: longest cut section in iterations; candidates are scored over "
                         f"this many (default {_default('max_section')})")  # fmt: skip
+    g.add_argument("--max-scale", type=float, default=_default("max_scale"),
+                   help="greedy: largest length a unit of raw path becomes in a section "
+                        "(default: 1 on a map, no limit on a rectangle)")  # fmt: skip
     g.add_argument("--margin", type=float, default=_default("margin"),
                    help=f"greedy: least distance of a cut point from the walls (default "
                         f"{_default('margin'):g})")  # fmt: skip

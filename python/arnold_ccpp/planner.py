@@ -141,13 +141,15 @@ class Plan:
 _PLAN = _arnold.PlanOptions()
 #: The greedy selection's defaults, as the core defines them.
 _GREEDY = _arnold.GreedyOptions()
-_GREEDY_NAMES = ("k", "min_section", "scoring", "iteration_cost", "cut", "margin", "max_section")
+_GREEDY_NAMES = (
+    "k", "min_section", "scoring", "iteration_cost", "cut", "margin", "max_section", "max_scale",
+)  # fmt: skip
 
 
 def greedy_options(options: Mapping[str, Any]) -> dict[str, Any]:
     """Options of the greedy selection (any of the keyword arguments of :func:`plan_coverage`
     named ``k``, ``min_section``, ``scoring``, ``iteration_cost``, ``cut``, ``margin``,
-    ``max_section``),
+    ``max_section``, ``max_scale``),
     validated by the core with the defaults filled in; returns them normalised."""
     unknown = sorted(set(options) - set(_GREEDY_NAMES))
     if unknown:
@@ -163,6 +165,7 @@ def _greedy_spec(
     cut: Any = _GREEDY.cut,
     margin: Any = _GREEDY.margin,
     max_section: Any = _GREEDY.max_section,
+    max_scale: Any = _GREEDY.max_scale,
 ) -> _arnold.GreedyOptions:
     if not isinstance(scoring, str):
         raise TypeError(f"scoring must be a string, got {type(scoring).__name__}")
@@ -170,6 +173,7 @@ def _greedy_spec(
         v.index("k", k), v.index("min_section", min_section), scoring,
         v.number("iteration_cost", iteration_cost), v.boolean("cut", cut),
         v.number("margin", margin), v.index("max_section", max_section),
+        None if max_scale is None else v.number("max_scale", max_scale),
     )  # fmt: skip
 
 
@@ -178,7 +182,7 @@ def _greedy_dict(g: _arnold.GreedyOptions) -> dict[str, Any]:
 
 
 #: The greedy selection's defaults (``k``, ``min_section``, ``scoring``, ``iteration_cost``,
-#: ``cut``, ``margin``, ``max_section``), as the core defines them.
+#: ``cut``, ``margin``, ``max_section``, ``max_scale``), as the core defines them.
 GREEDY_DEFAULTS: Mapping[str, Any] = v.deep_freeze(_greedy_dict(_GREEDY))
 
 
@@ -226,6 +230,7 @@ def plan_coverage(
     cut: bool = _GREEDY.cut,
     margin: float = _GREEDY.margin,
     max_section: int = _GREEDY.max_section,
+    max_scale: float | None = _GREEDY.max_scale,
 ) -> Plan:
     """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
 
@@ -250,9 +255,14 @@ def plan_coverage(
     iterations``). With ``cut`` a section keeps only the prefix with the best score, at least
     ``min_section`` and at most ``max_section`` iterations long (a candidate is integrated and
     scored over its first ``max_section`` iterations only) and ending at least ``margin`` from
-    every wall; its last point is the next end, so the path stays continuous. If none of the ``k`` adds a cell, the section
-    is a transit towards the nearest uncovered cell (``k`` doubling until one helps). A ``k``
-    larger than the set evaluates every unused candidate.
+    every wall; its last point is the next end, so the path stays continuous. If none of the
+    ``k`` adds a cell, the section is a transit towards the nearest uncovered cell (``k``
+    doubling until one helps). A ``k`` larger than the set evaluates every unused candidate.
+    ``max_scale`` bounds how much a section may stretch its raw trajectory: each axis's
+    contraction factor is lowered until a unit of raw path becomes at most ``max_scale`` (still
+    sending the start onto the end), so at 1 a section is the robot's own trajectory, never
+    stretched by the Map. ``None`` (default): 1 on a map workplace, no limit on a rectangle (the
+    paper's method); docs/planning-on-maps.md#scale has the measurements.
 
     On a map workplace (:mod:`arnold_ccpp.maps`) the plan avoids obstacles: every section ends
     before its first segment that comes within ``robot_radius`` of an occupied or unknown pixel or
@@ -293,7 +303,9 @@ def plan_coverage(
         v.index("max_points", max_points),
     )  # fmt: skip
     sel = v.choice("selection", selection, ("nearest", "greedy"))
-    greedy = _greedy_spec(k, min_section, scoring, iteration_cost, cut, margin, max_section)
+    greedy = _greedy_spec(
+        k, min_section, scoring, iteration_cost, cut, margin, max_section, max_scale
+    )
     if candidates is None:
         # On a map the nearest rule takes the greedy's set (short horizons, two headings), whose
         # records fit between obstacles (tested on every test map).

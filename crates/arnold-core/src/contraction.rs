@@ -5,11 +5,13 @@
 use crate::error::{Error, Result};
 use crate::workplace::Workplace;
 
-/// The contraction of one axis: `v ↦ offset + factor · v`, with `factor ∈ [0, 1]`.
+/// The contraction of one axis: the similarity `v ↦ anchor + factor · (v − anchor)` about its
+/// fixed point `anchor`, with `factor ∈ [0, 1]`. [`AxisMap::new`] keeps a wall fixed;
+/// [`AxisMap::at_most`] shrinks further about another fixed point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AxisMap {
     pub factor: f64,
-    /// The wall kept fixed: 0 or the workplace length.
+    /// The point kept fixed: a wall (0 or the workplace length) for [`AxisMap::new`].
     pub anchor: f64,
 }
 
@@ -36,12 +38,29 @@ impl AxisMap {
         }
     }
 
+    /// The same map of `s` onto `e` with its factor at most `max_factor` (`max_factor >= 0`):
+    /// `self` if its factor is already that small, else the similarity of factor `max_factor`
+    /// that still sends `s` to `e`, whose fixed point is `(e − f s) / (1 − f)`. Every point of
+    /// `[0, len]` still lands in `[0, len]`: `e + f (v − s)` lies between `e` and the image of
+    /// `v` under `self`, and both are inside.
+    pub fn at_most(self, s: f64, e: f64, max_factor: f64) -> AxisMap {
+        if self.factor <= max_factor {
+            return self;
+        }
+        let f = max_factor;
+        AxisMap {
+            factor: f,
+            anchor: (e - f * s) / (1.0 - f),
+        }
+    }
+
     #[inline(always)]
     pub fn apply(&self, v: f64, len: f64) -> f64 {
         let out = if self.anchor == 0.0 {
             self.factor * v
         } else {
-            len - self.factor * (len - v)
+            // For the anchor `len`, the same bits as `len − factor · (len − v)`.
+            self.anchor + self.factor * (v - self.anchor)
         };
         // Rounding cannot take a point out of Ω.
         out.clamp(0.0, len)
@@ -60,6 +79,20 @@ pub fn axis_maps(ws: &Workplace, start: [f64; 2], target: [f64; 2]) -> [AxisMap;
     [
         AxisMap::new(start[0], target[0], ws.width()),
         AxisMap::new(start[1], target[1], ws.height()),
+    ]
+}
+
+/// [`axis_maps`] with each axis's factor at most `max_factors` (see [`AxisMap::at_most`]).
+pub fn axis_maps_at_most(
+    ws: &Workplace,
+    start: [f64; 2],
+    target: [f64; 2],
+    max_factors: [f64; 2],
+) -> [AxisMap; 2] {
+    let [x, y] = axis_maps(ws, start, target);
+    [
+        x.at_most(start[0], target[0], max_factors[0]),
+        y.at_most(start[1], target[1], max_factors[1]),
     ]
 }
 

@@ -12,7 +12,7 @@
 use rayon::prelude::*;
 
 use crate::candidates::Candidate;
-use crate::contraction::axis_maps;
+use crate::contraction::axis_maps_at_most;
 use crate::control::Control;
 use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::Result;
@@ -23,8 +23,8 @@ use crate::simulate::check_state;
 use crate::workplace::{Bounds, Grid, Workplace};
 
 pub use crate::selection::{
-    GreedyOptions, Scoring, Selection, DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MARGIN,
-    DEFAULT_MAX_SECTION, DEFAULT_MIN_SECTION,
+    GreedyOptions, Scoring, Selection, DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MAP_MAX_SCALE,
+    DEFAULT_MARGIN, DEFAULT_MAX_SECTION, DEFAULT_MIN_SECTION,
 };
 
 /// One robot per heading variable, all otherwise equal to a base robot: the planner regenerates
@@ -77,8 +77,8 @@ pub struct Evaluation {
     pub reach: Option<(u32, usize)>,
 }
 
-/// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` against the
-/// covered cells of `grid`; `seen` is a scratch grid. See the module documentation for the cut.
+/// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` (axis
+/// factors at most `max_factors`, see [`max_factors`]) against the covered cells of `grid`; `seen` is a scratch grid. See the module documentation for the cut.
 /// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_to_free`])
 /// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
 /// the candidate ends before its first segment that is not clear for the robot.
@@ -87,6 +87,7 @@ pub fn evaluate(
     ws: &Workplace,
     mapped: impl Iterator<Item = [f64; 2]>,
     e: [f64; 2],
+    max_factors: [f64; 2],
     grid: &Grid,
     seen: &mut Grid,
     dist: Option<&[u32]>,
@@ -104,7 +105,7 @@ pub fn evaluate(
     let Some(first) = mapped.next() else {
         return best;
     };
-    let maps = axis_maps(ws, first, e);
+    let maps = axis_maps_at_most(ws, first, e, max_factors);
     let (w, h) = (ws.width(), ws.height());
     seen.clear();
     let (mut gain, mut length, mut prev) = (0usize, 0.0f64, e);
@@ -234,7 +235,8 @@ fn evaluate_all<F: Flow>(
         let mapped = traj[..=opts.window(c.n)]
             .iter()
             .map(|&p| ws.map_point(&b, p));
-        evaluate(ws, mapped, e, grid, seen, dist, free, opts)
+        let caps = max_factors(ws, &b, opts.max_scale_on(free.is_some()));
+        evaluate(ws, mapped, e, caps, grid, seen, dist, free, opts)
     };
     if let Some(blocks) = fast_blocks(robots, cands, heading_of, idx, opts) {
         let done: Vec<Result<Vec<(usize, Evaluation)>>> = blocks
@@ -301,9 +303,28 @@ pub(crate) fn steps_needed(c: &Candidate, m: usize) -> usize {
     }
 }
 
+/// Per axis, the largest contraction factor that keeps a section of a trajectory with raw
+/// bounds `b` at most `max_scale` times its raw size ([`GreedyOptions::max_scale`]): the Map
+/// stretches an axis by `W / span`, so the factor is at most `max_scale · span / W` (infinite
+/// without a limit; 0 on a degenerate axis, which the Map sends to one point anyway).
+pub fn max_factors(ws: &Workplace, b: &Bounds, max_scale: f64) -> [f64; 2] {
+    if max_scale == f64::INFINITY {
+        return [f64::INFINITY; 2];
+    }
+    let axis = |k: usize, len: f64| {
+        let span = b.max[k] - b.min[k];
+        if span > 0.0 {
+            max_scale * span / len
+        } else {
+            0.0
+        }
+    };
+    [axis(0, ws.width()), axis(1, ws.height())]
+}
+
 /// The Map of the first `m + 1` points of record `c`'s trajectory (`m <= c.n`) into `mapped`,
 /// `raw` holding the raw positions integrated by `robot` (see [`steps_needed`]). Bit for bit the
-/// prefix of the whole record's Map.
+/// prefix of the whole record's Map. Returns the bounds the Map used.
 pub(crate) fn map_prefix<F: Flow>(
     ws: &Workplace,
     robot: &Robot<F>,
@@ -312,12 +333,12 @@ pub(crate) fn map_prefix<F: Flow>(
     control: &Control,
     raw: &mut Vec<[f64; 2]>,
     mapped: &mut Vec<[f64; 2]>,
-) -> Result<()> {
+) -> Result<Bounds> {
     robot.try_trajectory_into(c.start, steps_needed(c, m), control, raw)?;
     let b = c.raw_bounds.unwrap_or_else(|| Bounds::of(raw));
     mapped.clear();
     mapped.extend(raw[..=m].iter().map(|&p| ws.map_point(&b, p)));
-    Ok(())
+    Ok(b)
 }
 
 /// A block of candidates integrated together: the kernel of their heading, the steps to
@@ -475,8 +496,11 @@ mod tests {
             cut,
             max_section: DEFAULT_MAX_SECTION,
             margin,
+            max_scale: None,
         }
     }
+
+    const NO_LIMIT: [f64; 2] = [f64::INFINITY; 2];
 
     /// A 4 × 1 strip with the first `covered` cells covered.
     fn strip(covered: usize) -> (Workplace, Grid, Grid) {
@@ -496,6 +520,7 @@ mod tests {
             &ws,
             line().into_iter(),
             [0.5, 0.5],
+            NO_LIMIT,
             &grid,
             &mut seen,
             None,
@@ -548,6 +573,7 @@ mod tests {
             &ws,
             back.into_iter(),
             [0.5, 0.5],
+            NO_LIMIT,
             &grid,
             &mut seen,
             Some(&dist),
@@ -600,7 +626,7 @@ mod tests {
             let mapped = traj[..=o.window(cands[ci].n)]
                 .iter()
                 .map(|&p| ws.map_point(&b, p));
-            let want = evaluate(&ws, mapped, e, &grid, &mut seen, None, None, &o);
+            let want = evaluate(&ws, mapped, e, NO_LIMIT, &grid, &mut seen, None, None, &o);
             assert_eq!(
                 (ev.used, ev.gain, ev.length.to_bits(), ev.score.to_bits()),
                 (
@@ -710,7 +736,7 @@ mod tests {
                     assert_eq!(c.raw_bounds, Some(b));
                     let m = window.min(c.n);
                     let mapped = traj[..=m].iter().map(|&p| ws.map_point(&b, p));
-                    let want = evaluate(&ws, mapped, e, &grid, &mut seen, None, None, &o);
+                    let want = evaluate(&ws, mapped, e, NO_LIMIT, &grid, &mut seen, None, None, &o);
                     let key =
                         |v: &Evaluation| (v.used, v.gain, v.length.to_bits(), v.score.to_bits());
                     assert_eq!(key(ev), key(&want), "{mode:?}, window {window}");
@@ -784,8 +810,20 @@ mod tests {
 
     #[test]
     fn greedy_plans_are_continuous_inside_and_join_exactly() {
+        // Without a scale limit (the default on a rectangle) and with one that binds.
+        for max_scale in [None, Some(0.7)] {
+            check_greedy_plan(max_scale);
+        }
+    }
+
+    fn check_greedy_plan(max_scale: Option<f64>) {
         let (ws, robot, _, heads) = setup();
-        let p = run([10.0, 10.0], 0.8, Some(&heads), &greedy(60)).unwrap();
+        let opts = GreedyOptions {
+            k: 60,
+            max_scale,
+            ..GreedyOptions::default()
+        };
+        let p = run([10.0, 10.0], 0.8, Some(&heads), &Selection::Greedy(opts)).unwrap();
         assert!(p.reached_at.is_some(), "{:?}", p.reason);
         assert_eq!(p.path[0], [10.0, 10.0]);
         assert!(p.path.iter().all(|&q| ws.contains(q)));
@@ -822,7 +860,9 @@ mod tests {
             };
             let raw = r.trajectory(s.start, s.n);
             let mapped = ws.compress(&raw);
-            let maps = axis_maps(&ws, mapped[0], s.target);
+            let b = Bounds::of(&raw);
+            let caps = max_factors(&ws, &b, opts.max_scale_on(false));
+            let maps = axis_maps_at_most(&ws, mapped[0], s.target, caps);
             let mut expect = Vec::new();
             crate::contraction::contract_into(
                 &ws,
@@ -833,9 +873,12 @@ mod tests {
             );
             assert_eq!(&p.path[s.first_index..=end], &expect[..]);
             // Continuity: each step is at most the robot's step v·h, stretched by the Map and
-            // shrunk by the contraction, per axis.
-            let b = Bounds::of(&raw);
+            // shrunk by the contraction, per axis (and at most max_scale · v·h).
             let vh = robot.speed * robot.step;
+            if let Some(m) = max_scale {
+                assert!(s.factors[0] * 20.0 / (b.max[0] - b.min[0]) <= m * (1.0 + 1e-12));
+                assert!(s.factors[1] * 20.0 / (b.max[1] - b.min[1]) <= m * (1.0 + 1e-12));
+            }
             let lim = [
                 s.factors[0] * vh * 20.0 / (b.max[0] - b.min[0]) + 1e-9,
                 s.factors[1] * vh * 20.0 / (b.max[1] - b.min[1]) + 1e-9,

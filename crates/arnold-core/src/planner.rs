@@ -4,7 +4,7 @@
 //! [`Selection::Greedy`] (see [`crate::greedy`]) and candidate sets that mix headings.
 
 use crate::candidates::{validate_records, Candidate};
-use crate::contraction::{axis_maps, contract_into};
+use crate::contraction::{axis_maps_at_most, contract_into};
 use crate::control::Control;
 use crate::dynamics::{Flow, Heading, Robot};
 use crate::error::{
@@ -416,7 +416,7 @@ fn plan_sections<F: Flow + Clone>(
         }
         let c = &cands[ci];
         let heading = heading_of(ci);
-        greedy::map_prefix(
+        let bounds = greedy::map_prefix(
             ws,
             robots.get(heading),
             c,
@@ -425,7 +425,13 @@ fn plan_sections<F: Flow + Clone>(
             &mut raw,
             &mut mapped,
         )?;
-        let maps = axis_maps(ws, mapped[0], e);
+        let max_factors = match selection {
+            Selection::Greedy(g) => {
+                greedy::max_factors(ws, &bounds, g.max_scale_on(free.is_some()))
+            }
+            Selection::Nearest => [f64::INFINITY; 2],
+        };
+        let maps = axis_maps_at_most(ws, mapped[0], e, max_factors);
         let first_index = path.len() - 1;
         path.pop();
         contract_into(ws, &mapped[..=n_used], e, &maps, &mut path);

@@ -76,6 +76,16 @@ pub struct GreedyOptions {
     /// plays the part of the nearest rule's `PlanOptions::avoid_walls` and `min_factor`, which the
     /// greedy selection does not use.)
     pub margin: f64,
+    /// The largest length a unit of raw path may become in a section: each axis's contraction
+    /// factor is lowered (about another fixed point, still sending the start onto the end) until
+    /// the section is at most `max_scale` times its raw trajectory along that axis, so at
+    /// `max_scale = 1` a section is the robot's own trajectory, shrunk where the contraction
+    /// needs it but never stretched. The Map stretches a raw trajectory onto the whole
+    /// workplace, and on a workplace much larger than the raw trajectories (the shipped maps)
+    /// that makes the sections long, gently curved arcs that an observer extrapolates well
+    /// (docs/planning-on-maps.md#scale). `None`: [`DEFAULT_MAP_MAX_SCALE`] on a map, no limit
+    /// on a rectangle (the paper's Map and contraction; see [`GreedyOptions::max_scale_on`]).
+    pub max_scale: Option<f64>,
 }
 
 /// Default of [`GreedyOptions::k`].
@@ -88,6 +98,11 @@ pub const DEFAULT_ITERATION_COST: f64 = 0.05;
 pub const DEFAULT_MAX_SECTION: usize = 150;
 /// Default of [`GreedyOptions::margin`].
 pub const DEFAULT_MARGIN: f64 = 0.5;
+/// [`GreedyOptions::max_scale`] on a map when none is given: the robot's own scale. Measured
+/// on the five shipped maps (5 starts each): the adversary's hit rate over the sweep's fell
+/// from 0.60 (no limit) to 0.42 (median over the maps) and the length to 99 % from 1.11–1.34
+/// to 1.04–1.13 times the sweep's.
+pub const DEFAULT_MAP_MAX_SCALE: f64 = 1.0;
 
 impl Default for GreedyOptions {
     fn default() -> Self {
@@ -98,6 +113,7 @@ impl Default for GreedyOptions {
             cut: true,
             max_section: DEFAULT_MAX_SECTION,
             margin: DEFAULT_MARGIN,
+            max_scale: None,
         }
     }
 }
@@ -113,6 +129,16 @@ impl GreedyOptions {
         }
     }
 
+    /// The scale limit in force: [`GreedyOptions::max_scale`], or its default for a map
+    /// (`on_map`) or a rectangle; infinite means none.
+    pub fn max_scale_on(&self, on_map: bool) -> f64 {
+        match self.max_scale {
+            Some(s) => s,
+            None if on_map => DEFAULT_MAP_MAX_SCALE,
+            None => f64::INFINITY,
+        }
+    }
+
     /// Validated options from an outside caller (signed counts, so negatives get a clear message).
     /// `k` may exceed the number of candidates: every unused candidate is then evaluated.
     pub fn new(
@@ -123,6 +149,7 @@ impl GreedyOptions {
         cut: bool,
         max_section: i64,
         margin: f64,
+        max_scale: Option<f64>,
     ) -> Result<Self> {
         let min_section = count("min_section", min_section, 1)?;
         let o = GreedyOptions {
@@ -132,6 +159,7 @@ impl GreedyOptions {
             cut,
             max_section: count("max_section", max_section, min_section)?,
             margin,
+            max_scale,
         };
         o.validate()?;
         Ok(o)
@@ -146,6 +174,13 @@ impl GreedyOptions {
                 "margin",
                 self.margin,
                 "a finite number >= 0",
+            ));
+        }
+        if let Some(m) = self.max_scale.filter(|m| !(*m > 0.0)) {
+            return Err(Error::invalid(
+                "max_scale",
+                m,
+                "a number > 0 (inf: no limit), or none for the default",
             ));
         }
         Ok(())
@@ -214,6 +249,18 @@ mod tests {
             },
             GreedyOptions {
                 margin: f64::NAN,
+                ..GreedyOptions::default()
+            },
+            GreedyOptions {
+                max_scale: Some(0.0),
+                ..GreedyOptions::default()
+            },
+            GreedyOptions {
+                max_scale: Some(-1.0),
+                ..GreedyOptions::default()
+            },
+            GreedyOptions {
+                max_scale: Some(f64::NAN),
                 ..GreedyOptions::default()
             },
         ];

@@ -3,7 +3,7 @@
 
 mod common;
 
-use arnold_core::contraction::AxisMap;
+use arnold_core::contraction::{axis_maps, axis_maps_at_most, contract_into, AxisMap};
 use arnold_core::{contract, Workplace};
 use common::{in_rect, same_bits};
 use proptest::prelude::*;
@@ -152,6 +152,53 @@ proptest! {
                 prop_assert!((c.path[i][k] - want).abs() <= 1e-12 * lens[k]);
             }
         }
+    }
+
+    #[test]
+    fn a_capped_contraction_still_lands_on_the_target_inside_and_shrinks_more(
+        (ws, path, target) in mapped_and_target(),
+        caps in (0.0..=1.2f64, 0.0..=1.2f64),
+    ) {
+        let lens = [ws.width(), ws.height()];
+        let caps = [caps.0, caps.1];
+        let wall = axis_maps(&ws, path[0], target);
+        let capped = axis_maps_at_most(&ws, path[0], target, caps);
+        let mut out = Vec::new();
+        contract_into(&ws, &path, target, &capped, &mut out);
+        prop_assert!(same_bits(out[0], target));
+        for k in 0..2 {
+            let m = capped[k];
+            prop_assert_eq!(m.factor, wall[k].factor.min(caps[k]));
+            if wall[k].factor <= caps[k] {
+                prop_assert_eq!(m, wall[k]);
+            }
+            // The start's image is the target, up to rounding.
+            let s = m.apply(path[0][k], lens[k]);
+            prop_assert!((s - target[k]).abs() <= 1e-9 * lens[k], "{} vs {}", s, target[k]);
+            for i in 0..path.len() {
+                let v = path[i][k];
+                let q = m.apply(v, lens[k]);
+                prop_assert!((0.0..=lens[k]).contains(&q));
+                // e + f (v − s): the similarity about the target, up to rounding.
+                let want = target[k] + m.factor * (v - path[0][k]);
+                prop_assert!((q - want).abs() <= 1e-9 * lens[k], "{} vs {}", q, want);
+                // Between the target and the uncapped image.
+                let w = wall[k].apply(v, lens[k]);
+                let (lo, hi) = (w.min(target[k]), w.max(target[k]));
+                prop_assert!(q >= lo - 1e-9 * lens[k] && q <= hi + 1e-9 * lens[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_wall_form_keeps_the_bits_of_its_formula(
+        len in 1e-3..1e6f64, f in 0.0..=1.0f64, t in 0.0..=1.0f64,
+    ) {
+        let v = t * len;
+        let at_wall = AxisMap { factor: f, anchor: len }.apply(v, len);
+        prop_assert_eq!(at_wall.to_bits(), (len - f * (len - v)).clamp(0.0, len).to_bits());
+        let at_zero = AxisMap { factor: f, anchor: 0.0 }.apply(v, len);
+        prop_assert_eq!(at_zero.to_bits(), (f * v).clamp(0.0, len).to_bits());
     }
 
     #[test]
