@@ -141,6 +141,7 @@ impl GreedyOptions {
 
     /// Validated options from an outside caller (signed counts, so negatives get a clear message).
     /// `k` may exceed the number of candidates: every unused candidate is then evaluated.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         k: i64,
         min_section: i64,
@@ -176,7 +177,7 @@ impl GreedyOptions {
                 "a finite number >= 0",
             ));
         }
-        if let Some(m) = self.max_scale.filter(|m| !(*m > 0.0)) {
+        if let Some(m) = self.max_scale.filter(|m| m.is_nan() || *m <= 0.0) {
             return Err(Error::invalid(
                 "max_scale",
                 m,
