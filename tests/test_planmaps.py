@@ -252,3 +252,53 @@ def test_max_scale_must_be_positive(bad: float) -> None:
         ac.plan_coverage(ws=ac.Workplace(), robot=ROBOT, selection="greedy", max_scale=bad)
     with pytest.raises(TypeError, match="max_scale"):
         ac.plan_coverage(ws=ac.Workplace(), robot=ROBOT, selection="greedy", max_scale="1")
+
+
+def geodesic_to_uncovered(counted: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """Reference: per cell, the 8-neighbour steps through counted cells to the nearest uncovered
+    counted cell (-1 where none is reachable)."""
+    from collections import deque
+
+    ny, nx = counted.shape
+    d = np.full((ny, nx), -1)
+    queue = deque()
+    for iy, ix in zip(*np.nonzero(counted & ~covered), strict=True):
+        d[iy, ix] = 0
+        queue.append((iy, ix))
+    while queue:
+        iy, ix = queue.popleft()
+        for jy in range(max(iy - 1, 0), min(iy + 2, ny)):
+            for jx in range(max(ix - 1, 0), min(ix + 2, nx)):
+                if d[jy, jx] < 0 and counted[jy, jx]:
+                    d[jy, jx] = d[iy, ix] + 1
+                    queue.append((jy, jx))
+    return d
+
+
+@pytest.mark.parametrize(("name", "make", "start"), MAPS[2:], ids=[m[0] for m in MAPS[2:]])
+def test_sections_that_add_no_cell_approach_uncovered_space(name: str, make, start) -> None:
+    # On a map, when no candidate adds a cell, the greedy first tries a chaotic *approach*: a
+    # section that ends nearer, through the reachable cells, to an uncovered one. Checked
+    # against a breadth-first reference: every section that adds no cell ends strictly nearer
+    # than it started.
+    from arnold_ccpp.maps import REACHABLE
+    from arnold_ccpp.metrics import cell_xy
+
+    ws = make()
+    p = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=0.99, selection="greedy")
+    check_plan(ws, p, start, 0.99)
+    counted = ws.reachability(start).status == REACHABLE
+    cells = cell_xy(ws, np.asarray(p.path))
+    before = 0.0
+    approaches = 0
+    for s in p.sections:
+        if s.coverage_after == before:
+            covered = np.zeros_like(counted)
+            head = cells[: s.first_index + 1]
+            covered[head[:, 1], head[:, 0]] = True
+            d = geodesic_to_uncovered(counted, covered)
+            (ax, ay), (bx, by) = cells[s.first_index], cells[s.first_index + s.used]
+            assert 0 <= d[by, bx] < d[ay, ax] or d[ay, ax] < 0 <= d[by, bx]
+            approaches += 1
+        before = s.coverage_after
+    assert approaches > 0, "no section approached: the test proves nothing"

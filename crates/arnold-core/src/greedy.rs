@@ -180,11 +180,20 @@ pub enum Pick {
     Section(usize, usize),
     /// No candidate adds a cell without a collision: drive a transit (maps only).
     Transit,
+    /// On a map, when no candidate adds a cell: append candidate `.0`'s first `.1` iterations,
+    /// which bring the end nearer (along the counted cells) to an uncovered cell.
+    Approach(usize, usize),
 }
 
 /// Per cell, the distance (in cells, 8-neighbour steps, i.e. Chebyshev) to the nearest uncovered
 /// cell of `grid`; `u32::MAX` everywhere if every cell is covered.
 pub fn distance_to_free(ws: &Workplace, grid: &Grid) -> Vec<u32> {
+    distance_through(ws, grid, None)
+}
+
+/// [`distance_to_free`] through the cells of `through` only (all cells without it): on a map,
+/// the counted cells, so that the distance follows the free space instead of crossing walls.
+pub fn distance_through(ws: &Workplace, grid: &Grid, through: Option<&[bool]>) -> Vec<u32> {
     let (nx, ny) = (ws.nx(), ws.ny());
     let mut dist = vec![u32::MAX; nx * ny];
     let mut queue = std::collections::VecDeque::new();
@@ -199,7 +208,7 @@ pub fn distance_to_free(ws: &Workplace, grid: &Grid) -> Vec<u32> {
         for jy in iy.saturating_sub(1)..=(iy + 1).min(ny - 1) {
             for jx in ix.saturating_sub(1)..=(ix + 1).min(nx - 1) {
                 let j = jy * nx + jx;
-                if dist[j] == u32::MAX {
+                if dist[j] == u32::MAX && through.is_none_or(|t| t[j]) {
                     dist[j] = dist[i] + 1;
                     queue.push_back(j);
                 }
@@ -387,6 +396,15 @@ fn fast_blocks<F: Flow>(
 /// (cut where allowed) whose end comes nearest an uncovered cell, if nearer than `e` is; failing
 /// that, `k` is doubled and the search repeated. If no unused candidate helps, the nearest is
 /// taken whole.
+///
+/// On a map (`free`, with `counted` its counted cells) the distance runs through the counted
+/// cells only ([`distance_through`]), and when none of the `k` adds a cell the choice is
+/// [`Pick::Approach`] (the candidate whose allowed cut comes nearest an uncovered cell, if
+/// nearer than `e` is) or else [`Pick::Transit`]; `k` is not doubled. A run of approaches ends:
+/// none adds a cell, so the distances stay the same and each approach ends strictly nearer.
+/// Why approaches: a transit is a straight, shortest route that an observer extrapolates well;
+/// on the shipped maps approaches took the transit share from 17–38 % to 14–19 % and the
+/// adversary's hit rate down by a quarter to a half (docs/planning-on-maps.md#approach).
 #[allow(clippy::too_many_arguments)]
 pub fn choose<F: Flow>(
     ws: &Workplace,
@@ -397,6 +415,7 @@ pub fn choose<F: Flow>(
     grid: &Grid,
     e: [f64; 2],
     free: Option<&FreeSpace>,
+    counted: Option<&[bool]>,
     opts: &GreedyOptions,
     scratch: &mut Scratch,
     control: &Control,
@@ -441,30 +460,28 @@ pub fn choose<F: Flow>(
         if let Some((ci, ev)) = best {
             return Ok(Some(Pick::Section(ci, ev.used)));
         }
-        if free.is_some() {
-            // On a map a transit follows the free space instead.
-            return Ok(Some(Pick::Transit));
+        let Some(d) = &dist else {
+            // Nothing near adds a cell: score the same candidates again for how near to an
+            // uncovered cell they get.
+            dist = Some(distance_through(ws, grid, counted));
+            continue;
+        };
+        let here = ws.cell_index(e).map_or(u32::MAX, |i| d[i]);
+        let mut nearer: Option<(u32, usize, usize)> = None;
+        for (&ci, ev) in near[from..].iter().zip(&evals) {
+            if let Some((r, j)) = ev.reach {
+                if r < here && nearer.is_none_or(|(nr, _, _)| r < nr) {
+                    nearer = Some((r, ci, j));
+                }
+            }
         }
-        match &dist {
-            None => {
-                // Nothing near adds a cell: score the same candidates again as transits.
-                dist = Some(distance_to_free(ws, grid));
-                continue;
-            }
-            Some(d) => {
-                let here = ws.cell_index(e).map_or(u32::MAX, |i| d[i]);
-                let mut transit: Option<(u32, usize, usize)> = None;
-                for (&ci, ev) in near[from..].iter().zip(&evals) {
-                    if let Some((r, j)) = ev.reach {
-                        if r < here && transit.is_none_or(|(tr, _, _)| r < tr) {
-                            transit = Some((r, ci, j));
-                        }
-                    }
-                }
-                if let Some((_, ci, j)) = transit {
-                    return Ok(Some(Pick::Section(ci, j)));
-                }
-            }
+        match (nearer, free.is_some()) {
+            (Some((_, ci, j)), false) => return Ok(Some(Pick::Section(ci, j))),
+            // On a map: a chaotic approach to uncovered space if one gets nearer along the
+            // counted cells, else a transit along the free space.
+            (Some((_, ci, j)), true) => return Ok(Some(Pick::Approach(ci, j))),
+            (None, true) => return Ok(Some(Pick::Transit)),
+            (None, false) => {}
         }
         if near.len() < k {
             // Every unused candidate was scored and none helps: the nearest, as much of it as a
@@ -601,6 +618,32 @@ mod tests {
         );
         grid.visit_index(0);
         assert!(distance_to_free(&ws, &grid).iter().all(|&d| d == u32::MAX));
+    }
+
+    #[test]
+    fn distance_through_goes_round_the_cells_it_may_not_cross() {
+        // 4 x 3, only cell 0 uncovered; the middle column's lower two cells do not count, so
+        // the distance to the right of them goes over the top row.
+        //   row 2:  8  9 10 11
+        //   row 1:  4  x  6  7
+        //   row 0:  0  x  2  3
+        let ws = Workplace::new(4.0, 3.0, 1.0).unwrap();
+        let mut grid = Grid::new(&ws);
+        (1..12).for_each(|i| {
+            grid.visit_index(i);
+        });
+        let mut through = vec![true; 12];
+        through[1] = false;
+        through[5] = false;
+        let d = distance_through(&ws, &grid, Some(&through));
+        let m = u32::MAX;
+        assert_eq!(d, vec![0, m, 4, 4, 1, m, 3, 4, 2, 2, 3, 4]);
+        // Without the mask: Chebyshev, straight through.
+        assert_eq!(
+            distance_through(&ws, &grid, None),
+            distance_to_free(&ws, &grid)
+        );
+        assert_eq!(distance_to_free(&ws, &grid)[2], 2);
     }
 
     #[test]

@@ -380,14 +380,16 @@ fn plan_sections<F: Flow + Clone>(
                 &grid,
                 e,
                 free,
+                obstacles.map(|o| &o.counted[..]),
                 g,
                 &mut scratch,
                 control,
             )?,
         };
+        let approach = matches!(choice, Some(Pick::Approach(..)));
         let (ci, n_used) = match (choice, obstacles) {
             (None, _) => break StopReason::CandidatesExhausted,
-            (Some(Pick::Section(ci, n)), _) => (ci, n),
+            (Some(Pick::Section(ci, n) | Pick::Approach(ci, n)), _) => (ci, n),
             (Some(Pick::Transit), None) => unreachable!("transits are only picked on maps"),
             (Some(Pick::Transit), Some(o)) => {
                 stuck = false;
@@ -449,7 +451,7 @@ fn plan_sections<F: Flow + Clone>(
                 reached_at = Some(i);
             }
         }
-        stuck = free.is_some() && grid.covered() == before;
+        stuck = free.is_some() && grid.covered() == before && !approach;
         if n_used == 0 {
             // Not even its first step was clear: nothing to record.
             control.advance(1);
