@@ -7,8 +7,9 @@ For each MRPB map (cell 0.5 m, robot radius 0.2 m) and each start (``ws.suggest_
 plans with the greedy planner to 99 % of the reachable free cells, runs the boustrophedon sweep
 to the same coverage, and measures both as ``compare`` does (``metrics.measure``: samples every
 0.125 m, the adversary's look-ahead Δ = 2 m). Prints per map the medians over the starts of the
-greedy's hit rates over the sweep's (constant velocity and Markov) and of its length to 99 % over
-the sweep's. ``--greedy`` passes greedy options (JSON) to ``plan_coverage``.
+greedy's hit rates over the sweep's (constant velocity and Markov), of its length to 99 % over
+the sweep's, and of both paths' hit rate against the adversary that keeps its better model
+(``Metrics.hit_rate``). ``--greedy`` passes greedy options (JSON) to ``plan_coverage``.
 """
 
 from __future__ import annotations
@@ -50,14 +51,16 @@ def main() -> None:
                 mg.hit_rate_velocity / ms.hit_rate_velocity,
                 mg.hit_rate_markov, ms.hit_rate_markov,
                 length / ms.length_to_target,
+                mg.hit_rate, ms.hit_rate,
             ))  # fmt: skip
         every += rows
-        hv, gm, sm, ln = (np.array(c) for c in zip(*rows, strict=True))
+        hv, gm, sm, ln, gb, sb = (np.array(c) for c in zip(*rows, strict=True))
         print(
             f"{name:12s} over {len(rows)} starts: hit rate (constant velocity) / sweep's: median "
             f"{np.median(hv):.2f} (max {hv.max():.2f}); Markov hit rate: greedy {np.median(gm):.1%}, "
             f"sweep {np.median(sm):.1%}; length to 99 % / sweep's: median {np.median(ln):.2f} "
-            f"(max {ln.max():.2f})",
+            f"(max {ln.max():.2f}); better model: greedy {np.median(gb):.1%}, sweep "
+            f"{np.median(sb):.1%}",
             flush=True,
         )
     hv = np.array([r[0] for r in every])

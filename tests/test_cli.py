@@ -255,6 +255,8 @@ def test_rk2_is_heun(tmp_path):
         ["plan", "--candidates", "mine"],
         ["plan", "--k", "0"],
         ["plan", "--scoring", "area"],
+        ["plan", "--max-scale", "0"],
+        ["plan", "--max-scale", "-2"],
         ["plan", "--horizons", "1:10000000000:1"],
         ["plan", "--horizons", "100:200000000:100000000"],
         ["plan", "--width", "1e9"],
@@ -267,6 +269,18 @@ def test_bad_arguments_exit_2_with_one_line(tmp_path, args):
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "Traceback" not in r.stderr
     assert not (tmp_path / "out").exists()  # nothing was computed, no folder made
+
+
+def test_max_scale_reaches_the_plan_and_its_report(tmp_path):
+    import json
+
+    out = tmp_path / "p"
+    r = run("plan", "--out", str(out), *GRID, "--target", "0.5", "--max-scale", "0.5", "--quiet")
+    assert r.returncode == 0, r.stderr
+    report = json.loads((out / "report.json").read_text())
+    assert report["parameters"]["greedy"]["max_scale"] == 0.5
+    r = run("plan", "--max-scale", "0", cwd=tmp_path)
+    assert "max_scale = 0" in r.stderr and "> 0" in r.stderr
 
 
 def test_limit_messages_advise_only_what_can_be_raised(tmp_path):
