@@ -12,14 +12,15 @@ use crate::maps::PyMap;
 use crate::{points, points_out, readonly, to_py_err};
 
 /// The sweep baseline on `map` from `start` (local frame), points at most `step` apart, until
-/// every cell reachable from `start` is covered. float64 `(N, 2)`, local frame.
+/// every cell reachable from `start` is covered: float64 `(N, 2)`, local frame, and its transits
+/// as `(first_index, steps)`.
 #[pyfunction]
 pub(crate) fn map_sweep<'py>(
     py: Python<'py>,
     map: &PyMap,
     start: (f64, f64),
     step: f64,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<(usize, usize)>)> {
     if !(step.is_finite() && step > 0.0) {
         return Err(to_py_err(
             py,
@@ -28,14 +29,14 @@ pub(crate) fn map_sweep<'py>(
     }
     let m = map.inner.clone();
     let s = [start.0, start.1];
-    let path = py
+    let sweep = py
         .detach(|| {
             let reach = m.reach("start", s)?;
             let ob = Obstacles::new(&m, &reach);
             Ok(ob.sweep(m.grid(), s, step))
         })
         .map_err(|e| to_py_err(py, e))?;
-    readonly(points_out(py, path)?)
+    Ok((readonly(points_out(py, sweep.path)?)?, sweep.transits))
 }
 
 /// A reflected walk and its bounces `(row, step)`.

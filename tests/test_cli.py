@@ -281,6 +281,15 @@ def test_max_scale_reaches_the_plan_and_its_report(tmp_path):
     assert report["parameters"]["greedy"]["max_scale"] == 0.5
     r = run("plan", "--max-scale", "0", cwd=tmp_path)
     assert "max_scale = 0" in r.stderr and "> 0" in r.stderr
+    # No limit: strict JSON has no Infinity, so the report writes the string "inf".
+    r = run("plan", "--out", str(out), *GRID, "--target", "0.5", "--max-scale", "inf", "--quiet")
+    assert r.returncode == 0, r.stderr
+
+    def refuse(name: str) -> None:
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    report = json.loads((out / "report.json").read_text(), parse_constant=refuse)
+    assert report["parameters"]["greedy"]["max_scale"] == "inf"
 
 
 def test_limit_messages_advise_only_what_can_be_raised(tmp_path):

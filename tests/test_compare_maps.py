@@ -101,9 +101,6 @@ def test_a_run_that_misses_the_target_says_why(result: C.Comparison) -> None:
 def test_transit_share(ws: maps.MapWorkplace, result: C.Comparison) -> None:
     for r in (*result.mission, *result.random):
         share = r.metrics.transit_share
-        if r.planner == C.BOUSTROPHEDON:
-            assert share is None  # the map sweep's transits are not told apart
-            continue
         assert share is not None and 0.0 <= share <= 1.0
         if r.planner in (C.MIRROR_POSITION, C.MIRROR_FOLD, C.RANDOM_WALK):
             assert share == 0.0
@@ -114,9 +111,16 @@ def test_transit_share(ws: maps.MapWorkplace, result: C.Comparison) -> None:
     p = ac.plan_coverage(ws, robot, g.start, 0.99, cands, selection="greedy")
     np.testing.assert_array_equal(p.path, g.path)
     assert g.metrics.transit_share == pytest.approx(p.transit_length / p.path_length)
-    # Zero exactly when the plan drove no transit (here chaotic approaches may get round the
-    # wall without one).
-    assert (g.metrics.transit_share > 0) == (len(p.transits) > 0)
+    # The sweep's is its transits' length over its path's (the wall makes it drive some).
+    from arnold_ccpp.baselines import boustrophedon_transit_length
+
+    b = next(r for r in result.mission if r.planner == C.BOUSTROPHEDON)
+    path, length = boustrophedon_transit_length(ws, b.start, target=0.99)
+    np.testing.assert_array_equal(path, b.path)
+    assert length > 0
+    assert b.metrics.transit_share == pytest.approx(
+        length / np.hypot(*np.diff(path, axis=0).T).sum()
+    )
 
 
 def _reference_turns(path: np.ndarray, threshold: float) -> tuple[int, float]:

@@ -186,6 +186,47 @@ def test_baselines_on_every_test_map_are_collision_free(name: str, make, start) 
     np.testing.assert_array_equal(first.path[-1], first.reflection_points[-1])
 
 
+@pytest.mark.parametrize(("name", "make", "start"), MAPS, ids=[m[0] for m in MAPS])
+def test_the_sweeps_transits_are_its_only_moves_off_the_lanes(name: str, make, start) -> None:
+    # After its first move onto a cell centre, the sweep moves along x or y between
+    # neighbouring cell centres, except on its transits: every later segment outside the
+    # reported transits is axis-parallel, and the transit length is the length of those spans
+    # (within the path cut at the target).
+    from arnold_ccpp.baselines import _map_sweep, boustrophedon_transit_length
+
+    ws = make()
+    path, transits = _map_sweep(ws, start, 0.1)
+    np.testing.assert_array_equal(path, ac.boustrophedon(ws, start, target=None))
+    d = np.diff(path, axis=0)
+    k = (path - np.asarray(ws.origin)) / ws.cell - 0.5
+    first_centre = int(np.flatnonzero(np.all(np.abs(k - np.round(k)) < 1e-9, axis=1))[0])
+    off_lane = np.ones(len(d), dtype=bool)
+    off_lane[:first_centre] = False
+    for a, n in transits:
+        assert 0 <= a and a + n <= len(d)
+        off_lane[a : a + n] = False
+    assert np.all(np.min(np.abs(d[off_lane]), axis=1) <= 1e-9)
+    assert transits, "the sweep drove no transit here: the test proves little"
+    inside = np.concatenate([d[a : a + n] for a, n in transits])
+    assert np.any(np.min(np.abs(inside), axis=1) > 1e-6), "no transit left the lanes"
+    for target in (None, 0.6):
+        cut, length = boustrophedon_transit_length(ws, start, target=target)
+        np.testing.assert_array_equal(cut, ac.boustrophedon(ws, start, target=target))
+        seg = np.hypot(*np.diff(cut, axis=0).T)
+        want = sum(seg[a : min(a + n, len(seg))].sum() for a, n in transits if a < len(seg))
+        assert length == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert 0.0 <= length <= seg.sum()
+
+
+def test_the_rectangle_sweep_has_no_transit() -> None:
+    from arnold_ccpp.baselines import boustrophedon_transit_length
+
+    ws = ac.Workplace(20.0, 20.0, 1.0)
+    path, length = boustrophedon_transit_length(ws, (10.0, 10.0))
+    np.testing.assert_array_equal(path, ac.boustrophedon(ws, (10.0, 10.0)))
+    assert length == 0.0
+
+
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(random_maps(), st.integers(0, 2**32 - 1))
 def test_baselines_on_random_maps(
@@ -246,6 +287,16 @@ def test_max_scale_defaults_to_the_robots_own_scale_on_maps_only() -> None:
     assert not np.array_equal(default.path, plan(rect, (10.0, 10.0), max_scale=1.0).path)
 
 
+def test_a_max_scale_too_small_to_leave_a_cell_is_refused() -> None:
+    # 150 iterations of v·h = 0.1 at scale s span at most 15 s: below a cell (1 here) no section
+    # could add a cell, and the plan would only stall.
+    ws = ac.Workplace(20.0, 20.0, 1.0)
+    with pytest.raises(ac.ParameterError, match=r"max_scale = 0\.001.*at least 0\.0666"):
+        ac.plan_coverage(ws=ws, robot=ROBOT, selection="greedy", max_scale=1e-3)
+    p = ac.plan_coverage(ws=ws, robot=ROBOT, target=0.2, selection="greedy", max_scale=0.07)
+    assert p.status == "reached"
+
+
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])
 def test_max_scale_must_be_positive(bad: float) -> None:
     with pytest.raises(ac.ParameterError, match=r"max_scale = (0|-1|NaN|nan).*> 0"):
@@ -289,10 +340,10 @@ def test_sections_that_add_no_cell_approach_uncovered_space(name: str, make, sta
     check_plan(ws, p, start, 0.99)
     counted = ws.reachability(start).status == REACHABLE
     cells = cell_xy(ws, np.asarray(p.path))
-    before = 0.0
+    curve = ws.coverage_curve(p.path)
     approaches = 0
     for s in p.sections:
-        if s.coverage_after == before:
+        if s.coverage_after == curve[s.first_index]:
             covered = np.zeros_like(counted)
             head = cells[: s.first_index + 1]
             covered[head[:, 1], head[:, 0]] = True
@@ -300,5 +351,4 @@ def test_sections_that_add_no_cell_approach_uncovered_space(name: str, make, sta
             (ax, ay), (bx, by) = cells[s.first_index], cells[s.first_index + s.used]
             assert 0 <= d[by, bx] < d[ay, ax] or d[ay, ax] < 0 <= d[by, bx]
             approaches += 1
-        before = s.coverage_after
     assert approaches > 0, "no section approached: the test proves nothing"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
@@ -37,9 +38,22 @@ def atomic_write(path: str | os.PathLike[str], *, binary: bool = False) -> Itera
         raise
 
 
+def json_safe(data: Any) -> Any:
+    """``data`` with every non-finite float written as the string ``"inf"``, ``"-inf"`` or
+    ``"nan"`` (strict JSON has no such numbers; e.g. ``max_scale = inf``, no limit)."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return str(data)
+    if isinstance(data, dict):
+        return {k: json_safe(x) for k, x in data.items()}
+    if isinstance(data, list | tuple):
+        return [json_safe(x) for x in data]
+    return data
+
+
 def write_json(path: str | os.PathLike[str], data: Any) -> None:
+    """Writes ``data`` as strict JSON (see :func:`json_safe`), atomically."""
     with atomic_write(path) as fh:
-        json.dump(data, fh, indent=2, sort_keys=False)
+        json.dump(json_safe(data), fh, indent=2, sort_keys=False, allow_nan=False)
         fh.write("\n")
 
 

@@ -95,8 +95,36 @@ def map_sweep(ws: Workplace, start: tuple[float, float], step: float) -> np.ndar
     covered, blocked or out of straight clear sight), joined by the planner's transits (shortest
     collision-free routes to the nearest uncovered reachable cell) where no neighbour is left,
     until every reachable cell is covered. Points at most ``step`` apart, map frame."""
-    local = _arnold.map_sweep(ws._obstacle_map(), ws._planning_point(start), step)
-    return np.asarray(ws._from_planning(local))
+    return _map_sweep(ws, start, step)[0]
+
+
+def _map_sweep(
+    ws: Workplace, start: tuple[float, float], step: float
+) -> tuple[np.ndarray, tuple[tuple[int, int], ...]]:
+    """:func:`map_sweep` and its transits, each ``(first_index, steps)`` as a plan's."""
+    local, transits = _arnold.map_sweep(ws._obstacle_map(), ws._planning_point(start), step)
+    return np.asarray(ws._from_planning(local)), tuple((int(a), int(b)) for a, b in transits)
+
+
+def boustrophedon_transit_length(
+    ws: Workplace,
+    start: tuple[float, float] = (10.0, 10.0),
+    *,
+    speed: float = 1.0,
+    step: float = 0.1,
+    target: float | None = 0.90,
+) -> tuple[np.ndarray, float]:
+    """:func:`boustrophedon` (same arguments) and the length of its path that its transits
+    drive: on a map, the shortest-route transits of :func:`map_sweep` up to where the path
+    stops; 0 on a rectangle, whose sweep has none."""
+    ds = v.real("speed", speed, positive=True) * v.real("step", step, positive=True)
+    if ws._obstacle_map() is None:
+        return boustrophedon(ws, start, speed=speed, step=step, target=target), 0.0
+    path, transits = _map_sweep(ws, ws.check_inside("start", start), ds)
+    if target is not None:
+        path = until_target(ws, path, target)
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    return path, float(sum(seg[a : a + n].sum() for a, n in transits))
 
 
 def boustrophedon(

@@ -268,9 +268,16 @@ def plan_coverage(
     before its first segment that comes within ``robot_radius`` of an occupied or unknown pixel or
     the map's edge (the greedy scores each candidate only up to there), coverage counts the free
     cells reachable from ``start``, and when a section adds no cell (the greedy: none of the ``k``
-    adds one) a *transit* follows: the shortest route through the clear pixels to the nearest
-    uncovered reachable cell, straightened wherever a straight segment is clear (``Plan.transits``,
-    ``Plan.transit_length``). Every transit covers a new cell, so a plan always ends.
+    adds one) the greedy first tries an *approach*: the one of the same ``k`` whose allowed cut
+    comes nearest (in cell steps through the reachable cells) to an uncovered cell, appended as
+    a section if it ends nearer than the current end (``k`` is not doubled on a map). Failing
+    that (and after the nearest rule's section that adds no cell) a *transit* follows: the
+    shortest route through the clear pixels to the nearest uncovered reachable cell,
+    straightened wherever a straight segment is clear (``Plan.transits``,
+    ``Plan.transit_length``). Each approach ends strictly nearer to uncovered space and every
+    transit covers a new cell, so a plan always ends. ``max_scale`` must let a section of
+    ``max_section`` iterations span a cell (``max_scale · speed · step · max_section >= cell``),
+    else ``ParameterError``.
 
     ``candidates`` defaults to :func:`~arnold_ccpp.defaults.auto_candidates` for the selection
     (on a map workplace, :func:`greedy_candidates` for both selections):

@@ -44,6 +44,7 @@ impl AxisMap {
     /// `[0, len]` still lands in `[0, len]`: `e + f (v − s)` lies between `e` and the image of
     /// `v` under `self`, and both are inside.
     pub fn at_most(self, s: f64, e: f64, max_factor: f64) -> AxisMap {
+        debug_assert!(max_factor >= 0.0, "max_factor = {max_factor}");
         if self.factor <= max_factor {
             return self;
         }

@@ -72,14 +72,15 @@ pub struct Evaluation {
     pub length: f64,
     /// `gain` per unit of the scoring's cost.
     pub score: f64,
-    /// For a transit (when nothing near adds a cell): the smallest distance, in cells, from an
-    /// allowed cut point to an uncovered cell, and the cut point reaching it.
+    /// When nothing near adds a cell (a rectangle's fallback section, a map's approach): the
+    /// smallest distance, in cells, from an allowed cut point to an uncovered cell, and the cut
+    /// point reaching it.
     pub reach: Option<(u32, usize)>,
 }
 
 /// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` (axis
 /// factors at most `max_factors`, see [`max_factors`]) against the covered cells of `grid`; `seen` is a scratch grid. See the module documentation for the cut.
-/// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_to_free`])
+/// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_through`])
 /// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
 /// the candidate ends before its first segment that is not clear for the robot.
 #[allow(clippy::too_many_arguments)]

@@ -293,6 +293,26 @@ fn plan_core<F: Flow + Clone>(
     }
     opts.validate()?;
     selection.validate()?;
+    if let Selection::Greedy(g) = selection {
+        // A section spans at most max_scale · v·h per iteration: one that cannot cross a cell
+        // in max_section iterations adds no cell, so every section would score every candidate
+        // and stall until max_sections.
+        let scale = g.max_scale_on(obstacles.is_some());
+        let least = ws.cell() / (robot.speed.abs() * robot.step.abs() * g.max_section as f64);
+        if scale < least {
+            return Err(Error::invalid(
+                "max_scale",
+                scale,
+                format!(
+                    "at least {least:.6} here: a section of max_section = {} iterations of the \
+                     robot's step v·h = {} must be able to span a cell ({})",
+                    g.max_section,
+                    robot.speed.abs() * robot.step.abs(),
+                    ws.cell()
+                ),
+            ));
+        }
+    }
     validate_records(ws, cands)?;
     let longest = cands.iter().map(|c| c.n).max().unwrap_or(0);
     within_limit(
@@ -451,7 +471,9 @@ fn plan_sections<F: Flow + Clone>(
                 reached_at = Some(i);
             }
         }
-        stuck = free.is_some() && grid.covered() == before && !approach;
+        // An approach adds no cell by design (the next one ends nearer still); one that was not
+        // even one step long counts as stuck, so that a transit follows.
+        stuck = free.is_some() && grid.covered() == before && !(approach && n_used > 0);
         if n_used == 0 {
             // Not even its first step was clear: nothing to record.
             control.advance(1);

@@ -190,11 +190,12 @@ impl<'a> Obstacles<'a> {
     /// below (turning the lane, boustrophedon), else it drives a [`Obstacles::transit`] to the
     /// nearest uncovered counted cell; it ends when every counted cell is covered. Points are at
     /// most `step` apart; every segment is clear.
-    pub fn sweep(&self, ws: &Workplace, start: [f64; 2], step: f64) -> Vec<[f64; 2]> {
+    pub fn sweep(&self, ws: &Workplace, start: [f64; 2], step: f64) -> Sweep {
         let mut grid = Grid::new(ws);
         let offset = self.seed(&mut grid);
         let mut scratch = TransitScratch::default();
         let mut path = vec![start];
+        let mut transits = Vec::new();
         grid.visit(ws, start);
         let (nx, ny) = (ws.nx() as i64, ws.ny() as i64);
         let (mut dir, mut vdir) = (1i64, 1i64);
@@ -221,17 +222,32 @@ impl<'a> Obstacles<'a> {
                     break;
                 }
             }
-            let Some(route) = next.or_else(|| self.transit(ws, &grid, &path, step, &mut scratch))
-            else {
-                break;
+            let route = match next {
+                Some(r) => r,
+                None => {
+                    let Some(r) = self.transit(ws, &grid, &path, step, &mut scratch) else {
+                        break;
+                    };
+                    transits.push((path.len() - 1, r.len()));
+                    r
+                }
             };
             for &q in &route {
                 grid.visit(ws, q);
             }
             path.extend(route);
         }
-        path
+        Sweep { path, transits }
     }
+}
+
+/// The sweep baseline's path and its transits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    pub path: Vec<[f64; 2]>,
+    /// Each transit as `(first_index, steps)`: it leaves from point `first_index` of `path` and
+    /// appends `steps` points (as a plan's transits).
+    pub transits: Vec<(usize, usize)>,
 }
 
 /// Whether the pieces [`densify`] splits segment `a`–`b` into (at most `step` long) are all

@@ -141,9 +141,9 @@ def to_markdown(c: Comparison) -> str:
             "On the map: coverage counts the free cells reachable from each run's start; "
             "collisions are the path's segments that come within the robot radius of an "
             "occupied or unknown pixel or the map's edge (whole path; the median table sums "
-            "them over the random starts); transit share is the plans' shortest-route transits "
-            "over their path length (0 for the reflecting baselines; — for the sweep, whose "
-            "transits the core does not tell apart); turns count the heading changes above "
+            "them over the random starts); transit share is the length of the shortest-route "
+            "transits (the plans' and the sweep's) over the path length (0 for the reflecting "
+            "baselines); turns count the heading changes above "
             f"{TURN_THRESHOLD:g} rad between consecutive segments and total turning sums the "
             "magnitudes of all of them, up to the target. A run that does not reach the target "
             "says why in the status column of the mission table and in compare.csv.",

@@ -14,7 +14,12 @@ import numpy as np
 
 from .. import _validate as v
 from .._version import __version__
-from ..baselines import DEFAULT_MAX_ITERATIONS, boustrophedon, random_walk, until_target
+from ..baselines import (
+    DEFAULT_MAX_ITERATIONS,
+    boustrophedon_transit_length,
+    random_walk,
+    until_target,
+)
 from ..candidates import (
     GREEDY_HEADINGS,
     GREEDY_HORIZONS,
@@ -292,7 +297,6 @@ def compare(
         return generator_lyapunov(robot, starts, weights, cache=lle_cache)
 
     capped = f"max_iterations exhausted ({baseline_iterations})"
-    sweep_transits = None if on_map else 0.0  # the map sweep's transits are not told apart
 
     def planned(s: tuple[float, float], cands: Any, **kw: Any) -> _Made:
         p = plan_coverage(ws, robot, s, tgt, cands, max_iterations=max_iterations, **kw)
@@ -302,6 +306,12 @@ def compare(
     def mirrored(s: tuple[float, float], mode: str) -> _Made:
         run = mirror_mapping(ws, robot, s, baseline_iterations, mode)  # type: ignore[arg-type]
         return _Made(until_target(ws, run.path, tgt), lle([s]), 0.0, capped)
+
+    def swept(s: tuple[float, float]) -> _Made:
+        path, transit = boustrophedon_transit_length(
+            ws, s, speed=robot.speed, step=robot.step, target=tgt
+        )
+        return _Made(path, 0.0, transit, "the sweep ended")
 
     def paths(s: tuple[float, float], i: int) -> dict[str, Callable[[], _Made]]:
         """Each planner's run from ``s``: its path, the largest Lyapunov exponent of its
@@ -326,12 +336,7 @@ def compare(
                 0.0,
                 capped,
             ),  # fmt: skip
-            BOUSTROPHEDON: lambda: _Made(
-                boustrophedon(ws, s, speed=robot.speed, step=robot.step, target=tgt),
-                0.0,
-                sweep_transits,
-                "the sweep ended",
-            ),
+            BOUSTROPHEDON: lambda: swept(s),
         }
 
     def run(s: tuple[float, float], i: int) -> list[Run]:
