@@ -11,6 +11,10 @@ use pyo3::prelude::*;
 use crate::maps::PyMap;
 use crate::{points, points_out, readonly, to_py_err};
 
+/// A path and pairs of indices into it: a sweep's transits `(first_index, steps)`, a reflected
+/// walk's bounces `(row, step)`.
+type PathAndPairs<'py> = (Bound<'py, PyArray2<f64>>, Vec<(usize, usize)>);
+
 /// The sweep baseline on `map` from `start` (local frame), points at most `step` apart, until
 /// every cell reachable from `start` is covered: float64 `(N, 2)`, local frame, and its transits
 /// as `(first_index, steps)`.
@@ -20,7 +24,7 @@ pub(crate) fn map_sweep<'py>(
     map: &PyMap,
     start: (f64, f64),
     step: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<(usize, usize)>)> {
+) -> PyResult<PathAndPairs<'py>> {
     if !(step.is_finite() && step > 0.0) {
         return Err(to_py_err(
             py,
@@ -39,9 +43,6 @@ pub(crate) fn map_sweep<'py>(
     Ok((readonly(points_out(py, sweep.path)?)?, sweep.transits))
 }
 
-/// A reflected walk and its bounces `(row, step)`.
-type Reflected<'py> = (Bound<'py, PyArray2<f64>>, Vec<(usize, usize)>);
-
 /// The walk from `start` (local frame) by the raw `steps` (`(N, 2)` displacements), reflected
 /// at every obstacle edge and at the map's boundary (`turn`: mirrors apply to the later steps
 /// too). Returns `(path, bounces)`: the path (start, bounce points and step ends, local frame)
@@ -53,7 +54,7 @@ pub(crate) fn map_reflect<'py>(
     start: (f64, f64),
     steps: PyReadonlyArray2<'py, f64>,
     turn: bool,
-) -> PyResult<Reflected<'py>> {
+) -> PyResult<PathAndPairs<'py>> {
     let d = points(&steps, "steps")?.to_vec();
     if let Some(i) = d
         .iter()
