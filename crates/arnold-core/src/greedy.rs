@@ -404,8 +404,8 @@ fn fast_blocks<F: Flow>(
 /// nearer than `e` is) or else [`Pick::Transit`]; `k` is not doubled. A run of approaches ends:
 /// none adds a cell, so the distances stay the same and each approach ends strictly nearer.
 /// Why approaches: a transit is a straight, shortest route that an observer extrapolates well;
-/// on the shipped maps approaches took the transit share from 17–38 % to 14–19 % and the
-/// adversary's hit rate down by a quarter to a half (docs/planning-on-maps.md#approach).
+/// on the shipped maps approaches took the transit share from 17–38 % to 3–16 % (one start per
+/// map) and the adversary's hit rate down by 18–41 % (5 starts; docs/planning-on-maps.md#approach).
 #[allow(clippy::too_many_arguments)]
 pub fn choose<F: Flow>(
     ws: &Workplace,

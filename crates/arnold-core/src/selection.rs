@@ -99,9 +99,9 @@ pub const DEFAULT_MAX_SECTION: usize = 150;
 /// Default of [`GreedyOptions::margin`].
 pub const DEFAULT_MARGIN: f64 = 0.5;
 /// [`GreedyOptions::max_scale`] on a map when none is given: the robot's own scale. Measured
-/// on the five shipped maps (5 starts each): the adversary's hit rate over the sweep's fell
-/// from 0.60 (no limit) to 0.42 (median over the maps) and the length to 99 % from 1.11–1.34
-/// to 1.04–1.13 times the sweep's.
+/// on the five shipped maps (5 starts each, before the approaches): the adversary's hit rate
+/// over the sweep's, median over all their starts, 0.60 at `max_scale` 4 and 0.42 at 1, lengths to
+/// 99 % of 1.07–1.34 and 1.04–1.13 times the sweep's (docs/planning-on-maps.md#scale).
 pub const DEFAULT_MAP_MAX_SCALE: f64 = 1.0;
 
 impl Default for GreedyOptions {
