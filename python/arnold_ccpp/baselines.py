@@ -106,6 +106,23 @@ def _map_sweep(
     return np.asarray(ws._from_planning(local)), tuple((int(a), int(b)) for a, b in transits)
 
 
+def _sweep(
+    ws: Workplace,
+    start: tuple[float, float],
+    speed: float,
+    step: float,
+    target: float | None,
+) -> tuple[np.ndarray, tuple[tuple[int, int], ...]]:
+    """The boustrophedon's path (see :func:`boustrophedon`) and its transits
+    ``(first_index, steps)``, none on a rectangle."""
+    ds = v.real("speed", speed, positive=True) * v.real("step", step, positive=True)
+    if ws._obstacle_map() is not None:
+        path, transits = _map_sweep(ws, ws.check_inside("start", start), ds)
+    else:
+        path, transits = resample(sweep_lanes(ws, start), ds), ()
+    return (path if target is None else until_target(ws, path, target)), transits
+
+
 def boustrophedon_transit_length(
     ws: Workplace,
     start: tuple[float, float] = (10.0, 10.0),
@@ -117,12 +134,7 @@ def boustrophedon_transit_length(
     """:func:`boustrophedon` (same arguments) and the length of its path that its transits
     drive: on a map, the shortest-route transits of :func:`map_sweep` up to where the path
     stops; 0 on a rectangle, whose sweep has none."""
-    ds = v.real("speed", speed, positive=True) * v.real("step", step, positive=True)
-    if ws._obstacle_map() is None:
-        return boustrophedon(ws, start, speed=speed, step=step, target=target), 0.0
-    path, transits = _map_sweep(ws, ws.check_inside("start", start), ds)
-    if target is not None:
-        path = until_target(ws, path, target)
+    path, transits = _sweep(ws, start, speed, step, target)
     seg = np.hypot(*np.diff(path, axis=0).T)
     return path, float(sum(seg[a : a + n].sum() for a, n in transits))
 
@@ -138,9 +150,4 @@ def boustrophedon(
     """The boustrophedon sweep of :func:`sweep_lanes` walked at ``speed · step`` per iteration
     (the last point is the last sample before the sweep's end). Stops once the coverage reaches
     ``target`` (``None``: the whole sweep). On a map workplace it is :func:`map_sweep`."""
-    ds = v.real("speed", speed, positive=True) * v.real("step", step, positive=True)
-    if ws._obstacle_map() is not None:
-        path = map_sweep(ws, ws.check_inside("start", start), ds)
-        return path if target is None else until_target(ws, path, target)
-    path = resample(sweep_lanes(ws, start), ds)
-    return path if target is None else until_target(ws, path, target)
+    return _sweep(ws, start, speed, step, target)[0]

@@ -79,7 +79,8 @@ pub struct Evaluation {
 }
 
 /// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` (axis
-/// factors at most `max_factors`, see [`max_factors`]) against the covered cells of `grid`; `seen` is a scratch grid. See the module documentation for the cut.
+/// factors at most `max_factors`, see [`max_factors`]) against the covered cells of `grid`;
+/// `seen` is a scratch grid. See the module documentation for the cut.
 /// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_through`])
 /// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
 /// the candidate ends before its first segment that is not clear for the robot.

@@ -298,16 +298,16 @@ fn plan_core<F: Flow + Clone>(
         // in max_section iterations adds no cell, so every section would score every candidate
         // and stall until max_sections.
         let scale = g.max_scale_on(obstacles.is_some());
-        let least = ws.cell() / (robot.speed.abs() * robot.step.abs() * g.max_section as f64);
+        let vh = robot.speed.abs() * robot.step.abs();
+        let least = ws.cell() / (vh * g.max_section as f64);
         if scale < least {
             return Err(Error::invalid(
                 "max_scale",
                 scale,
                 format!(
                     "at least {least:.6} here: a section of max_section = {} iterations of the \
-                     robot's step v·h = {} must be able to span a cell ({})",
+                     robot's step v·h = {vh} must be able to span a cell ({})",
                     g.max_section,
-                    robot.speed.abs() * robot.step.abs(),
                     ws.cell()
                 ),
             ));
