@@ -1,10 +1,9 @@
 //! The contraction transformation (paper Eqs. 13–20, docs/conventions.md#contraction).
 
-mod common;
 
 use arnold_core::contraction::{axis_maps, AxisMap};
 use arnold_core::{contract, Error, Robot, Workplace};
-use common::{in_rect, paper_workplace, same_bits};
+use crate::common::{in_rect, paper_workplace, same_bits};
 
 /// A mapped chaotic trajectory: spans Ω exactly, starts somewhere inside.
 fn mapped_path(ws: &Workplace, start: [f64; 2], n: usize) -> Vec<[f64; 2]> {

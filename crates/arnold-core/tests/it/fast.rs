@@ -2,7 +2,6 @@
 //! thread counts, consistency of the fused search with single trajectories, and agreement with
 //! exact mode.
 
-mod common;
 
 use std::sync::Mutex;
 
@@ -11,7 +10,7 @@ use arnold_core::{
     build_candidates, plan, Arnold, ArnoldState, Bounds, Candidate, Control, Error, Flow, Heading,
     Integrator, Mode, PlanOptions, Robot, Search, Workplace,
 };
-use common::bits;
+use crate::common::bits;
 
 /// Serialises the tests that force a SIMD path (a process-global setting).
 static FORCED: Mutex<()> = Mutex::new(());

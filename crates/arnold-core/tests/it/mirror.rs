@@ -1,12 +1,11 @@
 //! The mirror-mapping baseline (paper Figs. 15–16, docs/conventions.md#mirror-mapping).
 
-mod common;
 
 use arnold_core::{
     mirror_mapping, ArnoldState, Error, Flow, Heading, Integrator, MirrorMode, Mode, Robot,
     Workplace,
 };
-use common::{in_rect, paper_workplace};
+use crate::common::{in_rect, paper_workplace};
 
 fn fixed_robot() -> Robot {
     Robot {
