@@ -28,4 +28,6 @@ def paper_candidates():
 @pytest.fixture(scope="session")
 def paper_plan(paper_candidates):
     """The paper's mission: 20 x 20, start (10, 10), target 90 %."""
-    return ac.plan_coverage(ac.Workplace(), ac.ChaoticRobot(), (10.0, 10.0), 0.90, paper_candidates)
+    return ac.plan_coverage(
+        ac.Workplace(), ac.ChaoticRobot(), (10.0, 10.0), 0.90, paper_candidates, selection="nearest"
+    )

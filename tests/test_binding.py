@@ -165,15 +165,16 @@ def test_defaults_come_from_the_core() -> None:
 
     sig = inspect.signature(ac.plan_coverage).parameters
     core, greedy = _arnold.PlanOptions(), _arnold.GreedyOptions()
-    assert sig["k"].default == greedy.k == 400
-    assert sig["min_section"].default == greedy.min_section
-    assert sig["margin"].default == greedy.margin
+    g, n = ac.Greedy(), ac.Nearest()
+    assert g.k == greedy.k == 400
+    assert g.min_section == greedy.min_section and g.margin == greedy.margin
+    assert n.min_factor == core.min_factor and n.avoid_walls == core.avoid_walls
     assert sig["target"].default == core.target == 0.90
     # the guards are sized from the workplace; on the paper's they are the core's defaults
-    assert sig["max_sections"].default is None and sig["max_iterations"].default is None
+    assert g.max_sections is None and g.max_iterations is None
     assert ac.defaults.max_sections_for(ac.Workplace()) == core.max_sections
     assert ac.defaults.max_iterations_for(ac.Workplace()) == core.max_iterations
-    assert sig["max_points"].default == core.max_points
+    assert g.max_points == n.max_points == core.max_points
 
 
 def test_the_python_helpers_are_the_core_rules() -> None:
@@ -306,7 +307,7 @@ def test_compare_is_exported_and_cancelled_error_is_gone() -> None:
     import arnold_ccpp.compare as module
 
     # Exported under a name that does not shadow the module arnold_ccpp.compare.
-    assert ac.compare_planners is module.compare
+    assert ac.compare_planners is module.compare_planners
     assert "compare_planners" in ac.__all__ and "Comparison" in ac.__all__
     assert ac.compare is module
     assert not hasattr(ac, "CancelledError")

@@ -122,7 +122,12 @@ def test_report_matches_the_api(tmp_path):
     report = json.loads((tmp_path / "o" / "report.json").read_text())
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
     p = ac.plan_coverage(
-        ws, robot, (10.0, 10.0), 0.9, ac.build_candidates(robot, ws, ac.start_grid(0, 10, 1.0))
+        ws,
+        robot,
+        (10.0, 10.0),
+        0.9,
+        ac.build_candidates(robot, ws, ac.start_grid(0, 10, 1.0)),
+        selection="nearest",
     )
     assert report["coverage"] == p.coverage and report["iterations"] == p.iterations
     assert report["path_length"] == p.length
@@ -280,7 +285,7 @@ def test_max_scale_reaches_the_plan_and_its_report(tmp_path):
     report = json.loads((out / "report.json").read_text())
     assert report["parameters"]["greedy"]["max_scale"] == 0.5
     r = run("plan", "--max-scale", "0", cwd=tmp_path)
-    assert "max_scale = 0" in r.stderr and "> 0" in r.stderr
+    assert "invalid --max-scale = 0" in r.stderr and "> 0" in r.stderr
     # No limit: strict JSON has no Infinity, so the report writes the string "inf".
     r = run("plan", "--out", str(out), *GRID, "--target", "0.5", "--max-scale", "inf", "--quiet")
     assert r.returncode == 0, r.stderr

@@ -98,15 +98,20 @@ def test_greedy_without_cut_appends_whole_candidates(mixed: ac.CandidateSet) -> 
 
 def test_greedy_beats_nearest_on_the_same_set(mixed: ac.CandidateSet) -> None:
     kw = {"target": 0.8, "candidates": mixed, "max_iterations": 50_000}
-    near = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), **kw)
+    near = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), selection="nearest", **kw)
     greedy = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), selection="greedy", **kw)
     assert greedy.reached_at is not None
     assert near.reached_at is None or greedy.reached_at < near.reached_at
 
 
-def test_nearest_is_the_default_and_appends_whole_candidates(mixed: ac.CandidateSet) -> None:
+def test_greedy_is_the_default_and_nearest_appends_whole_candidates(
+    mixed: ac.CandidateSet,
+) -> None:
     z_only = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 1.0), (100, 200, 300), 0.0)
-    p = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, z_only)
+    default = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, z_only)
+    assert default.parameters["selection"] == "greedy" and default.planner["name"] == "greedy"
+    assert default == ac.Greedy(ROBOT, candidates=z_only).plan(WS, (10.0, 10.0), 0.5)
+    p = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, z_only, selection="nearest")
     assert p.parameters["selection"] == "nearest" and "greedy" not in p.parameters
     assert all(s.used == s.n and s.heading == "z" for s in p.sections)
     report = p.to_json_dict()

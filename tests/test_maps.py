@@ -686,7 +686,7 @@ def test_the_rectangle_is_unchanged_on_the_papers_mission() -> None:
     path = np.zeros((3, 2))
     assert ws._from_planning(path) is path
     robot = ac.ChaoticRobot()
-    p = ac.plan_coverage(ws=ws, robot=robot, start=(10.0, 10.0), target=0.9)
+    p = ac.plan_coverage(ws=ws, robot=robot, start=(10.0, 10.0), target=0.9, selection="nearest")
     assert ws._planned(p) is p
     assert (len(p.sections), p.iterations, p.coverage) == (5, 7700, 0.9075)
 

@@ -92,7 +92,7 @@ def test_mirror_on_a_map_runs_in_the_map_frame(
         (
             ["--map", str(DATA / "door" / "map.yaml"), "--start", "-1.5", "-0.5"],
             2,
-            "a clear point near the map's centre is",
+            "a clear start is",
         ),
         (["--wkt", "LINESTRING (0 0, 1 1)"], 2, "POLYGON"),
     ],

@@ -60,22 +60,26 @@ def test_report_echoes_parameters(paper_plan):
 def test_unreachable_target_is_a_result_not_an_error():
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
     cands = ac.build_candidates(robot, ws, ac.start_grid(0, 10, 2.0))
-    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, cands, max_sections=2)
+    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, cands, selection="nearest", max_sections=2)
     assert p.status == "not reached" and p.reason == "max_sections exhausted"
     assert len(p.sections) == 2
-    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, cands, max_iterations=1000)
+    p = ac.plan_coverage(
+        ws, robot, (10.0, 10.0), 1.0, cands, selection="nearest", max_iterations=1000
+    )
     assert p.status == "not reached" and p.reason == "max_iterations exhausted"
     few = ac.build_candidates(robot, ws, [[1.0, 1.0]], [800, 900])
-    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, few)
+    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, few, selection="nearest")
     assert p.status == "not reached" and p.reason == "candidates used up" and len(p.sections) == 2
-    p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, few, max_sections=5, allow_reuse=True)
+    p = ac.plan_coverage(
+        ws, robot, (10.0, 10.0), 1.0, few, selection="nearest", max_sections=5, allow_reuse=True
+    )
     assert len(p.sections) == 5 and p.reason == "max_sections exhausted"
 
 
 def test_target_zero_is_reached_at_the_start():
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
     cands = ac.build_candidates(robot, ws, [[1.0, 1.0]], [800])
-    p = ac.plan_coverage(ws, robot, (3.0, 4.0), 0.0, cands)
+    p = ac.plan_coverage(ws, robot, (3.0, 4.0), 0.0, cands, selection="nearest")
     assert p.status == "reached" and p.iterations == 0 and p.path.shape == (1, 2)
 
 
@@ -135,7 +139,8 @@ def test_the_literal_nearest_rule_stalls_on_a_wall(paper_candidates):
     """Why the planner avoids walls: the paper's literal rule ends on x = 20 and stays there."""
     ws, robot = ac.Workplace(), ac.ChaoticRobot()
     p = ac.plan_coverage(
-        ws, robot, (10.0, 10.0), 0.9, paper_candidates, min_factor=0.0, avoid_walls=False,
+        ws, robot, (10.0, 10.0), 0.9, paper_candidates, selection="nearest", min_factor=0.0,
+        avoid_walls=False,
         max_sections=40,
     )  # fmt: skip
     assert p.status == "not reached"

@@ -126,7 +126,7 @@ def test_plan_agrees_with_the_api(study):
     assert {d["rule"] for d in runs} == {"literal", "package"}
     for d in runs:
         plan = ac.plan_coverage(ws, robot, (10.0, 10.0), 0.90, cands,
-                                max_iterations=cfg.plan_max_iterations,
+                                max_iterations=cfg.plan_max_iterations, selection="nearest",
                                 **reproduce.PLAN_RULES[d["rule"]])  # fmt: skip
         assert d["records"] == len(cands)
         assert (d["sections"], d["iterations"], d["coverage"], d["status"]) == (

@@ -29,8 +29,7 @@ from .candidates import (
     greedy_candidates,
     start_grid,
 )
-from .compare import Comparison
-from .compare import compare as compare_planners
+from .compare import Comparison, compare_planners
 from .defaults import auto_candidates
 from .drive import DiffDrive
 from .errors import (
@@ -40,10 +39,12 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .keys import fingerprint, new_key
 from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
-from .planner import Plan, Section, plan_coverage
+from .planner import Plan, Section
+from .planners import Greedy, Mirror, Nearest, Planner, RandomWalk, Sweep, plan_coverage
 from .robot import Arnold, ChaoticRobot
 from .workplace import Contraction, Workplace
 
@@ -54,6 +55,12 @@ __all__ = [
     "PAPER_THRESHOLD",
     "Arnold",
     "ArnoldError",
+    "Greedy",
+    "Mirror",
+    "Nearest",
+    "Planner",
+    "RandomWalk",
+    "Sweep",
     "CandidateSet",
     "Collisions",
     "Comparison",
@@ -80,6 +87,8 @@ __all__ = [
     "concat_candidates",
     "coverage_vs_iterations",
     "drive",
+    "fingerprint",
+    "new_key",
     "greedy_candidates",
     "lyapunov_exponents",
     "measure",

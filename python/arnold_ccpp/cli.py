@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
-import inspect
 import os
 import signal
 import sys
@@ -54,6 +53,10 @@ WORKPLACE_MODULES: tuple[str, ...] = ("_cli_workplace",)
 DEFAULT_OUT = {"plan": os.path.join("out", "plan"), "mirror": os.path.join("out", "mirror")}
 
 
+#: How a map's default start is chosen, as the first line of a verb says it.
+SUGGESTED_START = "inside the largest reachable region, with room around it"
+
+
 class Terminated(BaseException):
     """SIGTERM, raised in the main thread the way Ctrl-C raises KeyboardInterrupt, so that files
     being written are removed and long calls stop."""
@@ -71,10 +74,10 @@ def _modules(names: Sequence[str]) -> list[ModuleType]:
 
 
 def _default(name: str) -> Any:
-    """A keyword default of plan_coverage (so the CLI never restates a default)."""
-    from .planner import plan_coverage
+    """A default of the planners (so the CLI never restates a default)."""
+    from .planners import DEFAULT_TARGET
 
-    return inspect.signature(plan_coverage).parameters[name].default
+    return {"target": DEFAULT_TARGET}[name]
 
 
 def _horizons(text: str) -> Sequence[int]:
@@ -124,8 +127,8 @@ def add_workplace_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--height", type=float, default=20.0, help="workplace height H (default 20)")
     g.add_argument("--cell", type=float, default=1.0, help="grid cell side (default 1)")
     g.add_argument("--start", type=float, nargs=2, default=None, metavar=("X", "Y"),
-                   help="robot start (default 10 10; on a map the clear pixel centre nearest "
-                        "the map's centre)")  # fmt: skip
+                   help="robot start (default: the workplace's centre, 10 10 on the paper's 20 x 20; "
+                        "on a map a clear start inside its largest reachable region)")  # fmt: skip
     for m in _modules(WORKPLACE_MODULES):
         m.add_workplace_arguments(p)
 
@@ -223,47 +226,24 @@ def _add_plan(sub: Any) -> None:
     g.add_argument("--max-iterations", type=int, default=None,
                    help="most iterations (default: 1000000, more over 10000 cells)")  # fmt: skip
     g.add_argument("--allow-reuse", action="store_true", help="a candidate may be used again")
-    g.add_argument("--min-factor", type=float, default=_default("min_factor"),
-                   help=f"nearest: least contraction factor of the first tier (default "
-                        f"{_default('min_factor'):g})")  # fmt: skip
-    g.add_argument("--no-avoid-walls", action="store_true",
-                   help="nearest: the paper's literal rule (with --min-factor 0)")  # fmt: skip
+    from .planners import Nearest, add_arguments
+
+    add_arguments(g, Nearest, "nearest: ")
     add_greedy_arguments(g)
 
 
 def greedy_from_args(args: argparse.Namespace) -> dict[str, Any]:
     """The greedy options of :func:`add_greedy_arguments`, validated by the core."""
-    from .planner import greedy_options
+    from .planners import Greedy, from_arguments
 
-    return greedy_options(
-        {"k": args.k, "min_section": args.min_section, "scoring": args.scoring,
-         "iteration_cost": args.iteration_cost, "cut": not args.no_cut, "margin": args.margin,
-         "max_section": args.max_section, "max_scale": args.max_scale}
-    )  # fmt: skip
+    return from_arguments(Greedy, args).greedy_options()  # type: ignore[no-any-return]
 
 
 def add_greedy_arguments(g: Any) -> None:
-    """The greedy selection's options (defaults are plan_coverage's)."""
-    g.add_argument("--k", type=int, default=_default("k"),
-                   help=f"greedy: candidates evaluated per section (default {_default('k')})")  # fmt: skip
-    g.add_argument("--min-section", type=int, default=_default("min_section"),
-                   help=f"greedy: shortest cut section in iterations (default "
-                        f"{_default('min_section')})")  # fmt: skip
-    g.add_argument("--scoring", default=_default("scoring"),
-                   help=f"greedy: length, iterations or mixed (default {_default('scoring')})")  # fmt: skip
-    g.add_argument("--iteration-cost", type=float, default=_default("iteration_cost"),
-                   help=f"greedy, mixed scoring: length charged per iteration (default "
-                        f"{_default('iteration_cost'):g})")  # fmt: skip
-    g.add_argument("--no-cut", action="store_true", help="greedy: append whole candidates")
-    g.add_argument("--max-section", type=int, default=_default("max_section"),
-                   help=f"greedy: longest cut section in iterations; candidates are scored over "
-                        f"this many (default {_default('max_section')})")  # fmt: skip
-    g.add_argument("--max-scale", type=float, default=_default("max_scale"),
-                   help="greedy: largest length a unit of raw path becomes in a section "
-                        "(default: 1 on a map, no limit on a rectangle)")  # fmt: skip
-    g.add_argument("--margin", type=float, default=_default("margin"),
-                   help=f"greedy: least distance of a cut point from the walls (default "
-                        f"{_default('margin'):g})")  # fmt: skip
+    """The greedy planner's options (:data:`arnold_ccpp.Greedy.OPTIONS`, with its defaults)."""
+    from .planners import Greedy, add_arguments
+
+    add_arguments(g, Greedy, "greedy: ")
 
 
 def _add_mirror(sub: Any) -> None:
@@ -391,8 +371,10 @@ def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     from .robot import Arnold, ChaoticRobot
 
     ws = workplace_from_args(args)
-    # Not given: the paper's (10, 10) on a rectangle, a clear point on a map (said in the output).
-    args.start_suggested = args.start is None and isinstance(ws, MapWorkplace)
+    # Not given: the workplace's centre on a rectangle (the paper's (10, 10) on its 20 x 20), a
+    # suggested clear start on a map; the output says which.
+    args.start_suggested = args.start is None
+    args.start_on_map = isinstance(ws, MapWorkplace)
     if args.start is None:
         args.start = default_start(ws)
     robot = ChaoticRobot(
@@ -410,8 +392,10 @@ def _start_text(args: argparse.Namespace) -> str:
     x, y = (float(c) for c in args.start)
     if not args.start_suggested:
         return f"start ({x:g}, {y:g})"
+    if not getattr(args, "start_on_map", False):
+        return f"start ({x:g}, {y:g}) (not given: the workplace's centre)"
     x, y = (round(c, 2) + 0.0 for c in (x, y))  # + 0.0: -0.0 prints as 0
-    return f"start ({x:.2f}, {y:.2f}) (not given: the clear pixel centre nearest the map's centre)"
+    return f"start ({x:.2f}, {y:.2f}) (not given: the suggested start, {SUGGESTED_START})"
 
 
 def _write_outputs(
@@ -480,19 +464,23 @@ def _candidate_overrides(args: argparse.Namespace, n_starts: int) -> dict[str, A
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    import dataclasses
+
     from . import _validate as v
     from .candidates import start_grid
     from .defaults import named_candidates
-    from .planner import plan_coverage
+    from .planners import Greedy, Nearest, from_arguments
 
     robot, ws = _robot_and_ws(args)
-    # Every argument is checked before the search starts, so a typo costs no time: the horizons,
-    # threshold and threads by build_candidates (the core's rules), the planner's here.
+    # Every argument is checked before the search starts, so a typo costs no time: the planner's
+    # options when it is built, the horizons, threshold and threads by build_candidates (the
+    # core's rules) once the grid is known.
     v.fraction("--target", args.target)
-    greedy = greedy_from_args(args)
-    v.fraction("--min-factor", args.min_factor)
-    if args.threads is not None:
-        v.integer("--threads", args.threads, minimum=1)
+    planner = from_arguments(
+        Greedy if args.selection == "greedy" else Nearest, args, robot=robot,
+        allow_reuse=args.allow_reuse, max_sections=args.max_sections,
+        max_iterations=args.max_iterations, threads=args.threads,
+    )  # fmt: skip
     grid = tuple(args.grid) if args.grid is not None else (0.0, 10.0, 0.1)
     starts = start_grid(*grid)
     overrides = _candidate_overrides(args, len(starts))
@@ -503,12 +491,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         progress=_progress("candidates (starts)", args.quiet), **overrides,
     )  # fmt: skip
     t1 = time.perf_counter()
-    p = plan_coverage(
-        ws=ws, robot=robot, start=tuple(args.start), target=args.target, candidates=cands,
-        max_sections=args.max_sections, max_iterations=args.max_iterations,
-        allow_reuse=args.allow_reuse, min_factor=args.min_factor,
-        avoid_walls=not args.no_avoid_walls, selection=args.selection,
-        progress=_progress("plan (sections, of at most)", args.quiet), **greedy,
+    p = dataclasses.replace(planner, candidates=cands).plan(
+        ws, tuple(args.start), args.target,
+        progress=_progress("plan (sections, of at most)", args.quiet),
     )  # fmt: skip
     t2 = time.perf_counter()
     report = p.to_json_dict()

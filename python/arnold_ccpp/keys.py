@@ -106,9 +106,7 @@ def fingerprint(key: Any) -> str:
 
 
 def _block(key: Key, purpose: str, index: int, counter: int) -> bytes:
-    h = hashlib.blake2b(
-        digest_size=64, key=hashlib.blake2b(bytes(key)).digest(), person=_PERSON
-    )
+    h = hashlib.blake2b(digest_size=64, key=hashlib.blake2b(bytes(key)).digest(), person=_PERSON)
     label = purpose.encode("utf-8")
     h.update(len(label).to_bytes(4, "big") + label)
     h.update(index.to_bytes(8, "big") + counter.to_bytes(8, "big"))

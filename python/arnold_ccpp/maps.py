@@ -238,20 +238,82 @@ class MapWorkplace(Workplace):
         try:
             self._handle.check_start((x, y), name)
         except ParameterError as exc:
-            hint = self.suggest_start()
-            tip = "" if hint is None else f"; a clear point near the map's centre is {hint}"
+            try:
+                tip = f"; a clear start is {self.suggest_start()}"
+            except ParameterError:
+                tip = ""
             raise ParameterError(f"{exc}{tip}") from None
         return (x, y)
 
-    def suggest_start(self) -> tuple[float, float] | None:
-        """The centre of the clear pixel nearest the centre of the map (None if none is clear)."""
-        iy, ix = np.nonzero(self.clear_pixels())
+    def default_start(self) -> tuple[float, float]:
+        """The start a planner uses when none is given: :meth:`suggest_start` (a
+        ParameterError if no pixel is clear)."""
+        return self.suggest_start()
+
+    def suggest_start(self) -> tuple[float, float]:
+        """A clear start from which coverage is possible (map frame).
+
+        Chosen in three steps: (1) the *largest reachable region*: the clear pixels split into
+        the regions the robot can drive between, and the one whose start would count the most
+        coverage cells wins (ties: the region found first, from the pixel with the most room);
+        (2) *room around it*: the clear pixel centres of that region that lie in one of its
+        coverage cells and whose clearance (distance to the nearest obstacle, unknown pixel or
+        edge) is at least ``robot_radius + cell / 2``, or the region's largest clearance if no
+        pixel has that much; (3) of those, the one nearest the centre of the map (ties: the
+        lower row, then column). So a start never lands in a slot too narrow to hold a cell,
+        nor in a small pocket beside a large free space. ParameterError if no pixel is clear.
+        """
+        clear = np.asarray(self.clear_pixels())
+        iy, ix = np.nonzero(clear)
         if not len(ix):
-            return None
+            raise ParameterError(
+                "invalid workplace: the map has no clear point for the robot (every pixel is "
+                f"within robot_radius = {self.robot_radius:g} m of an obstacle, unknown space or "
+                "the edge)"
+            )
         res, (ox, oy) = self.resolution, self.origin
-        cx, cy = ox + (ix + 0.5) * res, oy + (iy + 0.5) * res
-        k = int(np.argmin((cx - (ox + self.width / 2)) ** 2 + (cy - (oy + self.height / 2)) ** 2))
-        return (float(cx[k]), float(cy[k]))
+        pts = np.column_stack([ox + (ix + 0.5) * res, oy + (iy + 0.5) * res])
+        room = np.asarray(self.clearance(pts))
+        cells = self._cells_of(pts)
+        left = np.ones(len(pts), dtype=bool)
+        best: tuple[int, np.ndarray] | None = None
+        order = np.lexsort((np.arange(len(pts)), -room))  # most room first
+        for k in order:
+            if not left[k]:
+                continue
+            if best is not None and len(np.unique(cells[left])) <= best[0]:
+                break  # what is left cannot hold a larger region
+            status = np.asarray(self.pixel_status(tuple(pts[k])))
+            region = status[iy, ix] == REACHABLE
+            region[k] = True
+            left &= ~region
+            n = self.reachability(tuple(pts[k])).n_reachable
+            if best is None or n > best[0]:
+                best = (n, region)
+        assert best is not None
+        n_best, region = best
+        ok = region.copy()
+        if n_best > 0:
+            # only pixels in a cell the region's coverage counts
+            status = self.reachability(tuple(pts[np.flatnonzero(region)[0]])).status
+            cy, cx = cells // status.shape[1], cells % status.shape[1]
+            ok &= status[cy, cx] == REACHABLE
+            if not ok.any():
+                ok = region.copy()
+        need = min(self.robot_radius + self.cell / 2.0, float(room[ok].max()))
+        ok &= room >= need
+        d2 = (pts[:, 0] - (ox + self.width / 2)) ** 2 + (pts[:, 1] - (oy + self.height / 2)) ** 2
+        cand = np.flatnonzero(ok)
+        k = int(cand[np.lexsort((ix[cand], iy[cand], d2[cand]))[0]])
+        return (float(pts[k, 0]), float(pts[k, 1]))
+
+    def _cells_of(self, pts: np.ndarray) -> np.ndarray:
+        """The flat coverage-cell index (``iy * nx + ix``) of each point (map frame)."""
+        ny, nx = self.shape
+        local = pts - np.asarray(self.origin)
+        cx = np.clip((local[:, 0] // self.cell).astype(np.int64), 0, nx - 1)
+        cy = np.clip((local[:, 1] // self.cell).astype(np.int64), 0, ny - 1)
+        return cy * nx + cx
 
     def is_clear(self, points: Any) -> np.ndarray:
         """Whether each point (``(N, 2)``, map frame) is clear for the robot, bool ``(N,)``: more
@@ -399,18 +461,9 @@ class MapWorkplace(Workplace):
 
 
 def default_start(ws: Workplace) -> tuple[float, float]:
-    """The start used when none is given: (10, 10) on a rectangle (the paper's mission); on a map
-    :meth:`MapWorkplace.suggest_start`, the clear pixel centre nearest the map's centre (a
-    ParameterError if no pixel is clear)."""
-    if not isinstance(ws, MapWorkplace):
-        return (10.0, 10.0)
-    s = ws.suggest_start()
-    if s is None:
-        raise ParameterError(
-            "invalid workplace: the map has no clear point for the robot (every pixel is within "
-            f"robot_radius = {ws.robot_radius:g} m of an obstacle, unknown space or the edge)"
-        )
-    return s
+    """The start used when none is given: :meth:`Workplace.default_start` (the centre of a
+    rectangle, the paper's (10, 10) on its 20 × 20; on a map :meth:`MapWorkplace.suggest_start`)."""
+    return ws.default_start()
 
 
 # Construction ------------------------------------------------------------------------------------

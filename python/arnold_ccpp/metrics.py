@@ -268,18 +268,32 @@ def measure(
     path: Any,
     *,
     planner: str = "path",
-    target: float = 0.90,
+    target: float | None = None,
     lyapunov: float | None = None,
     spacing: float = DEFAULT_SPACING,
     horizon: float = DEFAULT_HORIZON,
     transit_length: float | None = None,
     turn_threshold: float = TURN_THRESHOLD,
 ) -> Metrics:
-    """All metrics of ``path`` (float ``(N, 2)`` inside Ω) on ``ws``; ``lyapunov`` is the largest
-    Lyapunov exponent of the path's generator and ``transit_length`` the length of its transits,
-    both passed through (see the module documentation)."""
+    """All metrics of ``path`` (float ``(N, 2)`` inside Ω, or a :class:`~arnold_ccpp.Plan`) on
+    ``ws``; ``lyapunov`` is the largest Lyapunov exponent of the path's generator and
+    ``transit_length`` the length of its transits, both passed through (see the module
+    documentation). Given a plan (of any planner, one's own too), its path is measured and its
+    planner's name, target and transit length are the defaults of ``planner``, ``target`` and
+    ``transit_length``."""
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    if hasattr(path, "path") and hasattr(path, "target"):  # a Plan
+        plan = path
+        path = plan.path
+        if planner == "path":
+            planner = str(dict(getattr(plan, "planner", {}) or {}).get("name", "path"))
+        if target is None:
+            target = plan.target
+        if transit_length is None:
+            transit_length = getattr(plan, "transit_length", None)
+    if target is None:
+        target = 0.90
     pts = v.points("path", path)
     lo, hi = bounds(ws)
     if not (np.all((pts >= lo) & (pts <= hi))):

@@ -16,11 +16,9 @@ from .candidates import (
     CandidateSet,
     Progress,
     _same_but_heading,
-    greedy_candidates,
 )
-from .defaults import auto_candidates, max_iterations_for, max_sections_for
 from .errors import EmptyCandidatesError
-from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
+from .robot import ChaoticRobot
 from .workplace import Workplace
 
 SelectionName = Literal["nearest", "greedy"]
@@ -106,9 +104,90 @@ class Plan:
     ``first_index`` of ``path`` and appends ``steps`` rows. Empty on a rectangle."""
     transit_length: float = 0.0
     """Total length of the transits (``transit_length / path_length`` is the transit share)."""
+    planner: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    """The planner that made the plan: its ``name`` and every option (``Planner.params()``)."""
+    reflections: int = 0
+    """Mirror mapping: the number of mirrorings n_f (0 for the other planners)."""
+    reflection_steps: np.ndarray = dataclasses.field(default_factory=lambda: _EMPTY_STEPS)
+    """Mirror mapping: the iteration of each mirroring, int64 ``(reflections,)``."""
+    reflection_points: np.ndarray = dataclasses.field(default_factory=lambda: _EMPTY_POINTS)
+    """Mirror mapping: where each mirroring met the boundary, float64 ``(reflections, 2)``."""
+    key_fingerprint: str | None = None
+    """The fingerprint of the secret key the plan was made with (None: no key). Never the key."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parameters", v.deep_freeze(dict(self.parameters)))
+        object.__setattr__(self, "planner", v.deep_freeze(dict(self.planner)))
+
+    def __eq__(self, other: object) -> bool:
+        # Arrays compare by value (bit for bit, NaN never appears in a path).
+        if type(other) is not type(self):
+            return NotImplemented
+        for f in dataclasses.fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)):
+                    return False
+                if a.shape != b.shape or a.dtype != b.dtype or a.tobytes() != b.tobytes():
+                    return False
+            elif v.thaw(a) != v.thaw(b):
+                return False
+        return True
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Read-only arrays and frozen mappings pickle as plain values and are frozen again.
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        values["parameters"] = v.thaw(self.parameters)
+        values["planner"] = v.thaw(self.planner)
+        return (_unpickle_plan, (type(self), values))
+
+    @classmethod
+    def from_path(
+        cls,
+        ws: Workplace,
+        path: Any,
+        target: float,
+        *,
+        planner: Mapping[str, Any],
+        start: tuple[float, float] | None = None,
+        unreached: str = "the path ended",
+        transits: tuple[tuple[int, int], ...] = (),
+        **fields: Any,
+    ) -> Plan:
+        """A plan of a planner that has no sections (a baseline, or a planner of your own): the
+        coverage, status (``"reached"`` once the coverage reaches ``target``), ``reached_at``,
+        iterations and length are computed from ``path`` on ``ws``; ``unreached`` is the reason
+        when it does not reach the target; ``transits`` are ``(first_index, steps)`` spans whose
+        length is the transit length. Further fields (``reflections`` ...) pass through."""
+        pts = v.frozen_array(np.ascontiguousarray(v.points("path", path), dtype=np.float64))
+        tgt = v.fraction("target", target)
+        curve = ws.coverage_curve(pts)
+        hit = np.flatnonzero(curve >= tgt)
+        seg = np.hypot(*np.diff(pts, axis=0).T)
+        reached = len(hit) > 0
+        return cls(
+            path=pts,
+            sections=(),
+            coverage=float(curve[-1]) if len(curve) else 0.0,
+            iterations=int(pts.shape[0]) - 1,
+            status="reached" if reached else "not reached",
+            reason="target reached" if reached else unreached,
+            reached_at=int(hit[0]) if reached else None,
+            path_length=float(seg.sum()),
+            target=tgt,
+            parameters={
+                "workplace": ws.params(),
+                "start": [float(c) for c in (pts[0] if start is None else start)],
+                "target": tgt,
+                **fields.pop("parameters", {}),
+            },
+            transits=tuple((int(a), int(b)) for a, b in transits),
+            transit_length=float(sum(seg[a : a + n].sum() for a, n in transits)),
+            planner=planner,
+            **fields,
+        )
 
     @property
     def length(self) -> float:
@@ -133,8 +212,21 @@ class Plan:
             "sections": [s.to_json_dict() for s in self.sections],
             "transits": [list(t) for t in self.transits],
             "transit_length": self.transit_length,
+            "reflections": self.reflections,
+            "key_fingerprint": self.key_fingerprint,
+            "planner": v.thaw(self.planner),
             "parameters": v.thaw(self.parameters),
         }
+
+
+_EMPTY_STEPS = v.frozen_array(np.zeros(0, dtype=np.int64))
+_EMPTY_POINTS = v.frozen_array(np.zeros((0, 2), dtype=np.float64))
+
+
+def _unpickle_plan(cls: type[Plan], values: dict[str, Any]) -> Plan:
+    for name in ("path", "reflection_steps", "reflection_points"):
+        values[name] = v.frozen_array(np.array(values[name]))
+    return cls(**values)
 
 
 #: The planner's defaults, as the core defines them.
@@ -208,120 +300,19 @@ def _empty_set_message(c: CandidateSet) -> str:
     )
 
 
-def plan_coverage(
+def run_sections(
     ws: Workplace,
     robot: ChaoticRobot,
-    start: tuple[float, float] = (10.0, 10.0),
-    target: float = _PLAN.target,
-    candidates: CandidateSet | None = None,
-    *,
-    max_sections: int | None = None,
-    max_iterations: int | None = None,
-    allow_reuse: bool = _PLAN.allow_reuse,
-    min_factor: float = _PLAN.min_factor,
-    avoid_walls: bool = _PLAN.avoid_walls,
-    max_points: int = DEFAULT_MAX_POINTS,
-    progress: Progress | None = None,
-    selection: SelectionName = "nearest",
-    k: int = _GREEDY.k,
-    min_section: int = _GREEDY.min_section,
-    scoring: ScoringName = _GREEDY.scoring,  # type: ignore[assignment]
-    iteration_cost: float = _GREEDY.iteration_cost,
-    cut: bool = _GREEDY.cut,
-    margin: float = _GREEDY.margin,
-    max_section: int = _GREEDY.max_section,
-    max_scale: float | None = _GREEDY.max_scale,
+    start: tuple[float, float],
+    candidates: CandidateSet,
+    options: _arnold.PlanOptions,
+    greedy: _arnold.GreedyOptions | None,
+    progress: Progress | None,
 ) -> Plan:
-    """Plans a continuous path from ``start`` until ``target`` coverage (paper §6).
-
-    Each round picks an unused candidate, regenerates its trajectory with ``robot`` (and the
-    record's own heading), contracts it onto the current end and appends it. Stops at the target,
-    or with status ``"not reached"`` when ``max_sections`` or ``max_iterations`` are used up or no
-    candidate is left.
-
-    ``selection="nearest"`` (the paper's): the candidate whose mapped start is nearest the end
-    (ties: higher coverage, then lower index), appended whole. Where the paper is silent, the
-    nearest candidate is sought in tiers: first among candidates whose contracted end stays off the
-    walls and whose contraction factors are both >= ``min_factor`` (default 0.5), then among those
-    ending off the walls, then among all. Most mapped trajectories end on a wall (the robot drifts,
-    so its end is an extreme of the Map), and a path ending on a wall can only be extended by
-    collapsing that axis onto it (factor 0), so the paper's literal rule (``avoid_walls=False,
-    min_factor=0``) stalls on the paper's candidate set (measured: 83.5 % after 300 sections from
-    (10, 10)).
-
-    ``selection="greedy"`` (coverage-aware): the ``k`` unused candidates nearest the end are each
-    contracted onto it and scored by the new cells they cover per unit of cost; ``scoring`` is
-    ``"length"`` (path length), ``"iterations"`` or ``"mixed"`` (``length + iteration_cost ·
-    iterations``). With ``cut`` a section keeps only the prefix with the best score, at least
-    ``min_section`` and at most ``max_section`` iterations long (a candidate is integrated and
-    scored over its first ``max_section`` iterations only) and ending at least ``margin`` from
-    every wall; its last point is the next end, so the path stays continuous. If none of the
-    ``k`` adds a cell, the section is a transit towards the nearest uncovered cell (``k``
-    doubling until one helps). A ``k`` larger than the set evaluates every unused candidate.
-    ``max_scale`` bounds how much a section may stretch its raw trajectory: each axis's
-    contraction factor is lowered until a unit of raw path becomes at most ``max_scale`` (still
-    sending the start onto the end), so at 1 a section is the robot's own trajectory, never
-    stretched by the Map. ``None`` (default): 1 on a map workplace, no limit on a rectangle (the
-    paper's method); docs/planning-on-maps.md#scale has the measurements.
-
-    On a map workplace (:mod:`arnold_ccpp.maps`) the plan avoids obstacles: every section ends
-    before its first segment that comes within ``robot_radius`` of an occupied or unknown pixel or
-    the map's edge (the greedy scores each candidate only up to there), coverage counts the free
-    cells reachable from ``start``, and when a section adds no cell (the greedy: none of the ``k``
-    adds one) the greedy first tries an *approach*: the one of the same ``k`` whose allowed cut
-    comes nearest (in cell steps through the reachable cells) to an uncovered cell, appended as
-    a section if it ends nearer than the current end (``k`` is not doubled on a map). Failing
-    that (and after the nearest rule's section that adds no cell) a *transit* follows: the
-    shortest route through the clear pixels to the nearest uncovered reachable cell,
-    straightened wherever a straight segment is clear (``Plan.transits``,
-    ``Plan.transit_length``). Each approach ends strictly nearer to uncovered space and every
-    transit covers a new cell, so a plan always ends. ``max_scale`` must let a section of
-    ``max_section`` iterations span a cell (``max_scale · speed · step · max_section >= cell``),
-    else ``ParameterError``.
-
-    ``candidates`` defaults to :func:`~arnold_ccpp.defaults.auto_candidates` for the selection
-    (on a map workplace, :func:`greedy_candidates` for both selections):
-    for ``"greedy"`` the set of :func:`greedy_candidates` (headings z and x, short horizons), for
-    ``"nearest"`` the paper's horizons with a threshold taken from the workplace (the paper's own
-    set is ``build_candidates(ws, robot)``). ``max_sections`` and ``max_iterations`` default to
-    :func:`~arnold_ccpp.defaults.max_sections_for` and ``max_iterations_for`` (1,000 and
-    1,000,000 up to 4,000 and 10,000 cells, more on larger workplaces). A given set must have
-    been built on ``ws`` with ``robot`` (up to the heading, for a set that mixes headings). The plan is refused (``LimitError``) if ``max_iterations`` plus the longest
-    candidate exceeds ``max_points``.
-
-    Values are checked by the core before any work (``ParameterError`` naming the parameter);
-    wrong types raise ``TypeError``.
-    """
-    if not isinstance(ws, Workplace):
-        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
-    if not isinstance(robot, ChaoticRobot):
-        raise TypeError(f"robot must be an arnold_ccpp.ChaoticRobot, got {type(robot).__name__}")
-    s = v.point("start", start)
-    if max_sections is None:
-        max_sections = max_sections_for(ws)
-    if max_iterations is None:
-        max_iterations = max_iterations_for(ws)
-        if isinstance(max_points, int) and not isinstance(max_points, bool) and max_points > 1:
-            max_iterations = min(max_iterations, max_points // 2)
-    options = _arnold.PlanOptions(
-        v.number("target", target), v.index("max_sections", max_sections),
-        v.index("max_iterations", max_iterations), v.boolean("allow_reuse", allow_reuse),
-        v.number("min_factor", min_factor), v.boolean("avoid_walls", avoid_walls),
-        v.index("max_points", max_points),
-    )  # fmt: skip
-    sel = v.choice("selection", selection, ("nearest", "greedy"))
-    greedy = _greedy_spec(
-        k, min_section, scoring, iteration_cost, cut, margin, max_section, max_scale
-    )
-    if candidates is None:
-        # On a map the nearest rule takes the greedy's set (short horizons, two headings), whose
-        # records fit between obstacles (tested on every test map).
-        on_map = sel == "nearest" and ws._obstacle_map() is not None
-        candidates = greedy_candidates(ws, robot) if on_map else auto_candidates(ws, robot, sel)
-    elif not isinstance(candidates, CandidateSet):
-        raise TypeError(
-            f"candidates must be an arnold_ccpp.CandidateSet, got {type(candidates).__name__}"
-        )
+    """The section loop of paper §6 on ``candidates`` from ``start`` (checked), with the nearest
+    rule (``greedy`` None) or the greedy selection: what :class:`arnold_ccpp.Greedy` and
+    :class:`arnold_ccpp.Nearest` run. The set must have been built on ``ws`` with ``robot`` (up to
+    the heading, for a set that mixes headings)."""
     mixed = len(candidates.heading_set) > 1
     same_robot = _same_but_heading(candidates.robot, robot) if mixed else candidates.robot == robot
     if not same_robot or candidates.workplace != ws:
@@ -333,8 +324,8 @@ def plan_coverage(
     if len(c) == 0:
         raise EmptyCandidatesError(_empty_set_message(c))
     p = _arnold.plan(
-        ws._spec, robot._spec, ws._planning_point(s), c.records, options,
-        greedy if sel == "greedy" else None, progress, ws._obstacle_map(),
+        ws._spec, robot._spec, ws._planning_point(start), c.records, options, greedy, progress,
+        ws._obstacle_map(),
     )  # fmt: skip
     plan = Plan(
         path=p.path,
@@ -351,10 +342,10 @@ def plan_coverage(
         parameters={
             "workplace": ws.params(),
             "robot": robot.params(),
-            "start": list(s),
+            "start": list(start),
             "target": options.target,
-            "selection": sel,
-            **({"greedy": _greedy_dict(greedy)} if sel == "greedy" else {}),
+            "selection": "nearest" if greedy is None else "greedy",
+            **({} if greedy is None else {"greedy": _greedy_dict(greedy)}),
             "max_sections": options.max_sections,
             "max_iterations": options.max_iterations,
             "allow_reuse": options.allow_reuse,

@@ -80,6 +80,11 @@ class Workplace:
     def params(self) -> dict[str, Any]:
         return {"width": self.width, "height": self.height, "cell": self.cell}
 
+    def default_start(self) -> tuple[float, float]:
+        """The start a planner uses when none is given: the workplace's centre (the paper's
+        (10, 10) on its 20 × 20 workplace)."""
+        return (self.width / 2.0, self.height / 2.0)
+
     def contains(self, p: tuple[float, float]) -> bool:
         x, y = v.point("p", p)
         return 0.0 <= x <= self.width and 0.0 <= y <= self.height

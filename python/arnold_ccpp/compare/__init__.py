@@ -38,10 +38,15 @@ from .runner import (
     Comparison,
     Run,
     compare,
+    compare_planners,
+    default_planners,
     map_starts,
 )
 
 __all__ = [
+    "compare",
+    "compare_planners",
+    "default_planners",
     "BOUSTROPHEDON",
     "COLUMNS",
     "GREEDY",

@@ -12,7 +12,7 @@ from .. import _io, plot
 from ..metrics import TURN_THRESHOLD
 from ..workplace import Workplace
 from .figures import plot_curves, plot_map_comparison, plot_paths
-from .runner import PLANNERS, Comparison
+from .runner import Comparison
 
 COLUMNS = (
     ("coverage", "coverage", "{:.1%}"),
@@ -103,14 +103,14 @@ def to_markdown(c: Comparison) -> str:
         "## Mission",
         "",
         *_table(
-            [_outcome(c.mission_row(x)) for x in PLANNERS],
+            [_outcome(c.mission_row(x)) for x in c.names],
             cols,
             ("outcome", "status") if c.on_map else None,
         ),  # fmt: skip
         "",
         f"## Median over {p['n_random']} random starts (seed {p['seed']})",
         "",
-        *_table([c.median_row(x) for x in PLANNERS], cols, ("reached", "reached")),
+        *_table([c.median_row(x) for x in c.names], cols, ("reached", "reached")),
         "",
         "## Targets",
         "",
@@ -164,7 +164,7 @@ def to_csv(c: Comparison) -> str:
     for r in c.mission:
         wr.writerow({"scope": "mission", "start_x": r.start[0], "start_y": r.start[1], "runs": 1,
                      **r.row()})  # fmt: skip
-    for x in PLANNERS:
+    for x in c.names:
         wr.writerow({"scope": "median", **c.median_row(x)})
     for r in c.random:
         wr.writerow({"scope": "random start", "start_x": r.start[0], "start_y": r.start[1],
@@ -185,8 +185,8 @@ def write(c: Comparison, ws: Workplace, out: str, run: dict[str, Any] | None = N
         os.path.join(out, "report.json"),
         {
             "parameters": c.parameters,
-            "mission": [c.mission_row(x) for x in PLANNERS],
-            "median": [c.median_row(x) for x in PLANNERS],
+            "mission": [c.mission_row(x) for x in c.names],
+            "median": [c.median_row(x) for x in c.names],
             "random_starts": c.random_starts.tolist(),
             "targets": c.targets(),
             **({"run": run} if run is not None else {}),

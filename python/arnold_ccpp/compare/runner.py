@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
@@ -16,23 +16,21 @@ from .. import _validate as v
 from .._version import __version__
 from ..baselines import (
     DEFAULT_MAX_ITERATIONS,
-    boustrophedon_transit_length,
-    random_walk,
-    until_target,
 )
 from ..candidates import (
     GREEDY_HEADINGS,
     GREEDY_HORIZONS,
     PAPER_HORIZONS,
     PAPER_THRESHOLD,
+    CandidateSet,
     build_candidates,
     start_grid,
 )
-from ..maps import MapWorkplace, default_start
-from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics, generator_lyapunov, measure
-from ..mirror import mirror_mapping
+from ..maps import MapWorkplace
+from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics, measure
+from ..planner import Plan
 from ..planner import greedy_options as check_greedy_options
-from ..planner import plan_coverage
+from ..planners import Greedy, Mirror, Nearest, RandomWalk, Sweep
 from ..robot import ChaoticRobot
 from ..workplace import Workplace
 
@@ -93,6 +91,11 @@ class Comparison:
         """Whether the workplace is a map (obstacles, coverage of the reachable free cells)."""
         return bool(self.parameters["workplace"].get("kind") == "map")
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The planners' names, in the order they ran."""
+        return tuple(r.planner for r in self.mission)
+
     def mission_row(self, planner: str) -> dict[str, Any]:
         return next(r.row() for r in self.mission if r.planner == planner)
 
@@ -123,6 +126,8 @@ class Comparison:
         (docs/conventions.md#comparison) or, on a map, :meth:`map_targets`."""
         if self.on_map:
             return self.map_targets()
+        if not {GREEDY, NEAREST, BOUSTROPHEDON} <= set(self.names):
+            return []  # the targets compare the greedy with the nearest rule and the sweep
         out = []
         for scope, row in (("mission", self.mission_row), ("median", self.median_row)):
             g, n, b = row(GREEDY), row(NEAREST), row(BOUSTROPHEDON)
@@ -149,6 +154,8 @@ class Comparison:
         hit rates at most :data:`MAP_HIT_RATE_RATIO` × the sweep's (mission; the medians). Each
         target's ``shown`` is its value as the report prints it."""
         tgt = self.parameters["target"]
+        if not {GREEDY, BOUSTROPHEDON} <= set(self.names):
+            return []  # the targets compare the greedy with the sweep
         out = []
         for scope, row in (("mission", self.mission_row), ("median", self.median_row)):
             g, b = row(GREEDY), row(BOUSTROPHEDON)
@@ -159,9 +166,9 @@ class Comparison:
                 n = self.parameters["n_random"]
                 reach = (f"greedy reaches {tgt:.0%} from every random start", g["reached"],
                          g["reached"] == n, f"{g['reached']} of {n}")  # fmt: skip
-            cols = {x: row(x)["collisions"] for x in PLANNERS}
+            cols = {x: row(x)["collisions"] or 0 for x in self.names}
             total = sum(cols.values())
-            hit = [x for x in PLANNERS if cols[x]]
+            hit = [x for x in self.names if cols[x]]
             ratio = _ratio(g["length_to_target"], b["length_to_target"])
             checks = [
                 reach,
@@ -182,18 +189,6 @@ class Comparison:
             out += [{"scope": scope, "target": t, "value": val, "met": bool(ok), "shown": shown}
                     for t, val, ok, shown in checks]  # fmt: skip
         return out
-
-
-class _Made(NamedTuple):
-    """One planner's run before it is measured."""
-
-    path: np.ndarray
-    lyapunov: float | None
-    transit_length: float | None
-    reason: str
-    """A plan's reason; a baseline's reason if it does not reach the target."""
-    status: str | None = None
-    """A plan's status; None: from the coverage."""
 
 
 def map_starts(ws: MapWorkplace, n: int, seed: int) -> np.ndarray:
@@ -228,152 +223,145 @@ def _fmt_m(length: float | None) -> str:
     return "not reached" if length is None or math.isinf(length) else f"{length:.0f} m"
 
 
-def compare(
-    ws: Workplace | None = None,
+def default_planners(
+    ws: Workplace,
     robot: ChaoticRobot | None = None,
-    start: tuple[float, float] | None = None,
-    target: float | None = None,
     *,
-    n_random: int = 20,
-    seed: int = 2019,
-    spacing: float | None = None,
-    horizon: float = DEFAULT_HORIZON,
-    nearest_grid: tuple[float, float, float] = (0.0, 10.0, 0.1),
-    greedy_grid: tuple[float, float, float] = (0.0, 10.0, 0.1),
-    greedy_headings: tuple[str, ...] = GREEDY_HEADINGS,
     greedy_options: dict[str, Any] | None = None,
+    candidates: dict[str, CandidateSet] | None = None,
     max_iterations: int | None = None,
     baseline_iterations: int = DEFAULT_MAX_ITERATIONS,
     turn: float = 1.0,
+    seed: int = 2019,
     threads: int | None = None,
-    progress: Callable[[str], object] | None = None,
-) -> Comparison:
-    """Runs every planner on the mission and from ``n_random`` random starts (see the module
-    documentation). The nearest planner uses the paper's candidate set (Algorithm 1 on
-    ``nearest_grid``, horizons 800–1900, threshold 0.40, ``robot``'s heading); the greedy planner
-    :func:`arnold_ccpp.greedy_candidates` on ``greedy_grid`` with ``greedy_headings``.
-    ``max_iterations`` caps the two candidate planners (default 20,000), ``baseline_iterations``
-    the others. Defaults: ``start`` (10, 10), ``target`` 0.90, ``spacing`` 0.25.
-
-    On a map workplace: ``start`` defaults to :meth:`~arnold_ccpp.maps.MapWorkplace.suggest_start`,
-    ``target`` to :data:`MAP_TARGET` of the reachable free cells, ``spacing`` to a quarter of a
-    cell; the random starts are clear pixel centres (each with reachable cells; coverage counts
-    those reachable from it); the nearest planner takes the greedy's set (as
-    :func:`~arnold_ccpp.plan_coverage` does on a map: the paper's long horizons do not fit between
-    obstacles) and ``max_iterations`` defaults to the planner's for the workplace.
-    """
-    ws = Workplace() if ws is None else ws
+) -> list[Any]:
+    """The six planners of the comparison, in :data:`PLANNERS` order: :class:`~arnold_ccpp.Greedy`
+    (with ``greedy_options``), :class:`~arnold_ccpp.Nearest` on the paper's candidate set (on a
+    map the greedy's set: the paper's long horizons do not fit between obstacles), mirror mapping
+    in both modes, a random walk at the robot's speed (``turn``; seed ``seed``, plus the run's
+    index) and the sweep. ``candidates`` may give the ``"greedy"`` and ``"nearest"`` sets.
+    ``max_iterations`` caps the two candidate planners (default 20,000 on a rectangle, the
+    planner's default on a map), ``baseline_iterations`` the others."""
     robot = ChaoticRobot() if robot is None else robot
     on_map = isinstance(ws, MapWorkplace)
-    mission_start = ws.check_inside("start", default_start(ws) if start is None else start)
+    if max_iterations is None and not on_map:
+        max_iterations = 20_000
+    opts = check_greedy_options(dict(greedy_options or {}))
+    sets = dict(candidates or {})
+    near = sets.get("nearest", "auto" if on_map else "paper")
+    return [
+        Greedy(robot, candidates=sets.get("greedy", "auto"), max_iterations=max_iterations,
+               threads=threads, **opts),
+        Nearest(robot, candidates=near, max_iterations=max_iterations, threads=threads),
+        Mirror(robot, mode="position", max_iterations=baseline_iterations),
+        Mirror(robot, mode="fold", max_iterations=baseline_iterations),
+        RandomWalk(speed=robot.speed, step=robot.step, turn=turn, seed=seed,
+                   max_iterations=baseline_iterations),
+        Sweep(speed=robot.speed, step=robot.step),
+    ]  # fmt: skip
+
+
+def _lyapunov(planner: Any, plan: Plan, cache: dict[Any, float]) -> float | None:
+    """The largest Lyapunov exponent of the plan's generator, if the planner can say (a planner
+    of one's own without ``generator_lyapunov`` gives None)."""
+    f = getattr(planner, "generator_lyapunov", None)
+    return None if f is None else f(plan, cache=cache)
+
+
+def _for_run(planner: Any, i: int) -> Any:
+    """The planner for run ``i`` (0 the mission, then the random starts): a planner with a
+    ``for_run`` method (the random walk: seed + i) gives its own variant, so runs differ."""
+    f = getattr(planner, "for_run", None)
+    return planner if f is None else f(i)
+
+
+def compare_planners(
+    ws: Workplace | None = None,
+    planners: Sequence[Any] | None = None,
+    *,
+    start: tuple[float, float] | None = None,
+    target: float | None = None,
+    starts: int | Any = 20,
+    seed: int = 2019,
+    spacing: float | None = None,
+    horizon: float = DEFAULT_HORIZON,
+    progress: Callable[[str], object] | None = None,
+) -> Comparison:
+    """Runs every planner on the mission and from the random starts, and measures each path the
+    same way (:func:`~arnold_ccpp.measure`; see the package's documentation).
+
+    ``planners``: any objects with ``name``, ``params()`` and ``plan(ws, start, target)`` returning
+    a :class:`~arnold_ccpp.Plan` (default :func:`default_planners` of ``ws``). ``starts``: a
+    count of random starts (uniform in a rectangle, clear pixel centres with reachable cells on a
+    map, from ``seed``) or explicit points ``(n, 2)``. Defaults: ``start`` the workplace's
+    default start, ``target`` 0.90 (0.99 of the reachable free cells on a map), ``spacing`` 0.25
+    (a quarter of a cell on a map).
+    """
+    ws = Workplace() if ws is None else ws
+    if not isinstance(ws, Workplace):
+        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    on_map = isinstance(ws, MapWorkplace)
+    planners = default_planners(ws) if planners is None else list(planners)
+    if not planners:
+        raise v.ParameterError("invalid planners = []: expected at least one planner")
+    for p in planners:
+        if not callable(getattr(p, "plan", None)):
+            raise TypeError(f"planners[] must have a plan(ws, start, target) method, got {p!r}")
+    names = [str(getattr(p, "name", type(p).__name__)) for p in planners]
+    if len(set(names)) != len(names):
+        raise v.ParameterError(f"invalid planners: names {names} repeat; expected distinct names")
+    mission_start = ws.check_inside("start", ws.default_start() if start is None else start)
     tgt = v.fraction("target", (MAP_TARGET if on_map else 0.90) if target is None else target)
-    n_random = v.integer("n_random", n_random, minimum=1)
     seed = v.integer("seed", seed)
     d = (DEFAULT_SPACING * ws.cell if on_map else DEFAULT_SPACING) if spacing is None else spacing
     spacing = v.real("spacing", d, positive=True)
     horizon = v.real("horizon", horizon, positive=True)
-    if max_iterations is None and not on_map:
-        max_iterations = 20_000
-    opts = check_greedy_options(dict(greedy_options or {}))
+    if isinstance(starts, int | np.integer) and not isinstance(starts, bool):
+        n_random = v.integer("starts", starts, minimum=1)
+        if on_map:
+            pts = map_starts(ws, n_random, seed)  # type: ignore[arg-type]
+        else:
+            rng = np.random.default_rng(seed)
+            pts = rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n_random, 2))
+    else:
+        pts = v.points("starts", starts)
+        for i, s in enumerate(pts):
+            ws.check_inside(f"starts[{i}]", tuple(s))
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
-    say(f"candidates: greedy (headings {', '.join(greedy_headings)})")
-    greedy_set = build_candidates(
-        ws, robot, start_grid(*greedy_grid), GREEDY_HORIZONS, 0.0, threads=threads,
-        headings=greedy_headings,
-    )  # fmt: skip
-    if on_map:
-        near_set = greedy_set
-    else:
-        say("candidates: the paper's set (nearest)")
-        near_set = build_candidates(
-            ws, robot, start_grid(*nearest_grid), PAPER_HORIZONS, PAPER_THRESHOLD,
-            threads=threads,
-        )  # fmt: skip
+    cache: dict[Any, float] = {}
+    for p, name in zip(planners, names, strict=True):  # candidate sets first, timed apart
+        if hasattr(p, "candidate_set"):
+            say(f"candidates: {name}")
+            p.candidate_set(ws)
     t_cands = time.perf_counter() - t0
-    lle_cache: dict[tuple[float, float, float], float] = {}
-
-    def lle(starts: Any, weights: Any = None) -> float:
-        return generator_lyapunov(robot, starts, weights, cache=lle_cache)
-
-    capped = f"max_iterations exhausted ({baseline_iterations})"
-
-    def planned(s: tuple[float, float], cands: Any, **kw: Any) -> _Made:
-        p = plan_coverage(ws, robot, s, tgt, cands, max_iterations=max_iterations, **kw)
-        exponent = lle([x.start for x in p.sections], [x.used for x in p.sections])
-        return _Made(p.path, exponent, p.transit_length, p.reason, p.status)
-
-    def mirrored(s: tuple[float, float], mode: str) -> _Made:
-        run = mirror_mapping(ws, robot, s, baseline_iterations, mode)  # type: ignore[arg-type]
-        return _Made(until_target(ws, run.path, tgt), lle([s]), 0.0, capped)
-
-    def swept(s: tuple[float, float]) -> _Made:
-        path, transit = boustrophedon_transit_length(
-            ws, s, speed=robot.speed, step=robot.step, target=tgt
-        )
-        return _Made(path, 0.0, transit, "the sweep ended")
-
-    def paths(s: tuple[float, float], i: int) -> dict[str, Callable[[], _Made]]:
-        """Each planner's run from ``s``: its path, the largest Lyapunov exponent of its
-        generator, its transit length and why it stopped."""
-        return {
-            GREEDY: lambda: planned(s, greedy_set, selection="greedy", **opts),
-            NEAREST: lambda: planned(s, near_set),
-            MIRROR_POSITION: lambda: mirrored(s, "position"),
-            MIRROR_FOLD: lambda: mirrored(s, "fold"),
-            RANDOM_WALK: lambda: _Made(
-                random_walk(
-                    ws,
-                    s,
-                    speed=robot.speed,
-                    step=robot.step,
-                    turn=turn,
-                    seed=seed + i,
-                    target=tgt,
-                    max_iterations=baseline_iterations,
-                ),
-                None,
-                0.0,
-                capped,
-            ),  # fmt: skip
-            BOUSTROPHEDON: lambda: swept(s),
-        }
 
     def run(s: tuple[float, float], i: int) -> list[Run]:
         out = []
-        for name, make in paths(s, i).items():
+        for planner, name in zip(planners, names, strict=True):
             t = time.perf_counter()
-            made = make()
+            plan = _for_run(planner, i).plan(ws, s, tgt)
             secs = time.perf_counter() - t
-            m = measure(ws, made.path, planner=name, target=tgt, lyapunov=made.lyapunov,
-                        spacing=spacing, horizon=horizon,
-                        transit_length=made.transit_length)  # fmt: skip
-            status = made.status or ("reached" if m.reached else "not reached")
-            reason = "target reached" if status == "reached" and not made.status else made.reason
-            out.append(Run(name, s, made.path, m, secs, status, reason))
+            m = measure(ws, plan.path, planner=name, target=tgt,
+                        lyapunov=_lyapunov(planner, plan, cache), spacing=spacing,
+                        horizon=horizon, transit_length=plan.transit_length)  # fmt: skip
+            out.append(Run(name, s, plan.path, m, secs, plan.status, plan.reason))
         return out
 
     say("mission")
     mission = run(mission_start, 0)
-    if isinstance(ws, MapWorkplace):
-        starts = map_starts(ws, n_random, seed)
-        n_random = len(starts)
-    else:
-        rng = np.random.default_rng(seed)
-        starts = rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n_random, 2))
     random_runs: list[Run] = []
-    for i, s in enumerate(starts):
-        say(f"random start {i + 1}/{n_random}")
+    for i, s in enumerate(pts):
+        say(f"random start {i + 1}/{len(pts)}")
         random_runs += run((float(s[0]), float(s[1])), i + 1)
     return Comparison(
         mission=tuple(mission),
-        random_starts=v.frozen_array(starts),
+        random_starts=v.frozen_array(np.array(pts, dtype=np.float64).reshape(-1, 2)),
         random=tuple(random_runs),
         parameters={
             "package": "arnold-ccpp",
             "version": __version__,
             "workplace": ws.params(),
-            "robot": robot.params(),
             "start": list(mission_start),
             **(
                 {"reachable_cells": ws.reachability(mission_start).n_reachable}
@@ -381,20 +369,14 @@ def compare(
                 else {}
             ),
             "target": tgt,
-            "n_random": n_random,
+            "n_random": len(pts),
             "seed": seed,
             "spacing": spacing,
             "horizon": horizon,
-            "nearest_candidates": (
-                {**near_set.params(), "grid": list(greedy_grid), "note": "the greedy's set (map)"}
-                if on_map
-                else {**near_set.params(), "grid": list(nearest_grid)}
-            ),
-            "greedy_candidates": {**greedy_set.params(), "grid": list(greedy_grid)},
-            "greedy_options": opts,
-            "max_iterations": max_iterations,
-            "baseline_iterations": baseline_iterations,
-            "random_walk_turn": turn,
+            "planners": [
+                p.params() if hasattr(p, "params") else {"name": n}
+                for p, n in zip(planners, names, strict=True)
+            ],  # fmt: skip
             "lyapunov": {
                 "time": 300.0,
                 "transient": 30.0,
@@ -406,8 +388,60 @@ def compare(
                 "total": round(time.perf_counter() - t0, 3),
                 **{
                     p: round(sum(r.seconds for r in (*mission, *random_runs) if r.planner == p), 3)
-                    for p in PLANNERS
+                    for p in names
                 },
             },  # fmt: skip
         },
     )
+
+
+#: The options of :func:`compare`, beyond those of :func:`compare_planners`.
+_COMPARE_OPTIONS = ("n_random", "nearest_grid", "greedy_grid", "greedy_headings",
+                    "greedy_options", "max_iterations", "baseline_iterations", "turn", "threads")  # fmt: skip
+
+
+def compare(
+    ws: Workplace | None = None,
+    robot: ChaoticRobot | None = None,
+    start: tuple[float, float] | None = None,
+    target: float | None = None,
+    **options: Any,
+) -> Comparison:
+    """:func:`compare_planners` with :func:`default_planners` built from options, as the command
+    line's ``compare`` runs it: ``n_random`` random starts (default 20), ``seed`` (2019),
+    ``spacing``, ``horizon``, ``progress`` as there; ``nearest_grid`` and ``greedy_grid`` the
+    raw start grids of the paper's set and the greedy's (default ``(0, 10, 0.1)``, the paper's),
+    ``greedy_headings`` (default z, x), ``greedy_options``, ``max_iterations``,
+    ``baseline_iterations``, ``turn`` and ``threads`` as in :func:`default_planners`."""
+    passed = ("seed", "spacing", "horizon", "progress")
+    unknown = sorted(set(options) - set(_COMPARE_OPTIONS) - set(passed))
+    if unknown:
+        raise TypeError(
+            f"compare() got unknown options {unknown}; expected any of "
+            f"{sorted((*_COMPARE_OPTIONS, *passed))}"
+        )
+    ws = Workplace() if ws is None else ws
+    robot = ChaoticRobot() if robot is None else robot
+    o = dict(options)
+    n_random = v.integer("n_random", o.pop("n_random", 20), minimum=1)
+    if target is not None:
+        v.fraction("target", target)
+    opts = check_greedy_options(dict(o.pop("greedy_options", None) or {}))
+    threads = o.pop("threads", None)
+    greedy_set = build_candidates(
+        ws, robot, start_grid(*o.pop("greedy_grid", (0.0, 10.0, 0.1))), GREEDY_HORIZONS, 0.0,
+        threads=threads, headings=o.pop("greedy_headings", GREEDY_HEADINGS),
+    )  # fmt: skip
+    near_grid = o.pop("nearest_grid", (0.0, 10.0, 0.1))
+    if isinstance(ws, MapWorkplace):
+        near_set = greedy_set
+    else:
+        near_set = build_candidates(ws, robot, start_grid(*near_grid), PAPER_HORIZONS,
+                                    PAPER_THRESHOLD, threads=threads)  # fmt: skip
+    planners = default_planners(
+        ws, robot, greedy_options=opts, candidates={"greedy": greedy_set, "nearest": near_set},
+        max_iterations=o.pop("max_iterations", None),
+        baseline_iterations=o.pop("baseline_iterations", DEFAULT_MAX_ITERATIONS),
+        turn=o.pop("turn", 1.0), seed=o.get("seed", 2019), threads=threads,
+    )  # fmt: skip
+    return compare_planners(ws, planners, start=start, target=target, starts=n_random, **o)

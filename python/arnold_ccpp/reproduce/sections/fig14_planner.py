@@ -8,7 +8,7 @@ from typing import Any
 from ... import plot
 from ...candidates import CandidateSet, build_candidates, start_grid
 from ...errors import EmptyCandidatesError
-from ...planner import plan_coverage
+from ...planners import plan_coverage
 from .._text import fmt_n, pct, table
 from ..models import plan_summary
 from ..report import Report, Study, subplots
@@ -32,7 +32,9 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     ]
     out: dict[str, Any] = {"runs": []}
     try:
-        plan_coverage(ws, st.robots["fixed"], (10.0, 10.0), 0.90, st.cands["fixed"])
+        plan_coverage(
+            ws, st.robots["fixed"], (10.0, 10.0), 0.90, st.cands["fixed"], selection="nearest"
+        )
         out["fixed_40"] = "ran"
     except EmptyCandidatesError as exc:
         out["fixed_40"] = f"EmptyCandidatesError: {exc}"
@@ -42,7 +44,8 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     plans = []
     for seed, label, rule, cands in runs:
         p = plan_coverage(ws, st.robots[seed], (10.0, 10.0), 0.90, cands,
-                          max_iterations=cfg.plan_max_iterations, **PLAN_RULES[rule])  # fmt: skip
+                          max_iterations=cfg.plan_max_iterations, selection="nearest",
+                          **PLAN_RULES[rule])  # fmt: skip
         plans.append(p)
         out["runs"].append({"arnold_state": seed, "label": label, "rule": rule,
                             "records": len(cands), **plan_summary(ws, p)})  # fmt: skip
@@ -78,7 +81,7 @@ def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
         "Each candidate used once, target 90 %, at most "
         f"{cfg.plan_max_iterations:,} iterations. Two selection rules: *literal*, the paper's — "
         "the candidate whose mapped start is nearest the current end "
-        "(`avoid_walls=False, min_factor=0`); *package*, the default of `ac.plan_coverage` — the "
+        "(`avoid_walls=False, min_factor=0`); *package*, `ac.Nearest()`'s default — the "
         "nearest candidate whose contracted end stays off the walls and whose factors are both "
         "≥ 0.5, falling back in tiers.\n"
     )
