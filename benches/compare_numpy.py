@@ -116,7 +116,7 @@ def main() -> None:
         for threads in (1, 2):
             t, c = timed(
                 lambda r=robot, th=threads: ac.build_candidates(
-                    r, ws, starts, horizons, 0.40, threads=th
+                    ws, r, starts, horizons, 0.40, threads=th
                 ),
                 args.repeat,
             )

@@ -44,27 +44,23 @@ fn limits(
 /// Returns a dict: `samples` float64 (K, 8) rows (t, x, y, yaw, v, w, v_l, v_r), `plan_index`
 /// int64 (K,), `vertices` int64, `duration`, `rounded`, `spins`, `total_turn`, `length`.
 #[pyfunction]
-#[pyo3(signature = (plan, wheel_base, max_wheel_speed, max_accel, max_angular_accel,
-                    min_turn_radius, corners, tolerance, turn_in_place, pinned, ds, dt,
-                    max_samples, progress = None))]
+#[pyo3(signature = (plan, base, min_turn_radius, corners, tolerance, turn_in_place, pinned,
+                    timing, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn drive_trajectory<'py>(
     py: Python<'py>,
     plan: PyReadonlyArray2<'py, f64>,
-    wheel_base: f64,
-    max_wheel_speed: f64,
-    max_accel: f64,
-    max_angular_accel: f64,
+    base: (f64, f64, f64, f64),
     min_turn_radius: Option<f64>,
     corners: &str,
     tolerance: f64,
     turn_in_place: bool,
     pinned: Vec<usize>,
-    ds: f64,
-    dt: f64,
-    max_samples: u64,
+    timing: (f64, f64, u64),
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let (wheel_base, max_wheel_speed, max_accel, max_angular_accel) = base;
+    let (ds, dt, max_samples) = timing;
     let lim = limits(
         py,
         wheel_base,
@@ -120,24 +116,18 @@ pub(crate) fn drive_trajectory<'py>(
 /// Closed-loop tracking of a reference float64 (K, 6) rows (t, x, y, yaw, v, w) by Kanayama's
 /// controller. Returns a dict: `samples` (K, 8), `error` (K,), `max_error`, `rms_error`.
 #[pyfunction]
-#[pyo3(signature = (reference, wheel_base, max_wheel_speed, max_accel, max_angular_accel,
-                    kx, ky, ktheta, start, noise, seed, progress = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (reference, base, gains, start, noise, seed, progress = None))]
 pub(crate) fn drive_track<'py>(
     py: Python<'py>,
     reference: PyReadonlyArray2<'py, f64>,
-    wheel_base: f64,
-    max_wheel_speed: f64,
-    max_accel: f64,
-    max_angular_accel: f64,
-    kx: f64,
-    ky: f64,
-    ktheta: f64,
+    base: (f64, f64, f64, f64),
+    gains: (f64, f64, f64),
     start: (f64, f64, f64),
     noise: f64,
     seed: u64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let (wheel_base, max_wheel_speed, max_accel, max_angular_accel) = base;
     let lim = limits(
         py,
         wheel_base,
@@ -146,7 +136,7 @@ pub(crate) fn drive_track<'py>(
         max_angular_accel,
         None,
     )?;
-    let gains = Gains::new(kx, ky, ktheta).map_err(|e| to_py_err(py, e))?;
+    let gains = Gains::new(gains.0, gains.1, gains.2).map_err(|e| to_py_err(py, e))?;
     if reference.shape()[1] != 6 {
         return Err(PyTypeError::new_err(format!(
             "reference must have shape (K, 6), got {:?}",

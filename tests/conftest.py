@@ -22,7 +22,7 @@ import arnold_ccpp as ac  # noqa: E402
 @pytest.fixture(scope="session")
 def paper_candidates():
     """The paper's candidate set: 101 x 101 starts on [0, 10]^2, horizons 800..1900, 40 %."""
-    return ac.build_candidates(ac.ChaoticRobot(), ac.Workplace())
+    return ac.build_candidates(ac.Workplace(), ac.ChaoticRobot())
 
 
 @pytest.fixture(scope="session")

@@ -118,14 +118,14 @@ BAD_VALUES = [
     (lambda: ac.Workplace().contract(np.array([[1.0, 1.0]]), (21.0, 1.0)), "onto"),
     (lambda: ac.Workplace().contract(np.array([[1.0, 1.0], [30.0, 1.0]]), (2.0, 1.0)), "path"),
     (
-        lambda: ac.build_candidates(ac.ChaoticRobot(), ac.Workplace(), [[0.0, 0.0]], [800], 1.5),
+        lambda: ac.build_candidates(ac.Workplace(), ac.ChaoticRobot(), [[0.0, 0.0]], [800], 1.5),
         "threshold",
     ),
     (
-        lambda: ac.build_candidates(ac.ChaoticRobot(), ac.Workplace(), [[0.0, 0.0]], [900, 800]),
+        lambda: ac.build_candidates(ac.Workplace(), ac.ChaoticRobot(), [[0.0, 0.0]], [900, 800]),
         "horizons",
     ),
-    (lambda: ac.build_candidates(ac.ChaoticRobot(), ac.Workplace(), [[0.0, 0.0]], []), "horizons"),
+    (lambda: ac.build_candidates(ac.Workplace(), ac.ChaoticRobot(), [[0.0, 0.0]], []), "horizons"),
     (lambda: ac.mirror_mapping(ac.Workplace(), ac.ChaoticRobot(), (25.0, 1.0), 10), "start"),
     (
         lambda: ac.mirror_mapping(ac.Workplace(), ac.ChaoticRobot(), (5.0, 5.0), 10, mode="bounce"),
@@ -182,7 +182,7 @@ def test_limits_are_checked_before_allocating():
 
 def test_empty_candidate_set_is_a_clear_error():
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
-    empty = ac.build_candidates(robot, ws, [[0.0, 0.0]], [800], threshold=1.0)
+    empty = ac.build_candidates(ws, robot, [[0.0, 0.0]], [800], threshold=1.0)
     assert len(empty) == 0
     with pytest.raises(ac.EmptyCandidatesError, match="empty"):
         ac.plan_coverage(ws, robot, (10.0, 10.0), 0.9, empty)
@@ -190,7 +190,7 @@ def test_empty_candidate_set_is_a_clear_error():
 
 def test_candidates_must_match_the_robot():
     ws = ac.Workplace()
-    cands = ac.build_candidates(ac.ChaoticRobot(), ws, [[1.0, 1.0]], [800])
+    cands = ac.build_candidates(ws, ac.ChaoticRobot(), [[1.0, 1.0]], [800])
     with pytest.raises(ac.ParameterError, match="different robot"):
         ac.plan_coverage(ws, ac.ChaoticRobot(heading="x"), (10.0, 10.0), 0.9, cands)
 
@@ -198,8 +198,8 @@ def test_candidates_must_match_the_robot():
 def test_candidate_search_is_independent_of_thread_count():
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
     starts = ac.start_grid(0.0, 10.0, 0.5)
-    one = ac.build_candidates(robot, ws, starts, threads=1)
-    two = ac.build_candidates(robot, ws, starts, threads=2)
+    one = ac.build_candidates(ws, robot, starts, threads=1)
+    two = ac.build_candidates(ws, robot, starts, threads=2)
     for field in ("starts", "horizons", "mapped_starts", "mapped_ends", "coverage"):
         assert np.array_equal(getattr(one, field), getattr(two, field)), field
 
@@ -207,8 +207,8 @@ def test_candidate_search_is_independent_of_thread_count():
 def test_candidate_set_layout():
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
     few = ac.build_candidates(
-        robot,
         ws,
+        robot,
         starts=np.array([[0.0, 0.0], [2.5, 5.0]]),
         horizons=range(800, 2000, 100),
         threshold=0.40,
@@ -229,8 +229,8 @@ def test_candidate_set_layout():
 def test_progress_callback_reports_completion():
     calls = []
     ac.build_candidates(
-        ac.ChaoticRobot(),
         ac.Workplace(),
+        ac.ChaoticRobot(),
         ac.start_grid(0, 10, 1.0),
         progress=lambda d, t: calls.append((d, t)),
     )
@@ -244,7 +244,7 @@ def test_long_calls_release_the_gil():
     done = threading.Event()
 
     def search():
-        ac.build_candidates(robot, ws, ac.start_grid(0, 10, 0.25), threads=1)
+        ac.build_candidates(ws, robot, ac.start_grid(0, 10, 0.25), threads=1)
         done.set()
 
     t = threading.Thread(target=search)
@@ -280,7 +280,7 @@ def test_the_papers_sensitivity_start_is_in_a_regular_island():
 
 def test_coverage_vs_iterations():
     r, ws = ac.ChaoticRobot(), ac.Workplace()
-    out = ac.coverage_vs_iterations(r, ws, (10.0, 10.0), [100, 800, 3000])
+    out = ac.coverage_vs_iterations(ws, r, (10.0, 10.0), [100, 800, 3000])
     assert out["n"].tolist() == [100, 800, 3000]
     full = r.trajectory((10.0, 10.0), 800)
     assert out["coverage"][1] == ws.coverage(ws.compress(full))

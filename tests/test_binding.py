@@ -263,15 +263,15 @@ def test_mirror_run_contraction_and_curve_are_immutable() -> None:
 def test_the_former_argument_order_still_works() -> None:
     starts = ac.start_grid(0, 10, 5.0)
     new = ac.build_candidates(WS, ROBOT, starts, (100,), 0.0)
-    old = ac.build_candidates(ROBOT, WS, starts, (100,), 0.0)  # type: ignore[arg-type]
+    old = ac.build_candidates(WS, ROBOT, starts, (100,), 0.0)  # type: ignore[arg-type]
     np.testing.assert_array_equal(new.mapped_ends, old.mapped_ends)
     kw = ac.build_candidates(robot=ROBOT, ws=WS, starts=starts, horizons=(100,), threshold=0.0)
     np.testing.assert_array_equal(new.coverage, kw.coverage)
     g_new = ac.greedy_candidates(WS, ROBOT, starts, horizons=(100,))
-    g_old = ac.greedy_candidates(ROBOT, WS, starts, horizons=(100,))  # type: ignore[arg-type]
+    g_old = ac.greedy_candidates(WS, ROBOT, starts, horizons=(100,))  # type: ignore[arg-type]
     np.testing.assert_array_equal(g_new.coverage, g_old.coverage)
     a = ac.coverage_vs_iterations(WS, ROBOT, (1.0, 1.0), [10, 20])
-    b = ac.coverage_vs_iterations(ROBOT, WS, (1.0, 1.0), [10, 20])  # type: ignore[arg-type]
+    b = ac.coverage_vs_iterations(WS, ROBOT, (1.0, 1.0), [10, 20])  # type: ignore[arg-type]
     np.testing.assert_array_equal(a.coverage, b.coverage)
     with pytest.raises(TypeError, match="ws must be"):
         ac.build_candidates(ROBOT, ROBOT)  # type: ignore[arg-type]

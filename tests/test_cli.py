@@ -126,7 +126,7 @@ def test_report_matches_the_api(tmp_path):
         robot,
         (10.0, 10.0),
         0.9,
-        ac.build_candidates(robot, ws, ac.start_grid(0, 10, 1.0)),
+        ac.build_candidates(ws, robot, ac.start_grid(0, 10, 1.0)),
         selection="nearest",
     )
     assert report["coverage"] == p.coverage and report["iterations"] == p.iterations

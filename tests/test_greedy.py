@@ -18,7 +18,7 @@ ROBOT = ac.ChaoticRobot()
 def mixed() -> ac.CandidateSet:
     """A small set with headings z and x: 121 starts, horizons 100–300, no threshold."""
     return ac.build_candidates(
-        ROBOT, WS, ac.start_grid(0, 10, 1.0), (100, 200, 300), 0.0, headings=("z", "x")
+        WS, ROBOT, ac.start_grid(0, 10, 1.0), (100, 200, 300), 0.0, headings=("z", "x")
     )
 
 
@@ -107,7 +107,7 @@ def test_greedy_beats_nearest_on_the_same_set(mixed: ac.CandidateSet) -> None:
 def test_greedy_is_the_default_and_nearest_appends_whole_candidates(
     mixed: ac.CandidateSet,
 ) -> None:
-    z_only = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 1.0), (100, 200, 300), 0.0)
+    z_only = ac.build_candidates(WS, ROBOT, ac.start_grid(0, 10, 1.0), (100, 200, 300), 0.0)
     default = ac.plan_coverage(WS, ROBOT, (10.0, 10.0), 0.5, z_only)
     assert default.parameters["selection"] == "greedy" and default.planner["name"] == "greedy"
     assert default == ac.Greedy(ROBOT, candidates=z_only).plan(WS, (10.0, 10.0), 0.5)
@@ -121,7 +121,7 @@ def test_greedy_is_the_default_and_nearest_appends_whole_candidates(
 
 def test_concat_candidates_keeps_records_and_headings() -> None:
     starts = ac.start_grid(0, 10, 2.0)
-    z = ac.build_candidates(ROBOT, WS, starts, (100, 200), 0.0)
+    z = ac.build_candidates(WS, ROBOT, starts, (100, 200), 0.0)
     x = ac.build_candidates(dataclasses.replace(ROBOT, heading="x"), WS, starts, (100, 200), 0.0)
     both = ac.concat_candidates(z, x)
     assert len(both) == len(z) + len(x)
@@ -130,7 +130,7 @@ def test_concat_candidates_keeps_records_and_headings() -> None:
     assert list(both.headings) == ["z"] * len(z) + ["x"] * len(x)
     np.testing.assert_array_equal(both.mapped_starts, np.vstack([z.mapped_starts, x.mapped_starts]))
     assert both.records.headings == "z" * len(z) + "x" * len(x)
-    same = ac.build_candidates(ROBOT, WS, starts, (100, 200), 0.0, headings=("z", "x"))
+    same = ac.build_candidates(WS, ROBOT, starts, (100, 200), 0.0, headings=("z", "x"))
     np.testing.assert_array_equal(same.mapped_ends, both.mapped_ends)
     assert same.params()["headings"] == ["x", "z"]
     with pytest.raises(ac.ParameterError, match="more than the heading"):
@@ -141,11 +141,11 @@ def test_concat_candidates_keeps_records_and_headings() -> None:
             z, ac.build_candidates(ROBOT, ac.Workplace(10, 10), starts, (100, 200), 0.0)
         )
     with pytest.raises(ac.ParameterError, match="horizons"):
-        ac.concat_candidates(z, ac.build_candidates(ROBOT, WS, starts, (100, 300), 0.0))
+        ac.concat_candidates(z, ac.build_candidates(WS, ROBOT, starts, (100, 300), 0.0))
     with pytest.raises(ac.ParameterError, match="distinct"):
-        ac.build_candidates(ROBOT, WS, starts, (100,), 0.0, headings=("z", "z"))
+        ac.build_candidates(WS, ROBOT, starts, (100,), 0.0, headings=("z", "z"))
     with pytest.raises(TypeError):
-        ac.build_candidates(ROBOT, WS, starts, (100,), 0.0, headings="zx")
+        ac.build_candidates(WS, ROBOT, starts, (100,), 0.0, headings="zx")
 
 
 def test_max_section_bounds_the_sections_and_is_named_when_wrong(mixed: ac.CandidateSet) -> None:
@@ -186,7 +186,7 @@ def test_robot_check_allows_the_heading_to_differ_only_for_mixed_sets(mixed) -> 
     x_robot = dataclasses.replace(ROBOT, heading="x")
     p = ac.plan_coverage(WS, x_robot, (10.0, 10.0), 0.3, mixed, selection="greedy", k=10)
     assert p.status == "reached"
-    z_only = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 2.0), (100,), 0.0)
+    z_only = ac.build_candidates(WS, ROBOT, ac.start_grid(0, 10, 2.0), (100,), 0.0)
     with pytest.raises(ac.ParameterError, match="different robot"):
         ac.plan_coverage(WS, x_robot, (10.0, 10.0), 0.3, z_only)
     with pytest.raises(ac.ParameterError, match="different robot"):
@@ -215,7 +215,7 @@ def test_bad_greedy_parameters(mixed: ac.CandidateSet, kwargs: dict, error: type
 
 
 def test_headings_are_validated() -> None:
-    z = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 10, 5.0), (100,), 0.0)
+    z = ac.build_candidates(WS, ROBOT, ac.start_grid(0, 10, 5.0), (100,), 0.0)
     with pytest.raises(ac.ParameterError, match="headings"):
         dataclasses.replace(z, headings=np.array(["q"] * len(z)))
     with pytest.raises(ac.ParameterError, match="one per record"):

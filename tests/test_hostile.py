@@ -55,7 +55,7 @@ def test_a_long_horizon_search_runs_in_memory_that_does_not_scale_with_the_block
     proc = run_child(
         f"""
         import json, arnold_ccpp as ac
-        c = ac.build_candidates(ac.ChaoticRobot(mode={mode!r}), ac.Workplace(), [[1.0, 1.0]],
+        c = ac.build_candidates(ac.Workplace(), ac.ChaoticRobot(mode={mode!r}), [[1.0, 1.0]],
                                 [3 * 10**7], 0.0, threads=1)
         print(json.dumps({{"records": len(c), "n": int(c.horizons[0])}}))
         """,
@@ -67,16 +67,16 @@ def test_a_long_horizon_search_runs_in_memory_that_does_not_scale_with_the_block
 def test_the_search_memory_budget_is_checked_first_and_can_be_raised():
     t0 = time.perf_counter()
     with pytest.raises(ac.LimitError, match="max_memory"):
-        ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], [10**8], 0.0, max_memory=10**9)
+        ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], [10**8], 0.0, max_memory=10**9)
     assert time.perf_counter() - t0 < 1.0  # refused before any integration
     # 1e8 steps need 1.6 GB per thread (16 bytes per step): two threads pass the default 2 GiB,
     # unless only one block of starts exists (one worker then).
     with pytest.raises(ac.LimitError, match="working memory"):
-        ac.build_candidates(ROBOT, WS, np.ones((32, 2)), [10**8], 0.0, threads=2)
-    small = ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], [300], 0.0, max_memory=10**6)
+        ac.build_candidates(WS, ROBOT, np.ones((32, 2)), [10**8], 0.0, threads=2)
+    small = ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], [300], 0.0, max_memory=10**6)
     assert len(small) == 1
     with pytest.raises(ac.LimitError):
-        ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], [300], 0.0, max_memory=1000)
+        ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], [300], 0.0, max_memory=1000)
 
 
 @pytest.mark.parametrize(
@@ -87,14 +87,14 @@ def test_the_search_memory_budget_is_checked_first_and_can_be_raised():
 def test_horizons_are_not_materialised_past_the_records_limit(horizons):
     t0 = time.perf_counter()
     with pytest.raises(ac.LimitError, match="records"):
-        ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], horizons, 0.0, max_records=1000)
+        ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], horizons, 0.0, max_records=1000)
     assert time.perf_counter() - t0 < 1.0
 
 
 def test_the_default_records_limit_bounds_a_huge_range_arithmetically():
     t0 = time.perf_counter()
     with pytest.raises(ac.LimitError, match="records"):
-        ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], range(1, 10**10))
+        ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], range(1, 10**10))
     assert time.perf_counter() - t0 < 1.0
 
 
@@ -144,6 +144,8 @@ def test_start_grid_overflow_is_a_limit_error(args):
 
 INTERRUPT = """
 import os, signal, sys, threading, time
+# A suite started from a background job hands its children SIGINT ignored: set the handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import numpy as np
 import arnold_ccpp as ac
 slow = ac.ChaoticRobot(integrator="rk4", mode={mode!r})
@@ -167,16 +169,16 @@ LONG_CALLS = {
     # One start, one long horizon: a single block of the search is the whole work.
     "search-exact": (
         "exact",
-        "ac.build_candidates(slow, ac.Workplace(), [[1.0, 1.0]], [int(2e7 * scale)], 0.0)",
+        "ac.build_candidates(ac.Workplace(), slow, [[1.0, 1.0]], [int(2e7 * scale)], 0.0)",
     ),
     "search-fast": (
         "fast",
-        "ac.build_candidates(slow, ac.Workplace(), [[1.0, 1.0]], [int(6e7 * scale)], 0.0)",
+        "ac.build_candidates(ac.Workplace(), slow, [[1.0, 1.0]], [int(6e7 * scale)], 0.0)",
     ),
     # A fast block of 16 starts with many horizons: the scoring of one block is long.
     "search-fast-block": (
         "fast",
-        "ac.build_candidates(slow, ac.Workplace(), np.ones((16, 2)), "
+        "ac.build_candidates(ac.Workplace(), slow, np.ones((16, 2)), "
         "range(100_000, 100_000 + int(4000 * scale)), 0.0)",
     ),
     "trajectory": ("exact", "slow.trajectory((1.0, 1.0), int(2e7 * scale))"),
@@ -226,13 +228,13 @@ import numpy as np
 import arnold_ccpp as ac
 
 def search(_):
-    c = ac.build_candidates(ac.ChaoticRobot(mode={mode!r}), ac.Workplace(), ac.start_grid(0, 3, 0.5),
+    c = ac.build_candidates(ac.Workplace(), ac.ChaoticRobot(mode={mode!r}), ac.start_grid(0, 3, 0.5),
                             [200, 400], 0.0)
     return c.coverage.tobytes().hex() + c.mapped_ends.tobytes().hex()
 
 def plan(_):
     ws, robot = ac.Workplace(), ac.ChaoticRobot(mode={mode!r})
-    c = ac.build_candidates(robot, ws, ac.start_grid(0, 3, 0.5), [200, 400], 0.0)
+    c = ac.build_candidates(ws, robot, ac.start_grid(0, 3, 0.5), [200, 400], 0.0)
     return ac.plan_coverage(ws, robot, (10.0, 10.0), 0.5, c, selection="greedy").path.tobytes().hex()
 
 if __name__ == "__main__":
@@ -273,7 +275,7 @@ def test_an_overflowing_robot_raises_non_finite_naming_the_step(mode):
     for call in (
         lambda: wild.trajectory((1.0, 1.0), 5),
         lambda: wild.states((1.0, 1.0), 5),
-        lambda: ac.build_candidates(wild, WS, [[1.0, 1.0], [2.0, 2.0]], [5], 0.0),
+        lambda: ac.build_candidates(WS, wild, [[1.0, 1.0], [2.0, 2.0]], [5], 0.0),
         lambda: ac.mirror_mapping(WS, wild, (10.0, 10.0), 5),
     ):
         with pytest.raises(ac.NonFiniteError, match="step 1"):
@@ -284,7 +286,7 @@ def test_an_overflowing_robot_raises_non_finite_naming_the_step(mode):
 
 def test_a_plan_never_holds_nan():
     # Records scored by a sane robot, regenerated by one whose speed overflows.
-    cands = ac.build_candidates(ROBOT, WS, ac.start_grid(0, 2, 1.0), [100], 0.0)
+    cands = ac.build_candidates(WS, ROBOT, ac.start_grid(0, 2, 1.0), [100], 0.0)
     wild = ac.ChaoticRobot(speed=1e308, step=10.0)
     wild_set = ac.CandidateSet(
         starts=cands.starts, horizons=cands.horizons, mapped_starts=cands.mapped_starts,

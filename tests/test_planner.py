@@ -59,7 +59,7 @@ def test_report_echoes_parameters(paper_plan):
 
 def test_unreachable_target_is_a_result_not_an_error():
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
-    cands = ac.build_candidates(robot, ws, ac.start_grid(0, 10, 2.0))
+    cands = ac.build_candidates(ws, robot, ac.start_grid(0, 10, 2.0))
     p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, cands, selection="nearest", max_sections=2)
     assert p.status == "not reached" and p.reason == "max_sections exhausted"
     assert len(p.sections) == 2
@@ -67,7 +67,7 @@ def test_unreachable_target_is_a_result_not_an_error():
         ws, robot, (10.0, 10.0), 1.0, cands, selection="nearest", max_iterations=1000
     )
     assert p.status == "not reached" and p.reason == "max_iterations exhausted"
-    few = ac.build_candidates(robot, ws, [[1.0, 1.0]], [800, 900])
+    few = ac.build_candidates(ws, robot, [[1.0, 1.0]], [800, 900])
     p = ac.plan_coverage(ws, robot, (10.0, 10.0), 1.0, few, selection="nearest")
     assert p.status == "not reached" and p.reason == "candidates used up" and len(p.sections) == 2
     p = ac.plan_coverage(
@@ -78,7 +78,7 @@ def test_unreachable_target_is_a_result_not_an_error():
 
 def test_target_zero_is_reached_at_the_start():
     robot, ws = ac.ChaoticRobot(), ac.Workplace()
-    cands = ac.build_candidates(robot, ws, [[1.0, 1.0]], [800])
+    cands = ac.build_candidates(ws, robot, [[1.0, 1.0]], [800])
     p = ac.plan_coverage(ws, robot, (3.0, 4.0), 0.0, cands, selection="nearest")
     assert p.status == "reached" and p.iterations == 0 and p.path.shape == (1, 2)
 

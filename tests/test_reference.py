@@ -105,8 +105,8 @@ def test_paper_contraction_example():
 
 def test_fast_mode_changes_few_candidate_coverages():
     ws, starts = ac.Workplace(), ac.start_grid(0.0, 10.0, 0.5)
-    exact = ac.build_candidates(ac.ChaoticRobot(mode="exact"), ws, starts)
-    fast = ac.build_candidates(ac.ChaoticRobot(mode="fast"), ws, starts)
+    exact = ac.build_candidates(ws, ac.ChaoticRobot(mode="exact"), starts)
+    fast = ac.build_candidates(ws, ac.ChaoticRobot(mode="fast"), starts)
 
     def records(c):
         keys = zip(map(tuple, c.starts), c.horizons.tolist(), strict=True)
@@ -123,7 +123,7 @@ def test_small_candidate_search_matches_numpy():
     ws = ac.Workplace()
     starts = ac.start_grid(0.0, 10.0, 2.5)
     horizons = [300, 400, 600]
-    cands = ac.build_candidates(robot, ws, starts, horizons, 0.30)
+    cands = ac.build_candidates(ws, robot, starts, horizons, 0.30)
     want = ref.build_candidates(starts, horizons, 0.30)
     assert len(want) > 0, "the test needs some selected starts"
     assert len(want) < len(starts) * len(horizons), "the test needs some rejected starts"

@@ -121,7 +121,7 @@ def test_plan_agrees_with_the_api(study):
     cfg = reproduce.config(quick=True)
     ws = ac.Workplace(20.0, 20.0, 1.0)
     robot = ac.ChaoticRobot(mode=reproduce.MODE)
-    cands = ac.build_candidates(robot, ws, ac.start_grid(0.0, 10.0, cfg.grid_step), cfg.horizons)
+    cands = ac.build_candidates(ws, robot, ac.start_grid(0.0, 10.0, cfg.grid_step), cfg.horizons)
     runs = [d for d in res["plan"]["runs"] if d["arnold_state"] == "start"]
     assert {d["rule"] for d in runs} == {"literal", "package"}
     for d in runs:
@@ -146,7 +146,7 @@ def test_table3_n200_and_curves(study):
     assert t3["n200"]["best_random_state"] < 0.4625
     ws = ac.Workplace(20.0, 20.0, 1.0)
     api = ac.coverage_vs_iterations(
-        ac.ChaoticRobot(mode=reproduce.MODE), ws, (10.0, 10.0), reproduce.TABLE3_N
+        ws, ac.ChaoticRobot(mode=reproduce.MODE), (10.0, 10.0), reproduce.TABLE3_N
     )
     assert t3["start"]["table3"] == api["coverage"].tolist()
     # "fixed": the curves from (10, 10) and (3, 3) are identical (translations).

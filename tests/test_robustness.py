@@ -78,7 +78,7 @@ def test_methods_raise_only_documented_errors(a, b, c):
     _only_documented(lambda: ac.lyapunov_exponents(step=a, transient=b, time=c))
     _only_documented(lambda: ac.sensitivity(ROBOT, a, b, 10))
     _only_documented(
-        lambda: ac.coverage_vs_iterations(ROBOT, WS, (1.0, 1.0), [10, 20][: 1 + (a is True)])
+        lambda: ac.coverage_vs_iterations(WS, ROBOT, (1.0, 1.0), [10, 20][: 1 + (a is True)])
     )
     _only_documented(lambda: ac.mirror_mapping(WS, ROBOT, a, 10))
     _only_documented(
@@ -86,14 +86,14 @@ def test_methods_raise_only_documented_errors(a, b, c):
     )
 
 
-SMALL = ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], [300, 400], 0.0)
+SMALL = ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], [300, 400], 0.0)
 
 
 @given(anything, anything, anything)
 def test_search_and_planner_raise_only_documented_errors(a, b, c):
-    _only_documented(lambda: ac.build_candidates(ROBOT, WS, a, [300], 0.3))
-    _only_documented(lambda: ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], a, b))
-    _only_documented(lambda: ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], [300], 0.3, threads=a))
+    _only_documented(lambda: ac.build_candidates(WS, ROBOT, a, [300], 0.3))
+    _only_documented(lambda: ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], a, b))
+    _only_documented(lambda: ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], [300], 0.3, threads=a))
     _only_documented(lambda: ac.plan_coverage(WS, ROBOT, a, b, SMALL, max_sections=3))
     _only_documented(lambda: ac.plan_coverage(WS, ROBOT, (5.0, 5.0), 0.5, SMALL, max_sections=a))
     _only_documented(lambda: ac.plan_coverage(WS, ROBOT, (5.0, 5.0), 0.5, SMALL, max_iterations=a))
@@ -108,9 +108,9 @@ def test_search_and_planner_raise_only_documented_errors(a, b, c):
         (lambda: ROBOT.trajectory((1.0, 1.0), 10**12), ac.LimitError, ["n", "limit"]),
         (lambda: ROBOT.trajectory((1.0, 1.0), 2**80), ac.LimitError, ["n", "limit"]),
         (lambda: ac.start_grid(0.0, 10.0, 10.0 / 31622), ac.LimitError, ["start grid", "limit"]),
-        (lambda: ac.build_candidates(ROBOT, WS, horizons=[10**12]), ac.LimitError, ["horizons"]),
+        (lambda: ac.build_candidates(WS, ROBOT, horizons=[10**12]), ac.LimitError, ["horizons"]),
         (
-            lambda: ac.build_candidates(ROBOT, WS, np.zeros((2_000_000, 2)), range(100, 1300, 100)),
+            lambda: ac.build_candidates(WS, ROBOT, np.zeros((2_000_000, 2)), range(100, 1300, 100)),
             ac.LimitError,
             ["records"],
         ),
@@ -134,11 +134,11 @@ def test_limits_fail_fast_with_a_clear_error(call, error, words):
 
 
 def test_limits_can_be_raised():
-    assert ac.build_candidates(ROBOT, WS, [[1.0, 1.0]], [300], 0.0, max_records=1).n_selected == 1
+    assert ac.build_candidates(WS, ROBOT, [[1.0, 1.0]], [300], 0.0, max_records=1).n_selected == 1
     with pytest.raises(ac.LimitError):
-        ac.build_candidates(ROBOT, WS, [[1.0, 1.0], [2.0, 2.0]], [300], 0.0, max_records=1)
+        ac.build_candidates(WS, ROBOT, [[1.0, 1.0], [2.0, 2.0]], [300], 0.0, max_records=1)
     with pytest.raises(ac.LimitError):
-        ac.build_candidates(ROBOT, WS, [[1.0, 1.0], [2.0, 2.0]], [300], 0.0, max_starts=1)
+        ac.build_candidates(WS, ROBOT, [[1.0, 1.0], [2.0, 2.0]], [300], 0.0, max_starts=1)
 
 
 @pytest.mark.parametrize(
@@ -177,7 +177,9 @@ def test_zero_extent_axis_and_one_cell_workplace():
 # arrive while the Rust core is working, not before the call.
 INTERRUPT_SCRIPT = textwrap.dedent(
     """
-    import sys, time
+    import signal, sys, time
+    # A suite started from a background job hands its children SIGINT ignored: set the handler.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     import arnold_ccpp as ac
     robot = ac.ChaoticRobot(mode="exact")
     starts = ac.start_grid(0, 10, 0.01)
@@ -226,13 +228,13 @@ def test_ctrl_c_stops_a_large_search():
 
 def test_concurrent_python_threads_get_sequential_results():
     starts = ac.start_grid(0, 10, 1.0)
-    want_c = ac.build_candidates(ROBOT, WS, starts)
+    want_c = ac.build_candidates(WS, ROBOT, starts)
     want_t = ROBOT.trajectory((2.0, 3.0), 5000)
     got: dict[int, tuple] = {}
 
     def work(i):
         got[i] = (
-            ac.build_candidates(ROBOT, WS, starts, threads=1 + i % 2),
+            ac.build_candidates(WS, ROBOT, starts, threads=1 + i % 2),
             ROBOT.trajectory((2.0, 3.0), 5000),
         )
 

@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     tr.write_nav_path(os.path.join(out, "nav_path.json"), **nav)
     tr.write_nav_path(os.path.join(out, "nav_path.yaml"), format="yaml", **nav)
     doc = res.to_json_dict()
-    doc["parameters"]["plan"] = os.path.abspath(args.plan)
+    doc["parameters"]["plan"] = args.plan
     write_json(os.path.join(out, "drive.json"), doc)
     s = tr.summary()
     title = (

@@ -29,6 +29,9 @@ def add_workplace_arguments(parser: argparse.ArgumentParser | Any) -> None:
     g.add_argument("--robot-radius", type=float, default=0.0, metavar="R",
                    help="robot radius in metres: the path keeps more than R from every "
                         "occupied or unknown pixel and the map's edge (default 0)")  # fmt: skip
+    g.add_argument("--safety-margin", type=float, default=None, metavar="M",
+                   help="extra distance in metres the plan keeps beyond the robot radius "
+                        "(default: a quarter of --robot-radius)")  # fmt: skip
     g.add_argument("--resolution", type=float, default=None, metavar="M",
                    help="pixel side for --polygon/--wkt (default: cell/10, coarser for big "
                         "fields so that at most 4 M pixels are used)")  # fmt: skip
@@ -54,16 +57,23 @@ def workplace_from_args(args: argparse.Namespace) -> Workplace:
                 f"invalid --robot-radius = {radius}: it applies to --map, --polygon or --wkt "
                 "(the rectangle has no obstacles; use the footprint coverage method instead)"
             )
+        if getattr(args, "safety_margin", None) is not None:
+            raise ParameterError(
+                f"invalid --safety-margin = {args.safety_margin}: it applies to --map, --polygon "
+                "or --wkt (the rectangle has no obstacles)"
+            )
         return Workplace(args.width, args.height, cell)
     mp = getattr(args, "max_pixels", maps.MAX_PIXELS)
+    sm = getattr(args, "safety_margin", None)
     name, value = given[0]
     if name == "map":
-        return maps.from_ros_map(value, cell, radius, max_pixels=mp)
+        return maps.from_ros_map(value, cell, radius, safety_margin=sm, max_pixels=mp)
     if name == "polygon":
         import pathlib
 
         value = pathlib.Path(value)  # a file, never text
-    return maps.from_polygon(value, cell, radius, resolution=args.resolution, max_pixels=mp)
+    return maps.from_polygon(value, cell, radius, resolution=args.resolution, safety_margin=sm,
+                             max_pixels=mp)  # fmt: skip
 
 
 def map_report(ws: Workplace, path: Any, report: dict[str, Any]) -> list[str]:
@@ -82,12 +92,13 @@ def map_report(ws: Workplace, path: Any, report: dict[str, Any]) -> list[str]:
     r = facts["reachability"]
     lines = [
         f"  map: {ws.pixel_shape[1]} x {ws.pixel_shape[0]} pixels of {ws.resolution:g} m, origin "
-        f"({ws.origin[0]:g}, {ws.origin[1]:g}), robot radius {ws.robot_radius:g} m",
+        f"({ws.origin[0]:g}, {ws.origin[1]:g}), robot radius {ws.robot_radius:g} m, safety "
+        f"margin {ws.safety_margin:g} m",
         f"  reachable free cells: {r['reachable_cells']} (coverage is measured on these); "
         f"blocked {r['blocked_cells']}",
         *(f"  left out: {s}" for s in r["reasons"]),
-        f"  collisions: {len(col)} segments come within the robot radius of an obstacle, "
-        "unknown space or the edge"
+        f"  collisions: {len(col)} segments come within the robot radius and safety margin of "
+        "an obstacle, unknown space or the edge"
         + (" (this planner does not avoid obstacles)" if len(col) else ""),
     ]
     return lines
@@ -105,4 +116,4 @@ def write_map_outputs(out: str, ws: Workplace, path: Any, report: dict[str, Any]
              if k in report}  # fmt: skip
     props["parameters"] = report.get("parameters", {})
     props["collisions"] = report.get("collisions", {}).get("count")
-    return maps.write_outputs(out, path, props)
+    return maps.write_outputs(out, path, props, ws)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import warnings
 from collections.abc import Iterable
 from typing import Any
 
@@ -166,6 +167,12 @@ def points(name: str, value: Any, *, min_rows: int = 1) -> np.ndarray:
             f"invalid {name}: row {i} = {tuple(out[i])} is not finite; expected finite numbers"
         )
     return out
+
+
+def deprecated(old: str, new: str, stacklevel: int = 3) -> None:
+    """Warns that ``old`` is a deprecated spelling of ``new`` (a DeprecationWarning pointing at
+    the caller's line)."""
+    warnings.warn(f"{old} is deprecated; use {new}", DeprecationWarning, stacklevel=stacklevel)
 
 
 def frozen_array(a: np.ndarray) -> np.ndarray:

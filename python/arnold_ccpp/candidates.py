@@ -62,6 +62,7 @@ def start_grid(
     ``spacing`` (``step`` elsewhere is the robot's integration step).
     """
     if step is not None:
+        v.deprecated("start_grid(step=...)", "spacing=")
         spacing = step
     lo = v.real("lo", lo)
     hi = v.real("hi", hi)
@@ -184,6 +185,21 @@ class CandidateSet:
     def __len__(self) -> int:
         return len(self.records)
 
+    def __eq__(self, other: object) -> bool:
+        # Records compare bit for bit (arrays by value), with what the set was built with.
+        if type(other) is not type(self):
+            return NotImplemented
+        same = (self.robot, self.workplace, self.threshold, self.search_horizons, self.n_starts)
+        if same != (other.robot, other.workplace, other.threshold, other.search_horizons,
+                    other.n_starts):  # fmt: skip
+            return False
+        return all(
+            np.array_equal(getattr(self, n), getattr(other, n))
+            for n in ("starts", "horizons", "mapped_starts", "mapped_ends", "coverage", "headings")
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
     def __repr__(self) -> str:
         # one line: the arrays are thousands of records
         hs = self.search_horizons
@@ -259,6 +275,7 @@ def ws_robot(ws: Any, robot: Any) -> tuple[Workplace, ChaoticRobot]:
     """The ``(ws, robot)`` pair of a call, accepting the former order ``(robot, ws)`` too (the
     two types cannot be confused, so the swap is unambiguous); TypeError for anything else."""
     if isinstance(ws, ChaoticRobot) and isinstance(robot, Workplace):
+        v.deprecated("the argument order (robot, ws)", "(ws, robot)", stacklevel=4)
         ws, robot = robot, ws
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
@@ -276,10 +293,8 @@ def build_candidates(
     *,
     threads: int | None = None,
     progress: Progress | None = None,
-    max_starts: int = DEFAULT_MAX_STARTS,
-    max_records: int = DEFAULT_MAX_RECORDS,
     headings: Iterable[str] | None = None,
-    max_memory: int = DEFAULT_MAX_MEMORY,
+    **limits: int,
 ) -> CandidateSet:
     """Algorithm 1: integrate each raw start once to the largest horizon, Map its first
     ``horizons[0] + 1`` points and, if their coverage reaches ``threshold``, record every horizon
@@ -287,15 +302,18 @@ def build_candidates(
 
     Parameters
     ----------
-    ws, robot : the workplace and the robot (the former order ``(robot, ws)`` still works).
+    ws, robot : the workplace and the robot (the former order ``(robot, ws)`` still works, with a
+        DeprecationWarning).
     starts : (k, 2) array or None
         Raw starts; ``None`` is the paper's grid ``start_grid(0, 10, 0.1)``.
     horizons : strictly increasing integers in ``1..=10**8`` (default 800..1900 step 100).
     threshold : coverage in [0, 1] the first horizon must reach (default 0.40).
     threads : rayon threads (None: all cores). The output does not depend on it.
     progress : callable ``progress(done_starts, total_starts)``, called about every 0.1 s.
-    max_starts, max_records : limits checked before any work (raise them explicitly).
-    max_memory : budget of the working memory in bytes (default 2 GiB), checked before any work.
+    limits : ``max_starts`` (default :data:`DEFAULT_MAX_STARTS`) and ``max_records`` (default
+        :data:`DEFAULT_MAX_RECORDS`), checked
+        before any work (raise them explicitly), and ``max_memory``, the budget of the working
+        memory in bytes (default 2 GiB), checked before any work.
     headings : iterable of "x", "y", "z", or None
         Build one set per heading (``robot`` with that heading) and concatenate them
         (:func:`concat_candidates`); ``None`` is ``robot.heading`` alone.
@@ -305,6 +323,15 @@ def build_candidates(
     ParameterError, LimitError, TypeError, KeyboardInterrupt (Ctrl-C stops the search).
     """
     ws, robot = ws_robot(ws, robot)
+    unknown = sorted(set(limits) - {"max_starts", "max_records", "max_memory"})
+    if unknown:
+        raise TypeError(
+            f"build_candidates() got unknown keywords {unknown}; the limits are max_starts, "
+            "max_records and max_memory"
+        )
+    max_starts = limits.get("max_starts", DEFAULT_MAX_STARTS)
+    max_records = limits.get("max_records", DEFAULT_MAX_RECORDS)
+    max_memory = limits.get("max_memory", DEFAULT_MAX_MEMORY)
     if starts is None:
         pts = start_grid(max_starts=max_starts)
     else:

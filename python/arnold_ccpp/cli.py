@@ -521,13 +521,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         f"  status: {p.status} ({p.reason})",
         f"  coverage: {p.coverage:.2%} after {len(p.sections)} sections, {p.iterations} "
         f"iterations ({at}; {t2 - t1:.2f} s)",
-        f"  path length: {p.length + 0.0:.1f}",  # + 0.0: an empty path prints 0.0, not -0.0
+        f"  path length: {p.path_length + 0.0:.1f}",  # + 0.0: an empty path prints 0.0, not -0.0
     ]
     for i, s in enumerate(p.sections[:12]):
         lines.append(
-            f"    #{i + 1:<3} raw start ({s.start[0]:.1f}, {s.start[1]:.1f}) {s.heading} "
+            f"    #{i + 1:<3} raw start ({s.raw_start[0]:.1f}, {s.raw_start[1]:.1f}) {s.heading} "
             f"n={s.n:<5} used {s.used:<5} factors ({s.factors[0]:.2f}, {s.factors[1]:.2f}) "
-            f"-> {s.coverage:.2%}"
+            f"-> {s.coverage_after:.2%}"
         )
     if len(p.sections) > 12:
         lines.append(f"    ... {len(p.sections) - 12} more sections in report.json")
@@ -595,9 +595,13 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     import shlex
 
-    from . import reproduce
+    from . import plot, reproduce
 
     name = reproduce.check_report_name("--report", args.report)
+    try:
+        plot.require_matplotlib()  # the report is its figures: refuse before any work
+    except ImportError as exc:
+        raise ParameterError(f"reproduce draws the paper's figures: {exc}") from None
     out = _prepare_out(args)
     assert out is not None
     cmd = ["arnold-ccpp", "reproduce", "--out", out]

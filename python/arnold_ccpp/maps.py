@@ -11,6 +11,7 @@ checker tests).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -22,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _arnold
+from . import _arnold, geo
 from . import _validate as v
 from ._version import __version__
 from .errors import LimitError, ParameterError
-from .workplace import Contraction, CoverageMethod, Workplace, _alias, _method
+from .workplace import _MAP_FACTORIES, Contraction, CoverageMethod, Workplace, _alias, _method
 
 #: Default largest map, in pixels (4000 x 4000); raise it with ``max_pixels=``.
 MAX_PIXELS = 16_000_000
@@ -36,6 +37,13 @@ MAX_VERTICES = 1_000_000
 MAX_TEXT_BYTES = 64 * 1024 * 1024
 #: Pixels a polygon is rasterised to at most when its resolution is chosen automatically.
 AUTO_PIXELS = 4_000_000
+#: The default safety margin, as a fraction of the robot radius: the plan keeps
+#: ``robot_radius · (1 + SAFETY_MARGIN)`` from every obstacle, unknown pixel and the map's edge
+#: (0.04 m for a 0.2 m robot), as Nav2 inflates its costmap beyond the robot's inscribed radius,
+#: so a tracking error of a few millimetres does not touch a wall (docs/maps.md#margin). Less
+#: than a quarter, so that on cells of 2.5 radii (0.5 m for 0.2 m) a cell whose centre is a
+#: half cell from a cell-aligned wall still counts.
+SAFETY_MARGIN = 0.2
 
 #: Codes of :meth:`MapWorkplace.cell_status`.
 REACHABLE, NARROW, ENCLOSED, BLOCKED = 0, 1, 2, 3
@@ -161,7 +169,9 @@ class MapWorkplace(Workplace):
     ``width × height`` is the map's extent (``nx · resolution × ny · resolution``) from
     ``origin``, its lower-left corner in the map frame; ``cell`` is the coverage grid, anchored
     at ``origin``. Pixels are free, occupied or unknown; a position is *clear* when it is more
-    than ``robot_radius`` from every occupied or unknown pixel and from the map's edge. A
+    than ``robot_radius + safety_margin`` (:attr:`clearance_radius`) from every occupied or
+    unknown pixel and from the map's edge (the margin, :data:`SAFETY_MARGIN` of the radius by
+    default, is room for tracking errors; a driven path is checked against :attr:`body`). A
     coverage cell counts as *free* when its centre is clear, and as *reachable* when that centre
     is joined to the start through clear space; coverage is the fraction of the reachable cells
     covered. Every method takes and returns map-frame metres. Build one with
@@ -172,6 +182,8 @@ class MapWorkplace(Workplace):
     origin: tuple[float, float] = (0.0, 0.0)
     resolution: float = 1.0
     robot_radius: float = 0.0
+    safety_margin: float = 0.0
+    """Extra distance (m) the plan keeps beyond ``robot_radius`` (see :data:`SAFETY_MARGIN`)."""
     source: Mapping[str, Any] = field(default_factory=dict)
     digest: str = ""
     _handle: Any = field(default=None, repr=False)
@@ -187,12 +199,42 @@ class MapWorkplace(Workplace):
     def __eq__(self, other: object) -> bool:
         return isinstance(other, MapWorkplace) and self._key() == other._key()
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The native map crosses a process boundary as its pixel classes; the receiver rebuilds
+        # it (free space, erosion, reachability) with the same core, so it plans the same bits.
+        ny, nx = self.pixel_shape
+        return (
+            _unpickle_map,
+            (np.asarray(self.pixel_classes()).ravel().tobytes(), nx, ny, self.resolution,
+             tuple(self.origin), self.robot_radius, self.safety_margin, self.cell,
+             v.thaw(self.source), None if self._occupancy is None else np.asarray(self._occupancy)),
+        )  # fmt: skip
+
     def __hash__(self) -> int:
         return hash(self._key())
 
     def _key(self) -> tuple[Any, ...]:
         return (self.width, self.height, self.cell, self.origin, self.resolution,
-                self.robot_radius, self.digest)  # fmt: skip
+                self.robot_radius, self.safety_margin, self.digest)  # fmt: skip
+
+    @property
+    def clearance_radius(self) -> float:
+        """The distance the plan keeps from obstacles, unknown space and the edge:
+        ``robot_radius + safety_margin`` (the radius the free space is eroded by)."""
+        return float(self._handle.robot_radius)
+
+    @functools.cached_property
+    def body(self) -> MapWorkplace:
+        """The same map with no safety margin: the robot's body alone (what a driven path is
+        checked against; :meth:`collisions` of this workplace checks the plan's clearance)."""
+        if self.safety_margin == 0.0:
+            return self
+        ny, nx = self.pixel_shape
+        return _unpickle_map(
+            np.asarray(self.pixel_classes()).ravel().tobytes(), nx, ny, self.resolution,
+            tuple(self.origin), self.robot_radius, 0.0, self.cell, v.thaw(self.source),
+            self._occupancy,
+        )  # fmt: skip
 
     @property
     def pixel_shape(self) -> tuple[int, int]:
@@ -208,6 +250,7 @@ class MapWorkplace(Workplace):
             "origin": list(self.origin),
             "resolution": self.resolution,
             "robot_radius": self.robot_radius,
+            "safety_margin": self.safety_margin,
             "pixels": list(self.pixel_shape),
             "source": dict(self.source),
             "digest": self.digest,
@@ -231,8 +274,8 @@ class MapWorkplace(Workplace):
         return ox <= x <= ox + self.width and oy <= y <= oy + self.height
 
     def check_inside(self, name: str, p: Any) -> tuple[float, float]:
-        """Validates a start: a point of the map's free space more than ``robot_radius`` from
-        obstacles, unknown space and the edge. Raises ParameterError saying what it is too close
+        """Validates a start: a point of the map's free space more than :attr:`clearance_radius`
+        (``robot_radius + safety_margin``) from obstacles, unknown space and the edge. Raises ParameterError saying what it is too close
         to (and suggesting a clear point) otherwise."""
         x, y = v.point(name, p)
         try:
@@ -258,7 +301,7 @@ class MapWorkplace(Workplace):
         coverage cells wins (ties: the region found first, from the pixel with the most room);
         (2) *room around it*: the clear pixel centres of that region that lie in one of its
         coverage cells and whose clearance (distance to the nearest obstacle, unknown pixel or
-        edge) is at least ``robot_radius + cell / 2``, or the region's largest clearance if no
+        edge) is at least ``robot_radius + safety_margin + cell / 2``, or the region's largest clearance if no
         pixel has that much; (3) of those, the one nearest the centre of the map (ties: the
         lower row, then column). So a start never lands in a slot too narrow to hold a cell,
         nor in a small pocket beside a large free space. ParameterError if no pixel is clear.
@@ -268,8 +311,8 @@ class MapWorkplace(Workplace):
         if not len(ix):
             raise ParameterError(
                 "invalid workplace: the map has no clear point for the robot (every pixel is "
-                f"within robot_radius = {self.robot_radius:g} m of an obstacle, unknown space or "
-                "the edge)"
+                f"within robot_radius + safety_margin = {self.clearance_radius:g} m of an "
+                "obstacle, unknown space or the edge)"
             )
         res, (ox, oy) = self.resolution, self.origin
         pts = np.column_stack([ox + (ix + 0.5) * res, oy + (iy + 0.5) * res])
@@ -300,7 +343,7 @@ class MapWorkplace(Workplace):
             ok &= status[cy, cx] == REACHABLE
             if not ok.any():
                 ok = region.copy()
-        need = min(self.robot_radius + self.cell / 2.0, float(room[ok].max()))
+        need = min(self.clearance_radius + self.cell / 2.0, float(room[ok].max()))
         ok &= room >= need
         d2 = (pts[:, 0] - (ox + self.width / 2)) ** 2 + (pts[:, 1] - (oy + self.height / 2)) ** 2
         cand = np.flatnonzero(ok)
@@ -317,7 +360,7 @@ class MapWorkplace(Workplace):
 
     def is_clear(self, points: Any) -> np.ndarray:
         """Whether each point (``(N, 2)``, map frame) is clear for the robot, bool ``(N,)``: more
-        than ``robot_radius`` (by 0.1 nm, so that exact tangencies are collisions) from every
+        than :attr:`clearance_radius` (by 0.1 nm, so that exact tangencies are collisions) from every
         occupied or unknown pixel and the map's edge."""
         return v.frozen_array(self._handle.clear(v.points("points", points)))
 
@@ -328,11 +371,12 @@ class MapWorkplace(Workplace):
 
     def collisions(self, path: Any, *, first: bool = False) -> Collisions:
         """The collision checker: every segment of ``path`` (float64 ``(N, 2)``, map frame) that
-        comes within ``robot_radius`` of an occupied or unknown pixel or the map's edge.
+        comes within :attr:`clearance_radius` (``robot_radius + safety_margin``) of an occupied or
+        unknown pixel or the map's edge (``ws.body.collisions`` checks the body alone).
 
         Exact per segment, not only at the points: the segment is tested against every obstacle
         pixel near it as a square, so a segment that jumps through a wall one pixel thick is
-        caught. A distance of exactly ``robot_radius`` counts as a collision. With ``first``,
+        caught. A distance of exactly the clearance radius counts as a collision. With ``first``,
         stops at the first colliding segment. A one-point path is checked as that point.
         """
         d = self._handle.collisions(v.points("path", path), v.boolean("first", first))
@@ -342,7 +386,7 @@ class MapWorkplace(Workplace):
             point=v.frozen_array(d["point"]),
             kind=v.frozen_array(d["kind"]),
             pixel=v.frozen_array(d["pixel"]),
-            robot_radius=self.robot_radius,
+            robot_radius=self.clearance_radius,
         )
 
     def is_collision_free(self, path: Any) -> bool:
@@ -372,7 +416,7 @@ class MapWorkplace(Workplace):
         reachable, free behind a narrow passage, free but enclosed, or blocked."""
         s = v.point("start", start)
         st = self._handle.cell_status(s, "start")
-        return Reachability(start=s, status=v.frozen_array(st), robot_radius=self.robot_radius)
+        return Reachability(start=s, status=v.frozen_array(st), robot_radius=self.clearance_radius)
 
     def cell_status(self, start: Any) -> np.ndarray:
         """``reachability(start).status``: uint8 ``(ny, nx)`` over the coverage grid."""
@@ -475,20 +519,55 @@ def _digest(classes: np.ndarray, extra: Any) -> str:
     return h.hexdigest()[:16]
 
 
-def _make(handle: Any, cell: float, source: dict[str, Any], occupancy: Any = None) -> MapWorkplace:
+def _unpickle_map(
+    classes: bytes,
+    nx: int,
+    ny: int,
+    resolution: float,
+    origin: tuple[float, float],
+    robot_radius: float,
+    safety_margin: float,
+    cell: float,
+    source: dict[str, Any],
+    occupancy: Any,
+) -> MapWorkplace:
+    flat = np.frombuffer(classes, dtype=np.uint8).copy()
+    handle = _arnold.map_from_classes(flat, nx, ny, resolution, origin,
+                                      robot_radius + safety_margin, cell,
+                                      max(MAX_PIXELS, nx * ny))  # fmt: skip
+    return _make(handle, cell, source, (robot_radius, safety_margin), occupancy)
+
+
+def _make(
+    handle: Any,
+    cell: float,
+    source: dict[str, Any],
+    radii: tuple[float, float],
+    occupancy: Any = None,
+) -> MapWorkplace:
     classes = handle.classes()
     return MapWorkplace(
         width=handle.width, height=handle.height, cell=cell, origin=handle.origin,
-        resolution=handle.resolution, robot_radius=handle.robot_radius, source=source,
+        resolution=handle.resolution, robot_radius=radii[0], safety_margin=radii[1],
+        source=source,
         digest=_digest(classes, (handle.origin, handle.resolution)), _handle=handle,
         _occupancy=None if occupancy is None else v.frozen_array(occupancy),
     )  # fmt: skip
 
 
-def _common(cell: Any, robot_radius: Any, max_pixels: Any) -> tuple[float, float, int]:
+def _common(
+    cell: Any, robot_radius: Any, safety_margin: Any, max_pixels: Any
+) -> tuple[float, tuple[float, float], int]:
+    """The checked cell, ``(robot_radius, safety_margin)`` (the margin's default filled in) and
+    pixel limit of a map workplace."""
+    r = v.real("robot_radius", robot_radius, minimum=0.0)
+    if safety_margin is None:
+        m = SAFETY_MARGIN * r
+    else:
+        m = v.real("safety_margin", safety_margin, minimum=0.0)
     return (
         v.real("cell", cell, positive=True),
-        v.real("robot_radius", robot_radius, minimum=0.0),
+        (r, m),
         v.integer("max_pixels", max_pixels, minimum=1),
     )
 
@@ -498,6 +577,7 @@ def from_ros_map(
     cell: float = 0.5,
     robot_radius: float = 0.0,
     *,
+    safety_margin: float | None = None,
     max_pixels: int = MAX_PIXELS,
 ) -> MapWorkplace:
     """A workplace from a ROS ``map_server`` map: its YAML file (``image`` relative to it,
@@ -510,13 +590,13 @@ def from_ros_map(
     ParameterError naming the file and field for a malformed one, LimitError for an image of more
     than ``max_pixels`` pixels (read from its header, before decoding).
     """
-    c, r, mp = _common(cell, robot_radius, max_pixels)
+    c, radii, mp = _common(cell, robot_radius, safety_margin, max_pixels)
     path = os.fspath(yaml)
     if not isinstance(path, str):
         raise TypeError(f"yaml must be a path, got {type(yaml).__name__}")
-    handle, meta, occ = _arnold.map_from_ros(path, r, c, mp)
-    source = {"type": "ros_map", "yaml": os.path.abspath(path), **meta}
-    return _make(handle, c, source, occ)
+    handle, meta, occ = _arnold.map_from_ros(path, sum(radii), c, mp)
+    source = {"type": "ros_map", "yaml": path, **meta}
+    return _make(handle, c, source, radii, occ)
 
 
 def from_array(
@@ -526,6 +606,7 @@ def from_array(
     cell: float = 0.5,
     robot_radius: float = 0.0,
     *,
+    safety_margin: float | None = None,
     max_pixels: int = MAX_PIXELS,
 ) -> MapWorkplace:
     """A workplace from a 2-D occupancy array ``(ny, nx)``, row 0 at ``origin`` (the bottom, as
@@ -541,7 +622,7 @@ def from_array(
         )
     if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
         raise ParameterError(f"invalid occupancy with shape {arr.shape}: expected (ny, nx)")
-    c, r, mp = _common(cell, robot_radius, max_pixels)
+    c, radii, mp = _common(cell, robot_radius, safety_margin, max_pixels)
     res = v.real("resolution", resolution, positive=True)
     o = v.point("origin", origin)
     if arr.size > mp:
@@ -562,8 +643,8 @@ def from_array(
         classes[a == 100] = OCCUPIED
     ny, nx = classes.shape
     flat = np.ascontiguousarray(classes.ravel())
-    handle = _arnold.map_from_classes(flat, nx, ny, res, o, r, c, mp)
-    return _make(handle, c, {"type": "array", "shape": [ny, nx]})
+    handle = _arnold.map_from_classes(flat, nx, ny, res, o, sum(radii), c, mp)
+    return _make(handle, c, {"type": "array", "shape": [ny, nx]}, radii)
 
 
 # Polygons ------------------------------------------------------------------------------------------
@@ -696,7 +777,9 @@ def _wkt_polygons(text: str) -> list[list[np.ndarray]]:
             for i, p in enumerate(polys)]  # fmt: skip
 
 
-def _text_polygons(text: str, where: str) -> list[list[np.ndarray]]:
+def _text_polygons(
+    text: str, where: str
+) -> tuple[list[list[np.ndarray]], Mapping[str, Any] | None]:
     s = text.lstrip()
     if s.startswith("{"):
         try:
@@ -705,9 +788,9 @@ def _text_polygons(text: str, where: str) -> list[list[np.ndarray]]:
             raise ParameterError(f"invalid GeoJSON in {where}: {exc}") from None
         if not isinstance(obj, dict):
             raise ParameterError(f"invalid GeoJSON in {where}: expected an object")
-        return _geojson_polygons(obj)
+        return _geojson_polygons(obj), obj
     if _WKT_HEAD.match(s):
-        return _wkt_polygons(s)
+        return _wkt_polygons(s), None
     raise ParameterError(
         f"invalid polygon {where}: expected GeoJSON (an object) or WKT (POLYGON / MULTIPOLYGON)"
     )
@@ -716,11 +799,17 @@ def _text_polygons(text: str, where: str) -> list[list[np.ndarray]]:
 def polygons_of(geometry: Any) -> list[list[np.ndarray]]:
     """Polygons (each a list of rings, the outer one first, each float64 ``(N, 2)``) of a WKT or
     GeoJSON string, a GeoJSON or WKT file path, a GeoJSON dict, or any object with
-    ``__geo_interface__`` (shapely, geopandas)."""
+    ``__geo_interface__`` (shapely, geopandas). Coordinates as given (no projection)."""
+    return _read_polygons(geometry)[0]
+
+
+def _read_polygons(geometry: Any) -> tuple[list[list[np.ndarray]], Mapping[str, Any] | None]:
+    """:func:`polygons_of` and the GeoJSON object they came from (None for WKT and
+    ``__geo_interface__``, which carry no reference system)."""
     if hasattr(geometry, "__geo_interface__"):
-        return _geojson_polygons(geometry.__geo_interface__)
+        return _geojson_polygons(geometry.__geo_interface__), None
     if isinstance(geometry, Mapping):
-        return _geojson_polygons(geometry)
+        return _geojson_polygons(geometry), geometry
     if isinstance(geometry, os.PathLike) or (
         isinstance(geometry, str)
         and not geometry.lstrip().startswith("{")
@@ -753,11 +842,19 @@ def from_polygon(
     *,
     resolution: float | None = None,
     margin: float = 0.0,
+    safety_margin: float | None = None,
+    crs: str = "auto",
     max_pixels: int = MAX_PIXELS,
 ) -> MapWorkplace:
     """A workplace from a polygon with holes (a field boundary and its trees): WKT, GeoJSON
     ``Polygon`` / ``MultiPolygon`` / ``Feature`` / ``FeatureCollection`` (text, file or dict),
-    or an object with ``__geo_interface__``. Coordinates are metres.
+    or an object with ``__geo_interface__``.
+
+    Coordinates are metres, except GeoJSON in WGS 84 longitude/latitude (RFC 7946; ``crs="auto"``
+    detects it as :mod:`arnold_ccpp.geo` describes, ``"wgs84"`` forces it, ``"metres"`` turns it
+    off), which is projected to the UTM zone of its centroid (needs ``pyproj``, the ``[geo]``
+    extra): the workplace is then in UTM metres, ``source["crs"]`` records the projection and
+    the command line writes ``path.geojson`` back in WGS 84.
 
     The polygon is rasterised at ``resolution`` (default: ``cell / 10``, coarsened if needed so
     the map has at most 4 M pixels): a pixel is free when its centre is inside (even-odd rule
@@ -765,9 +862,14 @@ def from_polygon(
     for a geometry that is not a polygon, NaN coordinates, rings with no area or that intersect
     themselves; LimitError over 10^6 vertices or ``max_pixels`` pixels.
     """
-    c, r, mp = _common(cell, robot_radius, max_pixels)
+    c, radii, mp = _common(cell, robot_radius, safety_margin, max_pixels)
     m = v.real("margin", margin, minimum=0.0)
-    polys = polygons_of(geometry)
+    crs_choice = v.choice("crs", crs, ("auto", "wgs84", "metres"))
+    polys, gj = _read_polygons(geometry)
+    crs_record: dict[str, Any] | None = None
+    if crs_choice == "wgs84" or (crs_choice == "auto" and gj is not None
+                                 and geo.is_geographic(gj, polys)):  # fmt: skip
+        polys, crs_record = geo.project(polys)
     if resolution is None:
         allx = np.concatenate([p[0][:, 0] for p in polys])
         ally = np.concatenate([p[0][:, 1] for p in polys])
@@ -778,9 +880,12 @@ def from_polygon(
             res = max(c / 10.0, math.sqrt(area / AUTO_PIXELS))
     else:
         res = v.real("resolution", resolution, positive=True)
-    handle = _arnold.map_from_polygons(polys, res, r, c, mp, m)
+    handle = _arnold.map_from_polygons(polys, res, sum(radii), c, mp, m)
     n = sum(len(ring) for p in polys for ring in p)
-    return _make(handle, c, {"type": "polygon", "polygons": len(polys), "vertices": n})
+    source: dict[str, Any] = {"type": "polygon", "polygons": len(polys), "vertices": n}
+    if crs_record is not None:
+        source["crs"] = crs_record
+    return _make(handle, c, source, radii)
 
 
 # Outputs -------------------------------------------------------------------------------------------
@@ -848,14 +953,23 @@ def nav_path(path: Any, frame_id: str = "map") -> dict[str, Any]:
 
 
 def write_outputs(
-    out: str | os.PathLike[str], path: Any, properties: Mapping[str, Any]
+    out: str | os.PathLike[str],
+    path: Any,
+    properties: Mapping[str, Any],
+    ws: MapWorkplace | None = None,
 ) -> list[str]:
     """Writes ``path.geojson`` (a LineString feature echoing ``properties``) and the
     ``nav_msgs/Path``-shaped ``nav_path.json`` and ``nav_path.yaml`` (what a ROS 2 node loads
-    without this package) into the folder ``out``, each atomically. Returns the file names."""
+    without this package) into the folder ``out``, each atomically. Returns the file names.
+    On a workplace projected from WGS 84 (``ws.source["crs"]``) ``path.geojson`` is written back
+    in longitude/latitude (RFC 7946); the nav paths stay in the map frame (UTM metres)."""
     from ._io import write_json
 
-    write_json(os.path.join(out, "path.geojson"), path_feature(path, properties))
+    crs = None if ws is None else ws.source.get("crs")
+    pts = v.points("path", path)
+    geo_pts = pts if crs is None else geo.to_lonlat(pts, crs)
+    props = dict(properties) if crs is None else {**properties, "crs": v.thaw(crs)}
+    write_json(os.path.join(out, "path.geojson"), path_feature(geo_pts, props))
     u = _untimed(path)
     u.write_nav_path(os.path.join(out, "nav_path.json"), format="json")
     u.write_nav_path(os.path.join(out, "nav_path.yaml"), format="yaml")
@@ -865,3 +979,6 @@ def write_outputs(
 def describe(ws: MapWorkplace, start: Sequence[float]) -> dict[str, Any]:
     """Map facts for a report: the workplace, and the reachable and unreachable cells."""
     return {"workplace": ws.params(), "reachability": ws.reachability(start).to_json_dict()}
+
+
+_MAP_FACTORIES.update(ros_map=from_ros_map, polygon=from_polygon, array=from_array)

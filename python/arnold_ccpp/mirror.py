@@ -38,6 +38,7 @@ class MirrorRun:
     @property
     def mode(self) -> str:
         """Deprecated alias of :attr:`mirror_mode`."""
+        v.deprecated("MirrorRun.mode", "MirrorRun.mirror_mode")
         return self.mirror_mode
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -105,6 +106,7 @@ def mirror_mapping(
     if mode is not None:
         if mirror_mode is not None:
             raise TypeError("give mirror_mode or its deprecated alias mode, not both")
+        v.deprecated("mirror_mapping(mode=...)", "mirror_mode=")
         mirror_mode = mode
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")

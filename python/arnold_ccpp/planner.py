@@ -53,16 +53,19 @@ class Section:
     @property
     def start(self) -> tuple[float, float]:
         """Deprecated alias of :attr:`raw_start`."""
+        v.deprecated("Section.start", "Section.raw_start")
         return self.raw_start
 
     @property
     def target(self) -> tuple[float, float]:
         """Deprecated alias of :attr:`onto`."""
+        v.deprecated("Section.target", "Section.onto")
         return self.onto
 
     @property
     def coverage(self) -> float:
         """Deprecated alias of :attr:`coverage_after`."""
+        v.deprecated("Section.coverage", "Section.coverage_after")
         return self.coverage_after
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -192,6 +195,7 @@ class Plan:
     @property
     def length(self) -> float:
         """Deprecated alias of :attr:`path_length`."""
+        v.deprecated("Plan.length", "Plan.path_length")
         return self.path_length
 
     def to_json_dict(self) -> dict[str, Any]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -38,6 +39,7 @@ class Contraction:
     @property
     def target(self) -> tuple[float, float]:
         """Deprecated alias of :attr:`onto`."""
+        v.deprecated("Contraction.target", "Contraction.onto")
         return self.onto
 
 
@@ -168,13 +170,17 @@ class Workplace:
 
     @staticmethod
     def from_ros_map(
-        yaml: Any, cell: float = 0.5, robot_radius: float = 0.0, *, max_pixels: int = 16_000_000
+        yaml: Any,
+        cell: float = 0.5,
+        robot_radius: float = 0.0,
+        *,
+        safety_margin: float | None = None,
+        max_pixels: int = 16_000_000,
     ) -> MapWorkplace:
         """A workplace from a ROS ``map_server`` YAML and its image: see
         :func:`arnold_ccpp.maps.from_ros_map`."""
-        from .maps import from_ros_map
-
-        return from_ros_map(yaml, cell, robot_radius, max_pixels=max_pixels)
+        return _MAP_FACTORIES["ros_map"](yaml, cell, robot_radius, safety_margin=safety_margin,
+                            max_pixels=max_pixels)  # fmt: skip
 
     @staticmethod
     def from_polygon(
@@ -184,13 +190,14 @@ class Workplace:
         *,
         resolution: float | None = None,
         margin: float = 0.0,
+        safety_margin: float | None = None,
+        crs: str = "auto",
         max_pixels: int = 16_000_000,
     ) -> MapWorkplace:
         """A workplace from a polygon with holes (WKT, GeoJSON, ``__geo_interface__``): see
         :func:`arnold_ccpp.maps.from_polygon`."""
-        from .maps import from_polygon
-
-        return from_polygon(geometry, cell, robot_radius, resolution=resolution, margin=margin,
+        return _MAP_FACTORIES["polygon"](geometry, cell, robot_radius, resolution=resolution, margin=margin,
+                            safety_margin=safety_margin, crs=crs,
                             max_pixels=max_pixels)  # fmt: skip
 
     @staticmethod
@@ -201,14 +208,13 @@ class Workplace:
         cell: float = 0.5,
         robot_radius: float = 0.0,
         *,
+        safety_margin: float | None = None,
         max_pixels: int = 16_000_000,
     ) -> MapWorkplace:
         """A workplace from an occupancy array (bool, or ROS values 0/100/-1): see
         :func:`arnold_ccpp.maps.from_array`."""
-        from .maps import from_array
-
-        return from_array(occupancy, resolution, origin, cell, robot_radius,
-                          max_pixels=max_pixels)  # fmt: skip
+        return _MAP_FACTORIES["array"](occupancy, resolution, origin, cell, robot_radius,
+                          safety_margin=safety_margin, max_pixels=max_pixels)  # fmt: skip
 
     # Planner hooks: a rectangle plans in its own frame; a map workplace overrides them.
 
@@ -226,11 +232,17 @@ class Workplace:
         return points
 
 
+#: The map workplaces' constructors, registered by :mod:`arnold_ccpp.maps` (which the package
+#: imports), so this module need not import the module that builds on it.
+_MAP_FACTORIES: dict[str, Callable[..., MapWorkplace]] = {}
+
+
 def _alias(name: str, value: Any, old: str, old_value: Any) -> Any:
     """The value of a renamed parameter given by its new or (deprecated) old keyword."""
     if old_value is not None:
         if value is not None:
             raise TypeError(f"give {name} or its deprecated alias {old}, not both")
+        v.deprecated(f"the keyword {old}=", f"{name}=", stacklevel=4)
         return old_value
     if value is None:
         raise TypeError(f"missing required argument {name!r}")

@@ -48,6 +48,40 @@ fn normal(f: &FreeSpace, hit: &crate::freespace::Hit, dir: [f64; 2]) -> [f64; 2]
     }
 }
 
+/// Whether the walk may move from `p` to `q`: the segment is clear and so is its end (the
+/// segment test lets a segment end on the clear boundary, where the point test is strict), in
+/// the local frame and once more after the round trip through the map frame that every path
+/// makes on its way to the user (`x + origin - origin` rounds, and a walk that hugs the clear
+/// boundary is within that rounding of it).
+fn may_move(f: &FreeSpace, p: [f64; 2], q: [f64; 2]) -> bool {
+    let round_trip = |x: [f64; 2]| f.to_local(f.to_map(x));
+    let (p2, q2) = (round_trip(p), round_trip(q));
+    f.segment_clear(p, q) && f.point_clear(q) && f.segment_clear(p2, q2) && f.point_clear(q2)
+}
+
+/// `q` if the walk may move from the clear point `p` to it, else the farthest point of the
+/// segment it may move to, found by bisection (`p` itself if none).
+fn clear_end(f: &FreeSpace, p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
+    if may_move(f, p, q) {
+        return q;
+    }
+    let at = |t: f64| [p[0] + (q[0] - p[0]) * t, p[1] + (q[1] - p[1]) * t];
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if may_move(f, p, at(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if lo > 0.0 {
+        at(lo)
+    } else {
+        p
+    }
+}
+
 fn mirror(v: [f64; 2], n: [f64; 2]) -> [f64; 2] {
     let d = 2.0 * (v[0] * n[0] + v[1] * n[1]);
     [v[0] - d * n[0], v[1] - d * n[1]]
@@ -77,7 +111,11 @@ pub fn reflect_walk(
         for bounce in 0..=MAX_BOUNCES {
             let q = [p[0] + rem[0], p[1] + rem[1]];
             let Some(hit) = f.first_hit(p, q) else {
-                p = q;
+                // The exact trace may accept a segment that ends on the clear boundary (at a
+                // corner, after a grazing reflection, or when the rest of a step lands on the
+                // mirror line) where the clear test is strict: keep only what is clear, so the
+                // walk stays inside the clear space by construction.
+                p = clear_end(f, p, q);
                 break;
             };
             if bounce == MAX_BOUNCES {
@@ -87,7 +125,7 @@ pub fn reflect_walk(
             let mut t = hit.t * (1.0 - 1e-9);
             let mut a = [p[0] + rem[0] * t, p[1] + rem[1] * t];
             let mut tries = 0;
-            while t > 0.0 && !f.segment_clear(p, a) {
+            while t > 0.0 && !may_move(f, p, a) {
                 t = if tries < 60 { t * 0.5 } else { 0.0 };
                 a = [p[0] + rem[0] * t, p[1] + rem[1] * t];
                 tries += 1;
@@ -147,6 +185,23 @@ mod tests {
         assert!(path
             .iter()
             .all(|q| q[0] < 0.75 && (q[1] - 0.5).abs() < 1e-9));
+    }
+
+    #[test]
+    fn a_walk_grazing_the_clear_boundary_stays_inside() {
+        // Radius 0.25 on 0.1 m pixels: cell-aligned walls put the clear boundary on lines the
+        // float steps land on exactly. A walk that creeps along the bottom edge, every step
+        // dipping by 1 µm, must keep every point and segment clear (strictly more than the
+        // radius), in both modes.
+        let f = FreeSpace::new(30, 10, 0.1, [0.0, 0.0], 0.25, vec![FREE; 300]).unwrap();
+        let steps: Vec<[f64; 2]> = (0..4000)
+            .map(|i| [if i % 2 == 0 { 1e-4 } else { -1e-4 }, -1e-6])
+            .collect();
+        for turn in [false, true] {
+            let (path, _) = reflect_walk(&f, [1.0, 0.25 + 3e-7], &steps, turn);
+            assert!(f.first_collision(&path).is_none(), "turn = {turn}");
+            assert!(path.iter().all(|&q| f.point_clear(q)));
+        }
     }
 
     #[test]

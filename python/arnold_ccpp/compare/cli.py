@@ -20,7 +20,7 @@ from .runner import compare
 
 def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) -> None:
     """The ``compare`` subcommand's arguments."""
-    from ..cli import add_greedy_arguments
+    from ..planners import Greedy, add_arguments
 
     p = sub.add_parser("compare", help="every planner on one mission, under the same metrics")
     add_common(p)
@@ -49,7 +49,7 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
                    metavar=("LO", "HI", "STEP"), help="raw starts of the greedy set (default 0 10 0.1)")  # fmt: skip
     g.add_argument("--greedy-headings", default=",".join(GREEDY_HEADINGS),
                    help="headings of the greedy set (default z,x)")  # fmt: skip
-    add_greedy_arguments(g)
+    add_arguments(g, Greedy, "greedy: ")
     g.add_argument("--max-iterations", type=int, default=None,
                    help="cap of the candidate planners (default 20000; on a map the planner's "
                         "default for the workplace)")  # fmt: skip
@@ -66,13 +66,13 @@ def run_cli(
 ) -> int:
     """Runs ``compare`` for the CLI (``prepare_out`` makes the output folder once the arguments
     are checked); prints the Markdown report."""
-    from ..cli import greedy_from_args
+    from ..planners import Greedy, from_arguments
 
     def say(msg: str) -> None:
         if not args.quiet:
             print(f"compare: {msg}", file=sys.stderr, flush=True)
 
-    greedy = greedy_from_args(args)
+    greedy = from_arguments(Greedy, args).greedy_options()
     if args.target is not None:
         v.fraction("--target", args.target)
     v.integer("--random-starts", args.random_starts, minimum=1)

@@ -6,6 +6,7 @@ import csv
 import io
 import math
 import os
+import sys
 from typing import Any
 
 from .. import _io, plot
@@ -192,6 +193,11 @@ def write(c: Comparison, ws: Workplace, out: str, run: dict[str, Any] | None = N
             **({"run": run} if run is not None else {}),
         },
     )
+    try:
+        plot.require_matplotlib()
+    except ImportError as exc:
+        print(f"arnold-ccpp: note: coverage.png, paths.png not written: {exc}", file=sys.stderr)
+        return [*files, "report.json"]
     plot.save_figure(plot_curves(c), os.path.join(out, "coverage.png"))
     plot.save_figure(plot_paths(c, ws), os.path.join(out, "paths.png"))
     figures = ["coverage.png", "paths.png"]
