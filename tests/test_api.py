@@ -64,7 +64,7 @@ def test_workplace_api():
     assert curve.shape == (801,) and curve[-1] == cov and curve[0] == 1 / 400
     counts = ws.visit_counts(m)
     assert counts.shape == (20, 20) and counts.dtype == np.uint32 and counts.sum() == 801
-    c = ws.contract(m, target=(11.0, 11.0))
+    c = ws.contract(m, onto=(11.0, 11.0))
     assert c.shape == m.shape and tuple(c[0]) == (11.0, 11.0)
 
 
@@ -128,7 +128,9 @@ BAD_VALUES = [
     (lambda: ac.build_candidates(ac.Workplace(), ac.ChaoticRobot(), [[0.0, 0.0]], []), "horizons"),
     (lambda: ac.mirror_mapping(ac.Workplace(), ac.ChaoticRobot(), (25.0, 1.0), 10), "start"),
     (
-        lambda: ac.mirror_mapping(ac.Workplace(), ac.ChaoticRobot(), (5.0, 5.0), 10, mode="bounce"),
+        lambda: ac.mirror_mapping(
+            ac.Workplace(), ac.ChaoticRobot(), (5.0, 5.0), 10, mirror_mode="bounce"
+        ),
         "mode",
     ),
     (lambda: ac.lyapunov_exponents(state=(1.0, 2.0)), "state"),

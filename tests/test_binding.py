@@ -278,21 +278,29 @@ def test_the_former_argument_order_still_works() -> None:
 
 
 def test_renamed_names_and_their_deprecated_aliases() -> None:
-    np.testing.assert_array_equal(ac.start_grid(0, 1, spacing=0.5), ac.start_grid(0, 1, step=0.5))
+    with pytest.warns(DeprecationWarning, match="spacing"):
+        old_grid = ac.start_grid(0, 1, step=0.5)
+    np.testing.assert_array_equal(ac.start_grid(0, 1, spacing=0.5), old_grid)
     a = ac.mirror_mapping(WS, ROBOT, (10, 10), 300, mirror_mode="fold")
-    b = ac.mirror_mapping(WS, ROBOT, (10, 10), 300, mode="fold")
+    with pytest.warns(DeprecationWarning, match="mirror_mode"):
+        b = ac.mirror_mapping(WS, ROBOT, (10, 10), 300, mode="fold")
     np.testing.assert_array_equal(a.path, b.path)
-    assert a.mirror_mode == a.mode == "fold" and a.to_json_dict()["mirror_mode"] == "fold"
+    with pytest.warns(DeprecationWarning, match="mirror_mode"):
+        assert a.mirror_mode == a.mode == "fold" and a.to_json_dict()["mirror_mode"] == "fold"
     with pytest.raises(TypeError):
         ac.mirror_mapping(WS, ROBOT, (10, 10), 300, mirror_mode="fold", mode="fold")
     path = WS.compress(ROBOT.trajectory((1, 1), 50))
     c = WS.contraction(path, onto=(5.0, 6.0))
-    np.testing.assert_array_equal(c.path, WS.contract(path, target=(5.0, 6.0)))
-    assert c.onto == c.target == (5.0, 6.0)
+    with pytest.warns(DeprecationWarning, match="onto"):
+        np.testing.assert_array_equal(c.path, WS.contract(path, target=(5.0, 6.0)))
+    with pytest.warns(DeprecationWarning, match="onto"):
+        assert c.onto == c.target == (5.0, 6.0)
     p = ac.plan_coverage(WS, ROBOT, (10, 10), 0.5, SMALL, selection="greedy", k=20)
     s = p.sections[0]
-    assert (s.start, s.target, s.coverage) == (s.raw_start, s.onto, s.coverage_after)
-    assert p.length == p.path_length
+    with pytest.warns(DeprecationWarning, match="Section"):
+        assert (s.start, s.target, s.coverage) == (s.raw_start, s.onto, s.coverage_after)
+    with pytest.warns(DeprecationWarning, match="path_length"):
+        assert p.length == p.path_length
     # Field names are the JSON keys.
     report = p.to_json_dict()
     assert report["path_length"] == p.path_length

@@ -130,7 +130,7 @@ def test_report_matches_the_api(tmp_path):
         selection="nearest",
     )
     assert report["coverage"] == p.coverage and report["iterations"] == p.iterations
-    assert report["path_length"] == p.length
+    assert report["path_length"] == p.path_length
     assert report["parameters"]["candidates"]["name"] == "paper"
 
 

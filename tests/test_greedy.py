@@ -47,18 +47,18 @@ def check_invariants(p: ac.Plan) -> None:
     for k, s in enumerate(p.sections):
         end = s.first_index + s.used
         # Joins are exact: each section starts on the previous end, bit for bit.
-        assert tuple(path[s.first_index]) == s.target
+        assert tuple(path[s.first_index]) == s.onto
         if k + 1 < len(p.sections):
             nxt = p.sections[k + 1]
             assert nxt.first_index == end
-            assert nxt.target == tuple(path[end])
-        assert s.coverage >= prev
-        prev = s.coverage
+            assert nxt.onto == tuple(path[end])
+        assert s.coverage_after >= prev
+        prev = s.coverage_after
         # The section is its record regenerated with the record's own heading, Mapped,
         # contracted onto the previous end and cut after `used` iterations.
         r = dataclasses.replace(ROBOT, heading=s.heading)
-        raw = r.trajectory(s.start, s.n)
-        expect = WS.contract(WS.compress(raw), s.target)[: s.used + 1]
+        raw = r.trajectory(s.raw_start, s.n)
+        expect = WS.contract(WS.compress(raw), s.onto)[: s.used + 1]
         np.testing.assert_array_equal(path[s.first_index : end + 1], expect)
         # Continuous: consecutive points within the robot's step after Map and contraction.
         steps = np.abs(np.diff(path[s.first_index : end + 1], axis=0))
@@ -122,7 +122,7 @@ def test_greedy_is_the_default_and_nearest_appends_whole_candidates(
 def test_concat_candidates_keeps_records_and_headings() -> None:
     starts = ac.start_grid(0, 10, 2.0)
     z = ac.build_candidates(WS, ROBOT, starts, (100, 200), 0.0)
-    x = ac.build_candidates(dataclasses.replace(ROBOT, heading="x"), WS, starts, (100, 200), 0.0)
+    x = ac.build_candidates(WS, dataclasses.replace(ROBOT, heading="x"), starts, (100, 200), 0.0)
     both = ac.concat_candidates(z, x)
     assert len(both) == len(z) + len(x)
     assert both.n_starts == z.n_starts + x.n_starts
@@ -134,11 +134,11 @@ def test_concat_candidates_keeps_records_and_headings() -> None:
     np.testing.assert_array_equal(same.mapped_ends, both.mapped_ends)
     assert same.params()["headings"] == ["x", "z"]
     with pytest.raises(ac.ParameterError, match="more than the heading"):
-        ac.concat_candidates(z, ac.build_candidates(dataclasses.replace(ROBOT, speed=2.0), WS,
+        ac.concat_candidates(z, ac.build_candidates(WS, dataclasses.replace(ROBOT, speed=2.0),
                                                     starts, (100, 200), 0.0))  # fmt: skip
     with pytest.raises(ac.ParameterError, match="workplaces"):
         ac.concat_candidates(
-            z, ac.build_candidates(ROBOT, ac.Workplace(10, 10), starts, (100, 200), 0.0)
+            z, ac.build_candidates(ac.Workplace(10, 10), ROBOT, starts, (100, 200), 0.0)
         )
     with pytest.raises(ac.ParameterError, match="horizons"):
         ac.concat_candidates(z, ac.build_candidates(WS, ROBOT, starts, (100, 300), 0.0))

@@ -108,7 +108,7 @@ def test_mirror_reflections_are_bounded_before_they_are_recorded(mode):
             import json, arnold_ccpp as ac
             r = ac.ChaoticRobot(speed={speed!r}, step=0.1)
             try:
-                ac.mirror_mapping(ac.Workplace(1.0, 1.0, 0.5), r, (0.5, 0.5), 100, mode={mode!r},
+                ac.mirror_mapping(ac.Workplace(1.0, 1.0, 0.5), r, (0.5, 0.5), 100, mirror_mode={mode!r},
                                   max_points={limit})
             except ac.LimitError as e:
                 print(json.dumps({{"error": str(e)}}))
@@ -120,7 +120,7 @@ def test_mirror_reflections_are_bounded_before_they_are_recorded(mode):
 
 def test_a_reflection_rich_run_within_the_bound_records_every_reflection():
     robot = ac.ChaoticRobot(speed=30.0, step=0.1)  # 3 per step on a 1 x 1 workplace
-    run = ac.mirror_mapping(ac.Workplace(1.0, 1.0, 0.5), robot, (0.5, 0.5), 200, mode="fold")
+    run = ac.mirror_mapping(ac.Workplace(1.0, 1.0, 0.5), robot, (0.5, 0.5), 200, mirror_mode="fold")
     assert run.reflections == len(run.reflection_points) > 200
     assert ((run.path >= 0) & (run.path <= 1)).all()
 

@@ -449,7 +449,7 @@ def test_l_room_reachable_cells_by_hand() -> None:
 
 def test_door_narrower_than_the_robot() -> None:
     y = DATA / "door" / "map.yaml"
-    ws = ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=0.2)
+    ws = ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=0.2, safety_margin=0.0)
     r = ws.reachability((1.0, 2.0))
     # The right room (x in [4.1, 9.9]) sits behind a 0.35 m door; the far room is sealed.
     assert r.status[6, 14] == maps.NARROW  # centre (5.25, 2.25)
@@ -457,7 +457,8 @@ def test_door_narrower_than_the_robot() -> None:
     assert r.count(maps.NARROW) > 0 and r.count(maps.ENCLOSED) > 0
     assert any("narrower than the robot" in s for s in r.reasons())
     # A robot of radius 0.15 (0.3 m) fits through the 0.35 m door.
-    thin = ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=0.15).reachability((1.0, 2.0))
+    thin = ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=0.15, safety_margin=0.0)
+    thin = thin.reachability((1.0, 2.0))
     assert thin.status[6, 14] == maps.REACHABLE
     assert thin.n_reachable == r.n_reachable + r.count(maps.NARROW) + (
         thin.n_reachable - r.n_reachable - r.count(maps.NARROW)
@@ -475,7 +476,8 @@ def test_corridor_narrower_than_the_robot() -> None:
 
 
 def test_start_in_an_obstacle_unknown_or_too_close_is_an_error() -> None:
-    ws = ac.Workplace.from_ros_map(DATA / "door" / "map.yaml", cell=0.5, robot_radius=0.2)
+    ws = ac.Workplace.from_ros_map(DATA / "door" / "map.yaml", cell=0.5, robot_radius=0.2,
+                                   safety_margin=0.0)  # fmt: skip
     for start, what in [((-1.5, -0.5), "unknown"), ((-1.4, 0.5), "unknown"),
                         ((-1.45, 2.0), "occupied"), ((-1.3, 2.0), "occupied")]:  # fmt: skip
         with pytest.raises(ac.ParameterError, match=f"invalid start .*{what}"):
@@ -506,7 +508,8 @@ def numpy_erosion(cls: np.ndarray, res: float, r: float) -> np.ndarray:
 def test_erosion_matches_a_numpy_reference(name: str, radius: float) -> None:
     y = DATA / ("mrpb/" if name in MRPB else "") / name / "map.yaml"
     ws = ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=radius)
-    want = numpy_erosion(ws.pixel_classes(), ws.resolution, radius)
+    want = numpy_erosion(ws.pixel_classes(), ws.resolution, ws.clearance_radius)
+    assert ws.clearance_radius == pytest.approx(radius * (1 + maps.SAFETY_MARGIN))
     np.testing.assert_array_equal(ws.clear_pixels(), want)
 
 
@@ -586,7 +589,7 @@ def test_collision_checker_matches_dense_sampling(
 ) -> None:
     ws, path = case
     boxes = obstacle_boxes(ws)
-    r = ws.robot_radius
+    r = ws.clearance_radius
     col = ws.collisions(path)
     hits = {
         int(s): (float(t), col.point[i])

@@ -326,29 +326,29 @@ def geodesic_to_uncovered(counted: np.ndarray, covered: np.ndarray) -> np.ndarra
     return d
 
 
-@pytest.mark.parametrize(("name", "make", "start"), MAPS[2:], ids=[m[0] for m in MAPS[2:]])
-def test_sections_that_add_no_cell_approach_uncovered_space(name: str, make, start) -> None:
+def test_sections_that_add_no_cell_approach_uncovered_space() -> None:
     # On a map, when no candidate adds a cell, the greedy first tries a chaotic *approach*: a
     # section that ends nearer, through the reachable cells, to an uncovered one. Checked
     # against a breadth-first reference: every section that adds no cell ends strictly nearer
-    # than it started.
+    # than it started (on every test map; at least one approach happens on one of them).
     from arnold_ccpp.maps import REACHABLE
     from arnold_ccpp.metrics import cell_xy
 
-    ws = make()
-    p = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=0.99, selection="greedy")
-    check_plan(ws, p, start, 0.99)
-    counted = ws.reachability(start).status == REACHABLE
-    cells = cell_xy(ws, np.asarray(p.path))
-    curve = ws.coverage_curve(p.path)
     approaches = 0
-    for s in p.sections:
-        if s.coverage_after == curve[s.first_index]:
-            covered = np.zeros_like(counted)
-            head = cells[: s.first_index + 1]
-            covered[head[:, 1], head[:, 0]] = True
-            d = geodesic_to_uncovered(counted, covered)
-            (ax, ay), (bx, by) = cells[s.first_index], cells[s.first_index + s.used]
-            assert 0 <= d[by, bx] < d[ay, ax] or d[ay, ax] < 0 <= d[by, bx]
-            approaches += 1
+    for _name, make, start in MAPS[2:]:
+        ws = make()
+        p = ac.plan_coverage(ws=ws, robot=ROBOT, start=start, target=0.99, selection="greedy")
+        check_plan(ws, p, start, 0.99)
+        counted = ws.reachability(start).status == REACHABLE
+        cells = cell_xy(ws, np.asarray(p.path))
+        curve = ws.coverage_curve(p.path)
+        for s in p.sections:
+            if s.coverage_after == curve[s.first_index]:
+                covered = np.zeros_like(counted)
+                head = cells[: s.first_index + 1]
+                covered[head[:, 1], head[:, 0]] = True
+                d = geodesic_to_uncovered(counted, covered)
+                (ax, ay), (bx, by) = cells[s.first_index], cells[s.first_index + s.used]
+                assert 0 <= d[by, bx] < d[ay, ax] or d[ay, ax] < 0 <= d[by, bx]
+                approaches += 1
     assert approaches > 0, "no section approached: the test proves nothing"

@@ -27,20 +27,20 @@ def test_plan_invariants(paper_plan, paper_candidates):
     prev_end = (10.0, 10.0)
     covs = []
     for s in p.sections:
-        assert tuple(p.path[s.first_index]) == prev_end == s.target
+        assert tuple(p.path[s.first_index]) == prev_end == s.onto
         assert all(0.0 <= f <= 1.0 for f in s.factors)
         end = s.first_index + s.n
         prev_end = tuple(p.path[end])
-        covs.append(s.coverage)
-        assert s.coverage == ws.coverage(p.path[: end + 1])
+        covs.append(s.coverage_after)
+        assert s.coverage_after == ws.coverage(p.path[: end + 1])
         # each section is the contraction of its candidate's regenerated, mapped trajectory
-        raw = paper_candidates.robot.trajectory(s.start, s.n)
-        want = ws.contract(ws.compress(raw), s.target)
+        raw = paper_candidates.robot.trajectory(s.raw_start, s.n)
+        want = ws.contract(ws.compress(raw), s.onto)
         assert np.array_equal(p.path[s.first_index : end + 1], want)
         assert tuple(ws.compress(raw)[0]) == s.mapped_start
     assert covs == sorted(covs)
     assert len({s.candidate for s in p.sections}) == len(p.sections)  # no reuse by default
-    assert p.length == pytest.approx(np.hypot(*np.diff(p.path, axis=0).T).sum())
+    assert p.path_length == pytest.approx(np.hypot(*np.diff(p.path, axis=0).T).sum())
 
 
 def test_first_section_is_the_nearest_candidate(paper_plan, paper_candidates):
@@ -105,7 +105,7 @@ def test_mirror_position_mode_matches_the_reference(mode):
 @pytest.mark.parametrize("mode", ["position", "fold"])
 def test_mirror_stays_inside(mode):
     ws = ac.Workplace()
-    run = ac.mirror_mapping(ws, ac.ChaoticRobot(), (10.0, 10.0), 3000, mode=mode)
+    run = ac.mirror_mapping(ws, ac.ChaoticRobot(), (10.0, 10.0), 3000, mirror_mode=mode)
     assert run.path.shape == (3001, 2)
     assert (run.path >= 0).all() and (run.path <= 20).all()
     assert run.reflections == len(run.reflection_steps) == len(run.reflection_points) > 0
@@ -119,7 +119,7 @@ def test_mirror_fold_is_the_raw_path_in_the_mirrors():
     raw = robot.trajectory((10.0, 10.0), 2000)
     m = np.mod(raw, 40.0)
     folded = np.where(m > 20.0, 40.0 - m, m)
-    run = ac.mirror_mapping(ws, robot, (10.0, 10.0), 2000, mode="fold")
+    run = ac.mirror_mapping(ws, robot, (10.0, 10.0), 2000, mirror_mode="fold")
     np.testing.assert_allclose(run.path, folded, atol=1e-12)
     crossings = np.abs(np.diff(np.floor(raw / 20.0), axis=0)).sum()
     assert run.reflections == crossings
@@ -131,7 +131,7 @@ def test_position_mode_hugs_the_wall():
     ws, robot = ac.Workplace(), ac.ChaoticRobot()
     run = ac.mirror_mapping(ws, robot, (10.0, 10.0), 7121)
     assert 0.15 < run.reflections / run.iterations < 0.3
-    fold = ac.mirror_mapping(ws, robot, (10.0, 10.0), 7121, mode="fold")
+    fold = ac.mirror_mapping(ws, robot, (10.0, 10.0), 7121, mirror_mode="fold")
     assert fold.reflections * 10 < run.reflections
 
 

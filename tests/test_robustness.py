@@ -82,7 +82,7 @@ def test_methods_raise_only_documented_errors(a, b, c):
     )
     _only_documented(lambda: ac.mirror_mapping(WS, ROBOT, a, 10))
     _only_documented(
-        lambda: ac.mirror_mapping(WS, ROBOT, (5.0, 5.0), a, mode=b, until_reflections=c)
+        lambda: ac.mirror_mapping(WS, ROBOT, (5.0, 5.0), a, mirror_mode=b, until_reflections=c)
     )
 
 
@@ -167,7 +167,7 @@ def test_zero_extent_axis_and_one_cell_workplace():
     assert one.shape == (1, 1)
     assert one.coverage(one.compress(ROBOT.trajectory((0.5, 0.5), 100))) == 1.0
     p = ac.plan_coverage(
-        one, ROBOT, (0.5, 0.5), 1.0, ac.build_candidates(ROBOT, one, [[0.5, 0.5]], [50])
+        one, ROBOT, (0.5, 0.5), 1.0, ac.build_candidates(one, ROBOT, [[0.5, 0.5]], [50])
     )
     assert p.status == "reached" and p.iterations == 0
 

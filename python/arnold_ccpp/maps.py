@@ -40,9 +40,9 @@ AUTO_PIXELS = 4_000_000
 #: The default safety margin, as a fraction of the robot radius: the plan keeps
 #: ``robot_radius · (1 + SAFETY_MARGIN)`` from every obstacle, unknown pixel and the map's edge
 #: (0.04 m for a 0.2 m robot), as Nav2 inflates its costmap beyond the robot's inscribed radius,
-#: so a tracking error of a few millimetres does not touch a wall (docs/maps.md#margin). Less
-#: than a quarter, so that on cells of 2.5 radii (0.5 m for 0.2 m) a cell whose centre is a
-#: half cell from a cell-aligned wall still counts.
+#: so a tracking error of a few millimetres does not touch a wall (docs/maps.md, "The safety
+#: margin"). Less than a quarter, so that on cells of 2.5 radii (0.5 m for 0.2 m) a cell whose
+#: centre is a half cell from a cell-aligned wall still counts.
 SAFETY_MARGIN = 0.2
 
 #: Codes of :meth:`MapWorkplace.cell_status`.
