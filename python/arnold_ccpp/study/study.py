@@ -1,0 +1,530 @@
+"""A study: planners × workplaces × starts × keys × targets, expanded into tasks, run on any
+executor into a resumable Parquet dataset, and summarised as ``compare`` summarises."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import inspect
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import _validate as v
+from .._version import __version__
+from ..errors import ArnoldError, ParameterError
+from ..keys import Key, as_key
+from ..workplace import Workplace
+from . import storage
+from .executors import running
+from .tasks import ERROR, METRICS, Task, check_names, make_task, plan_task, run_task
+
+#: Seed of the random starts unless ``seed=`` is given (the seed ``compare`` uses).
+DEFAULT_SEED = 2019
+
+
+class StudyError(ArnoldError):
+    """Some tasks of a study did not run (the executor failed them, not the planner); a rerun
+    retries them."""
+
+
+@dataclass(frozen=True)
+class RunReport:
+    """What one :meth:`Study.run` did."""
+
+    out: str
+    tasks: int
+    """Tasks of the study."""
+    skipped: int
+    """Already stored when the run began."""
+    done: int
+    """Run and stored by this run (error rows included)."""
+    failed: int
+    """Of ``done``, the tasks whose planner raised (stored as error rows)."""
+    seconds: float
+    executor: str
+
+
+def default_target(ws: Workplace) -> float:
+    """The target a planner aims at when none is given: 0.99 of the reachable free cells on a
+    map, 0.90 on a rectangle."""
+    from ..maps import MapWorkplace
+
+    return 0.99 if isinstance(ws, MapWorkplace) else 0.90
+
+
+def _labelled(name: str, value: Any) -> list[tuple[str | None, Any]]:
+    if isinstance(value, Mapping):
+        out: list[tuple[str | None, Any]] = []
+        for k, x in value.items():
+            if not isinstance(k, str) or not k:
+                raise ParameterError(f"invalid {name} label {k!r}: expected a non-empty str")
+            out.append((k, x))
+        return out
+    if isinstance(value, str | bytes | os.PathLike) or not isinstance(value, Iterable):
+        value = [value]
+    items = [(None, x) for x in value]
+    if not items:
+        raise ParameterError(f"invalid {name} = {value!r}: expected at least one")
+    return items
+
+
+def _check_planner(p: Any) -> Any:
+    if not (hasattr(p, "name") and callable(getattr(p, "params", None))
+            and callable(getattr(p, "plan", None))):  # fmt: skip
+        raise ParameterError(
+            f"invalid planners entry {p!r}: expected a planner object (name, params(), "
+            "plan(ws, start=, target=, ...)), e.g. arnold_ccpp.Greedy()"
+        )
+    return p
+
+
+def uses_key(planner: Any) -> bool:
+    """Whether ``planner`` draws from a key: its ``uses_key`` (or ``keyed``) attribute if it has
+    one, else whether its ``plan`` takes ``key``."""
+    for attr in ("uses_key", "keyed"):
+        flag = getattr(planner, attr, None)
+        if isinstance(flag, bool):
+            return flag
+    try:
+        return "key" in inspect.signature(planner.plan).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+class Study:
+    """Every combination of planners, workplaces, starts, keys and targets, as tasks that run on
+    any executor into a resumable dataset.
+
+    Parameters
+    ----------
+    workplaces : Workplace, path, polygon, or a sequence or dict (label → entry) of them
+        :class:`~arnold_ccpp.Workplace` objects, map files (``.yaml`` ROS maps; ``.geojson``,
+        ``.json``, ``.wkt`` polygons) or polygons (WKT, GeoJSON, ``__geo_interface__``). Files
+        and polygons are read with ``cell`` and ``robot_radius``.
+    planners : planner object, or a sequence or dict (label → planner) of them
+        Objects with ``name``, ``params()`` and ``plan(ws, start=, target=, key=,
+        max_iterations=)``, such as :class:`arnold_ccpp.Greedy` or one of your own.
+    starts : int, sequence of points, or callable, default 4
+        A count of seeded random starts per workplace (uniform on a rectangle; clear pixel
+        centres with reachable cells on a map, as ``compare`` draws them), explicit ``(x, y)``
+        points (None: the workplace's default start), or ``f(ws) -> (N, 2)`` points.
+    keys : key or sequence of keys, optional
+        Secret keys (bytes, int or str; see :mod:`arnold_ccpp.keys`). Each keyed planner runs once
+        per key; planners that take no key run once. Rows carry the key's fingerprint only.
+    targets : float or sequence of floats, optional
+        Coverage targets in (0, 1]; None (default): the workplace's (0.90 on a rectangle, 0.99
+        on a map).
+    metrics : sequence of str, optional
+        Which of :data:`~arnold_ccpp.study.tasks.METRICS` (those of :func:`arnold_ccpp.measure`)
+        to compute; default all; ``()`` skips measuring (the plan's own columns remain).
+    seed : int, default 2019
+        Seed of the random starts.
+    cell, robot_radius : float, default 0.5 and 0.2
+        Coverage cell and robot radius (metres) of the workplaces read from files or polygons.
+    max_iterations : int, optional
+        Passed to every planner's ``plan``.
+    spacing, horizon : float, optional
+        :func:`arnold_ccpp.measure`'s resampling and look-ahead (default: as ``compare``: a
+        quarter of a cell on a map, 0.25 on a rectangle; Δ = 2).
+    """
+
+    def __init__(
+        self,
+        workplaces: Any,
+        planners: Any,
+        starts: int | Sequence[Any] | Callable[[Workplace], Any] = 4,
+        keys: Any = None,
+        targets: float | Sequence[float] | None = None,
+        metrics: Sequence[str] | None = None,
+        *,
+        seed: int = DEFAULT_SEED,
+        cell: float = 0.5,
+        robot_radius: float = 0.2,
+        max_iterations: int | None = None,
+        spacing: float | None = None,
+        horizon: float | None = None,
+    ) -> None:
+        from .tasks import workplace_source
+
+        self.seed = v.integer("seed", seed, minimum=0)
+        cell = v.real("cell", cell, positive=True)
+        robot_radius = v.real("robot_radius", robot_radius, minimum=0.0)
+        self.workplaces: list[tuple[str, Workplace, Any]] = []
+        labels: dict[str, str] = {}
+        for label, entry in _labelled("workplaces", workplaces):
+            ws, src, auto = workplace_source(entry, cell=cell, robot_radius=robot_radius)
+            name = label or auto
+            if name in labels and labels[name] != src.digest:
+                name = f"{name}-{src.digest[:8]}"
+            if name in labels:
+                continue  # the same workplace twice
+            labels[name] = src.digest
+            self.workplaces.append((name, ws, src))
+        self.planners: list[tuple[str, Any]] = []
+        seen: dict[str, str] = {}
+        for label, p in _labelled("planners", planners):
+            _check_planner(p)
+            params = json.dumps(p.params(), sort_keys=True, default=repr)
+            name = label or str(p.name)
+            if name in seen and seen[name] != params:
+                name = f"{name} #{len(self.planners) + 1}"
+            seen[name] = params
+            self.planners.append((name, p))
+        if isinstance(starts, bool):
+            raise ParameterError(f"invalid starts = {starts!r}: expected a count, points or a callable")
+        if isinstance(starts, int | np.integer):
+            starts = v.integer("starts", starts, minimum=1)
+        elif not callable(starts):
+            starts = list(starts)
+            if not starts:
+                raise ParameterError("invalid starts = []: expected a count, points or a callable")
+        self.starts = starts
+        if keys is None:
+            self.keys: list[Key | None] = [None]
+        else:
+            if isinstance(keys, bytes | bytearray | str | int | Key):
+                keys = [keys]
+            self.keys = [as_key(k, f"keys[{i}]") for i, k in enumerate(keys)]
+            if not self.keys:
+                raise ParameterError("invalid keys = []: expected at least one key, or None")
+        if targets is None or isinstance(targets, int | float):
+            tg = [targets]
+        else:
+            tg = list(targets)
+        self.targets = [None if t is None else v.fraction("targets", t) for t in tg]
+        self.metrics = METRICS if metrics is None else check_names("metrics", metrics, METRICS)
+        self.options: dict[str, Any] = {
+            "max_iterations": None if max_iterations is None
+            else v.integer("max_iterations", max_iterations, minimum=1),
+            "metrics": self.metrics,
+            "spacing": None if spacing is None else v.real("spacing", spacing, positive=True),
+            "horizon": None if horizon is None else v.real("horizon", horizon, positive=True),
+        }  # fmt: skip
+        self._tasks: list[Task] | None = None
+        self.out: str | None = None
+
+    # Expansion -----------------------------------------------------------------------------------
+
+    def starts_of(self, ws: Workplace) -> np.ndarray:
+        """The starts on ``ws``: float64 ``(N, 2)``."""
+        from ..compare.runner import map_starts
+        from ..maps import MapWorkplace, default_start
+
+        s = self.starts
+        if isinstance(s, int):
+            if isinstance(ws, MapWorkplace):
+                pts = map_starts(ws, s, self.seed)
+            else:
+                rng = np.random.default_rng(self.seed)
+                pts = rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(s, 2))
+        elif callable(s):
+            pts = v.points("starts", s(ws))
+        else:
+            pts = np.array([default_start(ws) if p is None else v.point(f"starts[{i}]", p)
+                            for i, p in enumerate(s)], dtype=np.float64)  # fmt: skip
+        for i, p in enumerate(pts):
+            ws.check_inside(f"starts[{i}]", (float(p[0]), float(p[1])))
+        return pts
+
+    def tasks(self) -> list[Task]:
+        """The study's tasks in the order they are submitted (workplaces, targets, starts, keys,
+        planners; a duplicate, such as a planner given twice, only once)."""
+        if self._tasks is not None:
+            return self._tasks
+        out: dict[str, Task] = {}
+        for label, ws, src in self.workplaces:
+            starts = self.starts_of(ws)
+            for t in self.targets:
+                target = default_target(ws) if t is None else t
+                for i, s in enumerate(starts):
+                    start = (float(s[0]), float(s[1]))
+                    for key in self.keys:
+                        for name, p in self.planners:
+                            k = key if uses_key(p) else None
+                            if key is not self.keys[0] and k is None:
+                                continue  # a planner without a key runs once
+                            task = make_task(src, label, p, start, i, k, target, self.options)
+                            if name != task.planner_name:
+                                task = _renamed(task, name)
+                            out.setdefault(task.id, task)
+        self._tasks = list(out.values())
+        return self._tasks
+
+    def __len__(self) -> int:
+        return len(self.tasks())
+
+    def __repr__(self) -> str:
+        return (
+            f"Study({len(self.workplaces)} workplaces x {len(self.planners)} planners, "
+            f"{len(self)} tasks)"
+        )
+
+    # Running -------------------------------------------------------------------------------------
+
+    def run(
+        self,
+        out: str | os.PathLike[str] = "results",
+        executor: Any = None,
+        progress: bool = True,
+        *,
+        workers: int | None = None,
+        max_pending: int | None = None,
+        retry_failed: bool = False,
+        force: bool = False,
+    ) -> RunReport:
+        """Runs the tasks not yet stored in ``out`` and stores each row as it finishes.
+
+        Parameters
+        ----------
+        out : path, default "results"
+            The dataset folder (``planner=…/workplace=…/<task id>.parquet``). A rerun skips the
+            stored tasks, so an interrupted or killed study resumes where it stopped.
+        executor : optional
+            None or ``"processes"`` (a process pool over the cores, each worker's core threads
+            set so the machine is not oversubscribed), ``"threads"``, any
+            :class:`concurrent.futures.Executor`, a ``distributed.Client`` or its address
+            (``"dask://HOST:PORT"``, ``"tcp://…"``), or ``"ray"`` / ``"ray://HOST:PORT"``.
+        progress : bool, default True
+            A ``tqdm`` bar on stderr: tasks done, failed, time left.
+        workers : int, optional
+            Size of the pool the study makes (default: the cores; Ray: its CPUs).
+        max_pending : int, optional
+            Most tasks submitted and not yet finished (default: twice the workers), so Ctrl-C
+            cancels little and a huge study does not queue every task at once.
+        retry_failed : bool, default False
+            Rerun the tasks stored as error rows.
+        force : bool, default False
+            Write into a non-empty folder that is not a study's.
+
+        Returns
+        -------
+        RunReport
+            Counts of the tasks, skipped, done and failed.
+
+        Raises
+        ------
+        StudyError
+            Some tasks did not run because the executor failed (not the planner: a planner's
+            exception is an error row); the others are stored, a rerun retries these.
+        KeyboardInterrupt
+            Ctrl-C: queued tasks are cancelled, the pool stopped; every stored row is whole.
+        """
+        root = os.fspath(out)
+        self._prepare(root, force)
+        self.out = root
+        tasks = self.tasks()
+        stored = storage.finished(root)
+        if retry_failed and stored:
+            errs = storage.read_results(root, as_="arrow", task_ids=[t.id for t in tasks])
+            failed_ids = {
+                tid for tid, st in zip(errs["task_id"].to_pylist(), errs["status"].to_pylist(),
+                                       strict=True) if st == ERROR
+            }  # fmt: skip
+            stored = {k: p for k, p in stored.items() if k not in failed_ids}
+        todo = [t for t in tasks if t.id not in stored]
+        t0 = time.perf_counter()
+        bar = _bar(len(tasks), len(tasks) - len(todo), progress)
+        done = failed = 0
+        lost: list[tuple[Task, BaseException]] = []
+        try:
+            with running(executor, workers) as eng:
+                if bar is not None:
+                    bar.set_description(eng.description.split(" (")[0])
+                window = max_pending or 2 * eng.workers
+                window = v.integer("max_pending", window, minimum=1)
+                queue = iter(todo)
+                pending: dict[cf.Future[Any], Task] = {}
+
+                def fill() -> None:
+                    while len(pending) < window:
+                        task = next(queue, None)
+                        if task is None:
+                            return
+                        pending[eng.executor.submit(run_task, task)] = task
+
+                try:
+                    fill()
+                    while pending:
+                        ready, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+                        for fut in ready:
+                            task = pending.pop(fut)
+                            try:
+                                row = fut.result()
+                            except Exception as exc:  # the executor's failure, not the task's
+                                lost.append((task, exc))
+                            else:
+                                row["planner"], row["workplace"] = (
+                                    task.planner_name, task.workplace_label
+                                )
+                                storage.write_row(root, row)
+                                done += 1
+                                failed += row["status"] == ERROR
+                            if bar is not None:
+                                bar.update(1)
+                                bar.set_postfix(failed=failed, lost=len(lost), refresh=False)
+                        fill()
+                except BaseException:
+                    for fut in pending:
+                        fut.cancel()
+                    raise
+                desc = eng.description
+        finally:
+            if bar is not None:
+                bar.close()
+        if lost:
+            task, exc = lost[0]
+            raise StudyError(
+                f"{len(lost)} of {len(todo)} tasks did not run (the executor failed; first: "
+                f"{task!r}: {type(exc).__name__}: {exc}); the other rows are stored in {root!r}, "
+                "rerun the study to retry"
+            )
+        return RunReport(root, len(tasks), len(tasks) - len(todo), done, failed,
+                         time.perf_counter() - t0, desc)  # fmt: skip
+
+    def _prepare(self, root: str, force: bool) -> None:
+        from .._io import write_json
+
+        manifest = os.path.join(root, storage.MANIFEST)
+        if os.path.exists(root):
+            if not os.path.isdir(root):
+                raise ParameterError(f"invalid out = {root!r}: exists and is not a folder")
+            if os.listdir(root) and not os.path.exists(manifest) and not force:
+                raise ParameterError(
+                    f"invalid out = {root!r}: the folder is not empty and is not a study's "
+                    f"(it has no {storage.MANIFEST}); give an empty or new folder, or force=True"
+                )
+        storage.require_pyarrow()
+        os.makedirs(root, exist_ok=True)
+        write_json(manifest, self.describe())
+
+    def describe(self) -> dict[str, Any]:
+        """The study as JSON-ready data (what ``_study.json`` holds): no key, fingerprints only."""
+        from ..keys import fingerprint
+
+        return {
+            "package": "arnold-ccpp",
+            "version": __version__,
+            "tasks": len(self),
+            "workplaces": [{"label": lb, "digest": src.digest, "kind": src.kind,
+                            "params": {k: x for k, x in ws.params().items() if k != "source"}}
+                           for lb, ws, src in self.workplaces],  # fmt: skip
+            "planners": [{"label": lb, "name": str(p.name), "params": p.params()}
+                         for lb, p in self.planners],  # fmt: skip
+            "starts": self.starts if isinstance(self.starts, int) else "explicit",
+            "seed": self.seed,
+            "keys": [None if k is None else fingerprint(k) for k in self.keys],
+            "targets": self.targets,
+            "options": {k: (list(x) if isinstance(x, tuple) else x)
+                        for k, x in self.options.items()},  # fmt: skip
+        }
+
+    def run_inline(
+        self, *, plans: bool = False, progress: Callable[[int, int], object] | None = None
+    ) -> list[Any]:
+        """Runs every task in this process, in order, without storing anything: the rows
+        (``plans=True``: ``(row, plan)`` pairs, the plan None for an error row), for callers that
+        want the plans too, as ``compare`` does for its figures."""
+        return run_tasks(self.tasks(), plans=plans, progress=progress)
+
+    # Results -------------------------------------------------------------------------------------
+
+    def results(self, out: str | os.PathLike[str] | None = None, *, as_: str = "pandas") -> Any:
+        """This study's stored rows (see :func:`read_results`) in ``out`` (default: the folder of
+        the last :meth:`run`)."""
+        return storage.read_results(self._out(out), as_=as_, task_ids=[t.id for t in self.tasks()])
+
+    def summary(self, out: str | os.PathLike[str] | None = None) -> Any:
+        """Medians per workplace and planner over the stored rows (see :func:`summarize`)."""
+        return summarize(self.results(out))
+
+    def _out(self, out: str | os.PathLike[str] | None) -> str:
+        if out is not None:
+            return os.fspath(out)
+        if self.out is None:
+            raise ParameterError("invalid out = None: the study has not run; give its folder")
+        return self.out
+
+
+def _renamed(task: Task, name: str) -> Task:
+    from dataclasses import replace
+
+    return replace(task, planner_name=name)
+
+
+def run_tasks(
+    tasks: Sequence[Task],
+    *,
+    plans: bool = False,
+    progress: Callable[[int, int], object] | None = None,
+) -> list[Any]:
+    """Runs ``tasks`` in this process, in order: their rows, or with ``plans`` ``(row, plan)``
+    pairs (plan None for an error row)."""
+    out: list[Any] = []
+    for i, task in enumerate(tasks):
+        if plans:
+            try:
+                plan, row = plan_task(task)
+            except Exception:
+                plan, row = None, run_task(task)
+            out.append((row, plan))
+        else:
+            out.append(run_task(task))
+        if progress is not None:
+            progress(i + 1, len(tasks))
+    return out
+
+
+def _bar(total: int, initial: int, progress: bool) -> Any:
+    if not progress:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        raise ImportError(
+            "the progress bar needs tqdm, which is not installed: pip install "
+            "'arnold-ccpp[study]' (or pass progress=False)"
+        ) from None
+    return tqdm(total=total, initial=initial, unit="task", dynamic_ncols=True, smoothing=0.05)
+
+
+#: The columns :func:`summarize` gives medians of; ``*_to_target`` count a start that does not
+#: reach the target as infinitely long, as ``compare`` does.
+SUMMARY_MEDIANS = (
+    "coverage", "iterations_to_target", "length_to_target", "revisits", "evenness_cv",
+    "transition_entropy", "hit_rate_velocity", "hit_rate_markov", "hit_rate", "transit_share",
+    "turns", "turning", "seconds",
+)  # fmt: skip
+
+
+def summarize(results: Any) -> Any:
+    """Medians per workplace and planner of a results DataFrame (:func:`read_results`), as
+    ``compare`` takes them: one row per pair with ``runs``, ``reached``, ``errors``, the medians
+    of :data:`SUMMARY_MEDIANS` over the rows that are not errors (``iterations_to_target`` and
+    ``length_to_target`` are ``inf`` once half of them miss the target) and ``collisions``
+    summed (None on rectangles)."""
+    import pandas as pd
+
+    rows = []
+    for (wp, pl), g in results.groupby(["workplace", "planner"], sort=True):
+        ok = g[g["status"] != ERROR]
+        r: dict[str, Any] = {"workplace": wp, "planner": pl, "runs": len(g),
+                             "reached": int(ok["reached"].fillna(False).astype(bool).sum()),
+                             "errors": len(g) - len(ok)}  # fmt: skip
+        for col in SUMMARY_MEDIANS:
+            x = ok[col].astype("float64")
+            if col.endswith("_to_target"):
+                x = x.fillna(math.inf)
+            else:
+                x = x.dropna()
+            r[col] = float(np.median(x)) if len(x) else None
+        cols = ok["collisions"].dropna()
+        r["collisions"] = int(cols.sum()) if len(cols) else None
+        rows.append(r)
+    return pd.DataFrame(rows, columns=["workplace", "planner", "runs", "reached", "errors",
+                                       *SUMMARY_MEDIANS, "collisions"])  # fmt: skip
