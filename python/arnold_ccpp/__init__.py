@@ -45,6 +45,7 @@ from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section, plan_coverage
 from .robot import Arnold, ChaoticRobot
+from .study import Study, read_results
 from .workplace import Contraction, Workplace
 
 __all__ = [
@@ -71,6 +72,7 @@ __all__ = [
     "Plan",
     "Reachability",
     "Section",
+    "Study",
     "Workplace",
     "__version__",
     "auto_candidates",
@@ -86,6 +88,7 @@ __all__ = [
     "mirror_mapping",
     "plan_coverage",
     "random_walk",
+    "read_results",
     "sensitivity",
     "start_grid",
 ]

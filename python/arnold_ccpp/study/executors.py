@@ -199,8 +199,13 @@ class RayExecutor(cf.Executor):
         self._ray = ray
         self._own = not ray.is_initialized()
         if self._own:
-            kw: dict[str, Any] = {"address": address, "include_dashboard": False,
-                                  "log_to_driver": False}  # fmt: skip
+            # Ray runs one task per CPU: one core thread each.
+            kw: dict[str, Any] = {
+                "address": address, "log_to_driver": False,
+                "runtime_env": {"env_vars": {"RAYON_NUM_THREADS": "1"}},
+            }  # fmt: skip
+            if address is None:
+                kw["include_dashboard"] = False
             if address is None and num_cpus is not None:
                 kw["num_cpus"] = num_cpus
             ray.init(**kw)

@@ -77,14 +77,9 @@ def load_spec(path: str | os.PathLike[str]) -> Any:
     cell, radius = st.get("cell", 0.5), st.get("robot_radius", 0.2)
     workplaces = _entries(doc, "workplaces", where)
     planners = _entries(doc, "planners", where)
-    ws: dict[str, Any] = {}
-    for i, w in enumerate(workplaces):
-        label, entry = _workplace(w, base, f"{where}: workplaces[{i}]", cell, radius)
-        ws[label or f"#{i}"] = entry
-    pl: dict[str, Any] = {}
-    for i, p in enumerate(planners):
-        label, planner = _planner(p, f"{where}: planners[{i}]")
-        pl[label or f"{planner.name}" + (f" #{i}" if str(planner.name) in pl else "")] = planner
+    ws = [_pair(*_workplace(w, base, f"{where}: workplaces[{i}]", cell, radius))
+          for i, w in enumerate(workplaces)]  # fmt: skip
+    pl = [_pair(*_planner(p, f"{where}: planners[{i}]")) for i, p in enumerate(planners)]
     keys: list[Any] | None = list(st["keys"]) if "keys" in st else None
     if "key_files" in st:
         from ..keys import read_key
@@ -99,6 +94,11 @@ def load_spec(path: str | os.PathLike[str]) -> Any:
         max_iterations=st.get("max_iterations"), spacing=st.get("spacing"),
         horizon=st.get("horizon"),
     )  # fmt: skip
+
+
+def _pair(label: str | None, entry: Any) -> Any:
+    """A Study entry: ``(label, entry)`` when labelled, else the entry (named by the Study)."""
+    return entry if label is None else (str(label), entry)
 
 
 def _table(x: Any, where: str) -> dict[str, Any]:

@@ -68,7 +68,11 @@ def _labelled(name: str, value: Any) -> list[tuple[str | None, Any]]:
         return out
     if isinstance(value, str | bytes | os.PathLike) or not isinstance(value, Iterable):
         value = [value]
-    items = [(None, x) for x in value]
+    items = [
+        (x[0], x[1]) if isinstance(x, tuple) and len(x) == 2 and isinstance(x[0], str)
+        and not isinstance(x[1], str | int | float) else (None, x)
+        for x in value
+    ]  # fmt: skip
     if not items:
         raise ParameterError(f"invalid {name} = {value!r}: expected at least one")
     return items
@@ -106,7 +110,9 @@ class Study:
     workplaces : Workplace, path, polygon, or a sequence or dict (label → entry) of them
         :class:`~arnold_ccpp.Workplace` objects, map files (``.yaml`` ROS maps; ``.geojson``,
         ``.json``, ``.wkt`` polygons) or polygons (WKT, GeoJSON, ``__geo_interface__``). Files
-        and polygons are read with ``cell`` and ``robot_radius``.
+        and polygons are read with ``cell`` and ``robot_radius``. A sequence may hold
+        ``(label, entry)`` pairs; unlabelled entries are named after their file (``door`` for
+        ``door/map.yaml``) or their size.
     planners : planner object, or a sequence or dict (label → planner) of them
         Objects with ``name``, ``params()`` and ``plan(ws, start=, target=, key=,
         max_iterations=)``, such as :class:`arnold_ccpp.Greedy` or one of your own.

@@ -1,0 +1,125 @@
+"""``arnold-ccpp study``: a study described in a TOML file (docs/studies.md), run on a process
+pool, threads, a Dask cluster or Ray into a resumable Parquet dataset, and its medians printed."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Any
+
+from ._version import __version__
+from .errors import ParameterError
+
+EXECUTOR_HELP = (
+    "processes (default: a process pool over the cores), threads, dask://HOST:PORT (a Dask "
+    "scheduler; tcp://... too), ray (a local Ray) or ray://HOST:PORT"
+)
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Adds the ``study`` verb to the CLI's subparsers."""
+    from .cli import EXIT_STATUS_HELP
+
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "study",
+        help="run a study (planners x workplaces x starts x keys x targets) from a TOML spec",
+        description=(
+            "Expands the study in SPEC (a TOML file: [study], [[workplaces]], [[planners]]; see "
+            "docs/studies.md and examples/study.toml) into tasks and runs those not yet stored "
+            "in --out, writing each finished task as its own Parquet file "
+            "(planner=.../workplace=.../<task id>.parquet). Rerun the same command to resume an "
+            "interrupted study. Prints the medians per workplace and planner. Exit status 1 "
+            "when some task raised (its error row is stored)."
+        ),
+        epilog=EXIT_STATUS_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("spec", help="the study's TOML file")
+    p.add_argument("--out", required=True, help="folder of the results dataset")
+    p.add_argument("--executor", default="processes", help=EXECUTOR_HELP)
+    p.add_argument("--workers", type=int, default=None,
+                   help="workers of the pool the study makes (default: the cores)")  # fmt: skip
+    p.add_argument("--retry-failed", action="store_true", help="rerun the tasks stored as errors")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder that is not a study's")  # fmt: skip
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def _fmt(x: Any, kind: str) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "—"
+    if isinstance(x, float) and math.isinf(x):
+        return "not reached"
+    if kind == "pct":
+        return f"{x:.1%}"
+    if kind == "int":
+        return f"{x:,.0f}"
+    return f"{x:,.2f}" if abs(x) < 100 else f"{x:,.0f}"
+
+
+#: The summary columns printed: (column, heading, format).
+TABLE = (
+    ("runs", "runs", "int"),
+    ("reached", "reached", "int"),
+    ("errors", "errors", "int"),
+    ("coverage", "coverage", "pct"),
+    ("length_to_target", "length to target", "num"),
+    ("iterations_to_target", "iterations to target", "int"),
+    ("hit_rate_velocity", "hit rate velocity", "pct"),
+    ("hit_rate_markov", "hit rate Markov", "pct"),
+    ("collisions", "collisions", "int"),
+    ("transit_share", "transit share", "num"),
+    ("seconds", "plan s", "num"),
+)
+
+
+def summary_table(summary: Any) -> list[str]:
+    """The medians as a Markdown table, one row per workplace and planner."""
+    head = ["workplace", "planner", *(h for _, h, _ in TABLE)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in summary.to_dict("records"):
+        cells = [str(r["workplace"]), str(r["planner"]), *(_fmt(r[c], k) for c, _, k in TABLE)]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    """Runs ``arnold-ccpp study``; returns the exit status (errors propagate to the CLI)."""
+    from .cli import EXIT_FAILURE, EXIT_OK
+    from .study import load_spec
+
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"invalid --workers = {args.workers}: expected an integer >= 1")
+    executor = args.executor
+    if executor not in ("processes", "threads", "ray") and not executor.startswith(
+        ("dask://", "tcp://", "tls://", "ray://")
+    ):
+        raise ParameterError(f"invalid --executor = {executor!r}: expected {EXECUTOR_HELP}")
+    study = load_spec(args.spec)
+    n = len(study.tasks())
+    print(
+        f"arnold-ccpp {__version__} study: {len(study.workplaces)} workplaces x "
+        f"{len(study.planners)} planners -> {n} tasks, into {args.out}",
+        flush=True,
+    )
+    rep = study.run(args.out, executor=executor, progress=not args.quiet, workers=args.workers,
+                    retry_failed=args.retry_failed, force=args.force)  # fmt: skip
+    summary = study.summary()
+    lines = [
+        f"  {rep.executor}: {rep.done} tasks run in {rep.seconds:.1f} s, {rep.skipped} already "
+        f"stored, {rep.failed} raised",
+        *("  " + ln for ln in summary_table(summary)),
+        f"  rows: arnold_ccpp.read_results({args.out!r})",
+    ]
+    print("\n".join(lines))
+    errors = int(summary["errors"].sum()) if len(summary) else 0
+    if errors:
+        print(
+            f"arnold-ccpp: {errors} of {n} tasks raised; their error rows (columns reason, "
+            f"traceback) are in {args.out}; exit status {EXIT_FAILURE}",
+            file=sys.stderr,
+        )
+        return EXIT_FAILURE
+    return EXIT_OK

@@ -1,0 +1,529 @@
+"""Studies: expansion and stable ids, the same rows on every executor, resuming after SIGKILL,
+error rows, Ctrl-C, the spec file and the command line."""
+
+import dataclasses
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import types
+import warnings
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyarrow", reason="studies need pyarrow (the [study] extra)")
+pd = pytest.importorskip("pandas", reason="studies need pandas (the [study] extra)")
+
+import arnold_ccpp as ac  # noqa: E402
+from arnold_ccpp import study as st  # noqa: E402
+from arnold_ccpp.baselines import boustrophedon, random_walk  # noqa: E402
+from arnold_ccpp.keys import fingerprint, seed_words  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+MAPS = os.path.join(ROOT, "tests", "data", "maps")
+DOOR = os.path.join(MAPS, "door", "map.yaml")
+L_ROOM = os.path.join(MAPS, "l_room", "map.yaml")
+KEYS = [b"k" * 16, 7]
+
+
+# User-defined planners (module level, so workers in other processes import them) ----------------
+
+
+@dataclasses.dataclass(frozen=True)
+class Walk:
+    """A keyed random walk: the user-defined planner of these tests."""
+
+    turn: float = 1.0
+    sleep: float = 0.0
+    fail_at: int | None = None
+    """Raise when planning from this start's x rounded to an int (an error row)."""
+
+    name = "test walk"
+
+    def params(self):
+        return {"turn": self.turn, "sleep": self.sleep, "fail_at": self.fail_at}
+
+    def plan(self, ws, start=None, target=None, *, key=None, progress=None, max_iterations=None):
+        if self.sleep:
+            time.sleep(self.sleep)
+        if self.fail_at is not None and round(start[0]) == self.fail_at:
+            raise RuntimeError(f"refusing start {start}")
+        seed = 0 if key is None else seed_words(key, "test walk", n=1)[0]
+        path = random_walk(ws, start, turn=self.turn, seed=seed, target=target,
+                           max_iterations=max_iterations or 20_000)  # fmt: skip
+        reached = ws.coverage(path) >= target
+        return types.SimpleNamespace(
+            path=path, status="reached" if reached else "not reached", reason="walked",
+            coverage=ws.coverage(path), iterations=len(path) - 1,
+        )  # fmt: skip
+
+
+@dataclasses.dataclass(frozen=True)
+class Sweep:
+    """An unkeyed planner (it takes no key, so a study runs it once per start)."""
+
+    name = "test sweep"
+
+    def params(self):
+        return {}
+
+    def plan(self, ws, start=None, target=None, *, progress=None, max_iterations=None):
+        return types.SimpleNamespace(path=boustrophedon(ws, start, target=target))
+
+
+def planners():
+    """Three planners: two keyed, one not."""
+    return [Walk(), Walk(turn=2.0), Sweep()]
+
+
+def small_study(**kw):
+    """2 shipped maps x 3 planners x 4 starts x 2 keys (where keys exist), target 0.5."""
+    args = {"workplaces": [DOOR, L_ROOM], "planners": planners(), "starts": 4, "keys": KEYS,
+            "targets": [0.5], "cell": 1.0, "robot_radius": 0.2}  # fmt: skip
+    args.update(kw)
+    return st.Study(**args)
+
+
+def rows(df):
+    """The deterministic part of a results frame."""
+    return df.drop(columns=list(st.WALL_COLUMNS)).reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """The small study's rows from the plain in-process loop, as a frame sorted as stored."""
+    s = small_study()
+    out = pd.DataFrame(s.run_inline())
+    out = out.sort_values(["planner", "workplace", "start_index", "key_fingerprint", "target",
+                           "task_id"], na_position="first")  # fmt: skip
+    return s, out
+
+
+@pytest.fixture
+def worker_path(monkeypatch):
+    """Workers in other processes import this module (spawned processes inherit PYTHONPATH)."""
+    paths = [ROOT, os.path.join(ROOT, "python"), os.environ.get("PYTHONPATH", "")]
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(p for p in paths if p))
+
+
+# Expansion ---------------------------------------------------------------------------------------
+
+
+def test_expansion_counts_keys_only_for_keyed_planners():
+    s = small_study()
+    tasks = s.tasks()
+    # 2 maps x 4 starts x (2 keyed planners x 2 keys + 1 unkeyed planner)
+    assert len(tasks) == 2 * 4 * (2 * 2 + 1) == 40
+    assert len({t.id for t in tasks}) == 40
+    sweep = [t for t in tasks if t.planner_name == "test sweep"]
+    assert len(sweep) == 8 and all(t.key_fingerprint is None for t in sweep)
+    fps = {t.key_fingerprint for t in tasks if t.planner_name == "test walk"}
+    assert fps == {fingerprint(k) for k in KEYS}
+    # two Walks with different parameters share a name, so the second is labelled apart
+    assert {t.planner_name for t in tasks} == {"test walk", "test walk #2", "test sweep"}
+    assert {t.workplace_label for t in tasks} == {"door", "l_room"}
+    # the starts are clear points of each map, the same each time (seeded)
+    assert [t.start for t in tasks] == [t.start for t in small_study().tasks()]
+
+
+def test_ids_are_stable_and_change_with_every_input():
+    a = small_study().tasks()[0]
+    assert a.id == small_study().tasks()[0].id
+    assert len(a.id) == 20 and int(a.id, 16) >= 0
+    different = [
+        small_study(seed=1).tasks()[0],  # another start
+        small_study(keys=[b"z" * 16, 7]).tasks()[0],  # another key
+        small_study(targets=[0.6]).tasks()[0],
+        small_study(planners=[Walk(turn=1.5)]).tasks()[0],
+        small_study(cell=0.5).tasks()[0],  # another workplace
+        small_study(max_iterations=500).tasks()[0],
+    ]
+    assert all(t.id != a.id for t in different)
+    # the id is made from the same things on every machine: recomputed from its parts
+    assert a.id == st.tasks.task_id(a.workplace.digest, a.planner_name, a.planner_params, a.start,
+                                    a.key_fingerprint, a.target, a.options)  # fmt: skip
+
+
+def test_keys_never_leave_as_keys():
+    s = small_study()
+    t = s.tasks()[0]
+    text = repr(t) + repr(s.describe()) + repr(st.run_task(t))
+    for k in KEYS:
+        raw = bytes(ac.keys.as_key(k))
+        assert raw.hex() not in text and repr(raw) not in text
+    assert t.key_fingerprint in text
+
+
+def test_study_data_pickles_to_equal_objects():
+    s = small_study()
+    t = s.tasks()[0]
+    for obj in (t, t.workplace, t.planner, t.key, ac.Workplace(7, 5, 0.5)):
+        assert pickle.loads(pickle.dumps(obj)) == obj
+    # a worker rebuilds the workplace from plain data (file contents), checked by digest
+    src = pickle.loads(pickle.dumps(t.workplace))
+    assert src.kind == "ros_map" and isinstance(src.data["files"]["map.yaml"], bytes)
+    st.tasks._BUILT.clear()
+    assert st.tasks.workplace_digest(src.build()) == t.workplace.digest
+    row = st.run_task(t)
+    assert pickle.loads(pickle.dumps(row)) == row
+
+
+# The same rows on every executor -----------------------------------------------------------------
+
+
+def test_same_rows_on_threads_and_processes(tmp_path, reference, worker_path):
+    s, ref = reference
+    s.run(tmp_path / "threads", executor="threads", progress=False)
+    rep = s.run(tmp_path / "processes", executor="processes", workers=2, progress=False)
+    assert rep.done == 40 and "process pool (2 workers" in rep.executor
+    threads = st.read_results(tmp_path / "threads")
+    procs = st.read_results(tmp_path / "processes")
+    assert len(threads) == 40 and (threads["status"] != "error").all()
+    pd.testing.assert_frame_equal(rows(threads), rows(procs))
+    # ... and the plain loop's rows, column by column (dtypes as Parquet gives them back)
+    plain = rows(ref)[rows(threads).columns]
+    for col in plain.columns:
+        a, b = plain[col].tolist(), rows(threads)[col].tolist()
+        assert [None if x is None or x != x else x for x in a] == [
+            None if x is None or x != x else x for x in b
+        ], col
+    # the processes ran the tasks in two workers
+    assert procs["worker"].nunique() == 2
+
+
+def test_same_rows_on_a_dask_local_cluster(tmp_path, reference, worker_path):
+    distributed = pytest.importorskip("distributed", reason="the [dask] extra is not installed")
+    s, _ = reference
+    s.run(tmp_path / "threads", executor="threads", progress=False)
+    with warnings.catch_warnings():
+        # the cluster's shutdown may report workers closing; not this package's to fix
+        warnings.simplefilter("ignore", ResourceWarning)
+        with (
+            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                     dashboard_address=None) as cluster,  # fmt: skip
+            distributed.Client(cluster) as client,
+        ):
+            rep = s.run(tmp_path / "dask", executor=client, progress=False)
+    assert rep.done == 40 and rep.executor.startswith("Dask (2 workers")
+    dask_rows = st.read_results(tmp_path / "dask")
+    pd.testing.assert_frame_equal(rows(st.read_results(tmp_path / "threads")), rows(dask_rows))
+    assert dask_rows["worker"].nunique() == 2
+
+
+@pytest.mark.slow
+def test_same_rows_on_ray(tmp_path, reference, worker_path):
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        print("ray is not installed (the [ray] extra): the Ray test is skipped")
+        pytest.skip("ray is not installed (pip install 'arnold-ccpp[ray]')")
+    s, _ = reference
+    s.run(tmp_path / "threads", executor="threads", progress=False)
+    rep = s.run(tmp_path / "ray", executor="ray", workers=2, progress=False)
+    assert rep.done == 40 and rep.executor.startswith("Ray")
+    pd.testing.assert_frame_equal(
+        rows(st.read_results(tmp_path / "threads")), rows(st.read_results(tmp_path / "ray"))
+    )
+
+
+# Resuming, errors, Ctrl-C ------------------------------------------------------------------------
+
+
+RUN_SLOW = """
+import signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)
+from tests.test_study import small_study, Walk, Sweep
+s = small_study(planners=[Walk(sleep=0.05), Walk(turn=2.0, sleep=0.05), Sweep()])
+s.run(sys.argv[1], executor="threads", workers=1, max_pending=1, progress=False)
+"""
+
+
+def _parquet_files(out):
+    return {f: os.stat(os.path.join(d, f)) for d, _, fs in os.walk(out) for f in fs
+            if f.endswith(".parquet")}  # fmt: skip
+
+
+def _wait_for_files(out, n, proc, timeout=60.0):
+    t0 = time.monotonic()
+    while len([f for f in _parquet_files(out) if not f.startswith(".")]) < n:
+        assert proc.poll() is None, "the study ended before it could be stopped"
+        assert time.monotonic() - t0 < timeout, "no results appeared"
+        time.sleep(0.02)
+
+
+def test_killed_study_resumes_and_writes_each_task_once(tmp_path, reference, worker_path):
+    s, ref = reference
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-c", RUN_SLOW, str(out)], cwd=ROOT)
+    try:
+        _wait_for_files(out, 5, proc)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(30)
+    finally:
+        proc.kill()
+    assert proc.returncode == -signal.SIGKILL
+    before = {f: x for f, x in _parquet_files(out).items() if not f.startswith(".")}
+    assert 5 <= len(before) < 40
+    slow = small_study(planners=[Walk(sleep=0.05), Walk(turn=2.0, sleep=0.05), Sweep()])
+    rep = slow.run(out, executor="threads", progress=False)
+    assert rep.skipped == len(before) and rep.done == 40 - len(before)
+    after = _parquet_files(out)
+    # each task exactly once, the files from before the kill untouched, no temporary file left
+    assert sorted(after) == sorted(f"{t.id}.parquet" for t in slow.tasks())
+    for f, x in before.items():
+        assert (after[f].st_ino, after[f].st_mtime_ns) == (x.st_ino, x.st_mtime_ns)
+    # the same rows as the uninterrupted study (the planner's sleep is only in its parameters)
+    got = rows(st.read_results(out)).drop(columns=["task_id", "planner_params"])
+    want = rows(st.read_results(_fresh(s, tmp_path))).drop(columns=["task_id", "planner_params"])
+    pd.testing.assert_frame_equal(got, want)
+
+
+def _fresh(s, tmp_path):
+    out = tmp_path / "fresh"
+    s.run(out, executor="threads", progress=False)
+    return out
+
+
+def test_a_task_that_raises_is_an_error_row_and_the_study_goes_on(tmp_path):
+    s = st.Study(workplaces=[ac.Workplace(6, 6, 1)], planners=[Walk(fail_at=3), Sweep()],
+                 starts=[(1.0, 1.0), (3.0, 2.0), (5.0, 5.0)], targets=0.5)  # fmt: skip
+    rep = s.run(tmp_path, executor="threads", progress=False)
+    assert (rep.done, rep.failed) == (6, 1)
+    df = st.read_results(tmp_path)
+    bad = df[df["status"] == "error"]
+    assert len(bad) == 1
+    r = bad.iloc[0]
+    assert (r["planner"], r["start_x"], r["error"]) == ("test walk", 3.0, "RuntimeError")
+    assert r["reason"] == "RuntimeError: refusing start (3.0, 2.0)"
+    assert "refusing start" in r["traceback"] and np.isnan(r["coverage"])
+    assert (df[df["status"] != "error"]["coverage"] >= 0.5).all()
+    summary = s.summary()
+    walk = summary[summary["planner"] == "test walk"].iloc[0]
+    assert (walk["runs"], walk["errors"], walk["reached"]) == (3, 1, 2)
+    # a rerun skips the error row; retry_failed runs it again
+    assert s.run(tmp_path, executor="threads", progress=False).done == 0
+    again = s.run(tmp_path, executor="threads", progress=False, retry_failed=True)
+    assert (again.done, again.failed) == (1, 1)
+
+
+def test_executor_failures_are_not_stored_and_are_retried(tmp_path):
+    class Broken(st.executors.cf.ThreadPoolExecutor):
+        calls = 0
+
+        def submit(self, fn, /, *args, **kwargs):
+            Broken.calls += 1
+            if Broken.calls == 2:
+                f = st.executors.cf.Future()
+                f.set_exception(OSError("worker lost"))
+                return f
+            return super().submit(fn, *args, **kwargs)
+
+    s = st.Study(workplaces=[ac.Workplace(6, 6, 1)], planners=[Sweep()], starts=3, targets=0.5)
+    with Broken(1) as ex, pytest.raises(st.StudyError, match="1 of 3 tasks did not run.*worker lost"):
+        s.run(tmp_path, executor=ex, progress=False)
+    assert len(st.read_results(tmp_path)) == 2
+    assert s.run(tmp_path, executor="threads", progress=False).done == 1
+
+
+SLOW_SPEC = """
+[study]
+starts = 6
+targets = [0.5]
+keys = [1, 2, 3]
+[[workplaces]]
+rectangle = [8, 8, 1]
+[[planners]]
+class = "tests.test_study:Walk"
+sleep = 0.1
+"""
+
+CTRL_C = """
+import signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)
+from arnold_ccpp.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_exits_130_and_leaves_no_partial_file(tmp_path, worker_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SLOW_SPEC)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", CTRL_C, "study", str(spec), "--out", str(out), "--executor",
+         "threads", "--workers", "1", "--quiet"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        _wait_for_files(out, 2, proc)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    files = _parquet_files(out)
+    assert not [f for f in files if f.startswith(".")]  # no temporary file
+    got = st.read_results(out)  # every file whole
+    assert 2 <= len(got) < 18 and (got["status"] == "reached").all()
+
+
+def test_ctrl_c_cancels_a_process_pool(tmp_path, worker_path):
+    script = CTRL_C.replace("from arnold_ccpp.cli import main\nsys.exit(main(sys.argv[1:]))", """
+import threading, os, time
+from tests.test_study import Walk
+import arnold_ccpp as ac
+s = ac.Study(ac.Workplace(8, 8, 1), [Walk(sleep=0.3)], starts=40, targets=0.5)
+try:
+    s.run(sys.argv[1], executor="processes", workers=2, progress=False)
+except KeyboardInterrupt:
+    print("stopped", flush=True)
+    sys.exit(130)
+""")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-c", script, str(out)], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        _wait_for_files(out, 2, proc)
+        t = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        so, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and "stopped" in so, err
+    assert time.monotonic() - t < 10  # queued tasks were cancelled, not run
+    assert 2 <= len(st.read_results(out)) < 40
+
+
+# Spec file, command line, summary, bad input ----------------------------------------------------
+
+
+def test_cli_runs_a_spec_and_resumes(tmp_path, worker_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(textwrap.dedent(f"""
+        [study]
+        starts = 2
+        targets = [0.5]
+        keys = [1, "two"]
+        cell = 1.0
+        [[workplaces]]
+        map = "{DOOR}"
+        [[workplaces]]
+        rectangle = [6, 6, 1]
+        label = "small"
+        [[planners]]
+        class = "tests.test_study:Walk"
+        [[planners]]
+        class = "tests.test_study:Sweep"
+    """))
+    out = tmp_path / "out"
+    args = [sys.executable, "-m", "arnold_ccpp", "study", str(spec), "--out", str(out),
+            "--executor", "threads", "--quiet"]  # fmt: skip
+    r = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "2 workplaces x 2 planners -> 12 tasks" in r.stdout
+    assert "| door | test walk | 4 | 4 | 0 |" in r.stdout
+    assert "| small | test sweep | 2 | 2 | 0 |" in r.stdout
+    df = st.read_results(out)
+    assert len(df) == 12 and set(df["workplace"]) == {"door", "small"}
+    r2 = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r2.returncode == 0 and "0 tasks run" in r2.stdout and "12 already stored" in r2.stdout
+
+
+def test_shipped_example_spec_expands():
+    s = st.load_spec(os.path.join(ROOT, "examples", "study.toml"))
+    tasks = s.tasks()
+    assert len(tasks) > 0
+    assert {t.workplace_label for t in tasks} >= {"door", "l_room"}
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ("[study]\nstarts = 2\n", "at least one [[workplaces]]"),
+        ("[[workplaces]]\nrectangle = [5, 5, 1]\n[[planners]]\ntype = 'astar'\n", "type = 'astar'"),
+        ("[[workplaces]]\nmap = 'nope.yaml'\n[[planners]]\ntype = 'sweep'\n", "no such file"),
+        ("[study]\nstart = 2\n[[workplaces]]\nrectangle = [5, 5, 1]\n", "unknown [study] key 'start'"),
+        ("[[workplaces]\n", "not TOML"),
+    ],
+)
+def test_bad_specs_name_the_entry(tmp_path, spec, message):
+    p = tmp_path / "spec.toml"
+    p.write_text(spec)
+    with pytest.raises(ac.ParameterError) as e:
+        st.load_spec(p)
+    assert message in str(e.value) and str(p) in str(e.value)
+
+
+def test_summary_takes_medians_as_compare_does(tmp_path):
+    s = st.Study(workplaces=[ac.Workplace(6, 6, 1)], planners=[Walk()],
+                 starts=[(1.0, 1.0), (3.0, 2.0), (5.0, 5.0)], targets=0.5,
+                 max_iterations=260)  # fmt: skip
+    s.run(tmp_path, executor="threads", progress=False)
+    df = s.results()
+    reached = df["reached"].to_numpy()
+    assert reached.sum() == 2  # the cap stops one walk short of the target
+    row = s.summary().iloc[0]
+    assert row["reached"] == reached.sum()
+    lengths = np.where(reached, df["length_to_target"], np.inf)
+    assert row["length_to_target"] == np.median(lengths)
+    assert row["coverage"] == np.median(df["coverage"])
+
+
+@pytest.mark.parametrize(
+    ("kw", "message"),
+    [
+        ({"starts": 0}, "invalid starts = 0"),
+        ({"starts": []}, "invalid starts = []"),
+        ({"starts": [(100.0, 100.0)]}, "invalid starts[0]"),
+        ({"targets": [1.5]}, "invalid targets"),
+        ({"metrics": ["speed"]}, "invalid metrics entry 'speed'"),
+        ({"planners": [object()]}, "invalid planners entry"),
+        ({"workplaces": [42]}, "invalid workplaces entry 42"),
+        ({"keys": [b"short"]}, "invalid keys[0]"),
+    ],
+)
+def test_bad_input_names_the_parameter(kw, message):
+    args = {"workplaces": [ac.Workplace(6, 6, 1)], "planners": [Sweep()], "starts": 2}
+    args.update(kw)
+    with pytest.raises(ac.ParameterError) as e:
+        st.Study(**args).tasks()
+    assert message in str(e.value)
+
+
+def test_bad_executor_and_out(tmp_path):
+    s = st.Study(workplaces=[ac.Workplace(6, 6, 1)], planners=[Sweep()], starts=1)
+    with pytest.raises(ac.ParameterError, match="invalid executor = 'spark'.*processes, threads"):
+        s.run(tmp_path / "a", executor="spark", progress=False)
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "notes.txt").write_text("mine")
+    with pytest.raises(ac.ParameterError, match="not empty and is not a study's"):
+        s.run(tmp_path / "b", progress=False)
+    assert s.run(tmp_path / "b", progress=False, force=True, executor="threads").done == 1
+
+
+def test_missing_extras_name_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    monkeypatch.setitem(sys.modules, "ray", None)
+    with pytest.raises(ImportError, match=r"pip install 'arnold-ccpp\[dask\]'"):
+        st.executors.engine("dask://127.0.0.1:1")
+    with pytest.raises(ImportError, match=r"pip install 'arnold-ccpp\[ray\]'"):
+        st.executors.engine("ray")
+
+
+def test_core_threads_fill_the_cores_without_oversubscribing():
+    assert st.executors.core_threads(2, cores=8) == 4
+    assert st.executors.core_threads(3, cores=8) == 2
+    assert st.executors.core_threads(16, cores=8) == 1
+    env = dict(os.environ)
+    try:
+        st.executors.init_worker(3)
+        assert os.environ["RAYON_NUM_THREADS"] == "3"
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        os.environ.clear()
+        os.environ.update(env)
