@@ -203,8 +203,9 @@ def test_same_rows_on_a_dask_local_cluster(tmp_path, reference, worker_path):
         # the cluster's shutdown may report workers closing; not this package's to fix
         warnings.simplefilter("ignore", ResourceWarning)
         with (
-            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                     dashboard_address=None) as cluster,  # fmt: skip
+            distributed.LocalCluster(
+                n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,  # fmt: skip
             distributed.Client(cluster) as client,
         ):
             rep = s.run(tmp_path / "dask", executor=client, progress=False)
@@ -323,7 +324,10 @@ def test_executor_failures_are_not_stored_and_are_retried(tmp_path):
             return super().submit(fn, *args, **kwargs)
 
     s = st.Study(workplaces=[ac.Workplace(6, 6, 1)], planners=[Sweep()], starts=3, targets=0.5)
-    with Broken(1) as ex, pytest.raises(st.StudyError, match="1 of 3 tasks did not run.*worker lost"):
+    with (
+        Broken(1) as ex,
+        pytest.raises(st.StudyError, match="1 of 3 tasks did not run.*worker lost"),
+    ):
         s.run(tmp_path, executor=ex, progress=False)
     assert len(st.read_results(tmp_path)) == 2
     assert s.run(tmp_path, executor="threads", progress=False).done == 1
@@ -373,7 +377,9 @@ def test_ctrl_c_exits_130_and_leaves_no_partial_file(tmp_path, worker_path):
 
 
 def test_ctrl_c_cancels_a_process_pool(tmp_path, worker_path):
-    script = CTRL_C.replace("from arnold_ccpp.cli import main\nsys.exit(main(sys.argv[1:]))", """
+    script = CTRL_C.replace(
+        "from arnold_ccpp.cli import main\nsys.exit(main(sys.argv[1:]))",
+        """
 import threading, os, time
 from tests.test_study import Walk
 import arnold_ccpp as ac
@@ -383,7 +389,8 @@ try:
 except KeyboardInterrupt:
     print("stopped", flush=True)
     sys.exit(130)
-""")
+""",
+    )
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-c", script, str(out)], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
@@ -404,7 +411,8 @@ except KeyboardInterrupt:
 
 def test_cli_runs_a_spec_and_resumes(tmp_path, worker_path):
     spec = tmp_path / "spec.toml"
-    spec.write_text(textwrap.dedent(f"""
+    spec.write_text(
+        textwrap.dedent(f"""
         [study]
         starts = 2
         targets = [0.5]
@@ -419,7 +427,8 @@ def test_cli_runs_a_spec_and_resumes(tmp_path, worker_path):
         class = "tests.test_study:Walk"
         [[planners]]
         class = "tests.test_study:Sweep"
-    """))
+    """)
+    )
     out = tmp_path / "out"
     args = [sys.executable, "-m", "arnold_ccpp", "study", str(spec), "--out", str(out),
             "--executor", "threads", "--quiet"]  # fmt: skip
@@ -447,7 +456,10 @@ def test_shipped_example_spec_expands():
         ("[study]\nstarts = 2\n", "at least one [[workplaces]]"),
         ("[[workplaces]]\nrectangle = [5, 5, 1]\n[[planners]]\ntype = 'astar'\n", "type = 'astar'"),
         ("[[workplaces]]\nmap = 'nope.yaml'\n[[planners]]\ntype = 'sweep'\n", "no such file"),
-        ("[study]\nstart = 2\n[[workplaces]]\nrectangle = [5, 5, 1]\n", "unknown [study] key 'start'"),
+        (
+            "[study]\nstart = 2\n[[workplaces]]\nrectangle = [5, 5, 1]\n",
+            "unknown [study] key 'start'",
+        ),
         ("[[workplaces]\n", "not TOML"),
     ],
 )

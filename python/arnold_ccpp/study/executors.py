@@ -175,7 +175,9 @@ def _dask_client(client: Any, *, own: bool) -> Engine:
             client.close()
 
     dash = getattr(client, "dashboard_link", None)
-    desc = f"Dask ({len(workers)} workers, {slots} threads" + (f"; dashboard {dash})" if dash else ")")
+    desc = f"Dask ({len(workers)} workers, {slots} threads" + (
+        f"; dashboard {dash})" if dash else ")"
+    )
     return Engine(ex, slots, desc, close)
 
 

@@ -110,9 +110,7 @@ def _table(x: Any, where: str) -> dict[str, Any]:
 def _entries(doc: Mapping[str, Any], name: str, where: str) -> list[dict[str, Any]]:
     items = doc.get(name)
     if not isinstance(items, list) or not items:
-        raise ParameterError(
-            f"invalid spec {where!r}: expected at least one [[{name}]] table"
-        )
+        raise ParameterError(f"invalid spec {where!r}: expected at least one [[{name}]] table")
     return [_table(x, f"{where!r}: {name}") for x in items]
 
 
@@ -141,7 +139,8 @@ def _workplace(
             raise ParameterError(
                 f"invalid spec {where}: rectangle = {value!r}; expected [width, height, cell]"
             )
-        return label, Workplace(*value) if len(value) == 3 else Workplace(*value, c)
+        sides = [*value, c][:3]
+        return label, Workplace(float(sides[0]), float(sides[1]), float(sides[2]))
     if kind == "wkt":
         return label, Workplace.from_polygon(value, c, r)
     p = _rel(base, str(value))

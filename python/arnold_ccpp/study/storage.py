@@ -72,8 +72,8 @@ assert set(METRICS) <= {c for c, _ in COLUMNS}
 def require_pyarrow() -> Any:
     """The ``pyarrow`` module, or an ImportError naming the extra that installs it."""
     try:
-        import pyarrow
-        import pyarrow.parquet  # noqa: F401
+        import pyarrow  # type: ignore[import-untyped,unused-ignore]
+        import pyarrow.parquet  # type: ignore[import-untyped,unused-ignore]  # noqa: F401
     except ImportError:
         raise ImportError(
             "studies store their results with pyarrow, which is not installed: "
@@ -91,7 +91,9 @@ def schema() -> Any:
 def partition_dir(out: str | os.PathLike[str], planner: str, workplace: str) -> str:
     """The folder of a planner's and a workplace's rows."""
     return os.path.join(
-        os.fspath(out), f"planner={quote(planner, safe='')}", f"workplace={quote(workplace, safe='')}"
+        os.fspath(out),
+        f"planner={quote(planner, safe='')}",
+        f"workplace={quote(workplace, safe='')}",
     )
 
 
@@ -105,12 +107,10 @@ def row_path(out: str | os.PathLike[str], row: Mapping[str, Any]) -> str:
 def write_row(out: str | os.PathLike[str], row: Mapping[str, Any]) -> str:
     """Writes ``row`` atomically as its own Parquet file; returns its path."""
     pa = require_pyarrow()
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # type: ignore[import-untyped,unused-ignore]
 
     names = [c for c, _ in COLUMNS]
-    table = pa.Table.from_pylist(
-        [{c: finite_or_none(row.get(c)) for c in names}], schema=schema()
-    )
+    table = pa.Table.from_pylist([{c: finite_or_none(row.get(c)) for c in names}], schema=schema())
     path = row_path(out, row)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with atomic_write(path, binary=True) as fh:
@@ -157,7 +157,7 @@ def read_results(
 
     how = choice("as_", as_, ("pandas", "arrow"))
     pa = require_pyarrow()
-    import pyarrow.dataset as ds
+    import pyarrow.dataset as ds  # type: ignore[import-untyped,unused-ignore]
 
     root = os.fspath(out)
     if not os.path.isdir(root):
@@ -175,18 +175,20 @@ def read_results(
     else:
         table = full.empty_table()
     if task_ids is not None:
-        import pyarrow.compute as pc
+        import pyarrow.compute as pc  # type: ignore[import-untyped,unused-ignore]
 
         table = table.filter(pc.is_in(table["task_id"], value_set=pa.array(sorted(set(task_ids)))))
     table = table.select([*PARTITIONS, *(c for c, _ in COLUMNS)])
     table = table.sort_by(
-        [(c, "ascending") for c in ("planner", "workplace", "start_index", "key_fingerprint",
-                                     "target", "task_id")]  # fmt: skip
+        [
+            (c, "ascending")
+            for c in ("planner", "workplace", "start_index", "key_fingerprint", "target", "task_id")
+        ]  # fmt: skip
     )
     if how == "arrow":
         return table
     try:
-        import pandas  # noqa: F401
+        import pandas  # type: ignore[import-untyped,unused-ignore]  # noqa: F401
     except ImportError:
         raise ImportError(
             "read_results returns a pandas DataFrame, and pandas is not installed: "

@@ -68,7 +68,7 @@ def _labelled(name: str, value: Any) -> list[tuple[str | None, Any]]:
         return out
     if isinstance(value, str | bytes | os.PathLike) or not isinstance(value, Iterable):
         value = [value]
-    items = [
+    items: list[tuple[str | None, Any]] = [
         (x[0], x[1]) if isinstance(x, tuple) and len(x) == 2 and isinstance(x[0], str)
         and not isinstance(x[1], str | int | float) else (None, x)
         for x in value
@@ -183,7 +183,9 @@ class Study:
             seen[name] = params
             self.planners.append((name, p))
         if isinstance(starts, bool):
-            raise ParameterError(f"invalid starts = {starts!r}: expected a count, points or a callable")
+            raise ParameterError(
+                f"invalid starts = {starts!r}: expected a count, points or a callable"
+            )
         if isinstance(starts, int | np.integer):
             starts = v.integer("starts", starts, minimum=1)
         elif not callable(starts):
@@ -366,7 +368,8 @@ class Study:
                                 lost.append((task, exc))
                             else:
                                 row["planner"], row["workplace"] = (
-                                    task.planner_name, task.workplace_label
+                                    task.planner_name,
+                                    task.workplace_label,
                                 )
                                 storage.write_row(root, row)
                                 done += 1
@@ -384,10 +387,10 @@ class Study:
             if bar is not None:
                 bar.close()
         if lost:
-            task, exc = lost[0]
+            first, err = lost[0]
             raise StudyError(
                 f"{len(lost)} of {len(todo)} tasks did not run (the executor failed; first: "
-                f"{task!r}: {type(exc).__name__}: {exc}); the other rows are stored in {root!r}, "
+                f"{first!r}: {type(err).__name__}: {err}); the other rows are stored in {root!r}, "
                 "rerun the study to retry"
             )
         return RunReport(root, len(tasks), len(tasks) - len(todo), done, failed,
@@ -417,17 +420,25 @@ class Study:
             "package": "arnold-ccpp",
             "version": __version__,
             "tasks": len(self),
-            "workplaces": [{"label": lb, "digest": src.digest, "kind": src.kind,
-                            "params": {k: x for k, x in ws.params().items() if k != "source"}}
-                           for lb, ws, src in self.workplaces],  # fmt: skip
-            "planners": [{"label": lb, "name": str(p.name), "params": p.params()}
-                         for lb, p in self.planners],  # fmt: skip
+            "workplaces": [
+                {
+                    "label": lb,
+                    "digest": src.digest,
+                    "kind": src.kind,
+                    "params": {k: x for k, x in ws.params().items() if k != "source"},
+                }
+                for lb, ws, src in self.workplaces
+            ],  # fmt: skip
+            "planners": [
+                {"label": lb, "name": str(p.name), "params": p.params()} for lb, p in self.planners
+            ],  # fmt: skip
             "starts": self.starts if isinstance(self.starts, int) else "explicit",
             "seed": self.seed,
             "keys": [None if k is None else fingerprint(k) for k in self.keys],
             "targets": self.targets,
-            "options": {k: (list(x) if isinstance(x, tuple) else x)
-                        for k, x in self.options.items()},  # fmt: skip
+            "options": {
+                k: (list(x) if isinstance(x, tuple) else x) for k, x in self.options.items()
+            },  # fmt: skip
         }
 
     def run_inline(
@@ -490,7 +501,7 @@ def _bar(total: int, initial: int, progress: bool) -> Any:
     if not progress:
         return None
     try:
-        from tqdm.auto import tqdm
+        from tqdm.auto import tqdm  # type: ignore[import-untyped,unused-ignore]
     except ImportError:
         raise ImportError(
             "the progress bar needs tqdm, which is not installed: pip install "
@@ -514,7 +525,7 @@ def summarize(results: Any) -> Any:
     of :data:`SUMMARY_MEDIANS` over the rows that are not errors (``iterations_to_target`` and
     ``length_to_target`` are ``inf`` once half of them miss the target) and ``collisions``
     summed (None on rectangles)."""
-    import pandas as pd
+    import pandas as pd  # type: ignore[import-untyped,unused-ignore]
 
     rows = []
     for (wp, pl), g in results.groupby(["workplace", "planner"], sort=True):

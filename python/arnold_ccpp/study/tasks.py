@@ -80,7 +80,9 @@ def _plain(value: Any) -> Any:
 
 
 def _hash(text: str, size: int = 10) -> str:
-    return hashlib.blake2b(text.encode("utf-8"), digest_size=size, person=b"arnold-study").hexdigest()
+    return hashlib.blake2b(
+        text.encode("utf-8"), digest_size=size, person=b"arnold-study"
+    ).hexdigest()
 
 
 # Workplaces as plain data -----------------------------------------------------------------------
@@ -132,9 +134,7 @@ class WorkplaceSource:
                     **self.options,
                 )  # fmt: skip
         if self.kind == "polygon":
-            return Workplace.from_polygon(
-                self.data, self.cell, self.robot_radius, **self.options
-            )
+            return Workplace.from_polygon(self.data, self.cell, self.robot_radius, **self.options)
         if self.kind == "pickle":
             ws = pickle.loads(self.data)
             if not isinstance(ws, Workplace):
@@ -164,8 +164,7 @@ def _ros_files(yaml_path: str, image: str | None = None) -> dict[str, Any]:
     if not img.is_absolute() and not img.exists():
         img = y.parent / img
     lines = [
-        f"image: {img.name}" if ln.lstrip().startswith("image:") else ln
-        for ln in text.splitlines()
+        f"image: {img.name}" if ln.lstrip().startswith("image:") else ln for ln in text.splitlines()
     ]
     return {
         "yaml": y.name if y.name != img.name else "map.yaml",
@@ -193,6 +192,8 @@ def workplace_source(
     ``__geo_interface__``). Files and polygons take ``cell`` and ``robot_radius``."""
     from ..maps import MapWorkplace
 
+    data: Any
+    built: Workplace
     if isinstance(ws, MapWorkplace):
         src = dict(ws.source)
         if src.get("type") == "ros_map" and os.path.exists(str(src.get("yaml", ""))):
