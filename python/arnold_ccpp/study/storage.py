@@ -10,6 +10,7 @@ tasks whose file exists. Partition values are percent-encoded in the folder name
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Iterable, Mapping
 from typing import Any
@@ -82,6 +83,7 @@ def require_pyarrow() -> Any:
     return pyarrow
 
 
+@functools.cache
 def schema() -> Any:
     """The Arrow schema of a stored row (without the partition columns)."""
     pa = require_pyarrow()
