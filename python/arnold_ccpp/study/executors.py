@@ -171,6 +171,8 @@ def _dask_client(client: Any, *, own: bool) -> Engine:
     ex = client.get_executor(pure=False)
 
     def close(interrupted: bool) -> None:
+        if interrupted:
+            ex.shutdown(wait=False)  # cancels this executor's queued and running tasks
         if own:
             client.close()
 
