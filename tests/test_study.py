@@ -209,6 +209,14 @@ def test_same_rows_on_a_dask_local_cluster(tmp_path, reference, worker_path):
             distributed.Client(cluster) as client,
         ):
             rep = s.run(tmp_path / "dask", executor=client, progress=False)
+            # by address: the study connects its own Client and closes it
+            few = st.Study(workplaces=[ac.Workplace(6, 6, 1)], planners=[Walk()], starts=2,
+                           targets=0.5)  # fmt: skip
+            by_address = few.run(tmp_path / "address", executor=cluster.scheduler_address,
+                                 progress=False)  # fmt: skip
+            assert client.status == "running"
+    assert by_address.done == 2 and by_address.executor.startswith("Dask (2 workers")
+    assert list(st.read_results(tmp_path / "address")["status"]) == ["reached"] * 2
     assert rep.done == 40 and rep.executor.startswith("Dask (2 workers")
     dask_rows = st.read_results(tmp_path / "dask")
     pd.testing.assert_frame_equal(rows(st.read_results(tmp_path / "threads")), rows(dask_rows))
