@@ -17,7 +17,7 @@ from typing import Any
 from urllib.parse import quote
 
 from .._io import atomic_write
-from .tasks import METRICS, finite_or_none
+from .tasks import METRICS, OPTIONAL_METRICS, finite_or_none
 
 #: Name of the file that marks a folder as a study's results (describes the study that wrote it).
 MANIFEST = "_study.json"
@@ -61,13 +61,14 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("turning", "float64"),
     ("collisions", "int64"),
     ("transit_share", "float64"),
+    ("lyapunov", "float64"),
     ("seconds", "float64"),
     ("measure_seconds", "float64"),
     ("worker", "string"),
     ("traceback", "string"),
 )
 PARTITIONS = ("planner", "workplace")
-assert set(METRICS) <= {c for c, _ in COLUMNS}
+assert {*METRICS, *OPTIONAL_METRICS} <= {c for c, _ in COLUMNS}
 
 
 def require_pyarrow() -> Any:

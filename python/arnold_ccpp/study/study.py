@@ -22,7 +22,16 @@ from ..keys import Key, as_key
 from ..workplace import Workplace
 from . import storage
 from .executors import running
-from .tasks import ERROR, METRICS, Task, check_names, make_task, plan_task, run_task
+from .tasks import (
+    ERROR,
+    METRICS,
+    OPTIONAL_METRICS,
+    Task,
+    check_names,
+    make_task,
+    plan_task,
+    run_task,
+)
 
 #: Seed of the random starts unless ``seed=`` is given (the seed ``compare`` uses).
 DEFAULT_SEED = 2019
@@ -95,6 +104,8 @@ def uses_key(planner: Any) -> bool:
         flag = getattr(planner, attr, None)
         if isinstance(flag, bool):
             return flag
+    if type(planner).__module__ == "arnold_ccpp.planners":
+        return False  # the package's planners say so with uses_key once they draw from keys
     try:
         return "key" in inspect.signature(planner.plan).parameters
     except (TypeError, ValueError):
@@ -129,6 +140,10 @@ class Study:
     metrics : sequence of str, optional
         Which of :data:`~arnold_ccpp.study.tasks.METRICS` (those of :func:`arnold_ccpp.measure`)
         to compute; default all; ``()`` skips measuring (the plan's own columns remain).
+        ``"lyapunov"`` (:data:`~arnold_ccpp.study.tasks.OPTIONAL_METRICS`, not in the default)
+        adds the generator's largest Lyapunov exponent from the planner's
+        ``generator_lyapunov(plan)``, as ``compare`` reports it (slow: one flow integration per
+        section start).
     seed : int, default 2019
         Seed of the random starts.
     cell, robot_radius : float, default 0.5 and 0.2
@@ -206,7 +221,11 @@ class Study:
         else:
             tg = list(targets)
         self.targets = [None if t is None else v.fraction("targets", t) for t in tg]
-        self.metrics = METRICS if metrics is None else check_names("metrics", metrics, METRICS)
+        self.metrics = (
+            METRICS
+            if metrics is None
+            else check_names("metrics", metrics, (*METRICS, *OPTIONAL_METRICS))
+        )
         self.options: dict[str, Any] = {
             "max_iterations": None if max_iterations is None
             else v.integer("max_iterations", max_iterations, minimum=1),
@@ -253,10 +272,13 @@ class Study:
                 for i, s in enumerate(starts):
                     start = (float(s[0]), float(s[1]))
                     for key in self.keys:
-                        for name, p in self.planners:
-                            k = key if uses_key(p) else None
+                        for name, planner in self.planners:
+                            k = key if uses_key(planner) else None
                             if key is not self.keys[0] and k is None:
                                 continue  # a planner without a key runs once
+                            # A planner with independent runs (a seeded random walk) takes the
+                            # start's index, as compare does.
+                            p = planner.for_run(i) if hasattr(planner, "for_run") else planner
                             task = make_task(src, label, p, start, i, k, target, self.options)
                             if name != task.planner_name:
                                 task = _renamed(task, name)

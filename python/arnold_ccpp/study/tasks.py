@@ -53,6 +53,10 @@ METRICS: tuple[str, ...] = (
     "collisions",
     "transit_share",
 )
+#: Metrics computed only when asked for in ``metrics=``: ``lyapunov``, the largest Lyapunov
+#: exponent of the path's generator, from the planner's ``generator_lyapunov(plan)`` (None for a
+#: planner without one); it integrates the flow from every section's start, so it is slow.
+OPTIONAL_METRICS: tuple[str, ...] = ("lyapunov",)
 #: Columns that differ from run to run (wall times, where it ran); row equality excludes them.
 WALL_COLUMNS: tuple[str, ...] = ("seconds", "measure_seconds", "worker", "traceback")
 #: The row's status when the task raised.
@@ -393,15 +397,18 @@ def plan_task(task: Task) -> tuple[Any, dict[str, Any]]:
         transit_length=transit_length,
     )
     wanted = task.options.get("metrics", METRICS)
-    for name in METRICS:
+    for name in (*METRICS, *OPTIONAL_METRICS):
         row[name] = None
     if wanted:
+        lle = None
+        if "lyapunov" in wanted and callable(getattr(task.planner, "generator_lyapunov", None)):
+            lle = _num(task.planner.generator_lyapunov(plan))
         spacing = task.options.get("spacing")
         if spacing is None:
             spacing = DEFAULT_SPACING * ws.cell if isinstance(ws, MapWorkplace) else DEFAULT_SPACING
         horizon = task.options.get("horizon") or DEFAULT_HORIZON
         m = measure(ws, path, planner=task.planner_name, target=task.target, spacing=spacing,
-                    horizon=horizon, transit_length=transit_length).row()  # fmt: skip
+                    horizon=horizon, transit_length=transit_length, lyapunov=lle).row()  # fmt: skip
         for name in wanted:
             row[name] = m[name]
     if not row["status"]:
@@ -432,7 +439,7 @@ def run_task(task: Task) -> dict[str, Any]:
         return plan_task(task)[1]
     except Exception as exc:
         row = base_row(task)
-        row.update({name: None for name in METRICS})
+        row.update({name: None for name in (*METRICS, *OPTIONAL_METRICS)})
         row.update(
             status=ERROR,
             reason=f"{type(exc).__name__}: {' '.join(str(exc).split())}",
