@@ -129,8 +129,9 @@ def main() -> None:
                 warnings.simplefilter("ignore")
                 t = time.perf_counter()
                 with (
-                    distributed.LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
-                                             dashboard_address=None) as cluster,  # fmt: skip
+                    distributed.LocalCluster(
+                        n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None
+                    ) as cluster,  # fmt: skip
                     distributed.Client(cluster) as client,
                 ):
                     start = time.perf_counter() - t

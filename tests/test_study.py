@@ -11,6 +11,7 @@ import textwrap
 import time
 import types
 import warnings
+import zlib
 
 import numpy as np
 import pytest
@@ -165,7 +166,10 @@ def test_study_data_pickles_to_equal_objects():
         assert pickle.loads(pickle.dumps(obj)) == obj
     # a worker rebuilds the workplace from plain data (file contents), checked by digest
     src = pickle.loads(pickle.dumps(t.workplace))
-    assert src.kind == "ros_map" and isinstance(src.data["files"]["map.yaml"], bytes)
+    assert src.kind == "ros_map"
+    pgm = os.path.join(MAPS, "door", "map.pgm")
+    with open(pgm, "rb") as fh:
+        assert zlib.decompress(src.data["files"]["map.pgm"]) == fh.read()
     st.tasks._BUILT.clear()
     assert st.tasks.workplace_digest(src.build()) == t.workplace.digest
     row = st.run_task(t)

@@ -18,6 +18,7 @@ import pickle
 import tempfile
 import time
 import traceback
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -97,7 +98,7 @@ class WorkplaceSource:
     """What makes a workplace, as plain data a worker rebuilds it from.
 
     ``kind`` is ``"rectangle"`` (``data``: width, height, cell), ``"ros_map"`` (``data``: the
-    YAML's and the image's file names and bytes), ``"polygon"`` (``data``: the geometry as WKT or
+    YAML's and the image's file names and zlib-compressed bytes), ``"polygon"`` (``data``: the geometry as WKT or
     GeoJSON text or a GeoJSON dict) or ``"pickle"`` (a pickled workplace, for those made another
     way). ``digest`` is :func:`workplace_digest` of the workplace the parent built, which the
     worker checks its rebuilt one against.
@@ -132,7 +133,7 @@ class WorkplaceSource:
         if self.kind == "ros_map":
             with tempfile.TemporaryDirectory(prefix="arnold-study-") as tmp:
                 for name, content in self.data["files"].items():
-                    Path(tmp, name).write_bytes(content)
+                    Path(tmp, name).write_bytes(zlib.decompress(content))
                 return Workplace.from_ros_map(
                     os.path.join(tmp, self.data["yaml"]), self.cell, self.robot_radius,
                     **self.options,
@@ -159,7 +160,8 @@ def workplace_digest(ws: Workplace) -> str:
 
 
 def _ros_files(yaml_path: str, image: str | None = None) -> dict[str, Any]:
-    """A ROS map's YAML and image as bytes, the YAML rewritten to name the image beside it."""
+    """A ROS map's YAML and image as zlib-compressed bytes, the YAML rewritten to name the image
+    beside it."""
     y = Path(yaml_path)
     text = y.read_text(encoding="utf-8")
     if image is None:
@@ -170,11 +172,13 @@ def _ros_files(yaml_path: str, image: str | None = None) -> dict[str, Any]:
     lines = [
         f"image: {img.name}" if ln.lstrip().startswith("image:") else ln for ln in text.splitlines()
     ]
+    name = y.name if y.name != img.name else "map.yaml"
+    # Compressed: every task carries them, and map images are mostly runs of one value.
     return {
-        "yaml": y.name if y.name != img.name else "map.yaml",
+        "yaml": name,
         "files": {
-            (y.name if y.name != img.name else "map.yaml"): ("\n".join(lines) + "\n").encode(),
-            img.name: img.read_bytes(),
+            name: zlib.compress(("\n".join(lines) + "\n").encode()),
+            img.name: zlib.compress(img.read_bytes()),
         },
     }
 
