@@ -530,6 +530,33 @@ def test_bad_executor_and_out(tmp_path):
     assert s.run(tmp_path / "b", progress=False, force=True, executor="threads").done == 1
 
 
+INTERACTIVE = """
+import types, arnold_ccpp as ac
+from arnold_ccpp.baselines import boustrophedon
+class Mine:
+    name = "mine"
+    def params(self):
+        return {}
+    def plan(self, ws, start=None, target=None, max_iterations=None, progress=None):
+        return types.SimpleNamespace(path=boustrophedon(ws, start, target=target))
+s = ac.Study(ac.Workplace(6, 6, 1), [Mine()], starts=2, targets=0.5)
+try:
+    s.run(OUT, progress=False)
+except ac.ParameterError as exc:
+    print(exc)
+print(s.run(OUT, executor="threads", progress=False).done)
+"""
+
+
+def test_a_planner_defined_interactively_is_refused_by_the_process_pool(tmp_path):
+    script = INTERACTIVE.replace("OUT", repr(str(tmp_path / "out")))
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    first, done = r.stdout.strip().splitlines()
+    assert "invalid planners entry 'mine'" in first and "executor='threads'" in first
+    assert done == "2"  # threads run it
+
+
 def test_missing_extras_name_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     monkeypatch.setitem(sys.modules, "ray", None)

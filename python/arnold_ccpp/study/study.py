@@ -346,6 +346,8 @@ class Study:
             Ctrl-C: queued tasks are cancelled, the pool stopped; every stored row is whole.
         """
         root = os.fspath(out)
+        if executor is None or executor == "processes":
+            self._check_importable()
         self._prepare(root, force)
         self.out = root
         tasks = self.tasks()
@@ -417,6 +419,21 @@ class Study:
             )
         return RunReport(root, len(tasks), len(tasks) - len(todo), done, failed,
                          time.perf_counter() - t0, desc)  # fmt: skip
+
+    def _check_importable(self) -> None:
+        """Spawned workers import each planner's class: one defined interactively cannot be."""
+        import sys
+
+        main = sys.modules.get("__main__")
+        if getattr(main, "__file__", None):
+            return
+        for label, p in self.planners:
+            if type(p).__module__ == "__main__":
+                raise ParameterError(
+                    f"invalid planners entry {label!r}: its class {type(p).__name__} is defined "
+                    "interactively (in __main__), so the process pool's spawned workers cannot "
+                    "import it; define it in a module, or pass executor='threads' or a Dask Client"
+                )
 
     def _prepare(self, root: str, force: bool) -> None:
         from .._io import write_json
