@@ -29,6 +29,7 @@ MAPS = os.path.join(ROOT, "tests", "data", "maps")
 DOOR = os.path.join(MAPS, "door", "map.yaml")
 L_ROOM = os.path.join(MAPS, "l_room", "map.yaml")
 KEYS = [b"k" * 16, 7]
+N_TASKS = 32
 
 
 # User-defined planners (module level, so workers in other processes import them) ----------------
@@ -77,8 +78,13 @@ class Sweep:
 
 
 def planners():
-    """Three planners: two keyed, one not."""
-    return [Walk(), Walk(turn=2.0), Sweep()]
+    """Three planners: the package's greedy and random walk (no keys) and a keyed one of ours."""
+    return [ac.Greedy(), ac.RandomWalk(), Walk()]
+
+
+def slow_planners(sleep=0.05):
+    """Planners of ours that take a while, so that a study can be stopped in the middle."""
+    return [Walk(sleep=sleep), Walk(turn=2.0, sleep=sleep), Sweep()]
 
 
 def small_study(**kw):
@@ -117,41 +123,52 @@ def worker_path(monkeypatch):
 def test_expansion_counts_keys_only_for_keyed_planners():
     s = small_study()
     tasks = s.tasks()
-    # 2 maps x 4 starts x (2 keyed planners x 2 keys + 1 unkeyed planner)
-    assert len(tasks) == 2 * 4 * (2 * 2 + 1) == 40
-    assert len({t.id for t in tasks}) == 40
-    sweep = [t for t in tasks if t.planner_name == "test sweep"]
-    assert len(sweep) == 8 and all(t.key_fingerprint is None for t in sweep)
+    # 2 maps x 4 starts x (2 unkeyed planners + 1 keyed planner x 2 keys)
+    assert len(tasks) == 2 * 4 * (1 + 1 + 2) == N_TASKS
+    assert len({t.id for t in tasks}) == N_TASKS
+    greedy = [t for t in tasks if t.planner_name == "greedy"]
+    assert len(greedy) == 8 and all(t.key_fingerprint is None for t in greedy)
     fps = {t.key_fingerprint for t in tasks if t.planner_name == "test walk"}
     assert fps == {fingerprint(k) for k in KEYS}
-    # two Walks with different parameters share a name, so the second is labelled apart
-    assert {t.planner_name for t in tasks} == {"test walk", "test walk #2", "test sweep"}
+    assert {t.planner_name for t in tasks} == {"greedy", "random walk", "test walk"}
     assert {t.workplace_label for t in tasks} == {"door", "l_room"}
+    # the random walk of each start is its own (seed + the start's index, as compare does)
+    walks = [t for t in tasks if t.planner_name == "random walk"]
+    assert [t.planner.seed for t in walks] == [0, 1, 2, 3] * 2
+    # two planners with one name and different parameters are labelled apart
+    two = small_study(planners=[Walk(), Walk(turn=2.0), Sweep()]).tasks()
+    assert {t.planner_name for t in two} == {"test walk", "test walk #2", "test sweep"}
     # the starts are clear points of each map, the same each time (seeded)
     assert [t.start for t in tasks] == [t.start for t in small_study().tasks()]
 
 
+def _keyed(**kw):
+    """The first task of the small study with a key (``kw`` changed)."""
+    return next(t for t in small_study(planners=[Walk()], **kw).tasks() if t.key is not None)
+
+
 def test_ids_are_stable_and_change_with_every_input():
-    a = small_study().tasks()[0]
-    assert a.id == small_study().tasks()[0].id
+    a = _keyed()
+    assert a.id == _keyed().id
     assert len(a.id) == 20 and int(a.id, 16) >= 0
     different = [
-        small_study(seed=1).tasks()[0],  # another start
-        small_study(keys=[b"z" * 16, 7]).tasks()[0],  # another key
-        small_study(targets=[0.6]).tasks()[0],
+        _keyed(seed=1),  # another start
+        _keyed(keys=[b"z" * 16, 7]),  # another key
+        _keyed(targets=[0.6]),
         small_study(planners=[Walk(turn=1.5)]).tasks()[0],
-        small_study(cell=0.5).tasks()[0],  # another workplace
-        small_study(max_iterations=500).tasks()[0],
+        _keyed(cell=0.5),  # another workplace
+        _keyed(max_iterations=500),
     ]
-    assert all(t.id != a.id for t in different)
+    assert len({a.id, *(t.id for t in different)}) == 1 + len(different)
     # the id is made from the same things on every machine: recomputed from its parts
     assert a.id == st.tasks.task_id(a.workplace.digest, a.planner_name, a.planner_params, a.start,
                                     a.key_fingerprint, a.target, a.options)  # fmt: skip
 
 
 def test_keys_never_leave_as_keys():
-    s = small_study()
+    s = small_study(planners=[Walk()])
     t = s.tasks()[0]
+    assert t.key is not None
     text = repr(t) + repr(s.describe()) + repr(st.run_task(t))
     for k in KEYS:
         raw = bytes(ac.keys.as_key(k))
@@ -183,10 +200,10 @@ def test_same_rows_on_threads_and_processes(tmp_path, reference, worker_path):
     s, ref = reference
     s.run(tmp_path / "threads", executor="threads", progress=False)
     rep = s.run(tmp_path / "processes", executor="processes", workers=2, progress=False)
-    assert rep.done == 40 and "process pool (2 workers" in rep.executor
+    assert rep.done == N_TASKS and "process pool (2 workers" in rep.executor
     threads = st.read_results(tmp_path / "threads")
     procs = st.read_results(tmp_path / "processes")
-    assert len(threads) == 40 and (threads["status"] != "error").all()
+    assert len(threads) == N_TASKS and (threads["status"] == "reached").all()
     pd.testing.assert_frame_equal(rows(threads), rows(procs))
     # ... and the plain loop's rows, column by column (dtypes as Parquet gives them back)
     plain = rows(ref)[rows(threads).columns]
@@ -221,7 +238,7 @@ def test_same_rows_on_a_dask_local_cluster(tmp_path, reference, worker_path):
             assert client.status == "running"
     assert by_address.done == 2 and by_address.executor.startswith("Dask (2 workers")
     assert list(st.read_results(tmp_path / "address")["status"]) == ["reached"] * 2
-    assert rep.done == 40 and rep.executor.startswith("Dask (2 workers")
+    assert rep.done == N_TASKS and rep.executor.startswith("Dask (2 workers")
     dask_rows = st.read_results(tmp_path / "dask")
     pd.testing.assert_frame_equal(rows(st.read_results(tmp_path / "threads")), rows(dask_rows))
     assert dask_rows["worker"].nunique() == 2
@@ -237,7 +254,7 @@ def test_same_rows_on_ray(tmp_path, reference, worker_path):
     s, _ = reference
     s.run(tmp_path / "threads", executor="threads", progress=False)
     rep = s.run(tmp_path / "ray", executor="ray", workers=2, progress=False)
-    assert rep.done == 40 and rep.executor.startswith("Ray")
+    assert rep.done == N_TASKS and rep.executor.startswith("Ray")
     pd.testing.assert_frame_equal(
         rows(st.read_results(tmp_path / "threads")), rows(st.read_results(tmp_path / "ray"))
     )
@@ -249,8 +266,8 @@ def test_same_rows_on_ray(tmp_path, reference, worker_path):
 RUN_SLOW = """
 import signal, sys
 signal.signal(signal.SIGINT, signal.default_int_handler)
-from tests.test_study import small_study, Walk, Sweep
-s = small_study(planners=[Walk(sleep=0.05), Walk(turn=2.0, sleep=0.05), Sweep()])
+from tests.test_study import small_study, slow_planners
+s = small_study(planners=slow_planners())
 s.run(sys.argv[1], executor="threads", workers=1, max_pending=1, progress=False)
 """
 
@@ -268,8 +285,7 @@ def _wait_for_files(out, n, proc, timeout=60.0):
         time.sleep(0.02)
 
 
-def test_killed_study_resumes_and_writes_each_task_once(tmp_path, reference, worker_path):
-    s, ref = reference
+def test_killed_study_resumes_and_writes_each_task_once(tmp_path, worker_path):
     out = tmp_path / "killed"
     proc = subprocess.Popen([sys.executable, "-c", RUN_SLOW, str(out)], cwd=ROOT)
     try:
@@ -280,25 +296,24 @@ def test_killed_study_resumes_and_writes_each_task_once(tmp_path, reference, wor
         proc.kill()
     assert proc.returncode == -signal.SIGKILL
     before = {f: x for f, x in _parquet_files(out).items() if not f.startswith(".")}
-    assert 5 <= len(before) < 40
-    slow = small_study(planners=[Walk(sleep=0.05), Walk(turn=2.0, sleep=0.05), Sweep()])
+    slow = small_study(planners=slow_planners())
+    n = len(slow.tasks())
+    assert n == 40 and 5 <= len(before) < n
     rep = slow.run(out, executor="threads", progress=False)
-    assert rep.skipped == len(before) and rep.done == 40 - len(before)
+    assert rep.skipped == len(before) and rep.done == n - len(before)
     after = _parquet_files(out)
     # each task exactly once, the files from before the kill untouched, no temporary file left
     assert sorted(after) == sorted(f"{t.id}.parquet" for t in slow.tasks())
     for f, x in before.items():
         assert (after[f].st_ino, after[f].st_mtime_ns) == (x.st_ino, x.st_mtime_ns)
-    # the same rows as the uninterrupted study (the planner's sleep is only in its parameters)
-    got = rows(st.read_results(out)).drop(columns=["task_id", "planner_params"])
-    want = rows(st.read_results(_fresh(s, tmp_path))).drop(columns=["task_id", "planner_params"])
-    pd.testing.assert_frame_equal(got, want)
-
-
-def _fresh(s, tmp_path):
-    out = tmp_path / "fresh"
-    s.run(out, executor="threads", progress=False)
-    return out
+    # the same rows as the study run without stopping (the sleep is only in the parameters)
+    fresh = small_study(planners=slow_planners(sleep=0.0))
+    fresh.run(tmp_path / "fresh", executor="threads", progress=False)
+    drop = ["task_id", "planner_params"]
+    pd.testing.assert_frame_equal(
+        rows(st.read_results(out)).drop(columns=drop),
+        rows(st.read_results(tmp_path / "fresh")).drop(columns=drop),
+    )
 
 
 def test_a_task_that_raises_is_an_error_row_and_the_study_goes_on(tmp_path):
