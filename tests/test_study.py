@@ -193,6 +193,46 @@ def test_study_data_pickles_to_equal_objects():
     assert pickle.loads(pickle.dumps(row)) == row
 
 
+def test_every_kind_of_workplace_travels_as_plain_data_and_gives_the_same_row():
+    occ = np.zeros((40, 60), dtype=np.int8)
+    occ[10:30, 25] = 100
+    wkt = "POLYGON ((0 0, 6 0, 6 4, 0 4, 0 0), (2 1, 3 1, 3 2, 2 2, 2 1))"
+    entries = [
+        ac.Workplace(6, 4, 1),
+        DOOR,  # a ROS map file
+        os.path.join(MAPS, "field.geojson"),  # a polygon file
+        wkt,  # a polygon
+        ac.Workplace.from_polygon(wkt, cell=0.5, robot_radius=0.1),  # a map workplace made so
+        ac.Workplace.from_array(occ, 0.1, (1.0, 2.0), cell=0.5, robot_radius=0.1),
+    ]
+    s = st.Study(workplaces=entries, planners=[Sweep()], starts=1, targets=0.5, cell=0.5)
+    tasks = s.tasks()
+    assert len(tasks) == len(entries)
+    assert [t.workplace.kind for t in tasks] == [
+        "rectangle",
+        "ros_map",
+        "polygon",
+        "polygon",
+        "pickle" if _pickles(entries[4]) else "array",
+        "pickle" if _pickles(entries[5]) else "array",
+    ]
+    here = [st.run_task(t) for t in tasks]
+    st.tasks._BUILT.clear()  # as in a fresh worker: rebuilt from what the task carries
+    there = [st.run_task(pickle.loads(pickle.dumps(t))) for t in tasks]
+    for a, b in zip(here, there, strict=True):
+        assert a["status"] == "reached"
+        assert {k: x for k, x in a.items() if k not in st.WALL_COLUMNS} == {
+            k: x for k, x in b.items() if k not in st.WALL_COLUMNS
+        }
+
+
+def _pickles(x):
+    try:
+        return pickle.loads(pickle.dumps(x)) == x
+    except TypeError:
+        return False
+
+
 # The same rows on every executor -----------------------------------------------------------------
 
 

@@ -99,8 +99,8 @@ class WorkplaceSource:
 
     ``kind`` is ``"rectangle"`` (``data``: width, height, cell), ``"ros_map"`` (``data``: the
     YAML's and the image's file names and zlib-compressed bytes), ``"polygon"`` (``data``: the geometry as WKT or
-    GeoJSON text or a GeoJSON dict) or ``"pickle"`` (a pickled workplace, for those made another
-    way). ``digest`` is :func:`workplace_digest` of the workplace the parent built, which the
+    GeoJSON text or a GeoJSON dict), ``"pickle"`` (a pickled workplace, for those made another
+    way) or ``"array"`` (a map workplace that does not pickle, as its pixels). ``digest`` is :func:`workplace_digest` of the workplace the parent built, which the
     worker checks its rebuilt one against.
     """
 
@@ -140,6 +140,11 @@ class WorkplaceSource:
                 )  # fmt: skip
         if self.kind == "polygon":
             return Workplace.from_polygon(self.data, self.cell, self.robot_radius, **self.options)
+        if self.kind == "array":
+            d = self.data
+            occ = np.frombuffer(zlib.decompress(d["occupancy"]), dtype=np.int8)
+            return Workplace.from_array(occ.reshape(d["shape"]), d["resolution"],
+                                        tuple(d["origin"]), self.cell, self.robot_radius)  # fmt: skip
         if self.kind == "pickle":
             ws = pickle.loads(self.data)
             if not isinstance(ws, Workplace):
@@ -210,8 +215,16 @@ def workplace_source(
             kind, cell, radius = "ros_map", ws.cell, ws.robot_radius
             label = _file_label(str(src["yaml"]))
         else:
-            built, kind, data = ws, "pickle", pickle.dumps(ws)
-            cell, radius, label = ws.cell, ws.robot_radius, f"map-{ws.digest[:8]}"
+            built, cell, radius, label = ws, ws.cell, ws.robot_radius, f"map-{ws.digest[:8]}"
+            try:
+                kind, data = "pickle", pickle.dumps(ws)
+            except (TypeError, pickle.PicklingError):
+                # Its pixels, as an occupancy array (the classes exactly: 0, 100, -1).
+                lut = np.array([0, 100, -1], dtype=np.int8)
+                occ = np.ascontiguousarray(lut[ws.pixel_classes()])
+                kind = "array"
+                data = {"occupancy": zlib.compress(occ.tobytes()), "shape": list(occ.shape),
+                        "resolution": ws.resolution, "origin": list(ws.origin)}  # fmt: skip
     elif isinstance(ws, Workplace):
         built, kind, data = ws, "rectangle", dict(ws.params())
         cell, radius = ws.cell, 0.0
