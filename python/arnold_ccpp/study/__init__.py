@@ -10,7 +10,7 @@ cluster unchanged, resumable, one Parquet file per finished task (docs/studies.m
 from .executors import RayExecutor
 from .spec import load_spec
 from .storage import read_results
-from .study import RunReport, Study, StudyError, run_tasks, summarize
+from .study import RunReport, Study, StudyError, random_starts, run_tasks, summarize
 from .tasks import METRICS, WALL_COLUMNS, Task, WorkplaceSource, plan_task, run_task
 
 __all__ = [
@@ -24,6 +24,7 @@ __all__ = [
     "WorkplaceSource",
     "load_spec",
     "plan_task",
+    "random_starts",
     "read_results",
     "run_task",
     "run_tasks",

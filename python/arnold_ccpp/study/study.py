@@ -97,6 +97,24 @@ def _check_planner(p: Any) -> Any:
     return p
 
 
+def random_starts(ws: Workplace, n: int, seed: int = DEFAULT_SEED) -> np.ndarray:
+    """``n`` seeded random starts on ``ws``, as ``compare`` draws them: uniform on a rectangle;
+    on a map, clear pixel centres (without replacement) from which some coverage cell is
+    reachable (fewer if the map has fewer). float64 ``(n, 2)``.
+
+    ``Study(starts=lambda ws: np.vstack([ws.default_start(), random_starts(ws, 20)]))`` is
+    ``compare``'s mission and its 20 random starts."""
+    from ..compare.runner import map_starts
+    from ..maps import MapWorkplace
+
+    n = v.integer("n", n, minimum=1)
+    seed = v.integer("seed", seed, minimum=0)
+    if isinstance(ws, MapWorkplace):
+        return map_starts(ws, n, seed)
+    rng = np.random.default_rng(seed)
+    return rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n, 2))
+
+
 def uses_key(planner: Any) -> bool:
     """Whether ``planner`` draws from a key: its ``uses_key`` (or ``keyed``) attribute if it has
     one, else whether its ``plan`` takes ``key``."""
@@ -240,16 +258,11 @@ class Study:
 
     def starts_of(self, ws: Workplace) -> np.ndarray:
         """The starts on ``ws``: float64 ``(N, 2)``."""
-        from ..compare.runner import map_starts
-        from ..maps import MapWorkplace, default_start
+        from ..maps import default_start
 
         s = self.starts
         if isinstance(s, int):
-            if isinstance(ws, MapWorkplace):
-                pts = map_starts(ws, s, self.seed)
-            else:
-                rng = np.random.default_rng(self.seed)
-                pts = rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(s, 2))
+            pts = random_starts(ws, s, self.seed)
         elif callable(s):
             pts = v.points("starts", s(ws))
         else:
