@@ -77,6 +77,29 @@ class Sweep:
         return types.SimpleNamespace(path=boustrophedon(ws, start, target=target))
 
 
+@dataclasses.dataclass(frozen=True)
+class ThreadProbe:
+    """Reports the core threads its worker was given (as its plan's reason)."""
+
+    name = "thread probe"
+
+    def params(self):
+        return {}
+
+    def plan(self, ws, start=None, target=None, *, progress=None, max_iterations=None):
+        path = boustrophedon(ws, start, target=target)
+        reason = f"{os.environ.get('RAYON_NUM_THREADS')} {os.getpid()}"
+        return types.SimpleNamespace(path=path, reason=reason)
+
+
+def probe_threads(tmp_path, executor, **kw):
+    """``{pid: RAYON_NUM_THREADS}`` of the workers that ran a few probe tasks."""
+    s = st.Study(workplaces=[ac.Workplace(4, 4, 1)], planners=[ThreadProbe()], starts=6,
+                 targets=0.5)  # fmt: skip
+    s.run(tmp_path, executor=executor, progress=False, **kw)
+    return dict(reversed(r.split()) for r in st.read_results(tmp_path)["reason"])
+
+
 def planners():
     """Three planners: the package's greedy and random walk (no keys) and a keyed one of ours."""
     return [ac.Greedy(), ac.RandomWalk(), Walk()]
@@ -254,6 +277,10 @@ def test_same_rows_on_threads_and_processes(tmp_path, reference, worker_path):
         ], col
     # the processes ran the tasks in two workers
     assert procs["worker"].nunique() == 2
+    # each worker of a pool of 2 got its share of the cores for the core's threads
+    threads = probe_threads(tmp_path / "probe", "processes", workers=2)
+    assert set(threads.values()) == {str(st.executors.core_threads(2))}
+    assert os.getpid() not in {int(p) for p in threads}
 
 
 def test_same_rows_on_a_dask_local_cluster(tmp_path, reference, worker_path):
@@ -276,6 +303,9 @@ def test_same_rows_on_a_dask_local_cluster(tmp_path, reference, worker_path):
             by_address = few.run(tmp_path / "address", executor=cluster.scheduler_address,
                                  progress=False)  # fmt: skip
             assert client.status == "running"
+            # two single-threaded workers on this machine: each gets half of its cores
+            threads = probe_threads(tmp_path / "probe", client)
+    assert set(threads.values()) == {str(st.executors.core_threads(2))}
     assert by_address.done == 2 and by_address.executor.startswith("Dask (2 workers")
     assert list(st.read_results(tmp_path / "address")["status"]) == ["reached"] * 2
     assert rep.done == N_TASKS and rep.executor.startswith("Dask (2 workers")
@@ -285,18 +315,22 @@ def test_same_rows_on_a_dask_local_cluster(tmp_path, reference, worker_path):
 
 
 @pytest.mark.slow
-def test_same_rows_on_ray(tmp_path, reference, worker_path):
+def test_same_rows_on_ray(tmp_path, worker_path):
     try:
         import ray  # noqa: F401
     except ImportError:
         print("ray is not installed (the [ray] extra): the Ray test is skipped")
         pytest.skip("ray is not installed (pip install 'arnold-ccpp[ray]')")
-    s, _ = reference
+    s = small_study(planners=[*planners(), ThreadProbe()])
     s.run(tmp_path / "threads", executor="threads", progress=False)
     rep = s.run(tmp_path / "ray", executor="ray", workers=2, progress=False)
-    assert rep.done == N_TASKS and rep.executor.startswith("Ray")
+    assert rep.done == N_TASKS + 8 and rep.executor.startswith("Ray")
+    on_ray = st.read_results(tmp_path / "ray")
+    probe = on_ray["planner"] == "thread probe"
+    assert {r.split()[0] for r in on_ray[probe]["reason"]} == {"1"}  # one task per CPU
+    threads = st.read_results(tmp_path / "threads")
     pd.testing.assert_frame_equal(
-        rows(st.read_results(tmp_path / "threads")), rows(st.read_results(tmp_path / "ray"))
+        rows(threads[threads["planner"] != "thread probe"]), rows(on_ray[~probe])
     )
 
 
