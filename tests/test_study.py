@@ -646,6 +646,20 @@ def test_a_planner_defined_interactively_is_refused_by_the_process_pool(tmp_path
     assert done == "2"  # threads run it
 
 
+def test_metrics_chosen_and_none(tmp_path):
+    ws = ac.Workplace(6, 6, 1)
+    some = st.Study(ws, [Sweep()], starts=2, targets=0.5, metrics=["coverage", "hit_rate"])
+    none = st.Study(ws, [Sweep()], starts=2, targets=0.5, metrics=())
+    a, b = some.run_inline(), none.run_inline()
+    assert all(r["coverage"] >= 0.5 and r["hit_rate"] is not None for r in a)
+    assert all(r["revisits"] is None and r["length_to_target"] is None for r in a)
+    assert all(r["coverage"] is None for r in b)
+    # a planner that does not say whether it reached the target: the study finds out
+    assert [r["status"] for r in a] == [r["status"] for r in b] == ["reached", "reached"]
+    with pytest.raises(ac.ParameterError, match="invalid max_pending = 0"):
+        none.run(tmp_path, executor="threads", progress=False, max_pending=0)
+
+
 def test_missing_extras_name_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     monkeypatch.setitem(sys.modules, "ray", None)

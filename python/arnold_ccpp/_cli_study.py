@@ -25,12 +25,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "study",
         help="run a study (planners x workplaces x starts x keys x targets) from a TOML spec",
         description=(
-            "Expands the study in SPEC (a TOML file: [study], [[workplaces]], [[planners]]; see "
-            "docs/studies.md and examples/study.toml) into tasks and runs those not yet stored "
-            "in --out, writing each finished task as its own Parquet file "
-            "(planner=.../workplace=.../<task id>.parquet). Rerun the same command to resume an "
-            "interrupted study. Prints the medians per workplace and planner. Exit status 1 "
-            "when some task raised (its error row is stored)."
+            "Expands the study in SPEC (a TOML file: [study], [[workplaces]], [[planners]];\n"
+            "see docs/studies.md and examples/study.toml) into tasks and runs those not yet\n"
+            "stored in --out, writing each finished task as its own Parquet file\n"
+            "(planner=.../workplace=.../<task id>.parquet). Rerun the same command to resume\n"
+            "an interrupted study. Prints the medians per workplace and planner.\n"
+            "Exit status 1 when some task raised (its error row is stored)."
         ),
         epilog=EXIT_STATUS_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -359,6 +359,8 @@ class Study:
             Ctrl-C: queued tasks are cancelled, the pool stopped; every stored row is whole.
         """
         root = os.fspath(out)
+        if max_pending is not None:
+            max_pending = v.integer("max_pending", max_pending, minimum=1)
         if executor is None or executor == "processes":
             self._check_importable()
         self._prepare(root, force)
@@ -382,7 +384,6 @@ class Study:
                 if bar is not None:
                     bar.set_description(eng.description.split(" (")[0])
                 window = max_pending or 2 * eng.workers
-                window = v.integer("max_pending", window, minimum=1)
                 queue = iter(todo)
                 pending: dict[cf.Future[Any], Task] = {}
 

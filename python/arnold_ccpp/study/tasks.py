@@ -428,8 +428,11 @@ def plan_task(task: Task) -> tuple[Any, dict[str, Any]]:
                     horizon=horizon, transit_length=transit_length, lyapunov=lle).row()  # fmt: skip
         for name in wanted:
             row[name] = m[name]
-    if not row["status"]:
-        row["status"] = "reached" if row["reached"] else "not reached"
+    if not row["status"]:  # a planner of one's own that does not say
+        reached = row["reached"]
+        if reached is None:
+            reached = float(ws.coverage(path)) >= task.target
+        row["status"] = "reached" if reached else "not reached"
     row.update(seconds=t1 - t0, measure_seconds=time.perf_counter() - t1, worker=_worker(),
                traceback=None)  # fmt: skip
     return plan, row
