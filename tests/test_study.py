@@ -214,6 +214,14 @@ def test_study_data_pickles_to_equal_objects():
     assert st.tasks.workplace_digest(src.build()) == t.workplace.digest
     row = st.run_task(t)
     assert pickle.loads(pickle.dumps(row)) == row
+    # the package's planners and their plans, which tasks and run_inline carry
+    ws = ac.Workplace(6, 6, 1)
+    for p in (ac.Greedy(), ac.Nearest(), ac.Mirror(mode="position"), ac.Mirror(mode="fold"),
+              ac.RandomWalk(seed=3), ac.Sweep()):  # fmt: skip
+        back = pickle.loads(pickle.dumps(p))
+        assert back == p and back.params() == p.params()
+    plan = ac.Sweep().plan(ws, (1.0, 1.0), 0.5)
+    assert pickle.loads(pickle.dumps(plan)) == plan
 
 
 def test_every_kind_of_workplace_travels_as_plain_data_and_gives_the_same_row():
