@@ -108,9 +108,13 @@ def main() -> None:
     tasks = study.tasks()
     n = len(tasks)
     names = ", ".join(lb for lb, _ in study.planners)
+    from arnold_ccpp.study.study import uses_key
+
+    keyed = sum(uses_key(p) for _, p in study.planners)
     print(f"study: {len(maps)} maps x {len(study.planners)} planners ({names}) x {a.starts} starts "
-          f"x {a.keys} keys (keyed planners) = {n} tasks, target {a.target:g}, cell {a.cell:g} m; "
-          f"{os.cpu_count()} cores")  # fmt: skip
+          f"x {a.keys} keys for the {keyed} keyed planners = {n} tasks, target {a.target:g}, "
+          f"cell {a.cell:g} m; {os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.1f}")  # fmt: skip
     run_task(tasks[0])  # warm: the workplaces are built once per process
     t = time.perf_counter()
     for task in tasks:
@@ -147,7 +151,8 @@ def main() -> None:
         over = (wall * w - loop) / n * 1e3
         print(f"| {name} | {wall:.2f} | {n / wall:.1f} | {loop / wall:.2f} | "
               f"{'—' if name == 'plain loop' else f'{over:.1f}'} |")  # fmt: skip
-    print(f"\nplain loop: {loop / n * 1e3:.1f} ms per task (plan and metrics)")
+    print(f"\nplain loop: {loop / n * 1e3:.1f} ms per task (plan and metrics); load average "
+          f"{os.getloadavg()[0]:.1f} at the end")  # fmt: skip
 
 
 if __name__ == "__main__":
