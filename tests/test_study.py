@@ -544,8 +544,12 @@ def test_cli_runs_a_spec_and_resumes(tmp_path, worker_path):
     r = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 0, r.stderr
     assert "2 workplaces x 2 planners -> 12 tasks" in r.stdout
-    assert "| door | test walk | 4 | 4 | 0 |" in r.stdout
-    assert "| small | test sweep | 2 | 2 | 0 |" in r.stdout
+    # compare's tables, one per workplace; the map's with its map columns
+    door, small = r.stdout.split("  door: ")[1].split("  small: ")
+    assert door.startswith("medians over 2/4 runs per planner")
+    assert "| collisions | transit share |" in door and "collisions" not in small
+    walk = next(ln for ln in door.splitlines() if ln.startswith("  | test walk |"))
+    assert walk.endswith("| 4 |")  # reached, of 4 runs (2 starts x 2 keys)
     df = st.read_results(out)
     assert len(df) == 12 and set(df["workplace"]) == {"door", "small"}
     r2 = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, timeout=300)

@@ -47,42 +47,29 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _fmt(x: Any, kind: str) -> str:
-    if x is None or (isinstance(x, float) and math.isnan(x)):
-        return "—"
-    if isinstance(x, float) and math.isinf(x):
-        return "not reached"
-    if kind == "pct":
-        return f"{x:.1%}"
-    if kind == "int":
-        return f"{x:,.0f}"
-    return f"{x:,.2f}" if abs(x) < 100 else f"{x:,.0f}"
-
-
-#: The summary columns printed: (column, heading, format).
-TABLE = (
-    ("runs", "runs", "int"),
-    ("reached", "reached", "int"),
-    ("errors", "errors", "int"),
-    ("coverage", "coverage", "pct"),
-    ("length_to_target", "length to target", "num"),
-    ("iterations_to_target", "iterations to target", "int"),
-    ("hit_rate_velocity", "hit rate velocity", "pct"),
-    ("hit_rate_markov", "hit rate Markov", "pct"),
-    ("collisions", "collisions", "int"),
-    ("transit_share", "transit share", "num"),
-    ("seconds", "plan s", "num"),
-)
-
-
 def summary_table(summary: Any) -> list[str]:
-    """The medians as a Markdown table, one row per workplace and planner."""
-    head = ["workplace", "planner", *(h for _, h, _ in TABLE)]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in summary.to_dict("records"):
-        cells = [str(r["workplace"]), str(r["planner"]), *(_fmt(r[c], k) for c, _, k in TABLE)]
-        lines.append("| " + " | ".join(cells) + " |")
+    """The medians as ``compare`` prints them: per workplace, one Markdown table with a row per
+    planner (its columns, and on a map its map columns), ``reached`` counting the runs that
+    reached the target."""
+    from .compare.report import COLUMNS, MAP_COLUMNS, _table
+
+    lines: list[str] = []
+    for wp, g in summary.groupby("workplace", sort=True):
+        rows: list[dict[str, Any]] = [{k: (None if _missing(x) else x) for k, x in r.items()}
+                                      for r in g.to_dict("records")]  # fmt: skip
+        cols = tuple(c for c in COLUMNS if any(r.get(c[0]) is not None for r in rows))
+        if any(r["collisions"] is not None for r in rows):  # a map
+            cols += MAP_COLUMNS
+        runs = sorted({int(r["runs"]) for r in rows})
+        errors = sum(int(r["errors"]) for r in rows)
+        lines += ["", f"{wp}: medians over {'/'.join(map(str, runs))} runs per planner"
+                  + (f" ({errors} raised; not in the medians)" if errors else "")]  # fmt: skip
+        lines += _table(rows, cols, ("reached", "reached"))
     return lines
+
+
+def _missing(x: Any) -> bool:
+    return x is None or (isinstance(x, float) and math.isnan(x))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -110,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
     lines = [
         f"  {rep.executor}: {rep.done} tasks run in {rep.seconds:.1f} s, {rep.skipped} already "
         f"stored, {rep.failed} raised",
-        *("  " + ln for ln in summary_table(summary)),
+        *("  " + ln if ln else "" for ln in summary_table(summary)),
         f"  rows: arnold_ccpp.read_results({args.out!r})",
     ]
     print("\n".join(lines))

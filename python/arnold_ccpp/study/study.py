@@ -568,7 +568,7 @@ def _bar(total: int, initial: int, progress: bool) -> Any:
 SUMMARY_MEDIANS = (
     "coverage", "iterations_to_target", "length_to_target", "revisits", "evenness_cv",
     "transition_entropy", "hit_rate_velocity", "hit_rate_markov", "hit_rate", "transit_share",
-    "turns", "turning", "seconds",
+    "turns", "turning", "lyapunov", "seconds",
 )  # fmt: skip
 
 
