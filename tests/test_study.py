@@ -236,6 +236,8 @@ def test_every_kind_of_workplace_travels_as_plain_data_and_gives_the_same_row():
         ac.Workplace.from_polygon(wkt, cell=0.5, robot_radius=0.1),  # a map workplace made so
         ac.Workplace.from_array(occ, 0.1, (1.0, 2.0), cell=0.5, robot_radius=0.1),
     ]
+    entries.append(ac.Workplace.from_ros_map(L_ROOM, cell=1.0, robot_radius=0.2,
+                                             safety_margin=0.1))  # fmt: skip
     s = st.Study(workplaces=entries, planners=[Sweep()], starts=1, targets=0.5, cell=0.5)
     tasks = s.tasks()
     assert len(tasks) == len(entries)
@@ -246,6 +248,7 @@ def test_every_kind_of_workplace_travels_as_plain_data_and_gives_the_same_row():
         "polygon",
         "pickle" if _pickles(entries[4]) else "array",
         "pickle" if _pickles(entries[5]) else "array",
+        "ros_map",  # its file, with its own safety margin
     ]
     here = [st.run_task(t) for t in tasks]
     st.tasks._BUILT.clear()  # as in a fresh worker: rebuilt from what the task carries

@@ -8,13 +8,14 @@ keys = [1, 2]                # ints or strings (reproducible studies); key_files
 targets = [0.9]              # default: the workplace's (0.90 rectangle, 0.99 map)
 cell = 0.5                   # for map files and polygons
 robot_radius = 0.2
+safety_margin = 0.04         # beyond the radius (default: the maps')
 max_iterations = 20000
 metrics = ["coverage", "length_to_target"]
 
 [[workplaces]]
 map = "maps/door/map.yaml"   # relative to this file; or polygon = "field.geojson",
 label = "door"               # or wkt = "POLYGON ((...))", or rectangle = [20, 20, 1]
-cell = 0.5                   # per workplace, optional
+cell = 0.5                   # per workplace, optional (robot_radius, safety_margin too)
 
 [[planners]]
 type = "greedy"              # greedy, nearest, mirror, random_walk, sweep; or
@@ -44,7 +45,7 @@ PLANNER_TYPES = {
     "boustrophedon": "Sweep",
 }
 _STUDY_KEYS = {"starts", "seed", "keys", "key_files", "targets", "cell", "robot_radius",
-               "max_iterations", "metrics", "spacing", "horizon"}  # fmt: skip
+               "safety_margin", "max_iterations", "metrics", "spacing", "horizon"}  # fmt: skip
 _ROBOT_SYSTEM = ("a", "b", "c")
 
 
@@ -77,7 +78,8 @@ def load_spec(path: str | os.PathLike[str]) -> Any:
     cell, radius = st.get("cell", 0.5), st.get("robot_radius", 0.2)
     workplaces = _entries(doc, "workplaces", where)
     planners = _entries(doc, "planners", where)
-    ws = [_pair(*_workplace(w, base, f"{where}: workplaces[{i}]", cell, radius))
+    margin = st.get("safety_margin")
+    ws = [_pair(*_workplace(w, base, f"{where}: workplaces[{i}]", cell, radius, margin))
           for i, w in enumerate(workplaces)]  # fmt: skip
     pl = [_pair(*_planner(p, f"{where}: planners[{i}]")) for i, p in enumerate(planners)]
     keys: list[Any] | None = list(st["keys"]) if "keys" in st else None
@@ -91,6 +93,7 @@ def load_spec(path: str | os.PathLike[str]) -> Any:
     return Study(
         workplaces=ws, planners=pl, starts=starts, keys=keys, targets=st.get("targets"),
         metrics=st.get("metrics"), seed=st.get("seed", 2019), cell=cell, robot_radius=radius,
+        safety_margin=st.get("safety_margin"),
         max_iterations=st.get("max_iterations"), spacing=st.get("spacing"),
         horizon=st.get("horizon"),
     )  # fmt: skip
@@ -119,7 +122,7 @@ def _rel(base: str, p: str) -> str:
 
 
 def _workplace(
-    w: dict[str, Any], base: str, where: str, cell: float, radius: float
+    w: dict[str, Any], base: str, where: str, cell: float, radius: float, margin: float | None
 ) -> tuple[str | None, Any]:
     from ..workplace import Workplace
 
@@ -132,6 +135,8 @@ def _workplace(
     kind = kinds[0]
     value = w.pop(kind)
     c, r = w.pop("cell", cell), w.pop("robot_radius", radius)
+    m = w.pop("safety_margin", margin)
+    opts = {} if m is None else {"safety_margin": m}
     if w:
         raise ParameterError(f"invalid spec {where}: unknown key {sorted(w)[0]!r}")
     if kind == "rectangle":
@@ -142,13 +147,13 @@ def _workplace(
         sides = [*value, c][:3]
         return label, Workplace(float(sides[0]), float(sides[1]), float(sides[2]))
     if kind == "wkt":
-        return label, Workplace.from_polygon(value, c, r)
+        return label, Workplace.from_polygon(value, c, r, **opts)
     p = _rel(base, str(value))
     if not os.path.isfile(p):
         raise ParameterError(f"invalid spec {where}: {kind} = {value!r}: no such file ({p})")
     if kind == "map":
-        return label, Workplace.from_ros_map(p, c, r)
-    return label, Workplace.from_polygon(p, c, r)
+        return label, Workplace.from_ros_map(p, c, r, **opts)
+    return label, Workplace.from_polygon(p, c, r, **opts)
 
 
 def _planner(p: dict[str, Any], where: str) -> tuple[str | None, Any]:

@@ -166,6 +166,8 @@ class Study:
         Seed of the random starts.
     cell, robot_radius : float, default 0.5 and 0.2
         Coverage cell and robot radius (metres) of the workplaces read from files or polygons.
+    safety_margin : float, optional
+        Their clearance beyond the robot radius (metres; None: the maps' default).
     max_iterations : int, optional
         Passed to every planner's ``plan``.
     spacing, horizon : float, optional
@@ -185,6 +187,7 @@ class Study:
         seed: int = DEFAULT_SEED,
         cell: float = 0.5,
         robot_radius: float = 0.2,
+        safety_margin: float | None = None,
         max_iterations: int | None = None,
         spacing: float | None = None,
         horizon: float | None = None,
@@ -194,10 +197,14 @@ class Study:
         self.seed = v.integer("seed", seed, minimum=0)
         cell = v.real("cell", cell, positive=True)
         robot_radius = v.real("robot_radius", robot_radius, minimum=0.0)
+        if safety_margin is not None:
+            safety_margin = v.real("safety_margin", safety_margin, minimum=0.0)
         self.workplaces: list[tuple[str, Workplace, Any]] = []
         labels: dict[str, str] = {}
         for label, entry in _labelled("workplaces", workplaces):
-            ws, src, auto = workplace_source(entry, cell=cell, robot_radius=robot_radius)
+            ws, src, auto = workplace_source(
+                entry, cell=cell, robot_radius=robot_radius, safety_margin=safety_margin
+            )
             name = label or auto
             if name in labels and labels[name] != src.digest:
                 name = f"{name}-{src.digest[:8]}"

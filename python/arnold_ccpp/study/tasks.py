@@ -144,7 +144,8 @@ class WorkplaceSource:
             d = self.data
             occ = np.frombuffer(zlib.decompress(d["occupancy"]), dtype=np.int8)
             return Workplace.from_array(occ.reshape(d["shape"]), d["resolution"],
-                                        tuple(d["origin"]), self.cell, self.robot_radius)  # fmt: skip
+                                        tuple(d["origin"]), self.cell, self.robot_radius,
+                                        **self.options)  # fmt: skip
         if self.kind == "pickle":
             ws = pickle.loads(self.data)
             if not isinstance(ws, Workplace):
@@ -197,17 +198,22 @@ def _yaml_image(text: str, where: str) -> str:
 
 
 def workplace_source(
-    ws: Any, *, cell: float, robot_radius: float
+    ws: Any, *, cell: float, robot_radius: float, safety_margin: float | None = None
 ) -> tuple[Workplace, WorkplaceSource, str]:
     """``(workplace, source, label)`` for one entry of a study's ``workplaces``: a
     :class:`~arnold_ccpp.Workplace`, a map file (``.yaml``: a ROS map; ``.geojson``, ``.json``,
     ``.wkt``: a polygon) or a polygon (WKT or GeoJSON text, a GeoJSON dict, an object with
-    ``__geo_interface__``). Files and polygons take ``cell`` and ``robot_radius``."""
+    ``__geo_interface__``). Files and polygons take ``cell``, ``robot_radius`` and
+    ``safety_margin`` (None: the maps' default)."""
     from ..maps import MapWorkplace
 
     data: Any
     built: Workplace
+    # The map options beyond cell and radius (a map workplace's own, else the study's).
+    opts: dict[str, Any] = {} if safety_margin is None else {"safety_margin": safety_margin}
     if isinstance(ws, MapWorkplace):
+        if hasattr(ws, "safety_margin"):
+            opts = {"safety_margin": ws.safety_margin}
         src = dict(ws.source)
         if src.get("type") == "ros_map" and os.path.exists(str(src.get("yaml", ""))):
             built = ws
@@ -235,16 +241,16 @@ def workplace_source(
         cell, radius = cell, robot_radius
         if path.lower().endswith((".yaml", ".yml")):
             kind, data = "ros_map", _ros_files(path)
-            built = Workplace.from_ros_map(path, cell, robot_radius)
+            built = Workplace.from_ros_map(path, cell, robot_radius, **opts)
         else:
             kind, data = "polygon", Path(path).read_text(encoding="utf-8")
-            built = Workplace.from_polygon(data, cell, robot_radius)
+            built = Workplace.from_polygon(data, cell, robot_radius, **opts)
     elif isinstance(ws, str | Mapping) or hasattr(ws, "__geo_interface__"):
         geometry = ws if isinstance(ws, str | Mapping) else dict(ws.__geo_interface__)
         if isinstance(geometry, Mapping):
             geometry = json.loads(json.dumps(geometry))  # plain dicts and lists
         try:
-            built = Workplace.from_polygon(geometry, cell, robot_radius)
+            built = Workplace.from_polygon(geometry, cell, robot_radius, **opts)
         except (ParameterError, TypeError) as exc:
             raise ParameterError(
                 f"invalid workplaces entry {_short(ws)}: not a Workplace, an existing map file or "
@@ -258,7 +264,9 @@ def workplace_source(
             "file (.yaml ROS map; .geojson, .json or .wkt polygon) or a polygon (WKT, GeoJSON, "
             "__geo_interface__)"
         )
-    source = WorkplaceSource(kind, data, workplace_digest(built), cell, radius)
+    if kind in ("rectangle", "pickle"):
+        opts = {}
+    source = WorkplaceSource(kind, data, workplace_digest(built), cell, radius, opts)
     return built, source, label
 
 
