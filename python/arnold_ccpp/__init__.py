@@ -46,6 +46,7 @@ from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section
 from .planners import Greedy, Mirror, Nearest, Planner, RandomWalk, Sweep, plan_coverage
 from .robot import Arnold, ChaoticRobot
+from .study import Study, read_results
 from .workplace import Contraction, Workplace
 
 __all__ = [
@@ -78,6 +79,7 @@ __all__ = [
     "Plan",
     "Reachability",
     "Section",
+    "Study",
     "Workplace",
     "__version__",
     "auto_candidates",
@@ -95,6 +97,7 @@ __all__ = [
     "mirror_mapping",
     "plan_coverage",
     "random_walk",
+    "read_results",
     "sensitivity",
     "start_grid",
 ]
