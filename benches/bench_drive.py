@@ -75,8 +75,10 @@ def main() -> None:
     args = p.parse_args()
     ws, robot = ac.Workplace(), ac.ChaoticRobot()
     t_plan, plan = best(
-        lambda: ac.plan_coverage(ws=ws, robot=robot, start=(10.0, 10.0), target=0.90,
-                                selection="nearest"), 1
+        lambda: ac.plan_coverage(
+            ws=ws, robot=robot, start=(10.0, 10.0), target=0.90, selection="nearest"
+        ),
+        1,
     )
     base = dr.DiffDrive()
     t_traj, tr = best(lambda: dr.trajectory(plan, base, dt=args.dt), args.repeat)

@@ -55,8 +55,9 @@ def mission_paper_planner() -> list[str]:
     out = []
     for mode in ("fast", "exact"):
         ws, robot = ac.Workplace(), ac.ChaoticRobot(mode=mode)
-        p = ac.plan_coverage(ws, robot, (10.0, 10.0), 0.90, ac.build_candidates(ws, robot),
-                             selection="nearest")
+        p = ac.plan_coverage(
+            ws, robot, (10.0, 10.0), 0.90, ac.build_candidates(ws, robot), selection="nearest"
+        )
         out.append(f"{len(p.sections)} sections, n = {p.iterations:,}, {_pct(p.coverage)}")
     assert out[0] == out[1], f"fast and exact plans differ: {out}"
     return out[:1]

@@ -388,7 +388,7 @@ def trajectory(
     flagged = np.zeros(0, dtype=np.int64)
     for _ in range(6):
         d = _arnold.drive_trajectory(
-            pts, tuple(lim), b.min_turn_radius, mode, tol, tip, sorted(pinned), (ds_, dt_, ms),
+            pts, lim, b.min_turn_radius, mode, tol, tip, sorted(pinned), (ds_, dt_, ms),
             progress,
         )  # fmt: skip
         if check is None:
@@ -501,7 +501,7 @@ def track(
     nz = v.real("noise", noise, minimum=0.0)
     sd = v.integer("seed", seed, minimum=0, maximum=2**64 - 1)
     d = _arnold.drive_track(
-        ref, tuple(b._limits()), (g[0], g[1], g[2]), (s0[0], s0[1], s0[2]), nz, sd, progress
+        ref, b._limits(), (g[0], g[1], g[2]), (s0[0], s0[1], s0[2]), nz, sd, progress
     )
     return Track(
         samples=v.frozen_array(d["samples"]),

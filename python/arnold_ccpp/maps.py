@@ -232,7 +232,8 @@ class MapWorkplace(Workplace):
         ny, nx = self.pixel_shape
         return _unpickle_map(
             np.asarray(self.pixel_classes()).ravel().tobytes(), nx, ny, self.resolution,
-            tuple(self.origin), self.robot_radius, 0.0, self.cell, v.thaw(self.source),
+            (self.origin[0], self.origin[1]), self.robot_radius, 0.0, self.cell,
+            v.thaw(self.source),
             self._occupancy,
         )  # fmt: skip
 

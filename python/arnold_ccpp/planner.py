@@ -81,6 +81,11 @@ class Section:
         return cls(**{f.name: getattr(s, f.name) for f in dataclasses.fields(cls)})
 
 
+#: The reflections of a plan that has none (read-only, shared).
+_EMPTY_STEPS: np.ndarray = v.frozen_array(np.zeros(0, dtype=np.int64))
+_EMPTY_POINTS: np.ndarray = v.frozen_array(np.zeros((0, 2), dtype=np.float64))
+
+
 @dataclass(frozen=True)
 class Plan:
     """A planned continuous path.
@@ -221,10 +226,6 @@ class Plan:
             "planner": v.thaw(self.planner),
             "parameters": v.thaw(self.parameters),
         }
-
-
-_EMPTY_STEPS = v.frozen_array(np.zeros(0, dtype=np.int64))
-_EMPTY_POINTS = v.frozen_array(np.zeros((0, 2), dtype=np.float64))
 
 
 def _unpickle_plan(cls: type[Plan], values: dict[str, Any]) -> Plan:

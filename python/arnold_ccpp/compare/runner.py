@@ -248,7 +248,7 @@ def default_planners(
         max_iterations = 20_000
     opts = check_greedy_options(dict(greedy_options or {}))
     sets = dict(candidates or {})
-    near = sets.get("nearest", "auto" if on_map else "paper")
+    near: Any = sets.get("nearest", "auto" if on_map else "paper")
     return [
         Greedy(robot, candidates=sets.get("greedy", "auto"), max_iterations=max_iterations,
                threads=threads, **opts),
