@@ -6,7 +6,7 @@
 use crate::control::Control;
 use crate::dynamics::{Flow, Robot};
 use crate::error::{within_limit, Error, Result};
-use crate::records::{for_blocks, score};
+use crate::records::{for_blocks, score, trajectory_bytes};
 use crate::workplace::{Grid, Workplace};
 
 pub use crate::records::{
@@ -81,9 +81,4 @@ pub fn build_candidates<F: Flow>(
             Ok(())
         },
     )
-}
-
-/// Working memory of one worker that scores one trajectory at a time: its positions and a grid.
-pub(crate) fn trajectory_bytes(ws: &Workplace, search: &Search) -> u128 {
-    (search.n_max() as u128 + 1) * 16 + ws.n_cells() as u128 * 4
 }

@@ -16,6 +16,7 @@ use crate::greedy::{self, Pick};
 use crate::nearest::nearest;
 use crate::selection::Selection;
 use crate::transit::{Obstacles, TransitScratch};
+pub use crate::workplace::path_length;
 use crate::workplace::{Grid, Workplace};
 
 /// Why a plan stopped.
@@ -183,15 +184,6 @@ impl Plan {
     pub fn length(&self) -> f64 {
         path_length(&self.path)
     }
-}
-
-/// Euclidean length of a polyline.
-pub fn path_length(path: &[[f64; 2]]) -> f64 {
-    // `+ 0.0`: an empty f64 sum is -0.0; a path of one point has length +0.
-    path.windows(2)
-        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-        .sum::<f64>()
-        + 0.0
 }
 
 /// Plans a continuous path from `start` with the nearest-candidate rule. Each chosen candidate's

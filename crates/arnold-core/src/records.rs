@@ -255,3 +255,8 @@ pub(crate) fn for_blocks<S>(
     }
     Ok(all)
 }
+
+/// Working memory of one worker that scores one trajectory at a time: its positions and a grid.
+pub(crate) fn trajectory_bytes(ws: &Workplace, search: &Search) -> u128 {
+    (search.n_max() as u128 + 1) * 16 + ws.n_cells() as u128 * 4
+}

@@ -15,8 +15,7 @@
 use std::collections::VecDeque;
 
 use crate::freespace::{cell_centre, FreeSpace, MapWorkplace, Reach};
-use crate::planner::path_length;
-use crate::workplace::{Grid, Workplace};
+use crate::workplace::{path_length, Grid, Workplace};
 
 const NONE: u32 = u32::MAX;
 

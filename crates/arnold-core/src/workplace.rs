@@ -284,3 +284,12 @@ impl Grid {
         self.covered as f64 / self.n_cells as f64
     }
 }
+
+/// Euclidean length of a polyline.
+pub fn path_length(path: &[[f64; 2]]) -> f64 {
+    // `+ 0.0`: an empty f64 sum is -0.0; a path of one point has length +0.
+    path.windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum::<f64>()
+        + 0.0
+}

@@ -299,11 +299,14 @@ pub(crate) fn block_fits(n_max: usize) -> bool {
 
 /// Working memory of one worker of the fused search: the block, the grids, and the reference
 /// scoring's trajectory and grid (used for lanes it defers).
-pub(crate) fn search_bytes(ws: &crate::workplace::Workplace, search: &crate::Search) -> u128 {
+pub(crate) fn search_bytes(
+    ws: &crate::workplace::Workplace,
+    search: &crate::records::Search,
+) -> u128 {
     let rows = stride_for(search.n_max()).map_or(u128::MAX / 4, |r| r as u128);
     rows * BLOCK_ROW_BYTES as u128
         + std::mem::size_of::<simd::CellGrid>() as u128
-        + crate::candidates::trajectory_bytes(ws, search)
+        + crate::records::trajectory_bytes(ws, search)
 }
 
 /// Rows per lane of a block of `n` steps: `n + 1` rounded up to a multiple of 8.

@@ -7,6 +7,7 @@ mod candidates;
 mod contraction;
 mod fast;
 mod integrate;
+mod layout;
 mod mirror;
 mod planner;
 mod proptest_geometry;

@@ -1,0 +1,310 @@
+//! Scoring the candidates at an end: each contracted onto it and cut where its rate of new cells
+//! is best (the module documentation of [`super`] defines the cut), one at a time or in blocks of
+//! the fast kernel.
+
+use rayon::prelude::*;
+
+use crate::candidates::Candidate;
+use crate::contraction::axis_maps_at_most;
+use crate::control::Control;
+use crate::dynamics::{Flow, Heading, Robot};
+use crate::error::Result;
+use crate::fast::{block_fits, Kernel, LANES};
+use crate::freespace::FreeSpace;
+use crate::nearest::NearIndex;
+use crate::simulate::check_state;
+use crate::workplace::{Bounds, Grid, Workplace};
+
+use super::{GreedyOptions, Robots, Scoring};
+
+/// Buffers reused between the sections of one plan.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    pub(super) near: Vec<usize>,
+    /// The bucket index of the plan's candidates, built on the first section, with the
+    /// address and length of the records it was built on (rebuilt for other records).
+    pub(super) index: Option<(NearIndex, usize, usize)>,
+}
+
+/// The evaluation of one candidate contracted onto the current end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// Iterations kept (the cut point).
+    pub used: usize,
+    /// New cells the kept prefix covers.
+    pub gain: usize,
+    /// Its length.
+    pub length: f64,
+    /// `gain` per unit of the scoring's cost.
+    pub score: f64,
+    /// When nothing near adds a cell (a rectangle's fallback section, a map's approach): the
+    /// smallest distance, in cells, from an allowed cut point to an uncovered cell, and the cut
+    /// point reaching it.
+    pub reach: Option<(u32, usize)>,
+}
+
+/// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` (axis
+/// factors at most `max_factors`, see [`max_factors`]) against the covered cells of `grid`;
+/// `seen` is a scratch grid. See the module documentation for the cut.
+/// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_through`])
+/// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
+/// the candidate ends before its first segment that is not clear for the robot.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate(
+    ws: &Workplace,
+    mapped: impl Iterator<Item = [f64; 2]>,
+    e: [f64; 2],
+    max_factors: [f64; 2],
+    grid: &Grid,
+    seen: &mut Grid,
+    dist: Option<&[u32]>,
+    free: Option<&FreeSpace>,
+    opts: &GreedyOptions,
+) -> Evaluation {
+    let mut mapped = mapped;
+    let mut best = Evaluation {
+        used: 0,
+        gain: 0,
+        length: 0.0,
+        score: 0.0,
+        reach: None,
+    };
+    let Some(first) = mapped.next() else {
+        return best;
+    };
+    let maps = axis_maps_at_most(ws, first, e, max_factors);
+    let (w, h) = (ws.width(), ws.height());
+    seen.clear();
+    let (mut gain, mut length, mut prev) = (0usize, 0.0f64, e);
+    let (mut have_best, mut reach) = (false, None::<(u32, usize)>);
+    let mut last = best;
+    for (j, p) in mapped.enumerate() {
+        let j = j + 1;
+        let q = [maps[0].apply(p[0], w), maps[1].apply(p[1], h)];
+        if free.is_some_and(|f| !f.segment_clear(prev, q)) {
+            // On a map the candidate ends at its first collision.
+            break;
+        }
+        // sqrt of the sum of squares, not hypot: the points are inside the workplace, so
+        // neither overflows nor underflows matter, and libm's correctly rounded hypot was a
+        // quarter of a plan's time.
+        let (dx, dy) = (q[0] - prev[0], q[1] - prev[1]);
+        length += (dx * dx + dy * dy).sqrt();
+        prev = q;
+        let cell = ws.cell_index(q);
+        if let Some(i) = cell {
+            if !grid.is_covered(i) && seen.visit_index(i) {
+                gain += 1;
+            }
+        }
+        let denom = match opts.scoring {
+            Scoring::Length => length,
+            Scoring::Iterations => j as f64,
+            Scoring::Mixed(cost) => length + cost * j as f64,
+        };
+        last = Evaluation {
+            used: j,
+            gain,
+            length,
+            score: if denom > 0.0 {
+                gain as f64 / denom
+            } else {
+                0.0
+            },
+            reach: None,
+        };
+        let inside = q[0] >= opts.margin
+            && q[0] <= w - opts.margin
+            && q[1] >= opts.margin
+            && q[1] <= h - opts.margin;
+        if opts.cut && j >= opts.min_section && inside {
+            if !have_best || last.score > best.score {
+                best = last;
+                have_best = true;
+            }
+            if let (Some(d), Some(i)) = (dist, cell) {
+                if reach.is_none_or(|(r, _)| d[i] < r) {
+                    reach = Some((d[i], j));
+                }
+            }
+        }
+    }
+    if !have_best {
+        // Uncut, or shorter than min_section: the whole candidate.
+        best = last;
+        if let (Some(d), Some(i)) = (dist, ws.cell_index(prev)) {
+            reach = Some((d[i], last.used));
+        }
+    }
+    best.reach = reach;
+    best
+}
+
+/// Evaluates the candidates `idx` in parallel (the output order is `idx`'s, whatever the threads).
+///
+/// In fast mode the trajectories are integrated [`LANES`] at a time by the block kernel (the
+/// candidates grouped by heading and horizon), which gives the same bits as one at a time
+/// (the fast module's tests hold the block search to the scalar reference) at a fraction of the
+/// cost.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn evaluate_all<F: Flow>(
+    ws: &Workplace,
+    robots: &Robots<F>,
+    cands: &[Candidate],
+    heading_of: &(dyn Fn(usize) -> Heading + Sync),
+    idx: &[usize],
+    grid: &Grid,
+    e: [f64; 2],
+    dist: Option<&[u32]>,
+    free: Option<&FreeSpace>,
+    opts: &GreedyOptions,
+    control: &Control,
+) -> Result<Vec<Evaluation>> {
+    // `traj`: the raw positions, at least to the candidate's window.
+    let eval = |c: &Candidate, traj: &[[f64; 2]], seen: &mut Grid| {
+        let b = c.raw_bounds.unwrap_or_else(|| Bounds::of(traj));
+        let mapped = traj[..=opts.window(c.n)]
+            .iter()
+            .map(|&p| ws.map_point(&b, p));
+        let caps = max_factors(ws, &b, opts.max_scale_on(free.is_some()));
+        evaluate(ws, mapped, e, caps, grid, seen, dist, free, opts)
+    };
+    if let Some(blocks) = fast_blocks(robots, cands, heading_of, idx, opts) {
+        let done: Vec<Result<Vec<(usize, Evaluation)>>> = blocks
+            .par_iter()
+            .map_init(
+                || (Vec::new(), Vec::new(), Vec::new(), Grid::new(ws)),
+                |(xs, ys, traj, seen), (kernel, n, members)| {
+                    control.check()?;
+                    let starts: Vec<[f64; 2]> =
+                        members.iter().map(|&(_, ci)| cands[ci].start).collect();
+                    let stride = kernel.block_into(&starts, *n, xs, ys)?;
+                    members
+                        .iter()
+                        .enumerate()
+                        .map(|(l, &(pos, ci))| {
+                            traj.clear();
+                            let o = l * stride;
+                            traj.extend((0..=*n).map(|i| [xs[o + i], ys[o + i]]));
+                            for (i, p) in traj.iter().enumerate() {
+                                check_state(i, p)?;
+                            }
+                            Ok((pos, eval(&cands[ci], traj, seen)))
+                        })
+                        .collect()
+                },
+            )
+            .collect();
+        // The first failing block in order, whatever the thread count.
+        let mut out = vec![None; idx.len()];
+        for block in done {
+            for (pos, ev) in block? {
+                out[pos] = Some(ev);
+            }
+        }
+        return Ok(out
+            .into_iter()
+            .map(|x| x.expect("every candidate evaluated"))
+            .collect());
+    }
+    idx.par_iter()
+        .map_init(
+            || (Vec::new(), Grid::new(ws)),
+            |(traj, seen), &ci| {
+                let c = &cands[ci];
+                robots.get(heading_of(ci)).try_trajectory_into(
+                    c.start,
+                    steps_needed(c, opts.window(c.n)),
+                    control,
+                    traj,
+                )?;
+                Ok(eval(c, traj, seen))
+            },
+        )
+        .collect()
+}
+
+/// How many steps of record `c` must be integrated to Map its first `m` iterations: `m` with
+/// its stored raw bounds, its whole horizon without (a hand-made record).
+pub(crate) fn steps_needed(c: &Candidate, m: usize) -> usize {
+    if c.raw_bounds.is_some() {
+        m
+    } else {
+        c.n
+    }
+}
+
+/// Per axis, the largest contraction factor that keeps a section of a trajectory with raw
+/// bounds `b` at most `max_scale` times its raw size ([`GreedyOptions::max_scale`]): the Map
+/// stretches an axis by `W / span`, so the factor is at most `max_scale · span / W` (infinite
+/// without a limit; 0 on a degenerate axis, which the Map sends to one point anyway).
+pub fn max_factors(ws: &Workplace, b: &Bounds, max_scale: f64) -> [f64; 2] {
+    if max_scale == f64::INFINITY {
+        return [f64::INFINITY; 2];
+    }
+    let axis = |k: usize, len: f64| {
+        let span = b.max[k] - b.min[k];
+        if span > 0.0 {
+            max_scale * span / len
+        } else {
+            0.0
+        }
+    };
+    [axis(0, ws.width()), axis(1, ws.height())]
+}
+
+/// The Map of the first `m + 1` points of record `c`'s trajectory (`m <= c.n`) into `mapped`,
+/// `raw` holding the raw positions integrated by `robot` (see [`steps_needed`]). Bit for bit the
+/// prefix of the whole record's Map. Returns the bounds the Map used.
+pub(crate) fn map_prefix<F: Flow>(
+    ws: &Workplace,
+    robot: &Robot<F>,
+    c: &Candidate,
+    m: usize,
+    control: &Control,
+    raw: &mut Vec<[f64; 2]>,
+    mapped: &mut Vec<[f64; 2]>,
+) -> Result<Bounds> {
+    robot.try_trajectory_into(c.start, steps_needed(c, m), control, raw)?;
+    let b = c.raw_bounds.unwrap_or_else(|| Bounds::of(raw));
+    mapped.clear();
+    mapped.extend(raw[..=m].iter().map(|&p| ws.map_point(&b, p)));
+    Ok(b)
+}
+
+/// A block of candidates integrated together: the kernel of their heading, the steps to
+/// integrate and `(position in idx, candidate)` of each (at most [`LANES`]).
+type Block = (Kernel, usize, Vec<(usize, usize)>);
+
+/// The candidates `idx` in blocks of one heading and number of steps, in a fixed order (`None`
+/// unless the robot is in fast mode).
+fn fast_blocks<F: Flow>(
+    robots: &Robots<F>,
+    cands: &[Candidate],
+    heading_of: &(dyn Fn(usize) -> Heading + Sync),
+    idx: &[usize],
+    opts: &GreedyOptions,
+) -> Option<Vec<Block>> {
+    let kernels = [Heading::X, Heading::Y, Heading::Z].map(|h| robots.get(h).fast_kernel());
+    let mut groups: std::collections::BTreeMap<(usize, usize), Vec<(usize, usize)>> =
+        std::collections::BTreeMap::new();
+    for (pos, &ci) in idx.iter().enumerate() {
+        let h = heading_of(ci).index();
+        kernels[h].as_ref()?;
+        let c = &cands[ci];
+        let steps = steps_needed(c, opts.window(c.n));
+        if !block_fits(steps) {
+            // Too long for a block's memory: one trajectory at a time instead.
+            return None;
+        }
+        groups.entry((h, steps)).or_default().push((pos, ci));
+    }
+    let mut blocks = Vec::new();
+    for ((h, n), members) in groups {
+        let kernel = kernels[h].as_ref().expect("checked above");
+        for chunk in members.chunks(LANES) {
+            blocks.push((kernel.clone(), n, chunk.to_vec()));
+        }
+    }
+    Some(blocks)
+}

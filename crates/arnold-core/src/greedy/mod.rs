@@ -1,0 +1,179 @@
+//! Coverage-aware candidate selection: look at the `k` candidates whose mapped start is nearest the
+//! current end, contract each onto it, and take the one that adds the most new cells per unit of
+//! path length (or per iteration), cut short where its marginal gain falls.
+//!
+//! The cut: along a contracted candidate `q_0 = e, q_1, …, q_n`, let `G(j)` be the cells that
+//! `q_1..=q_j` cover for the first time and `L(j)` the length of `q_0..=q_j`. The section keeps the
+//! prefix `j*` that maximises the average rate `G(j) / L(j)` over `j ≥ min_section`; there the
+//! marginal rate has fallen to the average, and beyond it every further stretch of the candidate
+//! would lower the average. `q_{j*}` is the next end, so the path stays continuous. Cut points
+//! closer than `margin` to a wall are not allowed. Without cutting, `j* = n`.
+//!
+//! Layout: [`evaluate`] scores candidates at an end (the exact and the block paths),
+//! [`distance`] measures how far uncovered cells are through the counted ones, and this module
+//! holds the choice itself ([`choose`]).
+
+mod distance;
+mod evaluate;
+#[cfg(test)]
+mod tests;
+
+use crate::candidates::Candidate;
+use crate::control::Control;
+use crate::dynamics::{Flow, Heading, Robot};
+use crate::error::Result;
+use crate::freespace::FreeSpace;
+use crate::nearest::NearIndex;
+use crate::workplace::{Grid, Workplace};
+
+pub use distance::{distance_through, distance_to_free};
+pub use evaluate::{evaluate, max_factors, Evaluation, Scratch};
+pub(crate) use evaluate::{evaluate_all, map_prefix};
+
+pub use crate::selection::{
+    GreedyOptions, Scoring, Selection, DEFAULT_ITERATION_COST, DEFAULT_K, DEFAULT_MAP_MAX_SCALE,
+    DEFAULT_MARGIN, DEFAULT_MAX_SECTION, DEFAULT_MIN_SECTION,
+};
+
+/// One robot per heading variable, all otherwise equal to a base robot: the planner regenerates
+/// each record with the heading that scored it.
+#[derive(Debug, Clone)]
+pub struct Robots<F: Flow> {
+    by_heading: [Robot<F>; 3],
+}
+
+impl<F: Flow + Clone> Robots<F> {
+    pub fn new(base: &Robot<F>) -> Self {
+        let with = |heading| Robot {
+            heading,
+            ..base.clone()
+        };
+        Robots {
+            by_heading: [with(Heading::X), with(Heading::Y), with(Heading::Z)],
+        }
+    }
+}
+
+impl<F: Flow> Robots<F> {
+    pub fn get(&self, heading: Heading) -> &Robot<F> {
+        &self.by_heading[heading.index()]
+    }
+}
+
+/// The greedy choice at an end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pick {
+    /// Append candidate `.0`'s first `.1` iterations, contracted onto the end.
+    Section(usize, usize),
+    /// No candidate adds a cell without a collision: drive a transit (maps only).
+    Transit,
+    /// On a map, when no candidate adds a cell: append candidate `.0`'s first `.1` iterations,
+    /// which bring the end nearer (along the counted cells) to an uncovered cell.
+    Approach(usize, usize),
+}
+
+/// The greedy choice at end `e`: `(candidate index, iterations to keep)`, or `None` when no
+/// unused candidate is left. Stops with [`Error::Cancelled`] within
+/// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps of a cancel, and with [`Error::NonFinite`]
+/// if a candidate's trajectory stops being finite.
+///
+/// If no candidate among the `k` nearest adds a cell, the section is a transit: the candidate
+/// (cut where allowed) whose end comes nearest an uncovered cell, if nearer than `e` is; failing
+/// that, `k` is doubled and the search repeated. If no unused candidate helps, the nearest is
+/// taken whole.
+///
+/// On a map (`free`, with `counted` its counted cells) the distance runs through the counted
+/// cells only ([`distance_through`]), and when none of the `k` adds a cell the choice is
+/// [`Pick::Approach`] (the candidate whose allowed cut comes nearest an uncovered cell, if
+/// nearer than `e` is) or else [`Pick::Transit`]; `k` is not doubled. A run of approaches ends:
+/// none adds a cell, so the distances stay the same and each approach ends strictly nearer.
+/// Why approaches: a transit is a straight, shortest route that an observer extrapolates well;
+/// on the shipped maps approaches took the transit share from 17–38 % to 3–16 % (one start per
+/// map) and the adversary's hit rate down by 18–41 % (5 starts; docs/planning-on-maps.md#approach).
+#[allow(clippy::too_many_arguments)]
+pub fn choose<F: Flow>(
+    ws: &Workplace,
+    robots: &Robots<F>,
+    cands: &[Candidate],
+    heading_of: &(dyn Fn(usize) -> Heading + Sync),
+    used: &[bool],
+    grid: &Grid,
+    e: [f64; 2],
+    free: Option<&FreeSpace>,
+    counted: Option<&[bool]>,
+    opts: &GreedyOptions,
+    scratch: &mut Scratch,
+    control: &Control,
+) -> Result<Option<Pick>> {
+    let mut k = opts.k;
+    let mut from = 0usize;
+    let mut dist: Option<Vec<u32>> = None;
+    loop {
+        let key = (cands.as_ptr() as usize, cands.len());
+        if scratch
+            .index
+            .as_ref()
+            .is_none_or(|&(_, p, n)| (p, n) != key)
+        {
+            scratch.index = Some((NearIndex::new(cands), key.0, key.1));
+        }
+        let (index, _, _) = scratch.index.as_ref().expect("built above");
+        index.k_nearest(cands, used, e, k, &mut scratch.near);
+        let near = &scratch.near;
+        let Some(&first) = near.first() else {
+            return Ok(None);
+        };
+        let evals = evaluate_all(
+            ws,
+            robots,
+            cands,
+            heading_of,
+            &near[from..],
+            grid,
+            e,
+            dist.as_deref(),
+            free,
+            opts,
+            control,
+        )?;
+        let mut best: Option<(usize, Evaluation)> = None;
+        for (&ci, ev) in near[from..].iter().zip(&evals) {
+            if ev.gain > 0 && best.is_none_or(|(_, b)| ev.score > b.score) {
+                best = Some((ci, *ev));
+            }
+        }
+        if let Some((ci, ev)) = best {
+            return Ok(Some(Pick::Section(ci, ev.used)));
+        }
+        let Some(d) = &dist else {
+            // Nothing near adds a cell: score the same candidates again for how near to an
+            // uncovered cell they get.
+            dist = Some(distance_through(ws, grid, counted));
+            continue;
+        };
+        let here = ws.cell_index(e).map_or(u32::MAX, |i| d[i]);
+        let mut nearer: Option<(u32, usize, usize)> = None;
+        for (&ci, ev) in near[from..].iter().zip(&evals) {
+            if let Some((r, j)) = ev.reach {
+                if r < here && nearer.is_none_or(|(nr, _, _)| r < nr) {
+                    nearer = Some((r, ci, j));
+                }
+            }
+        }
+        match (nearer, free.is_some()) {
+            (Some((_, ci, j)), false) => return Ok(Some(Pick::Section(ci, j))),
+            // On a map: a chaotic approach to uncovered space if one gets nearer along the
+            // counted cells, else a transit along the free space.
+            (Some((_, ci, j)), true) => return Ok(Some(Pick::Approach(ci, j))),
+            (None, true) => return Ok(Some(Pick::Transit)),
+            (None, false) => {}
+        }
+        if near.len() < k {
+            // Every unused candidate was scored and none helps: the nearest, as much of it as a
+            // section may keep.
+            return Ok(Some(Pick::Section(first, opts.window(cands[first].n))));
+        }
+        from = near.len();
+        k = k.saturating_mul(2);
+    }
+}
