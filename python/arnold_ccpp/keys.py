@@ -106,9 +106,7 @@ def fingerprint(key: Any) -> str:
 
 
 def _block(key: Key, purpose: str, index: int, counter: int) -> bytes:
-    h = hashlib.blake2b(
-        digest_size=64, key=hashlib.blake2b(bytes(key)).digest(), person=_PERSON
-    )
+    h = hashlib.blake2b(digest_size=64, key=hashlib.blake2b(bytes(key)).digest(), person=_PERSON)
     label = purpose.encode("utf-8")
     h.update(len(label).to_bytes(4, "big") + label)
     h.update(index.to_bytes(8, "big") + counter.to_bytes(8, "big"))
@@ -169,3 +167,26 @@ def _decode(raw: bytes, where: str) -> Key:
             "(arnold-ccpp key new writes one)"
         )
     return as_key(raw, where)
+
+
+def derive(key: Any, purpose: str, index: int = 0) -> Key:
+    """A new key for ``(purpose, index)`` drawn from ``key``'s stream: fresh, independent keyed
+    randomness for one stretch of work (for example pass ``index`` of a patrol) that any planner
+    taking a key can use as its own."""
+    return Key(b"d" + stream(key, purpose, index, KEY_BYTES))
+
+
+def jittered_grid(
+    key: Any, purpose: str, lo: float, hi: float, spacing: float, index: int = 0
+) -> np.ndarray:
+    """The square grid ``lo..hi`` with ``spacing`` (x outer, y inner, as
+    :func:`~arnold_ccpp.candidates.start_grid`), every point moved by a keyed offset uniform in
+    ``[-spacing/2, spacing/2)`` on each axis and clipped to ``[lo, hi]``: float64 ``(m * m, 2)``.
+    Each point stays in its own grid cell, so the grid keeps its density while no point can be
+    guessed without the key."""
+    per_axis = int(np.floor((hi - lo) / spacing + 1e-9)) + 1
+    axis = lo + spacing * np.arange(per_axis, dtype=np.float64)
+    xs, ys = np.meshgrid(axis, axis, indexing="ij")
+    u = uniform(key, purpose, 2 * per_axis * per_axis, index).reshape(-1, 2)
+    pts = np.column_stack([xs.ravel(), ys.ravel()]) + (u - 0.5) * spacing
+    return np.clip(pts, lo, hi)

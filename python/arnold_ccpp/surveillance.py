@@ -1,0 +1,666 @@
+"""The robotic-surveillance measures of a patrol and the field's Markov-chain baselines.
+
+A patrol is judged by how long each place waits between visits (idleness, Machado et al., MABS
+2002) and by the chance that an intruder is caught (capture probability; George, Jafarpour &
+Bullo, IEEE TAC 2019; Duan, George & Bullo, IEEE TAC 2020; Duan, Paccagnan & Bullo, 2020). This
+module measures both on any path, in closed form on Markov chains over the workplace's cell graph,
+and provides the field's random patrols as such chains.
+
+**Places** are the coverage cells the patrol must visit: every cell of a rectangle; on a map the
+free cells reachable from the start (``MapWorkplace.cell_status``). The **cell graph** joins two
+places that share an edge (4-neighbours).
+
+Definitions on a path (``path`` float ``(N, 2)``, driven at ``speed``: time = path length /
+speed):
+
+- **visit**: the path entering a cell, seen on the path's own points and on points every
+  ``spacing`` (default 0.05) of path length along it; a visit lasts from its first to its last
+  sample in the cell. The path's first point is a visit at time 0.
+- **gap** of a cell: the time from the end of one of its visits to the start of the next.
+  *Open gaps* are the time from 0 to its first visit (for a cell that is not the start's) and
+  from its last visit to the end of the patrol ``D``; a cell never visited has one open gap ``D``.
+- **worst idleness**: the longest gap of any place, open gaps included.
+- **average idleness** (Machado's): the instantaneous idleness of a place at time ``t`` is the time
+  since the robot was last in it (since 0 if never); its time average over ``[0, D]``, averaged
+  over the places: ``mean over places of sum(g**2 / 2 for every gap g) / D``.
+- **return times**: the closed gaps; their **entropy** is the plug-in entropy (bits) of the gaps
+  binned by ``bin`` (default one cell at the speed), per place, averaged with weights equal to the
+  places' numbers of closed gaps (the empirical stationary distribution).
+- **local intruder** (attacks a place for ``τ`` the moment the robot leaves it): it is caught when
+  the robot comes back within ``τ``, so the capture probability of a place is the share of its
+  departures followed by a return within ``τ`` (a last departure with less than ``τ`` left is not
+  counted; a place never left is never defended: 0). Reported: the worst place and the 10th
+  percentile over places.
+- **informed predictor** (knows the code, the workplace, the start, the options and the path so
+  far, not the key): it runs the planner with other keys (``references``) and, at every sample of
+  the path (spacing ``spacing_pred``), guesses the cell ``Δ`` of path length ahead as the most
+  frequent cell ``Δ`` ahead in the references: *aligned*, among the references that are in the
+  same cell at the same path length (all of them if none is); *state*, over every moment the
+  references were in the same cell with the same heading (one of 8 sectors). Its hit rate is the
+  better of the two (a planner without a key is predicted exactly by the aligned model).
+
+Definitions on a chain (``P`` row-stochastic ``(n, n)`` over the places, one step per cell
+travelled, self-loops meaning the robot stays a step):
+
+- ``π``: the stationary distribution; **mean return time** ``1/π_i`` (Kac's lemma);
+- **hitting times** ``m_ij`` (expected steps from ``i`` to first reach ``j``, ``m_ii`` the mean
+  return time), from the fundamental matrix ``Z = (I − P + 1π^T)^{-1}``: ``m_ij = (z_jj −
+  z_ij)/π_j``; the **Kemeny constant** ``Σ_j π_j m_ij`` (``m_ii`` taken as 0), the same from every
+  ``i``, ``trace(Z) − 1``;
+- **first-hitting distributions** by the recursion ``H_1 = P``, ``H_{k+1}[j, i] = Σ_{l≠i} P[j, l]
+  H_k[l, i]`` (``H_k[j, i]`` = P(first reach ``i`` at step ``k`` from ``j``)); the **return-time
+  distribution** of ``i`` is ``H_k[i, i]`` and its entropy, weighted by ``π``, is the return-time
+  entropy (bits, truncated at ``kmax`` steps);
+- **local intruder**: P(the return after a departure from ``i`` takes at most ``τ`` steps) =
+  ``Σ_{2≤k≤τ} H_k[i, i] / (1 − P_ii)``;
+- **Stackelberg intruder** (knows the robot's current cell ``j``, attacks ``i ≠ j`` for ``τ``
+  steps): caught with ``Σ_{k≤τ} H_k[j, i]``; the intruder picks the worst pair;
+- **informed predictor** (knows ``P`` and the current cell): ``Σ_i π_i max_j (P^m)[i, j]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _validate as v
+from .metrics import bounds, cumulative_length
+from .workplace import Workplace
+
+#: Arc length between the samples that find visits (path-length units).
+VISIT_SPACING = 0.05
+#: Heading sectors of the informed predictor's state model.
+SECTORS = 8
+
+
+# The cell graph ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CellGraph:
+    """The places of a workplace and their 4-neighbour graph.
+
+    Attributes
+    ----------
+    shape : ``(ny, nx)`` of the coverage grid.
+    cells : int64 ``(n,)``, the row-major grid index ``iy * nx + ix`` of each place.
+    adjacency : bool ``(n, n)``, symmetric, no self-loops.
+    centres : float64 ``(n, 2)``, cell centres in the workplace's frame.
+    cell : the cell size.
+    """
+
+    shape: tuple[int, int]
+    cells: np.ndarray
+    adjacency: np.ndarray
+    centres: np.ndarray
+    cell: float
+
+    @property
+    def n(self) -> int:
+        return int(len(self.cells))
+
+    def node_of(self, grid_index: np.ndarray) -> np.ndarray:
+        """Node of each grid index (``-1`` for a cell that is not a place): int64."""
+        lut = np.full(self.shape[0] * self.shape[1] + 1, -1, dtype=np.int64)
+        lut[self.cells] = np.arange(self.n)
+        g = np.asarray(grid_index, dtype=np.int64)
+        return lut[np.where(g < 0, len(lut) - 1, g)]
+
+    def places(self) -> np.ndarray:
+        """Bool ``(ny, nx)``: which grid cells are places."""
+        m = np.zeros(self.shape[0] * self.shape[1], dtype=bool)
+        m[self.cells] = True
+        return m.reshape(self.shape)
+
+
+def places_mask(ws: Workplace, start: tuple[float, float] | None = None) -> np.ndarray:
+    """The places of ``ws`` (bool ``(ny, nx)``): every cell of a rectangle, the free cells
+    reachable from ``start`` on a map workplace (``start`` required there)."""
+    from .maps import REACHABLE, MapWorkplace
+
+    if isinstance(ws, MapWorkplace):
+        if start is None:
+            raise v.ParameterError("invalid start = None: a map workplace needs a start")
+        return np.asarray(ws.cell_status(start) == REACHABLE)
+    return np.ones(ws.shape, dtype=bool)
+
+
+def cell_graph(ws: Workplace, start: tuple[float, float] | None = None) -> CellGraph:
+    """The places of ``ws`` (see :func:`places_mask`) and their 4-neighbour graph."""
+    if not isinstance(ws, Workplace):
+        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    mask = places_mask(ws, start)
+    ny, nx = mask.shape
+    cells = np.flatnonzero(mask.ravel())
+    lut = np.full(ny * nx, -1, dtype=np.int64)
+    lut[cells] = np.arange(len(cells))
+    iy, ix = np.divmod(cells, nx)
+    adj = np.zeros((len(cells), len(cells)), dtype=bool)
+    for dx, dy in ((1, 0), (0, 1)):
+        jx, jy = ix + dx, iy + dy
+        ok = (jx < nx) & (jy < ny)
+        nb = np.full(len(cells), -1, dtype=np.int64)
+        nb[ok] = lut[jy[ok] * nx + jx[ok]]
+        a = np.flatnonzero(nb >= 0)
+        adj[a, nb[a]] = True
+        adj[nb[a], a] = True
+    lo, _ = bounds(ws)
+    centres = lo + (np.column_stack([ix, iy]) + 0.5) * ws.cell
+    return CellGraph((ny, nx), cells, adj, centres, float(ws.cell))
+
+
+# Chains -------------------------------------------------------------------------------------------
+
+
+def check_chain(P: Any, name: str = "P") -> np.ndarray:
+    """``P`` as a float64 row-stochastic ``(n, n)`` matrix, or ParameterError."""
+    a = np.asarray(P, dtype=np.float64)
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
+        raise v.ParameterError(f"invalid {name}: shape {a.shape}; expected a square (n, n) matrix")
+    if not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise v.ParameterError(f"invalid {name}: expected finite, non-negative entries")
+    rows = a.sum(axis=1)
+    if not np.allclose(rows, 1.0, atol=1e-9):
+        worst = float(rows[np.argmax(np.abs(rows - 1))])
+        raise v.ParameterError(f"invalid {name}: a row sums to {worst}; expected every row to 1")
+    return a
+
+
+def _adjacency(A: Any) -> np.ndarray:
+    a = np.asarray(A)
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
+        raise v.ParameterError(f"invalid adjacency: shape {a.shape}; expected a square matrix")
+    a = a.astype(bool)
+    if np.any(a != a.T):
+        raise v.ParameterError("invalid adjacency: expected a symmetric matrix")
+    if a.shape[0] > 1 and np.any(~a.any(axis=1)):
+        raise v.ParameterError("invalid adjacency: a node has no neighbour")
+    return a
+
+
+def random_walk_chain(A: Any) -> np.ndarray:
+    """The uniform random walk on the graph ``A``: ``P_ij = A_ij / deg(i)``."""
+    a = _adjacency(A).astype(np.float64)
+    return a / a.sum(axis=1, keepdims=True)
+
+
+def max_entropy_chain(A: Any, *, tol: float = 1e-12, max_iter: int = 100_000) -> np.ndarray:
+    """The maximum-entropy chain with uniform stationary distribution on ``A`` plus self-loops
+    (George, Jafarpour & Bullo 2019): the Sinkhorn scaling of ``A + I`` to a doubly stochastic
+    matrix (the I-projection of the uniform weights on the allowed moves onto the doubly stochastic
+    matrices maximises the entropy rate under a uniform ``π``). The symmetric scaling ``D (A + I)
+    D`` is iterated with ``d ← sqrt(d / ((A + I) d))`` until the rows sum to 1 within ``tol``."""
+    a = _adjacency(A).astype(np.float64) + np.eye(len(A))
+    d = np.ones(len(a))
+    for _ in range(v.integer("max_iter", max_iter, minimum=1)):
+        d = np.sqrt(d / (a @ d))
+        if np.max(np.abs(d * (a @ d) - 1.0)) < tol:
+            break
+    p = d[:, None] * a * d[None, :]
+    return p / p.sum(axis=1, keepdims=True)
+
+
+def merw_chain(A: Any) -> np.ndarray:
+    """The maximal-entropy random walk on ``A``: ``P_ij = A_ij ψ_j / (λ ψ_i)`` with ``λ, ψ`` the
+    Perron eigenpair of ``A`` (stationary distribution ``ψ²``)."""
+    a = _adjacency(A).astype(np.float64)
+    w, vec = np.linalg.eigh(a)
+    psi = np.abs(vec[:, -1])
+    p = a * psi[None, :] / (w[-1] * psi[:, None])
+    return p / p.sum(axis=1, keepdims=True)
+
+
+def stationary(P: Any) -> np.ndarray:
+    """The stationary distribution ``π`` (``π P = π``, ``Σ π = 1``) of an irreducible chain."""
+    p = check_chain(P)
+    n = len(p)
+    m = np.vstack([(p.T - np.eye(n)), np.ones((1, n))])
+    rhs = np.zeros(n + 1)
+    rhs[-1] = 1.0
+    pi, *_ = np.linalg.lstsq(m, rhs, rcond=None)
+    return np.clip(pi, 0.0, None) / np.clip(pi, 0.0, None).sum()
+
+
+def fundamental_matrix(P: Any) -> np.ndarray:
+    """``Z = (I − P + 1 π^T)^{-1}``."""
+    p = check_chain(P)
+    pi = stationary(p)
+    return np.linalg.inv(np.eye(len(p)) - p + np.outer(np.ones(len(p)), pi))
+
+
+def hitting_times(P: Any) -> np.ndarray:
+    """``m_ij``: expected steps from ``i`` to first reach ``j`` (the diagonal is the mean return
+    time ``1/π_j``): float64 ``(n, n)``."""
+    p = check_chain(P)
+    pi = stationary(p)
+    z = fundamental_matrix(p)
+    m = (np.diag(z)[None, :] - z) / pi[None, :]
+    np.fill_diagonal(m, 1.0 / pi)
+    return m
+
+
+def kemeny_constant(P: Any) -> float:
+    """``Σ_j π_j m_ij`` with ``m_ii = 0``, the same for every ``i``: ``trace(Z) − 1``."""
+    return float(np.trace(fundamental_matrix(P)) - 1.0)
+
+
+class _Sparse:
+    """A chain as padded neighbour lists, so a step costs the moves, not ``n²``."""
+
+    def __init__(self, p: np.ndarray) -> None:
+        nz = p > 0
+        d = max(1, int(nz.sum(axis=1).max()))
+        self.idx = np.zeros((len(p), d), dtype=np.int64)
+        self.w = np.zeros((len(p), d))
+        for i in range(len(p)):
+            j = np.flatnonzero(nz[i])
+            self.idx[i, : len(j)] = j
+            self.w[i, : len(j)] = p[i, j]
+
+    def left(self, h: np.ndarray) -> np.ndarray:
+        """``P @ h`` for ``h`` ``(n, m)``."""
+        out = np.zeros_like(h)
+        for c in range(self.idx.shape[1]):
+            out += self.w[:, c, None] * h[self.idx[:, c]]
+        return out
+
+
+def first_hitting(P: Any, kmax: int) -> np.ndarray:
+    """``H[k − 1, j, i]`` = P(the chain started at ``j`` first reaches ``i`` at step ``k``), for
+    ``k = 1..kmax`` (``k ≥ 1``, so ``H[k − 1, i, i]`` is the first return): float64 ``(kmax, n,
+    n)``. Memory ``8 · kmax · n²`` bytes; see :func:`first_hitting_cumulative` for large chains."""
+    p = check_chain(P)
+    k = v.integer("kmax", kmax, minimum=1)
+    sp = _Sparse(p)
+    out = np.empty((k, len(p), len(p)))
+    h = p.copy()
+    for s in range(k):
+        out[s] = h
+        hz = h.copy()
+        np.fill_diagonal(hz, 0.0)
+        h = sp.left(hz)
+    return out
+
+
+def first_hitting_cumulative(
+    P: Any, taus: Sequence[int]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each ``τ`` in ``taus`` (increasing): ``C[t, j, i]`` = P(reach ``i`` from ``j`` within
+    ``τ`` steps, ``k ≥ 1``), the diagonal of the return distribution summed over ``2..τ``
+    (``R[t, i]``), and the whole return distribution up to ``max(taus)`` (``F[k − 1, i]``)."""
+    p = check_chain(P)
+    ts = [v.integer("taus[]", t, minimum=1) for t in taus]
+    if ts != sorted(ts):
+        raise v.ParameterError(f"invalid taus = {ts}: expected increasing")
+    sp = _Sparse(p)
+    n = len(p)
+    cum = np.zeros((n, n))
+    c_out = np.zeros((len(ts), n, n))
+    r_out = np.zeros((len(ts), n))
+    f = np.zeros((ts[-1], n))
+    h = p.copy()
+    t_i = 0
+    for s in range(1, ts[-1] + 1):
+        cum += h
+        f[s - 1] = np.diag(h)
+        while t_i < len(ts) and ts[t_i] == s:
+            c_out[t_i] = cum
+            r_out[t_i] = f[1:s].sum(axis=0)
+            t_i += 1
+        hz = h.copy()
+        np.fill_diagonal(hz, 0.0)
+        h = sp.left(hz)
+    return c_out, r_out, f
+
+
+def _entropy_bits(f: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        terms = np.where(f > 0, -f * np.log2(np.where(f > 0, f, 1.0)), 0.0)
+    return terms.sum(axis=-1)
+
+
+def return_time_entropy(P: Any, kmax: int) -> tuple[float, float]:
+    """``(Σ_i π_i H(T_i), mass)``: the return-time entropy in bits (Duan, George & Bullo 2020),
+    truncated at ``kmax`` steps, and the smallest return-time mass it saw (1 − the largest tail
+    cut off)."""
+    p = check_chain(P)
+    _, _, f = first_hitting_cumulative(p, [v.integer("kmax", kmax, minimum=1)])
+    pi = stationary(p)
+    return float(pi @ _entropy_bits(f.T)), float(f.sum(axis=0).min())
+
+
+@dataclass(frozen=True)
+class ChainMeasures:
+    """The closed-form measures of a chain (see the module documentation); ``tau`` in steps."""
+
+    mean_return: np.ndarray
+    """``1/π_i`` per place (steps)."""
+    kemeny: float
+    entropy_rate: float
+    """``−Σ π_i P_ij log2 P_ij`` (bits per step)."""
+    capture_local: dict[int, np.ndarray]
+    """``τ`` → per-place capture probability of the local intruder."""
+    capture_stackelberg: dict[int, float]
+    """``τ`` → the worst (intruder's best) pair's capture probability."""
+    predictor: dict[int, float]
+    """``m`` (steps ahead) → the informed predictor's hit rate."""
+
+
+def chain_measures(P: Any, taus: Sequence[int], lookaheads: Sequence[int] = ()) -> ChainMeasures:
+    """Every closed-form measure of ``P`` (see the module documentation)."""
+    p = check_chain(P)
+    pi = stationary(p)
+    ts = sorted({v.integer("taus[]", t, minimum=1) for t in taus})
+    c, r, _ = first_hitting_cumulative(p, ts)
+    stay = np.diag(p)
+    leave = np.where(stay < 1, 1 - stay, 1.0)
+    local = {t: np.clip(r[i] / leave, 0.0, 1.0) for i, t in enumerate(ts)}
+    off = ~np.eye(len(p), dtype=bool)
+    stack = {t: float(c[i][off].min()) if len(p) > 1 else 1.0 for i, t in enumerate(ts)}
+    with np.errstate(divide="ignore", invalid="ignore"):
+        logs = np.where(p > 0, np.log2(np.where(p > 0, p, 1.0)), 0.0)
+    pred = {}
+    for m in sorted({v.integer("lookaheads[]", x, minimum=1) for x in lookaheads}):
+        pm = np.linalg.matrix_power(p, m)
+        pred[m] = float(pi @ pm.max(axis=1))
+    return ChainMeasures(
+        mean_return=1.0 / pi,
+        kemeny=kemeny_constant(p),
+        entropy_rate=float(-(pi[:, None] * p * logs).sum()),
+        capture_local=local,
+        capture_stackelberg=stack,
+        predictor=pred,
+    )
+
+
+def chain_walk(P: Any, start: int, steps: int, rng: np.random.Generator) -> np.ndarray:
+    """A sample of the chain: ``steps + 1`` node indices from ``start``."""
+    p = check_chain(P)
+    s = v.integer("start", start, minimum=0, maximum=len(p) - 1)
+    n = v.integer("steps", steps, minimum=0)
+    cum = np.cumsum(p, axis=1)
+    cum[:, -1] = 1.0
+    u = rng.random(n)
+    out = np.empty(n + 1, dtype=np.int64)
+    out[0] = s
+    cur = s
+    for t in range(n):
+        cur = int(np.searchsorted(cum[cur], u[t], side="right"))
+        out[t + 1] = cur
+    return out
+
+
+def chain_path(graph: CellGraph, nodes: np.ndarray) -> np.ndarray:
+    """The path through the centres of the visited places (a self-loop holds the robot still for
+    one step: a repeated point)."""
+    return np.ascontiguousarray(graph.centres[np.asarray(nodes, dtype=np.int64)])
+
+
+# Measures of a path -------------------------------------------------------------------------------
+
+
+def _dense(path: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """The path's own points and points every ``spacing`` along it, with their path lengths."""
+    s = cumulative_length(path)
+    grid = np.arange(0.0, s[-1], spacing) if s[-1] > 0 else np.zeros(1)
+    at = np.union1d(s, grid)
+    pts = np.column_stack([np.interp(at, s, path[:, 0]), np.interp(at, s, path[:, 1])])
+    return pts, at
+
+
+@dataclass(frozen=True)
+class Visits:
+    """The visits of a path to the places (see the module documentation).
+
+    ``node``, ``enter``, ``leave``: per visit, in time order, the place and the times of its first
+    and last sample in it. ``duration`` is the time of the whole path. ``graph`` names the places.
+    """
+
+    graph: CellGraph
+    node: np.ndarray
+    enter: np.ndarray
+    leave: np.ndarray
+    duration: float
+
+    def gaps(self) -> list[np.ndarray]:
+        """Per place, its closed gaps (time from one visit's end to the next's start)."""
+        out: list[np.ndarray] = []
+        order = np.argsort(self.node, kind="stable")
+        nodes = self.node[order]
+        starts = np.searchsorted(nodes, np.arange(self.graph.n + 1))
+        for i in range(self.graph.n):
+            sel = order[starts[i] : starts[i + 1]]
+            out.append(self.enter[sel][1:] - self.leave[sel][:-1])
+        return out
+
+    def all_gaps(self) -> list[np.ndarray]:
+        """Per place, every gap including the open ones (see the module documentation)."""
+        out = []
+        order = np.argsort(self.node, kind="stable")
+        nodes = self.node[order]
+        starts = np.searchsorted(nodes, np.arange(self.graph.n + 1))
+        for i in range(self.graph.n):
+            sel = order[starts[i] : starts[i + 1]]
+            if len(sel) == 0:
+                out.append(np.array([self.duration]))
+                continue
+            e, lv = self.enter[sel], self.leave[sel]
+            out.append(np.concatenate([[e[0]], e[1:] - lv[:-1], [self.duration - lv[-1]]]))
+        return out
+
+
+def visits(
+    ws: Workplace,
+    path: Any,
+    *,
+    speed: float = 1.0,
+    spacing: float = VISIT_SPACING,
+    graph: CellGraph | None = None,
+) -> Visits:
+    """The visits of ``path`` to the places of ``ws`` (``graph``, default :func:`cell_graph` from
+    the path's first point). Samples outside every place (a cell the robot only grazes) end a
+    visit without starting one."""
+    if not isinstance(ws, Workplace):
+        raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
+    pts = v.points("path", path)
+    sp = v.real("speed", speed, positive=True)
+    d = v.real("spacing", spacing, positive=True)
+    g = cell_graph(ws, tuple(pts[0])) if graph is None else graph
+    dense, at = _dense(pts, d)
+    node = g.node_of(ws.cell_indices(dense))
+    t = at / sp
+    change = np.concatenate([[True], node[1:] != node[:-1]])
+    first = np.flatnonzero(change)
+    last = np.concatenate([first[1:] - 1, [len(node) - 1]])
+    keep = node[first] >= 0
+    return Visits(
+        graph=g,
+        node=node[first][keep],
+        enter=t[first][keep],
+        leave=t[last][keep],
+        duration=float(t[-1]),
+    )
+
+
+@dataclass(frozen=True)
+class PatrolMeasures:
+    """The surveillance measures of one path (see the module documentation); times in the path's
+    time unit (path length / speed)."""
+
+    duration: float
+    places: int
+    unvisited: int
+    """Places never visited."""
+    worst_idleness: float
+    average_idleness: float
+    mean_gap: float
+    """Mean closed gap over all closed gaps."""
+    return_entropy: float
+    """Bits."""
+    worst_gap: np.ndarray
+    """Per place, its longest gap (open gaps included)."""
+    mean_wait: np.ndarray
+    """Per place, its time-averaged idleness."""
+    capture: dict[float, np.ndarray]
+    """``τ`` → per-place capture probability of the local intruder."""
+
+    def capture_worst(self, tau: float) -> float:
+        return float(self.capture[tau].min())
+
+    def capture_p10(self, tau: float) -> float:
+        return float(np.percentile(self.capture[tau], 10))
+
+
+def measure(
+    ws: Workplace,
+    path: Any,
+    *,
+    speed: float = 1.0,
+    taus: Sequence[float] = (),
+    bin: float | None = None,
+    spacing: float = VISIT_SPACING,
+    graph: CellGraph | None = None,
+    vis: Visits | None = None,
+) -> PatrolMeasures:
+    """Idleness, return times and the local intruder's capture probability of ``path`` (see the
+    module documentation). ``taus`` are attack durations (time units)."""
+    vs = visits(ws, path, speed=speed, spacing=spacing, graph=graph) if vis is None else vis
+    ts = [v.real("taus[]", t, positive=True) for t in taus]
+    width = v.real("bin", bin, positive=True) if bin is not None else ws.cell / speed
+    closed = vs.gaps()
+    every = vs.all_gaps()
+    dur = vs.duration
+    worst = np.array([g.max() for g in every])
+    mean_wait = np.array([(g**2).sum() / 2 / dur if dur > 0 else 0.0 for g in every])
+    flat = np.concatenate(closed) if closed else np.zeros(0)
+    weights = np.array([len(g) for g in closed], dtype=np.float64)
+    ent = np.zeros(len(closed))
+    for i, g in enumerate(closed):
+        if len(g):
+            _, cnt = np.unique(np.floor(g / width), return_counts=True)
+            q = cnt / cnt.sum()
+            ent[i] = float(-(q * np.log2(q)).sum())
+    capture: dict[float, np.ndarray] = {}
+    lv_last = _last_leave(vs)
+    for tau in ts:
+        cap = np.zeros(vs.graph.n)
+        for i, g in enumerate(closed):
+            tail = 1 if np.isfinite(lv_last[i]) and dur - lv_last[i] >= tau else 0
+            total = len(g) + tail
+            cap[i] = np.count_nonzero(g <= tau) / total if total else 0.0
+        capture[tau] = cap
+    return PatrolMeasures(
+        duration=dur,
+        places=vs.graph.n,
+        unvisited=int(vs.graph.n - len(np.unique(vs.node))),
+        worst_idleness=float(worst.max()) if len(worst) else 0.0,
+        average_idleness=float(mean_wait.mean()) if len(mean_wait) else 0.0,
+        mean_gap=float(flat.mean()) if len(flat) else float("nan"),
+        return_entropy=float(weights @ ent / weights.sum()) if weights.sum() else 0.0,
+        worst_gap=worst,
+        mean_wait=mean_wait,
+        capture=capture,
+    )
+
+
+def _last_leave(vs: Visits) -> np.ndarray:
+    out = np.full(vs.graph.n, -np.inf)
+    np.maximum.at(out, vs.node, vs.leave)
+    return out
+
+
+# The informed predictor ---------------------------------------------------------------------------
+
+
+def _samples(ws: Workplace, path: Any, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    from .metrics import resample
+
+    s = resample(path, spacing)
+    cells = ws.cell_indices(s)
+    step = np.diff(s, axis=0)
+    ang = np.arctan2(step[:, 1], step[:, 0])
+    sector = np.floor((ang + np.pi) / (2 * np.pi) * SECTORS).astype(np.int64) % SECTORS
+    return cells, np.concatenate([[0], sector])
+
+
+def _mode(values: np.ndarray) -> int:
+    u, c = np.unique(values, return_counts=True)
+    return int(u[np.argmax(c)])
+
+
+@dataclass(frozen=True)
+class PredictorRates:
+    """Hit rates of the informed predictor's two models and their better one."""
+
+    aligned: float
+    state: float
+    predictions: int
+
+    @property
+    def best(self) -> float:
+        return max(self.aligned, self.state)
+
+
+def informed_predictor(
+    ws: Workplace,
+    path: Any,
+    references: Sequence[Any],
+    horizon: float,
+    *,
+    spacing: float | None = None,
+) -> PredictorRates:
+    """The informed predictor's hit rates on ``path`` guessing the cell ``horizon`` of path
+    length ahead, from ``references`` (the planner's paths with other keys; see the module
+    documentation). ``spacing`` defaults to a quarter cell."""
+    d = v.real("spacing", spacing, positive=True) if spacing is not None else ws.cell / 4
+    hz = v.real("horizon", horizon, positive=True)
+    if len(references) == 0:
+        raise v.ParameterError("invalid references: expected at least one path")
+    m = max(1, round(hz / d))
+    cells, sector = _samples(ws, path, d)
+    refs = [_samples(ws, r, d) for r in references]
+    n = len(cells)
+    ts = np.arange(0, n - m)
+    if len(ts) == 0:
+        return PredictorRates(0.0, 0.0, 0)
+    # State model: (cell, sector) -> most frequent cell m samples later, over every reference.
+    nx_all = ws.shape[0] * ws.shape[1] + 1
+    codes, later = [], []
+    for rc, rs in refs:
+        if len(rc) > m:
+            codes.append(rc[:-m] * SECTORS + rs[:-m])
+            later.append(rc[m:])
+    table: dict[int, int] = {}
+    if codes:
+        code = np.concatenate(codes)
+        nxt = np.concatenate(later)
+        pair = code * nx_all + (nxt + 1)
+        u, cnt = np.unique(pair, return_counts=True)
+        uc = u // nx_all
+        # For each code, the pair with the largest count (ties: the smallest cell).
+        order = np.lexsort((-cnt, uc))
+        firsts = order[np.concatenate([[True], uc[order][1:] != uc[order][:-1]])]
+        table = dict(zip(uc[firsts].tolist(), (u[firsts] % nx_all - 1).tolist(), strict=True))
+    cur_code = cells * SECTORS + sector
+    state_pred = np.array([table.get(int(c), int(cells[i])) for i, c in enumerate(cur_code[ts])])
+    state = float(np.mean(state_pred == cells[ts + m]))
+    # Aligned model: references at the same path length.
+    width = max(len(rc) for rc, _ in refs)
+    grid = np.full((len(refs), width), -2, dtype=np.int64)
+    for i, (rc, _) in enumerate(refs):
+        grid[i, : len(rc)] = rc
+    hits = 0
+    for t in ts.tolist():
+        if t + m >= width:
+            hits += 0
+            continue
+        now, nxt_col = grid[:, t], grid[:, t + m]
+        ok = nxt_col != -2
+        same = ok & (now == cells[t])
+        pool = nxt_col[same] if same.any() else nxt_col[ok]
+        if len(pool) and _mode(pool) == cells[t + m]:
+            hits += 1
+    return PredictorRates(hits / len(ts), state, len(ts))
