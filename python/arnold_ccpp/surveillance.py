@@ -349,22 +349,32 @@ class ChainMeasures:
     """``m`` (steps ahead) → the informed predictor's hit rate."""
 
 
-def chain_measures(P: Any, taus: Sequence[int], lookaheads: Sequence[int] = ()) -> ChainMeasures:
-    """Every closed-form measure of ``P`` (see the module documentation)."""
+def chain_measures(
+    P: Any, taus: Sequence[int] = (), lookaheads: Sequence[int] = ()
+) -> ChainMeasures:
+    """Every closed-form measure of ``P`` (see the module documentation): the capture
+    probabilities for the attack durations ``taus`` (steps; the first-hitting recursion costs
+    ``n² · degree · max(taus)``) and the informed predictor for the ``lookaheads`` (steps)."""
     p = check_chain(P)
     pi = stationary(p)
     ts = sorted({v.integer("taus[]", t, minimum=1) for t in taus})
-    c, r, _ = first_hitting_cumulative(p, ts)
-    stay = np.diag(p)
-    leave = np.where(stay < 1, 1 - stay, 1.0)
-    local = {t: np.clip(r[i] / leave, 0.0, 1.0) for i, t in enumerate(ts)}
-    off = ~np.eye(len(p), dtype=bool)
-    stack = {t: float(c[i][off].min()) if len(p) > 1 else 1.0 for i, t in enumerate(ts)}
+    local: dict[int, np.ndarray] = {}
+    stack: dict[int, float] = {}
+    if ts:
+        c, r, _ = first_hitting_cumulative(p, ts)
+        stay = np.diag(p)
+        leave = np.where(stay < 1, 1 - stay, 1.0)
+        local = {t: np.clip(r[i] / leave, 0.0, 1.0) for i, t in enumerate(ts)}
+        off = ~np.eye(len(p), dtype=bool)
+        stack = {t: float(c[i][off].min()) if len(p) > 1 else 1.0 for i, t in enumerate(ts)}
     with np.errstate(divide="ignore", invalid="ignore"):
         logs = np.where(p > 0, np.log2(np.where(p > 0, p, 1.0)), 0.0)
     pred = {}
+    sp = _Sparse(p)
+    pm, done = np.eye(len(p)), 0
     for m in sorted({v.integer("lookaheads[]", x, minimum=1) for x in lookaheads}):
-        pm = np.linalg.matrix_power(p, m)
+        while done < m:
+            pm, done = sp.left(pm), done + 1
         pred[m] = float(pi @ pm.max(axis=1))
     return ChainMeasures(
         mean_return=1.0 / pi,
