@@ -1,0 +1,186 @@
+"""Patrols against the field's baselines: idleness, the local intruder and the informed predictor.
+
+For the 20 x 20 rectangle (cell 1) and each shipped map (cell 0.5 m, robot radius 0.2 m), from
+the workplace's default start: T is the time of one sweep pass at the same speed. Rows:
+
+- sweep back and forth: the sweep from each pass's end (on a rectangle it runs back along its
+  lanes);
+- greedy without a key, and keyed greedy (``--keys`` keys), each pass to 100 %;
+- the uniform random walk, the maximum-entropy chain (Sinkhorn) and MERW on the cell graph, for
+  as long as the keyed patrol, from the start's cell (one cell per unit of path length).
+
+Columns (docs/patrol.md defines each): pass length / T (median, max), worst idleness / T, average
+idleness / T, the local intruder caught within T/2 (worst place / 10th percentile) and within T
+(worst place), the informed predictor at Δ = 2 and Δ = 20 (the keyed greedy's from ``--refs``
+other keys' patrols over its first two passes; the chains' in closed form), the
+constant-velocity adversary at Δ = 2 on the same path, seconds per keyed pass, places never
+visited.
+
+    python benches/bench_patrol.py [--passes 6] [--keys 2] [--refs 8] [--maps NAME ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import os
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+import arnold_ccpp as ac
+from arnold_ccpp import keys, metrics, patrol, surveillance
+
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+
+
+class _KeyedGreedy:
+    """The keyed greedy through the functions (for a package without planner objects)."""
+
+    name = "greedy"
+    robot = ac.ChaoticRobot()
+
+    def params(self) -> dict[str, Any]:
+        return {"name": "greedy"}
+
+    def plan(self, ws: Any, start: Any, target: float, *, key: Any = None) -> Any:
+        starts = None if key is None else keys.jittered_grid(key, "candidates/starts", 0, 10, 0.1)
+        c = ac.greedy_candidates(ws, self.robot, starts=starts)
+        return ac.plan_coverage(ws, self.robot, start, target, candidates=c, selection="greedy")
+
+
+def greedy() -> Any:
+    return ac.Greedy() if hasattr(ac, "Greedy") else _KeyedGreedy()
+
+
+class _Path:
+    def __init__(self, path: np.ndarray) -> None:
+        self.path = path
+        self.path_length = float(metrics.cumulative_length(path)[-1])
+
+
+class _Sweep:
+    name = "sweep"
+
+    def params(self) -> dict[str, Any]:
+        return {"name": "sweep"}
+
+    def plan(self, ws: Any, start: Any, target: float, *, key: Any = None) -> Any:
+        if hasattr(ac, "Sweep"):
+            return ac.Sweep().plan(ws, start, target)
+        return _Path(ac.boustrophedon(ws, start, target=None))
+
+
+def workplaces(names: list[str] | None) -> list[tuple[str, Any]]:
+    out = [("rectangle 20 x 20", ac.Workplace(20.0, 20.0, 1.0))]
+    for y in sorted(glob.glob(os.path.join(ROOT, "tests/data/maps/**/map.yaml"), recursive=True)):
+        name = os.path.basename(os.path.dirname(y))
+        if names and name not in names:
+            continue
+        out.append((name, ac.Workplace.from_ros_map(y, cell=0.5, robot_radius=0.2)))
+    return out
+
+
+def row(name: str, ws: Any, path: np.ndarray, T: float, graph: Any, **extra: Any) -> dict[str, Any]:
+    m = surveillance.measure(ws, path, taus=(T / 2, T), graph=graph)
+    spacing = ws.cell / 4
+    cv, _, _ = metrics.hit_rates(ws, metrics.resample(path, spacing), round(2.0 / spacing))
+    return {
+        "planner": name,
+        "worst": m.worst_idleness / T,
+        "average": m.average_idleness / T,
+        "c2_worst": m.capture_worst(T / 2),
+        "c2_p10": m.capture_p10(T / 2),
+        "c1_worst": m.capture_worst(T),
+        "cv2": cv,
+        "unvisited": m.unvisited,
+        **extra,
+    }
+
+
+def fmt(x: Any, pct: bool = False) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, str):
+        return x
+    return f"{100 * x:.1f} %" if pct else f"{x:.2f}"
+
+
+def bench(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]:
+    start = ac.maps.default_start(ws)
+    graph = surveillance.cell_graph(ws, start)
+    sweep = _Sweep().plan(ws, start, 1.0)
+    T = float(sweep.path_length)
+    rows = []
+    sw = patrol.patrol(ws, _Sweep(), start, key=None, passes=args.passes)
+    lens = [p.path_length / T for p in sw.passes]
+    rows.append(row("sweep back and forth", ws, sw.path, T, graph, pass_len=lens,
+                    pred2=1.0, pred20=1.0))  # fmt: skip
+    un = patrol.patrol(ws, greedy(), start, key=None, passes=args.passes)
+    rows.append(row("greedy, no key", ws, un.path, T, graph,
+                    pass_len=[p.path_length / T for p in un.passes], pred2=1.0, pred20=1.0))  # fmt: skip
+    refs = [
+        patrol.patrol(ws, greedy(), start, key=f"reference {r}", passes=2).path
+        for r in range(args.refs)
+    ]
+    keyed_dur = []
+    for k in range(args.keys):
+        t0 = time.perf_counter()
+        p = patrol.patrol(ws, greedy(), start, key=f"bench key {k}", passes=args.passes)
+        per_pass = (time.perf_counter() - t0) / args.passes
+        head = p.path[: p.passes[2].first_index + 1] if len(p.passes) > 2 else p.path
+        p2 = surveillance.informed_predictor(ws, head, refs, 2.0)
+        p20 = surveillance.informed_predictor(ws, head, refs, 20.0)
+        rows.append(row(f"keyed greedy ({k + 1})", ws, p.path, T, graph,
+                        pass_len=[q.path_length / T for q in p.passes], pred2=p2.best,
+                        pred20=p20.best, plan_s=per_pass))  # fmt: skip
+        keyed_dur.append(p.duration)
+    steps = int(np.median(keyed_dur) * ac.ChaoticRobot().speed / ws.cell)
+    s0 = int(graph.node_of(ws.cell_indices(np.array([start])))[0])
+    for name, make in (("uniform random walk", surveillance.random_walk_chain),
+                       ("max-entropy chain (Sinkhorn)", surveillance.max_entropy_chain),
+                       ("MERW", surveillance.merw_chain)):  # fmt: skip
+        P = make(graph.adjacency)
+        walk = surveillance.chain_walk(P, s0, steps, np.random.default_rng(2019))
+        # A self-loop holds the robot in place, which a path (time = length / speed) cannot
+        # show: the path is the chain's moves.
+        moves = walk[np.concatenate([[True], walk[1:] != walk[:-1]])]
+        path = surveillance.chain_path(graph, moves)
+        cm = surveillance.chain_measures(P, lookaheads=(round(2 / ws.cell), round(20 / ws.cell)))
+        rows.append(row(name, ws, path, T, graph, pass_len=None,
+                        pred2=cm.predictor[round(2 / ws.cell)],
+                        pred20=cm.predictor[round(20 / ws.cell)]))  # fmt: skip
+    print(f"\n### {label}: {graph.n} places, T = {T:.1f}, {args.passes} passes\n")
+    print("| planner | pass length / T (median, max) | worst idleness / T | average idleness / T "
+          "| caught within T/2, worst / p10 | within T, worst | informed Δ=2 | informed Δ=20 "
+          "| constant velocity Δ=2 | s per pass | unvisited |")  # fmt: skip
+    print("|---" * 11 + "|")
+    for r in rows:
+        pl = r["pass_len"]
+        pls = "–" if pl is None else f"{np.median(pl):.2f}, {max(pl):.2f}"
+        print(f"| {r['planner']} | {pls} | {fmt(r['worst'])} | {fmt(r['average'])} | "
+              f"{fmt(r['c2_worst'])} / {fmt(r['c2_p10'])} | {fmt(r['c1_worst'])} | "
+              f"{fmt(r['pred2'], True)} | {fmt(r['pred20'], True)} | {fmt(r['cv2'], True)} | "
+              f"{fmt(r.get('plan_s'))} | {r['unvisited']} |")  # fmt: skip
+    sys.stdout.flush()
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--passes", type=int, default=6)
+    ap.add_argument("--keys", type=int, default=2)
+    ap.add_argument("--refs", type=int, default=8)
+    ap.add_argument("--maps", nargs="*", default=None, help="map names (default: all)")
+    ap.add_argument("--no-rectangle", action="store_true")
+    args = ap.parse_args()
+    for label, ws in workplaces(args.maps):
+        if args.no_rectangle and label.startswith("rectangle"):
+            continue
+        bench(label, ws, args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,134 @@
+"""Keyed plans and patrols: reproducibility, continuity, timing, bounded idleness, collisions,
+and the key never written anywhere."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+import arnold_ccpp as ac
+from arnold_ccpp import keys, metrics, patrol, surveillance
+
+MAPS = os.path.join(os.path.dirname(__file__), "data", "maps")
+KEY = bytes(range(100, 132))
+
+
+class _KeyedGreedy:
+    """The keyed greedy through the functions, for a package without planner objects."""
+
+    name = "greedy"
+    robot = ac.ChaoticRobot()
+
+    def params(self):
+        return {"name": "greedy"}
+
+    def plan(self, ws, start, target, *, key=None):
+        starts = None if key is None else keys.jittered_grid(key, "candidates/starts", 0, 10, 0.1)
+        c = ac.greedy_candidates(ws, self.robot, starts=starts)
+        return ac.plan_coverage(ws, self.robot, start, target, candidates=c, selection="greedy")
+
+
+@pytest.fixture(scope="module")
+def greedy():
+    return ac.Greedy() if hasattr(ac, "Greedy") else _KeyedGreedy()
+
+
+@pytest.fixture(scope="module")
+def small():
+    return ac.Workplace(10.0, 10.0, 1.0)
+
+
+def flip(raw, bit=0):
+    b = bytearray(raw)
+    b[bit // 8] ^= 1 << (bit % 8)
+    return bytes(b)
+
+
+def test_same_key_same_plan_and_one_flipped_bit_another(greedy, small):
+    a = greedy.plan(small, (5.0, 5.0), 0.9, key=KEY)
+    b = greedy.plan(small, (5.0, 5.0), 0.9, key=KEY)
+    c = greedy.plan(small, (5.0, 5.0), 0.9, key=flip(KEY, 200))
+    assert np.array_equal(a.path, b.path)
+    first_a = a.path[: a.sections[1].first_index + 1]
+    first_c = c.path[: c.sections[1].first_index + 1]
+    assert first_a.shape != first_c.shape or not np.allclose(first_a, first_c)
+    assert a.coverage >= 0.9 and c.coverage >= 0.9
+
+
+def test_no_key_is_todays_plan(greedy, small):
+    robot = ac.ChaoticRobot()
+    today = ac.plan_coverage(small, robot, (5.0, 5.0), 0.9, selection="greedy")
+    assert np.array_equal(greedy.plan(small, (5.0, 5.0), 0.9, key=None).path, today.path)
+
+
+def test_patrol_is_continuous_timed_and_reproducible(greedy, small):
+    p = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
+    again = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
+    other = patrol.patrol(small, greedy, (5.0, 5.0), key=flip(KEY, 3), passes=3)
+    assert np.array_equal(p.path, again.path)
+    assert not np.array_equal(p.path[:200], other.path[:200])
+    assert len(p.passes) == 3 and p.passes[0].first_index == 0
+    assert np.allclose(p.time, metrics.cumulative_length(p.path) / p.speed)
+    # Each pass starts at the row where the last one ended and covers the whole workplace.
+    steps = np.array([q.steps for q in p.passes])
+    assert np.array_equal(p.pass_starts[1:], np.cumsum(steps)[:-1] - 1)
+    for q in p.passes:
+        seg = p.path[q.first_index : q.first_index + q.steps + (1 if q.first_index else 0)]
+        assert small.coverage(seg) == 1.0 and q.status == "reached"
+    # Fresh randomness per pass: the passes differ from one another.
+    lens = [q.path_length for q in p.passes]
+    assert len(set(lens)) == 3
+
+
+def test_patrol_idleness_is_bounded_by_two_passes(greedy, small):
+    p = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, passes=4)
+    m = p.measures(small)
+    durs = [q.path_length / p.speed for q in p.passes]
+    bound = max(a + b for a, b in zip(durs, durs[1:], strict=False))
+    assert m.unvisited == 0
+    assert m.worst_idleness <= bound + 1e-9
+    # A random walk on the cell graph for as long leaves some place waiting longer.
+    g = surveillance.cell_graph(small)
+    walk = surveillance.chain_walk(
+        surveillance.random_walk_chain(g.adjacency), 55, int(p.duration), np.random.default_rng(1)
+    )
+    rw = surveillance.measure(small, surveillance.chain_path(g, walk))
+    assert rw.worst_idleness > m.worst_idleness
+
+
+def test_patrol_for_a_duration_ends_on_time(greedy, small):
+    p = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, duration=150.0)
+    assert p.duration == pytest.approx(150.0, abs=1e-9)
+    assert p.time[-1] == pytest.approx(150.0, abs=1e-9)
+
+
+def test_keyed_patrol_on_a_map_is_collision_free(greedy):
+    ws = ac.Workplace.from_ros_map(os.path.join(MAPS, "door", "map.yaml"), cell=0.5,
+                                   robot_radius=0.2)  # fmt: skip
+    start = ac.maps.default_start(ws)
+    p = patrol.patrol(ws, greedy, start, key=KEY, passes=2, target=0.99)
+    assert ws.is_collision_free(p.path)
+    for q in p.passes:
+        assert q.coverage >= 0.99
+
+
+def test_the_key_is_never_in_a_report(greedy, small):
+    secret = "correct horse battery staple"
+    p = patrol.patrol(small, greedy, (5.0, 5.0), key=secret, passes=1)
+    text = json.dumps(p.to_json_dict())
+    assert secret not in text and keys.fingerprint(secret) in text
+    assert secret not in repr(p)
+
+
+def test_bad_arguments_name_the_parameter(greedy, small):
+    with pytest.raises(ac.ParameterError, match="exactly one"):
+        patrol.patrol(small, greedy, key=None)
+    with pytest.raises(ac.ParameterError, match="exactly one"):
+        patrol.patrol(small, greedy, key=None, passes=1, duration=1.0)
+    with pytest.raises(ac.ParameterError, match="passes"):
+        patrol.patrol(small, greedy, key=None, passes=0)
+    with pytest.raises(ac.ParameterError, match="duration"):
+        patrol.patrol(small, greedy, key=None, duration=-1.0)
+    with pytest.raises(TypeError, match="plan"):
+        patrol.patrol(small, object(), key=None, passes=1)
