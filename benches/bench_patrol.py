@@ -96,6 +96,8 @@ def row(name: str, ws: Any, path: np.ndarray, T: float, graph: Any, **extra: Any
         "c1_worst": m.capture_worst(T),
         "cv2": cv,
         "unvisited": m.unvisited,
+        "_measures": m,
+        "_path": path,
         **extra,
     }
 
@@ -165,7 +167,36 @@ def bench(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
               f"{fmt(r['pred2'], True)} | {fmt(r['pred20'], True)} | {fmt(r['cv2'], True)} | "
               f"{fmt(r.get('plan_s'))} | {r['unvisited']} |")  # fmt: skip
     sys.stdout.flush()
+    if args.figure and label.startswith("rectangle"):
+        figure(ws, rows, T, graph, args.figure)
     return rows
+
+
+def figure(ws: Any, rows: list[dict[str, Any]], T: float, graph: Any, out: str) -> None:
+    """The worst and the mean wait of every place, in T, for three patrols."""
+    from matplotlib.figure import Figure
+
+    pick = [r for r in rows if r["planner"] in
+            ("sweep back and forth", "keyed greedy (1)", "max-entropy chain (Sinkhorn)")]  # fmt: skip
+    fig = Figure(figsize=(12.0, 7.4))
+    axes = fig.subplots(2, len(pick))
+    for j, r in enumerate(pick):
+        m = r["_measures"]
+        for i, (values, what, vmax) in enumerate(((m.worst_gap, "worst wait", 4.0),
+                                                  (m.mean_wait, "mean wait", 1.5))):  # fmt: skip
+            grid = np.full(graph.shape[0] * graph.shape[1], np.nan)
+            grid[graph.cells] = values / T
+            ax = axes[i, j]
+            im = ax.imshow(grid.reshape(graph.shape), origin="lower", cmap="magma_r", vmin=0,
+                           vmax=vmax, extent=(0, ws.width, 0, ws.height))  # fmt: skip
+            ax.set_title(f"{r['planner']}: {what}\n(max {np.nanmax(grid):.2f} T)", fontsize=9)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if j == len(pick) - 1:
+                fig.colorbar(im, ax=ax, label=f"{what} / T")
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    print(f"\nwrote {out}")
 
 
 def main() -> None:
@@ -175,6 +206,7 @@ def main() -> None:
     ap.add_argument("--refs", type=int, default=8)
     ap.add_argument("--maps", nargs="*", default=None, help="map names (default: all)")
     ap.add_argument("--no-rectangle", action="store_true")
+    ap.add_argument("--figure", default=None, help="write the rectangle's wait maps here (PNG)")
     args = ap.parse_args()
     for label, ws in workplaces(args.maps):
         if args.no_rectangle and label.startswith("rectangle"):
