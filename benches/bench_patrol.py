@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 import arnold_ccpp as ac
-from arnold_ccpp import keys, metrics, patrol, surveillance
+from arnold_ccpp import keys, metrics, surveillance
+from arnold_ccpp.patrol import patrol as run_patrol
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 
@@ -116,21 +117,21 @@ def bench(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
     sweep = _Sweep().plan(ws, start, 1.0)
     T = float(sweep.path_length)
     rows = []
-    sw = patrol.patrol(ws, _Sweep(), start, key=None, passes=args.passes)
+    sw = run_patrol(ws, _Sweep(), start, key=None, passes=args.passes)
     lens = [p.path_length / T for p in sw.passes]
     rows.append(row("sweep back and forth", ws, sw.path, T, graph, pass_len=lens,
                     pred2=1.0, pred20=1.0))  # fmt: skip
-    un = patrol.patrol(ws, greedy(), start, key=None, passes=args.passes)
+    un = run_patrol(ws, greedy(), start, key=None, passes=args.passes)
     rows.append(row("greedy, no key", ws, un.path, T, graph,
                     pass_len=[p.path_length / T for p in un.passes], pred2=1.0, pred20=1.0))  # fmt: skip
     refs = [
-        patrol.patrol(ws, greedy(), start, key=f"reference {r}", passes=2).path
+        run_patrol(ws, greedy(), start, key=f"reference {r}", passes=2).path
         for r in range(args.refs)
     ]
     keyed_dur = []
     for k in range(args.keys):
         t0 = time.perf_counter()
-        p = patrol.patrol(ws, greedy(), start, key=f"bench key {k}", passes=args.passes)
+        p = run_patrol(ws, greedy(), start, key=f"bench key {k}", passes=args.passes)
         per_pass = (time.perf_counter() - t0) / args.passes
         head = p.path[: p.passes[2].first_index + 1] if len(p.passes) > 2 else p.path
         p2 = surveillance.informed_predictor(ws, head, refs, 2.0)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import arnold_ccpp as ac
-from arnold_ccpp import keys, metrics, patrol, surveillance
+from arnold_ccpp import keys, metrics, surveillance
+from arnold_ccpp.patrol import patrol as run_patrol
 
 MAPS = os.path.join(os.path.dirname(__file__), "data", "maps")
 KEY = bytes(range(100, 132))
@@ -63,9 +64,9 @@ def test_no_key_is_todays_plan(greedy, small):
 
 
 def test_patrol_is_continuous_timed_and_reproducible(greedy, small):
-    p = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
-    again = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
-    other = patrol.patrol(small, greedy, (5.0, 5.0), key=flip(KEY, 3), passes=3)
+    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
+    again = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
+    other = run_patrol(small, greedy, (5.0, 5.0), key=flip(KEY, 3), passes=3)
     assert np.array_equal(p.path, again.path)
     assert not np.array_equal(p.path[:200], other.path[:200])
     assert len(p.passes) == 3 and p.passes[0].first_index == 0
@@ -82,7 +83,7 @@ def test_patrol_is_continuous_timed_and_reproducible(greedy, small):
 
 
 def test_patrol_idleness_is_bounded_by_two_passes(greedy, small):
-    p = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, passes=4)
+    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=4)
     m = p.measures(small)
     durs = [q.path_length / p.speed for q in p.passes]
     bound = max(a + b for a, b in zip(durs, durs[1:], strict=False))
@@ -98,7 +99,7 @@ def test_patrol_idleness_is_bounded_by_two_passes(greedy, small):
 
 
 def test_patrol_for_a_duration_ends_on_time(greedy, small):
-    p = patrol.patrol(small, greedy, (5.0, 5.0), key=KEY, duration=150.0)
+    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, duration=150.0)
     assert p.duration == pytest.approx(150.0, abs=1e-9)
     assert p.time[-1] == pytest.approx(150.0, abs=1e-9)
 
@@ -107,7 +108,7 @@ def test_keyed_patrol_on_a_map_is_collision_free(greedy):
     ws = ac.Workplace.from_ros_map(os.path.join(MAPS, "door", "map.yaml"), cell=0.5,
                                    robot_radius=0.2)  # fmt: skip
     start = ac.maps.default_start(ws)
-    p = patrol.patrol(ws, greedy, start, key=KEY, passes=2, target=0.99)
+    p = run_patrol(ws, greedy, start, key=KEY, passes=2, target=0.99)
     assert ws.is_collision_free(p.path)
     for q in p.passes:
         assert q.coverage >= 0.99
@@ -115,7 +116,7 @@ def test_keyed_patrol_on_a_map_is_collision_free(greedy):
 
 def test_the_key_is_never_in_a_report(greedy, small):
     secret = "correct horse battery staple"
-    p = patrol.patrol(small, greedy, (5.0, 5.0), key=secret, passes=1)
+    p = run_patrol(small, greedy, (5.0, 5.0), key=secret, passes=1)
     text = json.dumps(p.to_json_dict())
     assert secret not in text and keys.fingerprint(secret) in text
     assert secret not in repr(p)
@@ -123,12 +124,12 @@ def test_the_key_is_never_in_a_report(greedy, small):
 
 def test_bad_arguments_name_the_parameter(greedy, small):
     with pytest.raises(ac.ParameterError, match="exactly one"):
-        patrol.patrol(small, greedy, key=None)
+        run_patrol(small, greedy, key=None)
     with pytest.raises(ac.ParameterError, match="exactly one"):
-        patrol.patrol(small, greedy, key=None, passes=1, duration=1.0)
+        run_patrol(small, greedy, key=None, passes=1, duration=1.0)
     with pytest.raises(ac.ParameterError, match="passes"):
-        patrol.patrol(small, greedy, key=None, passes=0)
+        run_patrol(small, greedy, key=None, passes=0)
     with pytest.raises(ac.ParameterError, match="duration"):
-        patrol.patrol(small, greedy, key=None, duration=-1.0)
+        run_patrol(small, greedy, key=None, duration=-1.0)
     with pytest.raises(TypeError, match="plan"):
-        patrol.patrol(small, object(), key=None, passes=1)
+        run_patrol(small, object(), key=None, passes=1)

@@ -215,3 +215,16 @@ def test_bad_inputs_name_the_parameter():
         s.random_walk_chain(np.triu(np.ones((3, 3)), 1))
     with pytest.raises(ac.ParameterError, match="taus"):
         s.measure(ac.Workplace(2.0, 2.0, 1.0), [[0.5, 0.5], [1.5, 0.5]], taus=[-1])
+
+
+def test_path_stackelberg_capture_of_a_walk_matches_the_chain():
+    ws = ac.Workplace(4.0, 1.0, 1.0)
+    g = s.cell_graph(ws)
+    p = s.random_walk_chain(g.adjacency)
+    walk = s.chain_walk(p, 1, 40_000, np.random.default_rng(5))
+    vis = s.visits(ws, s.chain_path(g, walk))
+    cap, j, i = s.stackelberg_capture(vis, 5.5)
+    closed = s.chain_measures(p, taus=[5]).capture_stackelberg[5]
+    # The worst pair is the strip's two ends; entering a cell k steps later takes k time units.
+    assert {j, i} == {0, 3}
+    assert cap == pytest.approx(closed, abs=0.02)

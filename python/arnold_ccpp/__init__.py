@@ -14,7 +14,7 @@ the paper is silent or wrong.
 True
 """
 
-from . import drive
+from . import drive, keys, surveillance
 from ._version import __version__
 from .analysis import CoverageCurve, coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
@@ -40,9 +40,11 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .keys import new_key
 from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
+from .patrol import Patrol, patrol
 from .planner import Plan, Section, plan_coverage
 from .robot import Arnold, ChaoticRobot
 from .workplace import Contraction, Workplace
@@ -68,6 +70,7 @@ __all__ = [
     "MirrorRun",
     "NonFiniteError",
     "ParameterError",
+    "Patrol",
     "Plan",
     "Reachability",
     "Section",
@@ -81,13 +84,17 @@ __all__ = [
     "coverage_vs_iterations",
     "drive",
     "greedy_candidates",
+    "keys",
     "lyapunov_exponents",
     "measure",
     "mirror_mapping",
+    "new_key",
+    "patrol",
     "plan_coverage",
     "random_walk",
     "sensitivity",
     "start_grid",
+    "surveillance",
 ]
 
 from ._annotations import resolve as _resolve_annotations

@@ -107,9 +107,9 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "key":
         return _cmd_key(args)
     from . import _io, surveillance
-    from . import patrol as pt
     from ._cli_workplace import map_report
     from .cli import _prepare_out, _robot_and_ws, _start_text
+    from .patrol import patrol as run_patrol
 
     if args.passes is None and args.duration is None:
         args.passes = 3
@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     out = _prepare_out(args)
     assert out is not None
     start = (float(args.start[0]), float(args.start[1]))
-    p = pt.patrol(ws, planner, start, key=key, passes=args.passes, duration=args.duration,
+    p = run_patrol(ws, planner, start, key=key, passes=args.passes, duration=args.duration,
                   target=args.target, speed=robot.speed)  # fmt: skip
     sweep = _planner("sweep", robot).plan(ws, start, 1.0)
     T = float(sweep.path_length) / robot.speed

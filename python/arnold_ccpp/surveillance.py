@@ -674,3 +674,30 @@ def informed_predictor(
         if len(pool) and _mode(pool) == cells[t + m]:
             hits += 1
     return PredictorRates(hits / len(ts), state, len(ts))
+
+
+def stackelberg_capture(vis: Visits, tau: float, *, min_samples: int = 1) -> tuple[float, int, int]:
+    """The Stackelberg intruder on a path: it knows the robot's current cell ``j`` and, the moment
+    the robot enters ``j``, attacks another place ``i`` for ``tau``; it is caught if the robot
+    enters ``i`` within ``tau``. Returns ``(capture, j, i)`` for the pair the intruder likes best
+    (the smallest share of caught attacks over the pairs with at least ``min_samples`` attacks;
+    an attack with less than ``tau`` of the path left is not counted). Costs ``places² · visits``:
+    meant for small workplaces."""
+    t = v.real("tau", tau, positive=True)
+    n = vis.graph.n
+    enters = [np.sort(vis.enter[vis.node == i]) for i in range(n)]
+    best, bj, bi = 1.0, -1, -1
+    for j in range(n):
+        tj = enters[j][enters[j] <= vis.duration - t]
+        if len(tj) < min_samples:
+            continue
+        for i in range(n):
+            if i == j:
+                continue
+            e = enters[i]
+            k = np.searchsorted(e, tj, side="right")
+            nxt = np.where(k < len(e), e[np.minimum(k, len(e) - 1)], np.inf)
+            cap = float(np.mean(nxt - tj <= t))
+            if cap < best:
+                best, bj, bi = cap, j, i
+    return best, bj, bi
