@@ -133,3 +133,56 @@ def test_bad_arguments_name_the_parameter(greedy, small):
         run_patrol(small, greedy, key=None, duration=-1.0)
     with pytest.raises(TypeError, match="plan"):
         run_patrol(small, object(), key=None, passes=1)
+
+
+def _all_text(folder):
+    out = []
+    for root, _, files in os.walk(folder):
+        for f in files:
+            with open(os.path.join(root, f), "rb") as fh:
+                out.append(fh.read())
+    return b"\n".join(out)
+
+
+def test_cli_key_new_and_patrol_never_write_or_print_the_key(tmp_path, capsys, monkeypatch):
+    from arnold_ccpp import cli
+
+    monkeypatch.delenv(keys.KEY_ENV, raising=False)
+    kf = tmp_path / "patrol.key"
+    assert cli.main(["key", "new", str(kf)]) == 0
+    secret = kf.read_text().strip()
+    assert len(bytes.fromhex(secret)) == 32 and (kf.stat().st_mode & 0o777) == 0o600
+    said = capsys.readouterr()
+    assert secret not in said.out + said.err and keys.fingerprint(bytes.fromhex(secret)) in said.out
+    assert cli.main(["key", "new", str(kf)]) == 2  # never overwrites a key without --force
+    out = tmp_path / "out"
+    argv = ["patrol", "--width", "8", "--height", "8", "--start", "4", "4", "--passes", "2",
+            "--key-file", str(kf), "--out", str(out), "--quiet"]  # fmt: skip
+    assert cli.main(argv) == 0
+    said = capsys.readouterr()
+    blob = _all_text(out)
+    for form in (secret, secret.upper()):
+        assert form.encode() not in blob and form not in said.out + said.err
+    assert bytes.fromhex(secret) not in blob
+    report = json.loads((out / "report.json").read_text())
+    assert report["patrol"]["key_fingerprint"] == keys.fingerprint(bytes.fromhex(secret))
+    assert len(report["patrol"]["passes"]) == 2
+    table = np.genfromtxt(out / "path.csv", delimiter=",", names=True, skip_header=1)
+    assert np.allclose(table["time"], table["arc_length"])  # speed 1
+    assert set(np.unique(table["pass"]).tolist()) == {0.0, 1.0}
+    # The same key from the environment gives the same patrol, bit for bit.
+    monkeypatch.setenv(keys.KEY_ENV, secret)
+    out2 = tmp_path / "out2"
+    assert cli.main([*argv[:-5], "--out", str(out2), "--quiet"]) == 0
+    assert (out / "path.csv").read_bytes() == (out2 / "path.csv").read_bytes()
+
+
+def test_cli_patrol_without_a_key_says_how_to_give_one(tmp_path, capsys, monkeypatch):
+    from arnold_ccpp import cli
+
+    monkeypatch.delenv(keys.KEY_ENV, raising=False)
+    argv = ["patrol", "--width", "6", "--height", "6", "--start", "3", "3", "--passes", "1",
+            "--out", str(tmp_path / "o"), "--quiet"]  # fmt: skip
+    assert cli.main(argv) == 2
+    assert "--key-file" in capsys.readouterr().err
+    assert cli.main([*argv, "--no-key"]) == 0
