@@ -31,47 +31,26 @@ from typing import Any
 import numpy as np
 
 import arnold_ccpp as ac
-from arnold_ccpp import keys, metrics, surveillance
+from arnold_ccpp import metrics, surveillance
 from arnold_ccpp.patrol import patrol as run_patrol
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 
 
-class _KeyedGreedy:
-    """The keyed greedy through the functions (for a package without planner objects)."""
-
-    name = "greedy"
-    robot = ac.ChaoticRobot()
-
-    def params(self) -> dict[str, Any]:
-        return {"name": "greedy"}
-
-    def plan(self, ws: Any, start: Any, target: float, *, key: Any = None) -> Any:
-        starts = None if key is None else keys.jittered_grid(key, "candidates/starts", 0, 10, 0.1)
-        c = ac.greedy_candidates(ws, self.robot, starts=starts)
-        return ac.plan_coverage(ws, self.robot, start, target, candidates=c, selection="greedy")
-
-
 def greedy() -> Any:
-    return ac.Greedy() if hasattr(ac, "Greedy") else _KeyedGreedy()
-
-
-class _Path:
-    def __init__(self, path: np.ndarray) -> None:
-        self.path = path
-        self.path_length = float(metrics.cumulative_length(path)[-1])
+    return ac.Greedy()
 
 
 class _Sweep:
+    """The sweep as a patrol's planner: each pass from the previous pass's end, without a key."""
+
     name = "sweep"
 
     def params(self) -> dict[str, Any]:
-        return {"name": "sweep"}
+        return ac.Sweep().params()
 
     def plan(self, ws: Any, start: Any, target: float, *, key: Any = None) -> Any:
-        if hasattr(ac, "Sweep"):
-            return ac.Sweep().plan(ws, start, target)
-        return _Path(ac.boustrophedon(ws, start, target=None))
+        return ac.Sweep().plan(ws, start, target)
 
 
 def workplaces(names: list[str] | None) -> list[tuple[str, Any]]:
@@ -112,7 +91,7 @@ def fmt(x: Any, pct: bool = False) -> str:
 
 
 def bench(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]:
-    start = ac.maps.default_start(ws)
+    start = ws.default_start()
     graph = surveillance.cell_graph(ws, start)
     sweep = _Sweep().plan(ws, start, 1.0)
     T = float(sweep.path_length)

@@ -15,24 +15,9 @@ MAPS = os.path.join(os.path.dirname(__file__), "data", "maps")
 KEY = bytes(range(100, 132))
 
 
-class _KeyedGreedy:
-    """The keyed greedy through the functions, for a package without planner objects."""
-
-    name = "greedy"
-    robot = ac.ChaoticRobot()
-
-    def params(self):
-        return {"name": "greedy"}
-
-    def plan(self, ws, start, target, *, key=None):
-        starts = None if key is None else keys.jittered_grid(key, "candidates/starts", 0, 10, 0.1)
-        c = ac.greedy_candidates(ws, self.robot, starts=starts)
-        return ac.plan_coverage(ws, self.robot, start, target, candidates=c, selection="greedy")
-
-
 @pytest.fixture(scope="module")
 def greedy():
-    return ac.Greedy() if hasattr(ac, "Greedy") else _KeyedGreedy()
+    return ac.Greedy()
 
 
 @pytest.fixture(scope="module")
@@ -58,8 +43,7 @@ def test_same_key_same_plan_and_one_flipped_bit_another(greedy, small):
 
 
 def test_no_key_is_todays_plan(greedy, small):
-    robot = ac.ChaoticRobot()
-    today = ac.plan_coverage(small, robot, (5.0, 5.0), 0.9, selection="greedy")
+    today = ac.plan_coverage(small, ac.ChaoticRobot(), (5.0, 5.0), 0.9, selection="greedy")
     assert np.array_equal(greedy.plan(small, (5.0, 5.0), 0.9, key=None).path, today.path)
 
 
@@ -107,7 +91,7 @@ def test_patrol_for_a_duration_ends_on_time(greedy, small):
 def test_keyed_patrol_on_a_map_is_collision_free(greedy):
     ws = ac.Workplace.from_ros_map(os.path.join(MAPS, "door", "map.yaml"), cell=0.5,
                                    robot_radius=0.2)  # fmt: skip
-    start = ac.maps.default_start(ws)
+    start = ws.default_start()
     p = run_patrol(ws, greedy, start, key=KEY, passes=2, target=0.99)
     assert ws.is_collision_free(p.path)
     for q in p.passes:
@@ -186,3 +170,22 @@ def test_cli_patrol_without_a_key_says_how_to_give_one(tmp_path, capsys, monkeyp
     assert cli.main(argv) == 2
     assert "--key-file" in capsys.readouterr().err
     assert cli.main([*argv, "--no-key"]) == 0
+
+
+def test_every_planner_takes_a_key_or_says_why_not(small):
+    for planner in (ac.Mirror(mode="fold", max_iterations=3000), ac.RandomWalk(max_iterations=3000),
+                    ac.Nearest()):  # fmt: skip
+        a = planner.plan(small, (5.0, 5.0), 0.5, key=KEY)
+        b = planner.plan(small, (5.0, 5.0), 0.5, key=KEY)
+        c = planner.plan(small, (5.0, 5.0), 0.5, key=flip(KEY, 9))
+        plain = planner.plan(small, (5.0, 5.0), 0.5)
+        assert np.array_equal(a.path, b.path), planner.name
+        assert not np.array_equal(a.path[:50], c.path[:50]), planner.name
+        assert not np.array_equal(a.path[:50], plain.path[:50]), planner.name
+        assert a.planner["key_fingerprint"] == keys.fingerprint(KEY)
+        assert KEY.hex() not in json.dumps(a.to_json_dict(), default=str)
+    with pytest.raises(ac.ParameterError, match="key"):
+        ac.Sweep().plan(small, (5.0, 5.0), key=KEY)
+    given = ac.greedy_candidates(small, ac.ChaoticRobot())
+    with pytest.raises(ac.ParameterError, match="CandidateSet"):
+        ac.Greedy(candidates=given).plan(small, (5.0, 5.0), key=KEY)

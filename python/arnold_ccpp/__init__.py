@@ -29,8 +29,7 @@ from .candidates import (
     greedy_candidates,
     start_grid,
 )
-from .compare import Comparison
-from .compare import compare as compare_planners
+from .compare import Comparison, compare_planners
 from .defaults import auto_candidates
 from .drive import DiffDrive
 from .errors import (
@@ -40,12 +39,13 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
-from .keys import new_key
+from .keys import fingerprint, new_key
 from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .patrol import Patrol, patrol
-from .planner import Plan, Section, plan_coverage
+from .planner import Plan, Section
+from .planners import Greedy, Mirror, Nearest, Planner, RandomWalk, Sweep, plan_coverage
 from .robot import Arnold, ChaoticRobot
 from .workplace import Contraction, Workplace
 
@@ -56,6 +56,12 @@ __all__ = [
     "PAPER_THRESHOLD",
     "Arnold",
     "ArnoldError",
+    "Greedy",
+    "Mirror",
+    "Nearest",
+    "Planner",
+    "RandomWalk",
+    "Sweep",
     "CandidateSet",
     "Collisions",
     "Comparison",
@@ -83,12 +89,13 @@ __all__ = [
     "concat_candidates",
     "coverage_vs_iterations",
     "drive",
+    "fingerprint",
+    "new_key",
     "greedy_candidates",
     "keys",
     "lyapunov_exponents",
     "measure",
     "mirror_mapping",
-    "new_key",
     "patrol",
     "plan_coverage",
     "random_walk",
