@@ -76,6 +76,7 @@ def row(name: str, ws: Any, path: np.ndarray, T: float, graph: Any, **extra: Any
         "c1_worst": m.capture_worst(T),
         "cv2": cv,
         "unvisited": m.unvisited,
+        "collisions": len(ws.collisions(path)) if isinstance(ws, ac.MapWorkplace) else 0,
         "_measures": m,
         "_path": path,
         **extra,
@@ -137,15 +138,15 @@ def bench(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
     print(f"\n### {label}: {graph.n} places, T = {T:.1f}, {args.passes} passes\n")
     print("| planner | pass length / T (median, max) | worst idleness / T | average idleness / T "
           "| caught within T/2, worst / p10 | within T, worst | informed Δ=2 | informed Δ=20 "
-          "| constant velocity Δ=2 | s per pass | unvisited |")  # fmt: skip
-    print("|---" * 11 + "|")
+          "| constant velocity Δ=2 | s per pass | unvisited | collisions |")  # fmt: skip
+    print("|---" * 12 + "|")
     for r in rows:
         pl = r["pass_len"]
         pls = "–" if pl is None else f"{np.median(pl):.2f}, {max(pl):.2f}"
         print(f"| {r['planner']} | {pls} | {fmt(r['worst'])} | {fmt(r['average'])} | "
               f"{fmt(r['c2_worst'])} / {fmt(r['c2_p10'])} | {fmt(r['c1_worst'])} | "
               f"{fmt(r['pred2'], True)} | {fmt(r['pred20'], True)} | {fmt(r['cv2'], True)} | "
-              f"{fmt(r.get('plan_s'))} | {r['unvisited']} |")  # fmt: skip
+              f"{fmt(r.get('plan_s'))} | {r['unvisited']} | {r['collisions']} |")  # fmt: skip
     sys.stdout.flush()
     if args.figure and label.startswith("rectangle"):
         figure(ws, rows, T, graph, args.figure)

@@ -189,3 +189,21 @@ def test_every_planner_takes_a_key_or_says_why_not(small):
     given = ac.greedy_candidates(small, ac.ChaoticRobot())
     with pytest.raises(ac.ParameterError, match="CandidateSet"):
         ac.Greedy(candidates=given).plan(small, (5.0, 5.0), key=KEY)
+
+
+def _test_maps():
+    import glob
+
+    out = sorted(glob.glob(os.path.join(MAPS, "**", "map.yaml"), recursive=True))
+    return [pytest.param(p, id=os.path.basename(os.path.dirname(p))) for p in out]
+
+
+@pytest.mark.parametrize("path", _test_maps())
+def test_keyed_plans_on_every_test_map_are_collision_free_and_reach_the_target(path, greedy):
+    ws = ac.Workplace.from_ros_map(path, cell=0.5, robot_radius=0.2)
+    plain = greedy.plan(ws, None, 0.99)
+    keyed = greedy.plan(ws, None, 0.99, key=KEY)
+    assert ws.is_collision_free(keyed.path)
+    assert keyed.status == plain.status == "reached"
+    assert keyed.coverage >= 0.99
+    assert not np.array_equal(keyed.path[:100], plain.path[:100])
