@@ -180,6 +180,32 @@ def figure(ws: Any, rows: list[dict[str, Any]], T: float, graph: Any, out: str) 
     print(f"\nwrote {out}")
 
 
+def stackelberg(args: argparse.Namespace) -> None:
+    """The intruder who knows the robot's current cell, on the 10 x 10 rectangle: the patrols'
+    worst pair measured on their paths, the chains' in closed form (one step per cell)."""
+    ws = ac.Workplace(10.0, 10.0, 1.0)
+    start = ws.default_start()
+    graph = surveillance.cell_graph(ws)
+    T = float(ac.Sweep().plan(ws, start, 1.0).path_length)
+    taus = (T / 2, T)
+    print(f"\n### Stackelberg intruder, 10 x 10 rectangle: T = {T:.1f}, {args.passes} passes\n")
+    print("| planner | caught within T/2 (worst pair) | within T (worst pair) | how |")
+    print("|---|---|---|---|")
+    runs = [("sweep back and forth", _Sweep(), None), ("greedy, no key", greedy(), None),
+            ("keyed greedy", greedy(), "stackelberg key")]  # fmt: skip
+    for name, planner, key in runs:
+        p = run_patrol(ws, planner, start, key=key, passes=args.passes)
+        vis = p.visits(ws)
+        caps = [surveillance.stackelberg_capture(vis, t)[0] for t in taus]
+        print(f"| {name} | {caps[0]:.2f} | {caps[1]:.2f} | measured on the path |")
+    for name, make in (("uniform random walk", surveillance.random_walk_chain),
+                       ("max-entropy chain (Sinkhorn)", surveillance.max_entropy_chain),
+                       ("MERW", surveillance.merw_chain)):  # fmt: skip
+        cm = surveillance.chain_measures(make(graph.adjacency), taus=[round(t) for t in taus])
+        caps = [cm.capture_stackelberg[round(t)] for t in taus]
+        print(f"| {name} | {caps[0]:.2f} | {caps[1]:.2f} | closed form |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--passes", type=int, default=6)
@@ -188,7 +214,12 @@ def main() -> None:
     ap.add_argument("--maps", nargs="*", default=None, help="map names (default: all)")
     ap.add_argument("--no-rectangle", action="store_true")
     ap.add_argument("--figure", default=None, help="write the rectangle's wait maps here (PNG)")
+    ap.add_argument("--stackelberg", action="store_true",
+                    help="only the intruder who knows the robot's cell, on 10 x 10")  # fmt: skip
     args = ap.parse_args()
+    if args.stackelberg:
+        stackelberg(args)
+        return
     for label, ws in workplaces(args.maps):
         if args.no_rectangle and label.startswith("rectangle"):
             continue

@@ -178,7 +178,7 @@ def _picture(ws: Any, p: Any, m: Any, vs: Any, path: str) -> str:
         import matplotlib  # noqa: F401
     except ImportError:
         return "(matplotlib not installed: no idleness.png; pip install matplotlib)"
-    figure(ws, p, m, vs).savefig(path, dpi=110)
+    figure(ws, p, m, vs).savefig(path, dpi=90)
     return "idleness.png"
 
 
@@ -200,6 +200,8 @@ def figure(ws: Any, p: Any, m: Any, vs: Any) -> Any:
                        extent=(lo[0], hi[0], lo[1], hi[1]))  # fmt: skip
         ax.plot(p.path[:, 0], p.path[:, 1], color="tab:cyan", lw=0.3, alpha=0.5, label="patrol")
         ax.set_title(title)
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
         ax.set_aspect("equal")
         fig.colorbar(im, ax=ax, label="time")
         ax.legend(loc="upper right", fontsize=7)
