@@ -43,8 +43,14 @@ def test_same_key_same_plan_and_one_flipped_bit_another(greedy, small):
 
 
 def test_no_key_is_todays_plan(greedy, small):
-    today = ac.plan_coverage(small, ac.ChaoticRobot(), (5.0, 5.0), 0.9, selection="greedy")
-    assert np.array_equal(greedy.plan(small, (5.0, 5.0), 0.9, key=None).path, today.path)
+    # key=None searches the paper's grid itself: the same plan as the set built by hand.
+    given = ac.Greedy(candidates=ac.greedy_candidates(small, ac.ChaoticRobot()))
+    assert np.array_equal(greedy.plan(small, (5.0, 5.0), 0.9, key=None).path,
+                          given.plan(small, (5.0, 5.0), 0.9).path)  # fmt: skip
+    # The paper's mission keeps the result the README states: 66 sections, 1,140 iterations,
+    # 90.25 %.
+    mission = greedy.plan(ac.Workplace(), (10.0, 10.0), 0.9, key=None)
+    assert (len(mission.sections), mission.iterations, mission.coverage) == (66, 1140, 0.9025)
 
 
 def test_patrol_is_continuous_timed_and_reproducible(greedy, small):
