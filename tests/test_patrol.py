@@ -215,3 +215,9 @@ def test_keyed_plans_on_every_test_map_are_collision_free_and_reach_the_target(p
     first = keyed.sections[0]
     plain = greedy.plan(ws, None, 0.95, max_iterations=first.used + 1)
     assert not np.array_equal(keyed.path[:20], plain.path[:20])
+
+
+def test_a_keyed_plan_does_not_depend_on_the_thread_count(small):
+    one = ac.Greedy(threads=1).plan(small, (5.0, 5.0), 0.9, key=KEY)
+    two = ac.Greedy(threads=2).plan(small, (5.0, 5.0), 0.9, key=KEY)
+    assert np.array_equal(one.path, two.path)
