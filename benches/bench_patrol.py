@@ -121,16 +121,20 @@ def bench(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
                         pred20=p20.best, plan_s=per_pass))  # fmt: skip
         keyed_dur.append(p.duration)
     steps = int(np.median(keyed_dur) * ac.ChaoticRobot().speed / ws.cell)
+    # The chains walk the places connected to the start's cell by shared edges (on a map a few
+    # reachable cells may touch the rest only at a corner); the other places count as unvisited.
     s0 = int(graph.node_of(ws.cell_indices(np.array([start])))[0])
+    comp = graph.component(s0)
+    s0 = int(comp.node_of(ws.cell_indices(np.array([start])))[0])
     for name, make in (("uniform random walk", surveillance.random_walk_chain),
                        ("max-entropy chain (Sinkhorn)", surveillance.max_entropy_chain),
                        ("MERW", surveillance.merw_chain)):  # fmt: skip
-        P = make(graph.adjacency)
+        P = make(comp.adjacency)
         walk = surveillance.chain_walk(P, s0, steps, np.random.default_rng(2019))
         # A self-loop holds the robot in place, which a path (time = length / speed) cannot
         # show: the path is the chain's moves.
         moves = walk[np.concatenate([[True], walk[1:] != walk[:-1]])]
-        path = surveillance.chain_path(graph, moves)
+        path = surveillance.chain_path(comp, moves)
         cm = surveillance.chain_measures(P, lookaheads=(round(2 / ws.cell), round(20 / ws.cell)))
         rows.append(row(name, ws, path, T, graph, pass_len=None,
                         pred2=cm.predictor[round(2 / ws.cell)],

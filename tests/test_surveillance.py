@@ -228,3 +228,17 @@ def test_path_stackelberg_capture_of_a_walk_matches_the_chain():
     # The worst pair is the strip's two ends; entering a cell k steps later takes k time units.
     assert {j, i} == {0, 3}
     assert cap == pytest.approx(closed, abs=0.02)
+
+
+def test_chains_need_a_connected_graph_and_components_give_one():
+    a = np.zeros((4, 4), dtype=bool)
+    a[0, 1] = a[1, 0] = a[2, 3] = a[3, 2] = True
+    with pytest.raises(ac.ParameterError, match="not connected"):
+        s.merw_chain(a)
+    g = s.cell_graph(ac.Workplace(3.0, 3.0, 1.0))
+    adj = g.adjacency.copy()
+    adj[8, :] = adj[:, 8] = False  # cut the corner cell (2, 2) off
+    cut = s.CellGraph(g.shape, g.cells, adj, g.centres, g.cell)
+    part = cut.component(0)
+    assert part.n == 8 and 8 not in part.cells.tolist()
+    assert np.allclose(s.stationary(s.merw_chain(part.adjacency)).sum(), 1.0)

@@ -109,6 +109,19 @@ class CellGraph:
         g = np.asarray(grid_index, dtype=np.int64)
         return lut[np.where(g < 0, len(lut) - 1, g)]
 
+    def component(self, node: int) -> CellGraph:
+        """The places connected to ``node`` through the graph, as a graph of their own (chains
+        need a connected graph)."""
+        seen = np.zeros(self.n, dtype=bool)
+        seen[v.integer("node", node, minimum=0, maximum=self.n - 1)] = True
+        frontier = seen.copy()
+        while frontier.any():
+            frontier = self.adjacency[frontier].any(axis=0) & ~seen
+            seen |= frontier
+        keep = np.flatnonzero(seen)
+        return CellGraph(self.shape, self.cells[keep], self.adjacency[np.ix_(keep, keep)],
+                         self.centres[keep], self.cell)  # fmt: skip
+
     def places(self) -> np.ndarray:
         """Bool ``(ny, nx)``: which grid cells are places."""
         m = np.zeros(self.shape[0] * self.shape[1], dtype=bool)
@@ -178,6 +191,17 @@ def _adjacency(A: Any) -> np.ndarray:
         raise v.ParameterError("invalid adjacency: expected a symmetric matrix")
     if a.shape[0] > 1 and np.any(~a.any(axis=1)):
         raise v.ParameterError("invalid adjacency: a node has no neighbour")
+    seen = np.zeros(len(a), dtype=bool)
+    seen[0] = True
+    frontier = seen.copy()
+    while frontier.any():
+        frontier = a[frontier].any(axis=0) & ~seen
+        seen |= frontier
+    if not seen.all():
+        raise v.ParameterError(
+            f"invalid adjacency: not connected ({int(seen.sum())} of {len(a)} nodes reach node "
+            "0); take one component (CellGraph.component)"
+        )
     return a
 
 
