@@ -232,8 +232,24 @@ def merw_chain(A: Any) -> np.ndarray:
     Perron eigenpair of ``A`` (stationary distribution ``ψ²``)."""
     a = _adjacency(A).astype(np.float64)
     w, vec = np.linalg.eigh(a)
-    psi = np.abs(vec[:, -1])
-    p = a * psi[None, :] / (w[-1] * psi[:, None])
+    lam = float(w[-1])
+    # On graphs where ψ localises (a maze's long corridors) its small entries are below eigh's
+    # absolute precision; they follow from their neighbours by ψ = A ψ / λ, iterated on a log
+    # scale from the entries eigh resolves.
+    q = np.log(np.maximum(np.abs(vec[:, -1]), 1e-300))
+    sp = _Sparse(a)
+    mask = sp.w > 0
+    for _ in range(4 * len(a)):
+        nb = np.where(mask, q[sp.idx], -np.inf)
+        top = nb.max(axis=1)
+        new = top + np.log(np.exp(nb - top[:, None]).sum(axis=1)) - np.log(lam)
+        new -= new.max()
+        done = np.max(np.abs(new - q)) < 1e-12
+        q = new
+        if done:
+            break
+    ratio = np.exp(np.clip(q[None, :] - q[:, None], -700, 700))
+    p = a * ratio / lam
     return p / p.sum(axis=1, keepdims=True)
 
 
