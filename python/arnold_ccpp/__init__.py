@@ -47,6 +47,7 @@ from .patrol import Patrol, patrol
 from .planner import Plan, Section
 from .planners import Greedy, Mirror, Nearest, Planner, RandomWalk, Sweep, plan_coverage
 from .robot import Arnold, ChaoticRobot
+from .study import Study, read_results
 from .workplace import Contraction, Workplace
 
 __all__ = [
@@ -80,6 +81,7 @@ __all__ = [
     "Plan",
     "Reachability",
     "Section",
+    "Study",
     "Workplace",
     "__version__",
     "auto_candidates",
@@ -99,6 +101,7 @@ __all__ = [
     "patrol",
     "plan_coverage",
     "random_walk",
+    "read_results",
     "sensitivity",
     "start_grid",
     "surveillance",

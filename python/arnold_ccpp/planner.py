@@ -53,16 +53,19 @@ class Section:
     @property
     def start(self) -> tuple[float, float]:
         """Deprecated alias of :attr:`raw_start`."""
+        v.deprecated("Section.start", "Section.raw_start")
         return self.raw_start
 
     @property
     def target(self) -> tuple[float, float]:
         """Deprecated alias of :attr:`onto`."""
+        v.deprecated("Section.target", "Section.onto")
         return self.onto
 
     @property
     def coverage(self) -> float:
         """Deprecated alias of :attr:`coverage_after`."""
+        v.deprecated("Section.coverage", "Section.coverage_after")
         return self.coverage_after
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -76,6 +79,11 @@ class Section:
     @classmethod
     def _of(cls, s: _arnold.Section) -> Section:
         return cls(**{f.name: getattr(s, f.name) for f in dataclasses.fields(cls)})
+
+
+#: The reflections of a plan that has none (read-only, shared).
+_EMPTY_STEPS: np.ndarray = v.frozen_array(np.zeros(0, dtype=np.int64))
+_EMPTY_POINTS: np.ndarray = v.frozen_array(np.zeros((0, 2), dtype=np.float64))
 
 
 @dataclass(frozen=True)
@@ -192,6 +200,7 @@ class Plan:
     @property
     def length(self) -> float:
         """Deprecated alias of :attr:`path_length`."""
+        v.deprecated("Plan.length", "Plan.path_length")
         return self.path_length
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -217,10 +226,6 @@ class Plan:
             "planner": v.thaw(self.planner),
             "parameters": v.thaw(self.parameters),
         }
-
-
-_EMPTY_STEPS = v.frozen_array(np.zeros(0, dtype=np.int64))
-_EMPTY_POINTS = v.frozen_array(np.zeros((0, 2), dtype=np.float64))
 
 
 def _unpickle_plan(cls: type[Plan], values: dict[str, Any]) -> Plan:
