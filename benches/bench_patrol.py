@@ -16,7 +16,8 @@ other keys' patrols over its first two passes; the chains' in closed form), the
 constant-velocity adversary at Δ = 2 on the same path, seconds per keyed pass, places never
 visited.
 
-    python benches/bench_patrol.py [--passes 6] [--keys 2] [--refs 8] [--maps NAME ...]
+    python benches/bench_patrol.py [--passes 10] [--keys 2] [--refs 8] [--maps NAME ...] [--figure PNG]
+    python benches/bench_patrol.py --stackelberg
 """
 
 from __future__ import annotations
@@ -212,7 +213,7 @@ def stackelberg(args: argparse.Namespace) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--passes", type=int, default=6)
+    ap.add_argument("--passes", type=int, default=10)
     ap.add_argument("--keys", type=int, default=2)
     ap.add_argument("--refs", type=int, default=8)
     ap.add_argument("--maps", nargs="*", default=None, help="map names (default: all)")
