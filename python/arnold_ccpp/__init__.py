@@ -14,7 +14,7 @@ the paper is silent or wrong.
 True
 """
 
-from . import drive
+from . import drive, keys, surveillance
 from ._version import __version__
 from .analysis import CoverageCurve, coverage_vs_iterations, lyapunov_exponents, sensitivity
 from .baselines import boustrophedon, random_walk
@@ -43,6 +43,7 @@ from .keys import fingerprint, new_key
 from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
+from .patrol import Patrol, patrol
 from .planner import Plan, Section
 from .planners import Greedy, Mirror, Nearest, Planner, RandomWalk, Sweep, plan_coverage
 from .robot import Arnold, ChaoticRobot
@@ -76,6 +77,7 @@ __all__ = [
     "MirrorRun",
     "NonFiniteError",
     "ParameterError",
+    "Patrol",
     "Plan",
     "Reachability",
     "Section",
@@ -92,14 +94,17 @@ __all__ = [
     "fingerprint",
     "new_key",
     "greedy_candidates",
+    "keys",
     "lyapunov_exponents",
     "measure",
     "mirror_mapping",
+    "patrol",
     "plan_coverage",
     "random_walk",
     "read_results",
     "sensitivity",
     "start_grid",
+    "surveillance",
 ]
 
 from ._annotations import resolve as _resolve_annotations

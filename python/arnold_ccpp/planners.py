@@ -31,7 +31,7 @@ from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-from . import _arnold
+from . import _arnold, keys
 from . import _validate as v
 from .baselines import DEFAULT_MAX_ITERATIONS, _sweep, random_walk, until_target
 from .candidates import CandidateSet, Progress
@@ -43,6 +43,9 @@ from .planner import _GREEDY, _PLAN, Plan, _greedy_dict, _greedy_spec, run_secti
 from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
 from .workplace import Workplace
 
+#: The raw start grid ``(lo, hi, spacing)`` a keyed plan jitters: the paper's ``start_grid(0, 10,
+#: 0.1)``.
+KEYED_GRID = (0.0, 10.0, 0.1)
 #: The default target coverage of every planner.
 DEFAULT_TARGET: float = _PLAN.target
 
@@ -136,9 +139,12 @@ def _robot(robot: Any) -> ChaoticRobot:
     return robot
 
 
-def _no_key(name: str, key: Any) -> None:
+def _keyed(planner: Any, plan: Plan, key: Any) -> Plan:
+    """``plan`` echoing ``planner`` and, for a keyed plan, the key's fingerprint (never the key)."""
+    echo = planner.params()
     if key is not None:
-        raise NotImplementedError(f"{name}: keyed planning is not available yet")
+        echo["key_fingerprint"] = keys.fingerprint(key)
+    return dataclasses.replace(plan, planner=echo)
 
 
 def _guard(name: str, value: Any, minimum: int = 1) -> int | None:
@@ -249,7 +255,7 @@ class _Sections:
         trajectories."""
         ws = _workplace(ws)
         s = _start(ws, start)
-        _no_key(self.name, key)  # type: ignore[attr-defined]
+        k = None if key is None else keys.as_key(key)
         mi = _guard("max_iterations", max_iterations)
         if mi is None:
             mi = self.max_iterations
@@ -257,10 +263,25 @@ class _Sections:
             mi = min(max_iterations_for(ws), max(self.max_points // 2, 1))
         ms = self.max_sections if self.max_sections is not None else max_sections_for(ws)
         options = self._options(target, ms, mi)
-        plan = run_sections(
-            ws, self._robot, s, self.candidate_set(ws), options, self._greedy(), progress
-        )
-        return dataclasses.replace(plan, planner=self.params())
+        cands = self.candidate_set(ws) if k is None else self.keyed_candidate_set(ws, k)
+        plan = run_sections(ws, self._robot, s, cands, options, self._greedy(), progress)
+        return _keyed(self, plan, k)
+
+    def keyed_candidate_set(self, ws: Workplace, key: Any) -> CandidateSet:
+        """The candidate set of a keyed plan: the named set searched from the keyed start grid,
+        every raw start of the paper's grid moved by a keyed offset within its own grid cell
+        (:func:`~arnold_ccpp.keys.jittered_grid`, purpose ``"candidates/starts"``), so every
+        candidate trajectory, and with them the plan, depends on the key (docs/patrol.md)."""
+        ws = _workplace(ws)
+        c = self.candidates
+        if isinstance(c, CandidateSet):
+            raise ParameterError(
+                "invalid key with candidates = a given CandidateSet: a keyed plan searches its own "
+                "candidates from a keyed start grid; give candidates='auto', 'paper' or 'greedy'"
+            )
+        sel = "greedy" if ws._obstacle_map() is not None and c == "auto" else self.selection
+        starts = keys.jittered_grid(key, "candidates/starts", *KEYED_GRID)
+        return named_candidates(c, ws, self._robot, sel, starts=starts, threads=self.threads)
 
     def generator_lyapunov(self, plan: Plan, cache: dict[Any, float] | None = None) -> float:
         """The largest Lyapunov exponent of the flow states that generated ``plan``'s sections,
@@ -396,15 +417,21 @@ class Mirror:
         up to where its coverage first reaches ``target``."""
         ws = _workplace(ws)
         s = _start(ws, start)
-        _no_key(self.name, key)
         tgt = v.fraction("target", target)
         n = self.max_iterations if max_iterations is None else max_iterations
         n = v.integer("max_iterations", n, minimum=1)
         assert isinstance(self.robot, ChaoticRobot)
-        run = mirror_mapping(ws, self.robot, s, n, self.mode, max_points=self.max_points)
+        robot = self.robot
+        if key is not None:
+            # A keyed run starts the flow with a keyed phase z0 in [0, 2 pi) (the rest of the
+            # state as the robot's seeding gives it).
+            x0, y0, _ = robot._spec.initial_state(s)
+            z0 = 2.0 * np.pi * float(keys.uniform(key, "mirror/phase", 1)[0])
+            robot = dataclasses.replace(robot, arnold_state=(x0, y0, z0))
+        run = mirror_mapping(ws, robot, s, n, self.mode, max_points=self.max_points)
         path = until_target(ws, run.path, tgt)
         keep = run.reflection_steps <= path.shape[0] - 1
-        return Plan.from_path(
+        plan = Plan.from_path(
             ws, path, tgt, planner=self.params(), start=s,
             unreached=f"max_iterations exhausted ({n})",
             reflections=int(np.count_nonzero(keep)),
@@ -412,6 +439,7 @@ class Mirror:
             reflection_points=v.frozen_array(run.reflection_points[keep].copy()),
             parameters={"robot": self.robot.params(), "mirror_mode": self.mode, "n": n},
         )  # fmt: skip
+        return _keyed(self, plan, key)
 
 
 @dataclass(frozen=True)
@@ -458,14 +486,19 @@ class RandomWalk:
         """Walks from ``start`` until ``target`` coverage or ``max_iterations`` iterations."""
         ws = _workplace(ws)
         s = _start(ws, start)
-        _no_key(self.name, key)
         tgt = v.fraction("target", target)
         n = v.integer("max_iterations", self.max_iterations if max_iterations is None
                       else max_iterations, minimum=1)  # fmt: skip
+        # A keyed walk takes its seed from the key (62 bits of the keyed stream, the most a seed
+        # may have) instead of ``seed``; the walk's own generator is NumPy's (a baseline whose
+        # law is no secret).
+        seed = self.seed if key is None else int.from_bytes(
+            keys.stream(key, "random-walk/seed", 0, 8), "big") >> 2  # fmt: skip
         path = random_walk(ws, s, speed=self.speed, step=self.step, turn=self.turn,
-                           seed=self.seed, target=tgt, max_iterations=n)  # fmt: skip
-        return Plan.from_path(ws, path, tgt, planner=self.params(), start=s,
+                           seed=seed, target=tgt, max_iterations=n)  # fmt: skip
+        plan = Plan.from_path(ws, path, tgt, planner=self.params(), start=s,
                               unreached=f"max_iterations exhausted ({n})")  # fmt: skip
+        return _keyed(self, plan, key)
 
 
 @dataclass(frozen=True)
@@ -505,7 +538,11 @@ class Sweep:
         """Sweeps from ``start`` until ``target`` coverage (or the sweep's end)."""
         ws = _workplace(ws)
         s = _start(ws, start)
-        _no_key(self.name, key)
+        if key is not None:
+            raise ParameterError(
+                "invalid key for the sweep: it has no random choice for a key to make (give "
+                "key=None; a keyed planner is Greedy, Nearest, Mirror or RandomWalk)"
+            )
         tgt = v.fraction("target", target)
         path, transits = _sweep(ws, s, self.speed, self.step, tgt)
         if max_iterations is not None:
