@@ -103,8 +103,8 @@ def main() -> None:
     )
     maps = [str(MAPS / m / "map.yaml") for m in a.maps.split(",")]
     study = Study(workplaces=maps, planners=planners(), starts=a.starts,
-                  keys=list(range(1, a.keys + 1)) or None, targets=[a.target], cell=a.cell,
-                  robot_radius=0.2)  # fmt: skip
+                  keys=list(range(1, a.keys + 1)) or None, targets=[a.target],
+                  maps={"cell": a.cell, "robot_radius": 0.2})  # fmt: skip
     tasks = study.tasks()
     n = len(tasks)
     names = ", ".join(lb for lb, _ in study.planners)

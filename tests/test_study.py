@@ -113,7 +113,7 @@ def slow_planners(sleep=0.05):
 def small_study(**kw):
     """2 shipped maps x 3 planners x 4 starts x 2 keys (where keys exist), target 0.5."""
     args = {"workplaces": [DOOR, L_ROOM], "planners": planners(), "starts": 4, "keys": KEYS,
-            "targets": [0.5], "cell": 1.0, "robot_radius": 0.2}  # fmt: skip
+            "targets": [0.5], "maps": {"cell": 1.0, "robot_radius": 0.2}}  # fmt: skip
     args.update(kw)
     return st.Study(**args)
 
@@ -179,8 +179,8 @@ def test_ids_are_stable_and_change_with_every_input():
         _keyed(keys=[b"z" * 16, 7]),  # another key
         _keyed(targets=[0.6]),
         small_study(planners=[Walk(turn=1.5)]).tasks()[0],
-        _keyed(cell=0.5),  # another workplace
-        _keyed(max_iterations=500),
+        _keyed(maps={"cell": 0.5, "robot_radius": 0.2}),  # another workplace
+        _keyed(options={"max_iterations": 500}),
     ]
     assert len({a.id, *(t.id for t in different)}) == 1 + len(different)
     # the id is made from the same things on every machine: recomputed from its parts
@@ -238,7 +238,7 @@ def test_every_kind_of_workplace_travels_as_plain_data_and_gives_the_same_row():
     ]
     entries.append(ac.Workplace.from_ros_map(L_ROOM, cell=1.0, robot_radius=0.2,
                                              safety_margin=0.1))  # fmt: skip
-    s = st.Study(workplaces=entries, planners=[Sweep()], starts=1, targets=0.5, cell=0.5)
+    s = st.Study(workplaces=entries, planners=[Sweep()], starts=1, targets=0.5, maps={"cell": 0.5})
     tasks = s.tasks()
     assert len(tasks) == len(entries)
     assert [t.workplace.kind for t in tasks] == [
@@ -590,7 +590,7 @@ def test_bad_specs_name_the_entry(tmp_path, spec, message):
 def test_summary_takes_medians_as_compare_does(tmp_path):
     s = st.Study(workplaces=[ac.Workplace(6, 6, 1)], planners=[Walk()],
                  starts=[(1.0, 1.0), (3.0, 2.0), (5.0, 5.0)], targets=0.5,
-                 max_iterations=260)  # fmt: skip
+                 options={"max_iterations": 260})  # fmt: skip
     s.run(tmp_path, executor="threads", progress=False)
     df = s.results()
     reached = df["reached"].to_numpy()

@@ -92,10 +92,9 @@ def load_spec(path: str | os.PathLike[str]) -> Any:
         starts = [tuple(s) for s in starts]
     return Study(
         workplaces=ws, planners=pl, starts=starts, keys=keys, targets=st.get("targets"),
-        metrics=st.get("metrics"), seed=st.get("seed", 2019), cell=cell, robot_radius=radius,
-        safety_margin=st.get("safety_margin"),
-        max_iterations=st.get("max_iterations"), spacing=st.get("spacing"),
-        horizon=st.get("horizon"),
+        metrics=st.get("metrics"), seed=st.get("seed", 2019),
+        maps={"cell": cell, "robot_radius": radius, "safety_margin": st.get("safety_margin")},
+        options={k: st.get(k) for k in ("max_iterations", "spacing", "horizon")},
     )  # fmt: skip
 
 

@@ -164,7 +164,12 @@ class Study:
         section start).
     seed : int, default 2019
         Seed of the random starts.
-    cell, robot_radius : float, default 0.5 and 0.2
+    maps : mapping, optional
+        How map files and polygons are read: ``cell`` (default 0.5), ``robot_radius`` (0.2) and
+        ``safety_margin`` (None: the map's default).
+    options : mapping, optional
+        ``max_iterations`` of every plan, and the metrics' ``spacing`` and ``horizon``.
+    cell, robot_radius : float, default 0.5 and 0.2 (keys of ``maps``)
         Coverage cell and robot radius (metres) of the workplaces read from files or polygons.
     safety_margin : float, optional
         Their clearance beyond the robot radius (metres; None: the maps' default).
@@ -185,15 +190,17 @@ class Study:
         metrics: Sequence[str] | None = None,
         *,
         seed: int = DEFAULT_SEED,
-        cell: float = 0.5,
-        robot_radius: float = 0.2,
-        safety_margin: float | None = None,
-        max_iterations: int | None = None,
-        spacing: float | None = None,
-        horizon: float | None = None,
+        maps: Mapping[str, Any] | None = None,
+        options: Mapping[str, Any] | None = None,
     ) -> None:
         from .tasks import workplace_source
 
+        m = _options("maps", maps, ("cell", "robot_radius", "safety_margin"))
+        o = _options("options", options, ("max_iterations", "spacing", "horizon"))
+        cell, robot_radius = m.get("cell", 0.5), m.get("robot_radius", 0.2)
+        safety_margin = m.get("safety_margin")
+        max_iterations, spacing, horizon = (o.get(k) for k in ("max_iterations", "spacing",
+                                                                 "horizon"))  # fmt: skip
         self.seed = v.integer("seed", seed, minimum=0)
         cell = v.real("cell", cell, positive=True)
         robot_radius = v.real("robot_radius", robot_radius, minimum=0.0)
@@ -605,3 +612,19 @@ def summarize(results: Any) -> Any:
         rows.append(r)
     return pd.DataFrame(rows, columns=["workplace", "planner", "runs", "reached", "errors",
                                        *SUMMARY_MEDIANS, "collisions"])  # fmt: skip
+
+
+def _options(
+    name: str, given: Mapping[str, Any] | None, allowed: tuple[str, ...]
+) -> dict[str, Any]:
+    """A mapping of keyword options, its keys checked against ``allowed``."""
+    if given is None:
+        return {}
+    if not isinstance(given, Mapping):
+        raise TypeError(
+            f"{name} must be a mapping of {', '.join(allowed)}, got {type(given).__name__}"
+        )
+    unknown = sorted(set(given) - set(allowed))
+    if unknown:
+        raise ParameterError(f"invalid {name} keys {unknown}: expected any of {list(allowed)}")
+    return dict(given)
