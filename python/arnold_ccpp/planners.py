@@ -127,6 +127,17 @@ def _workplace(ws: Any) -> Workplace:
     return ws
 
 
+def _inputs(ws: Any, start: Any, target: Any) -> tuple[Workplace, tuple[float, float], float]:
+    """A baseline's checked workplace, start (None: the workplace's default) and target."""
+    ws = _workplace(ws)
+    return ws, _start(ws, start), v.fraction("target", target)
+
+
+def _iterations(own: int, given: int | None) -> int:
+    """The iterations of a run: ``max_iterations`` of ``plan`` if given, else the planner's."""
+    return v.integer("max_iterations", own if given is None else given, minimum=1)
+
+
 def _start(ws: Workplace, start: Any) -> tuple[float, float]:
     return ws.default_start() if start is None else ws.check_inside("start", start)
 
@@ -415,11 +426,8 @@ class Mirror:
     ) -> Plan:
         """Runs mirror mapping from ``start`` for ``max_iterations`` iterations and keeps the path
         up to where its coverage first reaches ``target``."""
-        ws = _workplace(ws)
-        s = _start(ws, start)
-        tgt = v.fraction("target", target)
-        n = self.max_iterations if max_iterations is None else max_iterations
-        n = v.integer("max_iterations", n, minimum=1)
+        ws, s, tgt = _inputs(ws, start, target)
+        n = _iterations(self.max_iterations, max_iterations)
         assert isinstance(self.robot, ChaoticRobot)
         robot = self.robot
         if key is not None:
@@ -484,11 +492,8 @@ class RandomWalk:
         max_iterations: int | None = None,
     ) -> Plan:
         """Walks from ``start`` until ``target`` coverage or ``max_iterations`` iterations."""
-        ws = _workplace(ws)
-        s = _start(ws, start)
-        tgt = v.fraction("target", target)
-        n = v.integer("max_iterations", self.max_iterations if max_iterations is None
-                      else max_iterations, minimum=1)  # fmt: skip
+        ws, s, tgt = _inputs(ws, start, target)
+        n = _iterations(self.max_iterations, max_iterations)
         # A keyed walk takes its seed from the key (62 bits of the keyed stream, the most a seed
         # may have) instead of ``seed``; the walk's own generator is NumPy's (a baseline whose
         # law is no secret).
@@ -536,14 +541,12 @@ class Sweep:
         max_iterations: int | None = None,
     ) -> Plan:
         """Sweeps from ``start`` until ``target`` coverage (or the sweep's end)."""
-        ws = _workplace(ws)
-        s = _start(ws, start)
+        ws, s, tgt = _inputs(ws, start, target)
         if key is not None:
             raise ParameterError(
                 "invalid key for the sweep: it has no random choice for a key to make (give "
                 "key=None; a keyed planner is Greedy, Nearest, Mirror or RandomWalk)"
             )
-        tgt = v.fraction("target", target)
         path, transits = _sweep(ws, s, self.speed, self.step, tgt)
         if max_iterations is not None:
             n = v.integer("max_iterations", max_iterations, minimum=1)
