@@ -7,14 +7,13 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 use arnold_core as core;
-use core::{
-    Arnold, ArnoldState, Control, Heading, Integrator, Method, MirrorMode, Mode, Robot, Workplace,
-};
+use core::{ArnoldState, Control, Heading, Integrator, Method, MirrorMode, Mode, Robot, Workplace};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 
 mod drive;
+mod flows;
 mod maps;
 mod plan;
 mod planmaps;
@@ -166,20 +165,20 @@ fn check_points(py: Python<'_>, n: usize, max_points: u64) -> PyResult<()> {
 /// The chaotic robot's parameters, validated once (Python: `arnold_ccpp.ChaoticRobot`).
 #[pyclass(name = "RobotSpec", frozen, module = "arnold_ccpp._arnold")]
 pub(crate) struct PyRobot {
-    pub(crate) inner: Robot<Arnold>,
+    pub(crate) inner: Robot<flows::AnyFlow>,
 }
 
 #[pymethods]
 impl PyRobot {
-    /// Validates and stores the robot. `arnold_state` is "start", "fixed" or a triple.
+    /// Validates and stores the robot: `flow` (a `FlowSpec`) run at `time_scale` flow-time units
+    /// per robot-time unit. `arnold_state` is "start", "fixed" or a triple.
     #[new]
-    #[pyo3(signature = (a, b, c, heading, speed, step, integrator, arnold_state, mode))]
+    #[pyo3(signature = (flow, time_scale, heading, speed, step, integrator, arnold_state, mode))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        a: f64,
-        b: f64,
-        c: f64,
+        flow: &flows::PyFlow,
+        time_scale: f64,
         heading: &str,
         speed: f64,
         step: f64,
@@ -205,9 +204,12 @@ impl PyRobot {
             })?;
             ArnoldState::explicit([u.0, u.1, u.2])
         };
-        let build = || -> core::Result<Robot<Arnold>> {
+        let build = || -> core::Result<Robot<flows::AnyFlow>> {
             Robot::new(
-                Arnold::new(a, b, c)?,
+                flows::AnyFlow {
+                    kind: flow.kind.clone(),
+                    time_scale: core::error::positive("time_scale", time_scale)?,
+                },
                 Heading::parse(heading)?,
                 speed,
                 step,
@@ -223,7 +225,8 @@ impl PyRobot {
 
     /// The flow's initial state `(x0, y0, z0)` for a robot starting at `start`.
     fn initial_state(&self, start: (f64, f64)) -> (f64, f64, f64) {
-        let [x, y, z] = self.inner.arnold_state.initial([start.0, start.1]);
+        let r = &self.inner;
+        let [x, y, z] = r.arnold_state.initial_for(&r.flow, [start.0, start.1]);
         (x, y, z)
     }
 }
@@ -455,22 +458,19 @@ fn mirror_mapping<'py>(
     Ok(d)
 }
 
-/// The three Lyapunov exponents of the Arnold flow (largest first), per unit time.
+/// The three Lyapunov exponents of `flow` (largest first), per unit of the flow's time.
 #[pyfunction]
-#[pyo3(signature = (a, b, c, state, step, transient, time, renormalize_every))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (flow, state, step, transient, time, renormalize_every))]
 fn lyapunov_exponents<'py>(
     py: Python<'py>,
-    a: f64,
-    b: f64,
-    c: f64,
+    flow: &flows::PyFlow,
     state: (f64, f64, f64),
     step: f64,
     transient: f64,
     time: f64,
     renormalize_every: usize,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let flow = Arnold::new(a, b, c).map_err(|e| to_py_err(py, e))?;
+    let flow = &flow.kind;
     let opts = core::LyapunovOptions {
         step,
         transient,
@@ -478,13 +478,15 @@ fn lyapunov_exponents<'py>(
         renormalize_every,
     };
     let ex = run_long(py, None, |control| {
-        core::lyapunov::lyapunov_exponents_with(&flow, [state.0, state.1, state.2], &opts, control)
+        core::lyapunov::lyapunov_exponents_with(flow, [state.0, state.1, state.2], &opts, control)
     })?;
     PyTuple::new(py, ex)
 }
 
 #[pymodule]
 mod _arnold {
+    #[pymodule_export]
+    use super::flows::PyFlow;
     #[pymodule_export]
     use super::drive::{chaotic_drive_states, drive_track, drive_trajectory};
     #[pymodule_export]

@@ -6,8 +6,9 @@ use crate::integrate::{Integrator, Mode, Rhs};
 
 /// A 3-D autonomous flow that can drive the robot's heading.
 ///
-/// Implement this for another chaotic system (Lorenz, Chua, …) and the robot, the candidate search,
-/// the planner and the Lyapunov analysis work with it unchanged.
+/// Implement this for another chaotic system (the ones of [`crate::flows`]: Lorenz, Chen, Lü,
+/// Rössler, Chua, Sprott) and the robot, the candidate search, the planner, mirror mapping and
+/// the Lyapunov analysis work with it unchanged.
 pub trait Flow: Sync + Send {
     /// The vector field `u' = f(u)`.
     fn rhs(&self, u: &[f64; 3]) -> [f64; 3];
@@ -19,6 +20,26 @@ pub trait Flow: Sync + Send {
     /// vectorised kernels of [`crate::fast`]; other flows run exact arithmetic in either mode.
     fn as_arnold(&self) -> Option<&Arnold> {
         None
+    }
+    /// The initial state for a robot starting at `start` with [`ArnoldState::Start`]: the paper's
+    /// `(xr0, yr0, 0)` by default (the Arnold flow is 2π-periodic, so any start is a state of
+    /// it); bounded flows that are not periodic read the start as angles ([`crate::flows`]).
+    #[inline]
+    fn seed(&self, start: [f64; 2]) -> [f64; 3] {
+        [start[0], start[1], 0.0]
+    }
+    /// The initial state of [`ArnoldState::Fixed`]: the paper's `(4, 3.5, 0)` by default.
+    fn fixed_state(&self) -> [f64; 3] {
+        ArnoldState::FIXED
+    }
+    /// The flow variable that drives the heading unless the robot says otherwise.
+    fn default_heading(&self) -> Heading {
+        Heading::Z
+    }
+    /// Flow-time units per robot-time unit with which the robot runs this flow unless told
+    /// otherwise ([`crate::flows::Scaled`]); 1 for the Arnold flow.
+    fn default_time_scale(&self) -> f64 {
+        1.0
     }
 }
 
@@ -123,7 +144,9 @@ impl Heading {
     }
 }
 
-/// How the robot's start point seeds the flow's initial state (docs/conventions.md#seeding).
+/// How the robot's start point seeds the flow's initial state (docs/conventions.md#seeding); for
+/// flows other than the Arnold flow, `Start` and `Fixed` mean [`Flow::seed`] and
+/// [`Flow::fixed_state`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ArnoldState {
     /// `(x0, y0, z0) = (xr0, yr0, 0)`: the start point seeds the chaos (default).
@@ -138,12 +161,18 @@ impl ArnoldState {
     /// The paper's fixed initial state.
     pub const FIXED: [f64; 3] = [4.0, 3.5, 0.0];
 
-    /// The flow's initial state for a robot starting at `start`.
+    /// The Arnold flow's initial state for a robot starting at `start`.
     #[inline]
     pub fn initial(&self, start: [f64; 2]) -> [f64; 3] {
+        self.initial_for(&Arnold::default(), start)
+    }
+
+    /// The initial state of `flow` for a robot starting at `start`.
+    #[inline]
+    pub fn initial_for<F: Flow + ?Sized>(&self, flow: &F, start: [f64; 2]) -> [f64; 3] {
         match *self {
-            ArnoldState::Start => [start[0], start[1], 0.0],
-            ArnoldState::Fixed => Self::FIXED,
+            ArnoldState::Start => flow.seed(start),
+            ArnoldState::Fixed => flow.fixed_state(),
             ArnoldState::Explicit(u) => u,
         }
     }
@@ -235,7 +264,7 @@ impl<F: Flow> Robot<F> {
 
     /// The full initial state `(x0, y0, z0, xr0, yr0)` for a robot starting at `start`.
     pub fn initial_state(&self, start: [f64; 2]) -> [f64; 5] {
-        let [x0, y0, z0] = self.arnold_state.initial(start);
+        let [x0, y0, z0] = self.arnold_state.initial_for(&self.flow, start);
         [x0, y0, z0, start[0], start[1]]
     }
 

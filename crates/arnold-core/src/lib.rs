@@ -4,6 +4,7 @@
 //!
 //! One module per concept of the paper:
 //! - [`dynamics`]: Eqs. 1–6, the Arnold flow and the robot;
+//! - [`flows`]: other chaotic flows (Lorenz, Chen, Lü, Rössler, Chua, Sprott) and their time scale;
 //! - [`simulate`]: the robot's trajectories in its mode (exact or fast);
 //! - [`integrate`]: Eq. 7, Heun (the paper's RK2), RK4, Euler;
 //! - [`workplace`]: Eqs. 10–12 and the Map, grid coverage;
@@ -29,6 +30,7 @@ pub mod drive;
 pub mod dynamics;
 pub mod error;
 pub mod fast;
+pub mod flows;
 pub mod footprint;
 pub mod freespace;
 pub mod greedy;
@@ -50,6 +52,7 @@ pub use contraction::{contract, Contracted};
 pub use control::Control;
 pub use dynamics::{Arnold, ArnoldState, Flow, Heading, Robot};
 pub use error::{Error, Result};
+pub use flows::{Chen, Chua, Diode, Lorenz, Lu, Rossler, Scaled, Sprott};
 pub use footprint::Method;
 pub use freespace::{CellStatus, FreeSpace, Hit, MapWorkplace, Reach};
 pub use integrate::{Integrator, Mode, Rhs};

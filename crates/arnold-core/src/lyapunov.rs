@@ -54,10 +54,23 @@ impl LyapunovOptions {
             ));
         }
         crate::error::within_limit(
-            "Lyapunov steps (transient / step + max(time / step, renormalize_every); a fixed limit)",
+            "Lyapunov steps (transient / step + time / step; a fixed limit)",
             self.work().min(1e30) as u128,
             MAX_LYAPUNOV_STEPS,
-        )
+        )?;
+        // A run shorter than one renormalisation interval would average nothing, and the tangent
+        // vectors of a chaotic flow grow like e^(λ₁ t) between renormalisations.
+        let steps = self.average_steps();
+        if self.renormalize_every as f64 > steps {
+            return Err(Error::invalid(
+                "renormalize_every",
+                self.renormalize_every,
+                format!(
+                    "at most the run's time / step = {steps} steps (at least one re-orthonormalisation per run)"
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Steps of the transient (`transient / step`, rounded).
@@ -65,11 +78,9 @@ impl LyapunovOptions {
         (self.transient / self.step).round()
     }
 
-    /// Steps of the average: `time / step` rounded, at least one re-orthonormalisation.
+    /// Steps of the average: `time / step` rounded, at least one.
     fn average_steps(&self) -> f64 {
-        (self.time / self.step)
-            .round()
-            .max(self.renormalize_every as f64)
+        (self.time / self.step).round().max(1.0)
     }
 
     /// The RK4 steps an estimate takes: what the step limit counts.
@@ -142,7 +153,20 @@ pub fn lyapunov_exponents_with<F: Flow>(
         for i in done..done + chunk {
             control.check_at(i)?;
             Integrator::Rk4.step(&rhs, &mut s, opts.step);
-            check_state(transient_steps + i + 1, &s)?;
+            let step = transient_steps + i + 1;
+            check_state(step, &[s[0], s[1], s[2]])?;
+            if !s[3..].iter().all(|v| v.is_finite()) {
+                // The orbit is finite, so the tangent vectors overflowed between renormalisations.
+                return Err(Error::invalid(
+                    "renormalize_every",
+                    opts.renormalize_every,
+                    format!(
+                        "fewer steps between re-orthonormalisations: the tangent vectors overflowed \
+                         {} steps after the last one",
+                        i + 1 - done
+                    ),
+                ));
+            }
         }
         done += chunk;
         elapsed += chunk as f64 * opts.step;
