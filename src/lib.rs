@@ -486,9 +486,9 @@ fn lyapunov_exponents<'py>(
 #[pymodule]
 mod _arnold {
     #[pymodule_export]
-    use super::flows::PyFlow;
-    #[pymodule_export]
     use super::drive::{chaotic_drive_states, drive_track, drive_trajectory};
+    #[pymodule_export]
+    use super::flows::PyFlow;
     #[pymodule_export]
     use super::maps::{map_from_classes, map_from_polygons, map_from_ros, PyMap};
     #[pymodule_export]

@@ -44,6 +44,7 @@ from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section, plan_coverage
+from .flows import Chen, Chua, Lorenz, Lu, Rossler, Sprott, UserFlow
 from .robot import Arnold, ChaoticRobot
 from .workplace import Contraction, Workplace
 
@@ -55,6 +56,8 @@ __all__ = [
     "Arnold",
     "ArnoldError",
     "CandidateSet",
+    "Chen",
+    "Chua",
     "Collisions",
     "Comparison",
     "ChaoticRobot",
@@ -63,6 +66,8 @@ __all__ = [
     "DiffDrive",
     "EmptyCandidatesError",
     "LimitError",
+    "Lorenz",
+    "Lu",
     "MapWorkplace",
     "Metrics",
     "MirrorRun",
@@ -70,7 +75,10 @@ __all__ = [
     "ParameterError",
     "Plan",
     "Reachability",
+    "Rossler",
     "Section",
+    "Sprott",
+    "UserFlow",
     "Workplace",
     "__version__",
     "auto_candidates",

@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 __all__ = [
     "CandidateSet",
+    "FlowSpec",
     "GreedyOptions",
     "MapSpec",
     "Plan",
@@ -42,12 +43,32 @@ _I64 = npt.NDArray[np.int64]
 _Progress = Callable[[int, int], object] | None
 
 @final
+class FlowSpec:
+    def __new__(
+        cls,
+        name: str,
+        params: list[float],
+        rhs: Callable[..., Any] | None = None,
+        jacobian: Callable[..., Any] | None = None,
+    ) -> FlowSpec: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def default_heading(self) -> str: ...
+    @property
+    def default_time_scale(self) -> float: ...
+    @property
+    def fixed_state(self) -> tuple[float, float, float]: ...
+    def seed(self, start: tuple[float, float]) -> tuple[float, float, float]: ...
+    def rhs(self, u: tuple[float, float, float]) -> tuple[float, float, float]: ...
+    def jacobian(self, u: tuple[float, float, float]) -> list[list[float]]: ...
+
+@final
 class RobotSpec:
     def __new__(
         cls,
-        a: float,
-        b: float,
-        c: float,
+        flow: FlowSpec,
+        time_scale: float,
         heading: str,
         speed: float,
         step: float,
@@ -253,9 +274,7 @@ def mirror_mapping(
     max_points: int = ...,
 ) -> dict[str, Any]: ...
 def lyapunov_exponents(
-    a: float,
-    b: float,
-    c: float,
+    flow: FlowSpec,
     state: tuple[float, float, float],
     step: float,
     transient: float,

@@ -10,31 +10,42 @@ import numpy as np
 from . import _arnold
 from . import _validate as v
 from .candidates import ws_robot
-from .robot import DEFAULT_MAX_POINTS, Arnold, ChaoticRobot
+from .flows import Arnold, Flow, _Flow
+from .robot import DEFAULT_MAX_POINTS, ChaoticRobot
 from .workplace import Workplace
 
 
 def lyapunov_exponents(
-    system: Arnold | None = None,
-    state: tuple[float, float, float] = (4.0, 3.5, 0.0),
+    system: Flow | None = None,
+    state: tuple[float, float, float] | None = None,
     *,
     step: float = 0.01,
     transient: float = 100.0,
     time: float = 2000.0,
     renormalize_every: int = 10,
 ) -> np.ndarray:
-    """The three Lyapunov exponents of the flow, largest first, per unit time.
+    """The three Lyapunov exponents of the flow (any of :mod:`arnold_ccpp.flows`, default the
+    paper's ``Arnold()``), largest first, per unit of the flow's own time (a robot with time scale
+    τ sees τ times these per unit of its time). ``state`` defaults to ``system.fixed_state``,
+    (4, 3.5, 0) for the Arnold flow.
 
     Benettin's method: the flow and its tangent dynamics are integrated with RK4 (step ``step``),
     re-orthonormalised by QR every ``renormalize_every`` steps, and ``ln |R_ii|`` is averaged over
     ``time`` after a ``transient``. For the paper's Arnold flow from (4, 3.5, 0) the largest is
     +0.0955 with these defaults and +0.0689 over the paper's short window (``step=0.001,
     transient=0, time=10``); the three sum to about 0 (the flow preserves volume). The paper's
-    3.8e-6 is not a per-unit-time figure (docs/conventions.md#model).
+    3.8e-6 is not a per-unit-time figure (docs/conventions.md#model). Published spectra of the
+    other flows and this estimator's agreement with them: docs/flows.md.
+
+    ``renormalize_every`` must be at most the run's ``time / step`` steps (``ParameterError``
+    otherwise), and small enough that the tangent vectors do not overflow between two
+    re-orthonormalisations (``ParameterError`` naming it if they do).
     """
     system = Arnold() if system is None else system
-    if not isinstance(system, Arnold):
-        raise TypeError(f"system must be an arnold_ccpp.Arnold, got {type(system).__name__}")
+    if not isinstance(system, _Flow):
+        raise TypeError(f"system must be an arnold_ccpp flow, got {type(system).__name__}")
+    if state is None:
+        state = system.fixed_state
     if isinstance(state, str | bytes):
         raise TypeError("state must be a triple (x0, y0, z0) of numbers")
     items = tuple(state)
@@ -43,7 +54,7 @@ def lyapunov_exponents(
     x0, y0, z0 = (v.real(f"state[{i}]", x) for i, x in enumerate(items))
     u = (x0, y0, z0)
     out = _arnold.lyapunov_exponents(
-        system.a, system.b, system.c, u,
+        system._spec, u,
         v.real("step", step, positive=True), v.real("transient", transient, minimum=0.0),
         v.real("time", time, positive=True), v.integer("renormalize_every", renormalize_every, minimum=1, maximum=10**9),
     )  # fmt: skip

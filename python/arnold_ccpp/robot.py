@@ -1,15 +1,19 @@
-"""The chaotic robot (paper Eqs. 1–6): the Arnold flow drives the heading of a constant-speed robot."""
+"""The chaotic robot (paper Eqs. 1–6): a chaotic flow (the paper's Arnold flow, or any of
+:mod:`arnold_ccpp.flows`) drives the heading of a constant-speed robot."""
 
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from . import _arnold
 from . import _validate as v
+from .flows import Arnold, Flow, _Flow
+
+__all__ = ["DEFAULT_MAX_POINTS", "Arnold", "ChaoticRobot"]
 
 Heading = Literal["x", "y", "z"]
 IntegratorName = Literal["heun", "rk4", "euler"]
@@ -21,37 +25,23 @@ ArnoldStateSpec = Literal["start", "fixed"] | tuple[float, float, float]
 DEFAULT_MAX_POINTS: int = _arnold.PlanOptions().max_points
 
 
-@dataclass(frozen=True)
-class Arnold:
-    """The Arnold (ABC) flow ``x' = A sin z + C cos y``, ``y' = B sin x + A cos z``,
-    ``z' = C sin y + B cos x`` (paper Eq. 1). The defaults are the paper's chaotic (1, 0.5, 0.5)."""
-
-    a: float = 1.0
-    b: float = 0.5
-    c: float = 0.5
-
-    def __post_init__(self) -> None:
-        for name in ("a", "b", "c"):
-            object.__setattr__(self, name, v.real(name, getattr(self, name)))
-
-    def params(self) -> dict[str, Any]:
-        return {"system": "arnold", "a": self.a, "b": self.b, "c": self.c}
-
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class ChaoticRobot:
-    """The chaotic mobile robot of Eq. 6.
+    """The chaotic mobile robot of Eq. 6, over any flow.
 
     Parameters
     ----------
-    system : Arnold
-        The flow whose variable drives the heading.
-    heading : {"z", "x", "y"}
-        Which flow variable is the heading θ (the paper uses z).
+    flow : Arnold, Lorenz, Chen, Lu, Rossler, Chua, Sprott or UserFlow
+        The flow whose variable drives the heading (default: the paper's ``Arnold()``). ``system``
+        is its former name and still works, as keyword and attribute.
+    heading : {"z", "x", "y"} or None
+        Which flow variable is the heading θ; ``None`` (default) takes the flow's
+        (``flow.default_heading``: z for the Arnold flow as in the paper; docs/flows.md).
     speed : float
         Linear speed v > 0 (units per unit time).
     step : float
-        Integration step h > 0 (time units); one iteration advances time by h.
+        Integration step h > 0 (robot-time units); one iteration advances the robot's time by h,
+        moving it v·h, and the flow's time by ``time_scale``·h.
     integrator : {"heun", "rk4", "euler"}
         ``"heun"`` is the paper's second-order Runge–Kutta (Eq. 7) on the whole 5-D state.
     arnold_state : "start", "fixed" or (x0, y0, z0)
@@ -66,22 +56,70 @@ class ChaoticRobot:
         order of a plain NumPy implementation, bit-identical to NumPy on the same platform. The
         two agree to ~1e-14 over 100 steps; chaos amplifies the last-bit differences later
         (0.1 % of the paper's candidate coverages differ). A candidate set remembers its robot, so
-        a plan always regenerates candidates in the mode that scored them.
+        a plan always regenerates candidates in the mode that scored them. The fast path is the
+        Arnold flow's (at time scale 1); every other flow runs the exact path in either mode.
+    time_scale : float or None
+        Flow-time units per robot-time unit, τ > 0: the flow runs ``u' = τ f(u)`` while the robot
+        moves at v, so every flow shares the robot's step and speed (docs/flows.md). ``None``
+        (default) takes ``flow.default_time_scale`` (1 for the Arnold flow).
+
+    With ``arnold_state="start"`` a flow other than the Arnold flow is seeded by ``flow.seed(start)``
+    (the start read as two angles around a point of the attractor's basin), with ``"fixed"`` by
+    ``flow.fixed_state``. ``dataclasses.replace(robot, flow=...)`` keeps the robot's resolved
+    heading and time scale; pass ``heading=None, time_scale=None`` to take the new flow's.
     """
 
-    system: Arnold = field(default_factory=Arnold)
-    heading: Heading = "z"
-    speed: float = 1.0
-    step: float = 0.1
-    integrator: IntegratorName = "heun"
-    arnold_state: ArnoldStateSpec = "start"
-    mode: ModeName = "fast"
+    flow: Flow
+    heading: Heading
+    speed: float
+    step: float
+    integrator: IntegratorName
+    arnold_state: ArnoldStateSpec
+    mode: ModeName
+    time_scale: float
+
+    def __init__(
+        self,
+        flow: Flow | None = None,
+        heading: Heading | None = None,
+        speed: float = 1.0,
+        step: float = 0.1,
+        integrator: IntegratorName = "heun",
+        arnold_state: ArnoldStateSpec = "start",
+        mode: ModeName = "fast",
+        time_scale: float | None = None,
+        *,
+        system: Flow | None = None,
+    ) -> None:
+        if system is not None:
+            if flow is not None and flow != system:
+                raise TypeError("give flow or its former name system, not both")
+            flow = system
+        flow = Arnold() if flow is None else flow
+        if not isinstance(flow, _Flow):
+            raise TypeError(
+                "flow must be an arnold_ccpp flow (Arnold, Lorenz, Chen, Lu, Rossler, Chua, "
+                f"Sprott, UserFlow), got {type(flow).__name__}"
+            )
+        for name, value in (
+            ("flow", flow),
+            ("heading", flow.default_heading if heading is None else heading),
+            ("speed", speed),
+            ("step", step),
+            ("integrator", integrator),
+            ("arnold_state", arnold_state),
+            ("mode", mode),
+            ("time_scale", flow.default_time_scale if time_scale is None else time_scale),
+        ):
+            object.__setattr__(self, name, value)
+        self.__post_init__()
+
+    @property
+    def system(self) -> Flow:
+        """The flow (the former name of :attr:`flow`)."""
+        return self.flow
 
     def __post_init__(self) -> None:
-        if not isinstance(self.system, Arnold):
-            raise TypeError(
-                f"system must be an arnold_ccpp.Arnold, got {type(self.system).__name__}"
-            )
         # Types are coerced here; the values are the core's to check (RobotSpec), so every rule
         # has one message.
         for name in ("heading", "integrator", "mode"):
@@ -91,6 +129,7 @@ class ChaoticRobot:
                 )
         object.__setattr__(self, "speed", v.number("speed", self.speed))
         object.__setattr__(self, "step", v.number("step", self.step))
+        object.__setattr__(self, "time_scale", v.number("time_scale", self.time_scale))
         state = self.arnold_state
         if not isinstance(state, str):
             try:
@@ -114,17 +153,16 @@ class ChaoticRobot:
 
     @functools.cached_property
     def _spec(self) -> _arnold.RobotSpec:
-        s = self.system
         return _arnold.RobotSpec(
-            s.a, s.b, s.c, self.heading, self.speed, self.step, self.integrator,
-            self.arnold_state, self.mode,
+            self.flow._spec, self.time_scale, self.heading, self.speed, self.step,
+            self.integrator, self.arnold_state, self.mode,
         )  # fmt: skip
 
     def params(self) -> dict[str, Any]:
         """The parameters, for reports (JSON-ready)."""
         state = self.arnold_state
-        return {
-            **self.system.params(),
+        out = {
+            **self.flow.params(),
             "heading": self.heading,
             "speed": self.speed,
             "step": self.step,
@@ -132,6 +170,9 @@ class ChaoticRobot:
             "arnold_state": state if isinstance(state, str) else list(state),
             "mode": self.mode,
         }
+        if not (isinstance(self.flow, Arnold) and self.time_scale == 1.0):
+            out["time_scale"] = self.time_scale
+        return out
 
     def trajectory(
         self, start: tuple[float, float], n: int, *, max_points: int = DEFAULT_MAX_POINTS

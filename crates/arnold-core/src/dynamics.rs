@@ -43,6 +43,43 @@ pub trait Flow: Sync + Send {
     }
 }
 
+macro_rules! forward_flow {
+    ($($t:tt)*) => {
+        $($t)* {
+            #[inline]
+            fn rhs(&self, u: &[f64; 3]) -> [f64; 3] {
+                (**self).rhs(u)
+            }
+            fn jacobian(&self, u: &[f64; 3]) -> [[f64; 3]; 3] {
+                (**self).jacobian(u)
+            }
+            fn name(&self) -> &'static str {
+                (**self).name()
+            }
+            fn as_arnold(&self) -> Option<&Arnold> {
+                (**self).as_arnold()
+            }
+            #[inline]
+            fn seed(&self, start: [f64; 2]) -> [f64; 3] {
+                (**self).seed(start)
+            }
+            fn fixed_state(&self) -> [f64; 3] {
+                (**self).fixed_state()
+            }
+            fn default_heading(&self) -> Heading {
+                (**self).default_heading()
+            }
+            fn default_time_scale(&self) -> f64 {
+                (**self).default_time_scale()
+            }
+        }
+    };
+}
+
+// A flow behind a reference or a shared pointer is that flow (`Robot<Arc<dyn Flow>>` holds any).
+forward_flow!(impl<F: Flow + ?Sized> Flow for &F);
+forward_flow!(impl<F: Flow + ?Sized> Flow for std::sync::Arc<F>);
+
 /// The Arnold (ABC) flow, paper Eq. 1: `x' = A sin z + C cos y`, `y' = B sin x + A cos z`,
 /// `z' = C sin y + B cos x`.
 #[derive(Debug, Clone, Copy, PartialEq)]

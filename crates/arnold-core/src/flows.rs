@@ -3,6 +3,15 @@
 //! Jacobian, and how a start point seeds it; plus [`Scaled`], which maps the flow's time onto
 //! the robot's.
 //!
+//! Heading and time scale. Each flow drives the heading with one of its variables, the coupling
+//! of Nakamura and Sekiguchi (2001) that every paper since uses, and runs at a time scale τ
+//! ([`Scaled`]) so that the robot keeps the paper's speed 1 and step 0.1 (the same distance per
+//! iteration for every flow). Li et al. (IJARS 2016) chose the Lorenz variable by the coverage
+//! statistics it gives; we choose each flow's variable and τ the same way, on equal terms: the
+//! pair of x/y/z and τ = τ₀·2^k (k = −3..2, τ₀ = 0.0955/λ₁ the scale that gives the flow the
+//! Arnold flow's largest exponent per robot time) with the highest mean coverage of a 20 × 20
+//! workplace after 10,000 mirror-mapped iterations from four starts (docs/flows.md has the scan).
+//!
 //! Seeding. The Arnold flow is 2π-periodic, so the paper's seeding `(xr0, yr0, 0)` is a point of
 //! its phase space for any start. The flows here are dissipative with a bounded attractor but not
 //! periodic, and some (the piecewise-linear Chua circuit, Rössler) send far-away states to
@@ -76,6 +85,12 @@ impl Flow for Lorenz {
     fn name(&self) -> &'static str {
         "lorenz"
     }
+    fn default_heading(&self) -> Heading {
+        Heading::Z
+    }
+    fn default_time_scale(&self) -> f64 {
+        0.0125
+    }
     fn fixed_state(&self) -> [f64; 3] {
         [1.0, 1.0, 1.0]
     }
@@ -135,6 +150,12 @@ impl Flow for Chen {
     fn name(&self) -> &'static str {
         "chen"
     }
+    fn default_heading(&self) -> Heading {
+        Heading::Z
+    }
+    fn default_time_scale(&self) -> f64 {
+        0.00625
+    }
     fn fixed_state(&self) -> [f64; 3] {
         [1.0, 1.0, 1.0]
     }
@@ -181,14 +202,16 @@ impl Flow for Lu {
     }
     fn jacobian(&self, u: &[f64; 3]) -> [[f64; 3]; 3] {
         let [x, y, z] = *u;
-        [
-            [-self.a, self.a, 0.0],
-            [-z, self.c, -x],
-            [y, x, -self.b],
-        ]
+        [[-self.a, self.a, 0.0], [-z, self.c, -x], [y, x, -self.b]]
     }
     fn name(&self) -> &'static str {
         "lu"
+    }
+    fn default_heading(&self) -> Heading {
+        Heading::Z
+    }
+    fn default_time_scale(&self) -> f64 {
+        0.00875
     }
     fn fixed_state(&self) -> [f64; 3] {
         [1.0, 1.0, 1.0]
@@ -237,14 +260,16 @@ impl Flow for Rossler {
     }
     fn jacobian(&self, u: &[f64; 3]) -> [[f64; 3]; 3] {
         let [x, _, z] = *u;
-        [
-            [0.0, -1.0, -1.0],
-            [1.0, self.a, 0.0],
-            [z, 0.0, x - self.c],
-        ]
+        [[0.0, -1.0, -1.0], [1.0, self.a, 0.0], [z, 0.0, x - self.c]]
     }
     fn name(&self) -> &'static str {
         "rossler"
+    }
+    fn default_heading(&self) -> Heading {
+        Heading::Y
+    }
+    fn default_time_scale(&self) -> f64 {
+        0.1625
     }
     fn fixed_state(&self) -> [f64; 3] {
         [1.0, 1.0, 0.0]
@@ -259,8 +284,7 @@ impl Flow for Rossler {
 /// (the double scroll: T. Matsumoto, L. O. Chua and M. Komuro, *The double scroll*, IEEE Trans.
 /// CAS 32, 1985, at α = 15.6, β = 28, m0 = −8/7, m1 = −5/7) or the smooth cubic `g(x) = c3 x³ +
 /// c1 x` (A. Huang, L. Pivka, C. W. Wu and M. Franz, *Chua's equation with cubic nonlinearity*,
-/// IJBC 6, 1996: `g(x) = x³/16 − 7x/6` at α = 15.6, β = 28, the cubic that matches the diode's
-/// inner slope and its zeros ±2). The exponents sum to the time average of the divergence
+/// IJBC 6, 1996: `g(x) = x³/16 − 7x/6` at α = 15.6, β = 28, i.e. `x' = α(y − x³/16 + x/6)`). The exponents sum to the time average of the divergence
 /// `−α(1 + g'(x)) − 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Chua {
@@ -356,6 +380,12 @@ impl Flow for Chua {
             Diode::Cubic { .. } => "chua-cubic",
         }
     }
+    fn default_time_scale(&self) -> f64 {
+        match self.diode {
+            Diode::PiecewiseLinear { .. } => 0.025,
+            Diode::Cubic { .. } => 0.0375,
+        }
+    }
     fn fixed_state(&self) -> [f64; 3] {
         [0.1, 0.1, 0.1]
     }
@@ -419,11 +449,19 @@ impl Flow for Sprott {
             Sprott::C => "sprott-c",
         }
     }
+    fn default_time_scale(&self) -> f64 {
+        match self {
+            Sprott::B => 0.25,
+            Sprott::C => 0.3,
+        }
+    }
     fn fixed_state(&self) -> [f64; 3] {
         [0.1, 0.1, 0.1]
     }
     fn seed(&self, start: [f64; 2]) -> [f64; 3] {
-        seed_around(self.fixed_state(), [1.0, 1.0], start)
+        // Radii that keep the seeds away from the equilibria (±1, ±1, 0), which the orbit leaves
+        // only slowly.
+        seed_around(self.fixed_state(), [0.5, 0.5], start)
     }
 }
 

@@ -1,12 +1,11 @@
 //! Candidate sets (paper Algorithm 1): determinism across thread counts, order, the recorded
 //! values, the threshold, the fixed Arnold state (docs/conventions.md#seeding), and errors.
 
-
+use crate::common::{bits, paper_workplace, same_bits, start_grid};
 use arnold_core::candidates::{MAX_HORIZON, MAX_SEARCH_STEPS};
 use arnold_core::{
     build_candidates, ArnoldState, Candidate, Control, Error, Heading, Robot, Search,
 };
-use crate::common::{bits, paper_workplace, same_bits, start_grid};
 
 /// The 21 x 21 start grid on [0, 10]^2 (step 0.5) with the paper's horizons and threshold.
 fn paper_search(threads: Option<usize>) -> Vec<Candidate> {

@@ -1,9 +1,8 @@
 //! The contraction transformation (paper Eqs. 13–20, docs/conventions.md#contraction).
 
-
+use crate::common::{in_rect, paper_workplace, same_bits};
 use arnold_core::contraction::{axis_maps, AxisMap};
 use arnold_core::{contract, Error, Robot, Workplace};
-use crate::common::{in_rect, paper_workplace, same_bits};
 
 /// A mapped chaotic trajectory: spans Ω exactly, starts somewhere inside.
 fn mapped_path(ws: &Workplace, start: [f64; 2], n: usize) -> Vec<[f64; 2]> {

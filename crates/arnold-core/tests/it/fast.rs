@@ -2,15 +2,14 @@
 //! thread counts, consistency of the fused search with single trajectories, and agreement with
 //! exact mode.
 
-
 use std::sync::Mutex;
 
+use crate::common::bits;
 use arnold_core::fast::{self, Kernel, Path};
 use arnold_core::{
     build_candidates, plan, Arnold, ArnoldState, Bounds, Candidate, Control, Error, Flow, Heading,
     Integrator, Mode, PlanOptions, Robot, Search, Workplace,
 };
-use crate::common::bits;
 
 /// Serialises the tests that force a SIMD path (a process-global setting).
 static FORCED: Mutex<()> = Mutex::new(());

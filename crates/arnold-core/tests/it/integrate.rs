@@ -1,9 +1,8 @@
 //! The integrators (paper Eq. 7): convergence order on closed-form systems, the robot's 5-D
 //! stepping, the exact operation order of Heun, and parameter validation.
 
-
-use arnold_core::{Arnold, ArnoldState, Error, Flow, Heading, Integrator, Mode, Rhs, Robot};
 use crate::common::log_log_slope;
+use arnold_core::{Arnold, ArnoldState, Error, Flow, Heading, Integrator, Mode, Rhs, Robot};
 
 /// Harmonic oscillator `x' = v`, `v' = -ω² x`: `x = cos ωt`, `v = -ω sin ωt` from (1, 0).
 struct Oscillator {

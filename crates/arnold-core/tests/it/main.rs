@@ -6,6 +6,7 @@ mod common;
 mod candidates;
 mod contraction;
 mod fast;
+mod flows;
 mod integrate;
 mod mirror;
 mod planner;

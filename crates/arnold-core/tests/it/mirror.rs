@@ -1,11 +1,10 @@
 //! The mirror-mapping baseline (paper Figs. 15–16, docs/conventions.md#mirror-mapping).
 
-
+use crate::common::{in_rect, paper_workplace};
 use arnold_core::{
     mirror_mapping, ArnoldState, Error, Flow, Heading, Integrator, MirrorMode, Mode, Robot,
     Workplace,
 };
-use crate::common::{in_rect, paper_workplace};
 
 fn fixed_robot() -> Robot {
     Robot {

@@ -1,14 +1,13 @@
 //! The complete-coverage planner (paper §6, docs/conventions.md#planner).
 
-
 use std::sync::OnceLock;
 
+use crate::common::{in_rect, paper_workplace, same_bits, start_grid};
 use arnold_core::planner::path_length;
 use arnold_core::planner::DEFAULT_MIN_FACTOR;
 use arnold_core::{
     build_candidates, plan, Candidate, Control, Error, Plan, PlanOptions, Robot, Search, StopReason,
 };
-use crate::common::{in_rect, paper_workplace, same_bits, start_grid};
 
 /// The paper's setting on a coarser grid: Robot::default() (arnold_state = start), a 0.5-step start
 /// grid on [0, 10]^2, the paper's horizons and 40 % threshold. Built once for all tests of this

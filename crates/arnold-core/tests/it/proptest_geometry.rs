@@ -1,10 +1,9 @@
 //! Properties of the Map, coverage and contraction over arbitrary finite inputs
 //! (docs/conventions.md).
 
-
+use crate::common::{in_rect, same_bits};
 use arnold_core::contraction::{axis_maps, axis_maps_at_most, contract_into, AxisMap};
 use arnold_core::{contract, Workplace};
-use crate::common::{in_rect, same_bits};
 use proptest::prelude::*;
 
 /// Any finite double, weighted towards moderate values but reaching the extremes (overflowing

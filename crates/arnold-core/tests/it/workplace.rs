@@ -1,10 +1,9 @@
 //! The workplace (paper Eqs. 10–12, docs/conventions.md#coverage): cell indexing at the edges, the
 //! Map, coverage, the coverage curve, visit counts and constructor errors.
 
-
+use crate::common::paper_workplace;
 use arnold_core::workplace::MAX_CELLS;
 use arnold_core::{Error, Grid, Workplace};
-use crate::common::paper_workplace;
 
 fn below(x: f64) -> f64 {
     // The largest double below a positive x.
