@@ -40,11 +40,11 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .flows import Chen, Chua, Lorenz, Lu, Rossler, Sprott, UserFlow
 from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
 from .planner import Plan, Section, plan_coverage
-from .flows import Chen, Chua, Lorenz, Lu, Rossler, Sprott, UserFlow
 from .robot import Arnold, ChaoticRobot
 from .workplace import Contraction, Workplace
 

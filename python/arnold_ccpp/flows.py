@@ -262,9 +262,7 @@ class UserFlow(_Flow):
         object.__setattr__(self, "radius", r)
         if self.heading not in ("x", "y", "z"):
             raise v.ParameterError(f"invalid heading = {self.heading!r}: expected 'x', 'y' or 'z'")
-        object.__setattr__(
-            self, "time_scale", v.real("time_scale", self.time_scale, positive=True)
-        )
+        object.__setattr__(self, "time_scale", v.real("time_scale", self.time_scale, positive=True))
         out = self.rhs_fn(*self.reference)
         try:
             ok = len(out) == 3 and all(math.isfinite(float(x)) for x in out)
