@@ -206,3 +206,11 @@ def test_bad_input(make, exc, words):
         make()
     for w in words:
         assert w in str(info.value)
+
+
+def test_cli_flows_names_a_bad_flow(capsys):
+    from arnold_ccpp.cli import main
+
+    assert main(["flows", "--flows", "arnold,nope"]) != 0
+    err = capsys.readouterr().err
+    assert "'nope'" in err and "lorenz" in err

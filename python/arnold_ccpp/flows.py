@@ -295,7 +295,7 @@ class UserFlow(_Flow):
 
 
 #: The flow classes by the names the command line and reports use.
-FLOWS: dict[str, Callable[[], _Flow]] = {
+FLOWS: dict[str, Callable[[], Flow]] = {
     "arnold": Arnold,
     "lorenz": Lorenz,
     "chen": Chen,
@@ -311,7 +311,7 @@ FLOWS: dict[str, Callable[[], _Flow]] = {
 Flow = Arnold | Lorenz | Chen | Lu | Rossler | Chua | Sprott | UserFlow
 
 
-def flow_by_name(name: str) -> _Flow:
+def flow_by_name(name: str) -> Flow:
     """The shipped flow called ``name`` at its default parameters."""
     if name not in FLOWS:
         raise v.ParameterError(f"invalid flow = {name!r}: expected one of {', '.join(FLOWS)}")
