@@ -128,6 +128,9 @@ def test_a_reflection_rich_run_within_the_bound_records_every_reflection():
 def test_lyapunov_step_limit_counts_the_work_done():
     t0 = time.perf_counter()
     with pytest.raises(ac.LimitError, match="Lyapunov steps"):
+        ac.lyapunov_exponents(time=1e12)
+    # A renormalisation interval longer than the run is refused by name, before any work.
+    with pytest.raises(ac.ParameterError, match="renormalize_every"):
         ac.lyapunov_exponents(time=1.0, renormalize_every=10**9)
     assert time.perf_counter() - t0 < 1.0
 
