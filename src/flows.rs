@@ -28,7 +28,7 @@ impl Callables {
             self.rhs
                 .bind(py)
                 .call1((u[0], u[1], u[2]))
-                .and_then(|r| r.extract::<[f64; 3]>().map_err(PyErr::from))
+                .and_then(|r| r.extract::<[f64; 3]>())
                 .unwrap_or([f64::NAN; 3])
         })
     }
@@ -38,7 +38,7 @@ impl Callables {
             Some(j) => Python::attach(|py| {
                 j.bind(py)
                     .call1((u[0], u[1], u[2]))
-                    .and_then(|r| r.extract::<[[f64; 3]; 3]>().map_err(PyErr::from))
+                    .and_then(|r| r.extract::<[[f64; 3]; 3]>())
                     .unwrap_or([[f64::NAN; 3]; 3])
             }),
             None => central_differences(|v| self.call_rhs(v), u),
