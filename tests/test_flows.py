@@ -143,8 +143,10 @@ def test_lyapunov_of_other_flows():
 
 
 def test_renormalize_every_longer_than_the_run():
-    with pytest.raises(ac.ParameterError, match="renormalize_every"):
-        ac.lyapunov_exponents(time=0.01, step=0.01, transient=0, renormalize_every=10**9)
+    # One step, renormalised once at its end (it used to run 10**9 steps into an overflow).
+    ex = ac.lyapunov_exponents(time=0.01, step=0.01, transient=0, renormalize_every=10**9)
+    assert np.all(np.isfinite(ex)) and abs(ex.sum()) < 1e-9  # the Arnold flow keeps volume
+    # An interval that lets the tangent overflow is named.
     with pytest.raises(ac.ParameterError, match="renormalize_every"):
         ac.lyapunov_exponents(ac.Lorenz(), time=1000.0, transient=0, renormalize_every=10**5)
 

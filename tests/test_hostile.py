@@ -129,9 +129,8 @@ def test_lyapunov_step_limit_counts_the_work_done():
     t0 = time.perf_counter()
     with pytest.raises(ac.LimitError, match="Lyapunov steps"):
         ac.lyapunov_exponents(time=1e12)
-    # A renormalisation interval longer than the run is refused by name, before any work.
-    with pytest.raises(ac.ParameterError, match="renormalize_every"):
-        ac.lyapunov_exponents(time=1.0, renormalize_every=10**9)
+    # A renormalisation interval longer than the run does not stretch the run: 100 steps.
+    assert np.all(np.isfinite(ac.lyapunov_exponents(time=1.0, renormalize_every=10**9)))
     assert time.perf_counter() - t0 < 1.0
 
 

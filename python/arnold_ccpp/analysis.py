@@ -37,9 +37,9 @@ def lyapunov_exponents(
     3.8e-6 is not a per-unit-time figure (docs/conventions.md#model). Published spectra of the
     other flows and this estimator's agreement with them: docs/flows.md.
 
-    ``renormalize_every`` must be at most the run's ``time / step`` steps (``ParameterError``
-    otherwise), and small enough that the tangent vectors do not overflow between two
-    re-orthonormalisations (``ParameterError`` naming it if they do).
+    The run is ``time / step`` steps, re-orthonormalised at least once (at its end if
+    ``renormalize_every`` is longer); an interval so long that the tangent vectors overflow
+    between two re-orthonormalisations raises ``ParameterError`` naming ``renormalize_every``.
     """
     system = Arnold() if system is None else system
     if not isinstance(system, _Flow):

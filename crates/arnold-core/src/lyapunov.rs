@@ -58,18 +58,6 @@ impl LyapunovOptions {
             self.work().min(1e30) as u128,
             MAX_LYAPUNOV_STEPS,
         )?;
-        // A run shorter than one renormalisation interval would average nothing, and the tangent
-        // vectors of a chaotic flow grow like e^(λ₁ t) between renormalisations.
-        let steps = self.average_steps();
-        if self.renormalize_every as f64 > steps {
-            return Err(Error::invalid(
-                "renormalize_every",
-                self.renormalize_every,
-                format!(
-                    "at most the run's time / step = {steps} steps (at least one re-orthonormalisation per run)"
-                ),
-            ));
-        }
         Ok(())
     }
 
@@ -78,7 +66,8 @@ impl LyapunovOptions {
         (self.transient / self.step).round()
     }
 
-    /// Steps of the average: `time / step` rounded, at least one.
+    /// Steps of the average: `time / step` rounded, at least one. A `renormalize_every` longer
+    /// than the run renormalises once, at its end (the run is not stretched to the interval).
     fn average_steps(&self) -> f64 {
         (self.time / self.step).round().max(1.0)
     }

@@ -245,29 +245,27 @@ fn lyapunov_sums_are_the_divergence() {
 }
 
 #[test]
-fn renormalize_every_longer_than_the_run_is_refused_by_name() {
+fn renormalize_every_longer_than_the_run_renormalises_once() {
     let opts = LyapunovOptions {
         step: 0.01,
         transient: 0.0,
         time: 0.01,
         renormalize_every: 1_000_000_000,
     };
+    // The run is time / step = 1 step, renormalised once at its end (it used to be stretched to
+    // 10⁹ steps, until the tangent overflowed): finite, and the Lorenz sum is the divergence.
     for f in [
         Arc::new(Lorenz::default()) as Arc<dyn Flow>,
         Arc::new(Arnold::default()),
     ] {
-        let err = lyapunov_exponents(&f, [1.0, 1.0, 1.0], &opts).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                Error::InvalidParameter {
-                    name: "renormalize_every",
-                    ..
-                }
-            ),
-            "{err}"
-        );
+        let l = lyapunov_exponents(&f, [1.0, 1.0, 1.0], &opts).unwrap();
+        assert!(l.iter().all(|v| v.is_finite()), "{}: {l:?}", f.name());
     }
+    let l = lyapunov_exponents(&Lorenz::default(), [1.0, 1.0, 1.0], &opts).unwrap();
+    assert!(
+        (l.iter().sum::<f64>() + 13.0 + 2.0 / 3.0).abs() < 1e-3,
+        "{l:?}"
+    );
     // One interval of 1000 time units grows the Lorenz tangent like e^(0.9 × 1000), past f64.
     let opts = LyapunovOptions {
         step: 0.01,
