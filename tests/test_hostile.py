@@ -128,7 +128,9 @@ def test_a_reflection_rich_run_within_the_bound_records_every_reflection():
 def test_lyapunov_step_limit_counts_the_work_done():
     t0 = time.perf_counter()
     with pytest.raises(ac.LimitError, match="Lyapunov steps"):
-        ac.lyapunov_exponents(time=1.0, renormalize_every=10**9)
+        ac.lyapunov_exponents(time=1e12)
+    # A renormalisation interval longer than the run does not stretch the run: 100 steps.
+    assert np.all(np.isfinite(ac.lyapunov_exponents(time=1.0, renormalize_every=10**9)))
     assert time.perf_counter() - t0 < 1.0
 
 

@@ -39,6 +39,7 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .flows import Chen, Chua, Lorenz, Lu, Rossler, Sprott, UserFlow
 from .keys import fingerprint, new_key
 from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
@@ -64,6 +65,8 @@ __all__ = [
     "RandomWalk",
     "Sweep",
     "CandidateSet",
+    "Chen",
+    "Chua",
     "Collisions",
     "Comparison",
     "ChaoticRobot",
@@ -72,6 +75,8 @@ __all__ = [
     "DiffDrive",
     "EmptyCandidatesError",
     "LimitError",
+    "Lorenz",
+    "Lu",
     "MapWorkplace",
     "Metrics",
     "MirrorRun",
@@ -80,8 +85,11 @@ __all__ = [
     "Patrol",
     "Plan",
     "Reachability",
+    "Rossler",
     "Section",
+    "Sprott",
     "Study",
+    "UserFlow",
     "Workplace",
     "__version__",
     "auto_candidates",
