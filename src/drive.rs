@@ -117,6 +117,7 @@ pub(crate) fn drive_trajectory<'py>(
 /// controller. Returns a dict: `samples` (K, 8), `error` (K,), `max_error`, `rms_error`.
 #[pyfunction]
 #[pyo3(signature = (reference, base, gains, start, noise, seed, progress = None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn drive_track<'py>(
     py: Python<'py>,
     reference: PyReadonlyArray2<'py, f64>,

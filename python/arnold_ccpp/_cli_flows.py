@@ -19,11 +19,12 @@ from typing import Any
 
 import numpy as np
 
-from . import analysis, planner
+from . import analysis
 from .candidates import PAPER_THRESHOLD, build_candidates, start_grid
 from .flows import FLOWS, flow_by_name
 from .maps import default_start, from_ros_map
 from .mirror import mirror_mapping
+from .planners import plan_coverage
 from .robot import ChaoticRobot
 from .workplace import Workplace
 
@@ -44,7 +45,7 @@ def greedy(
     ws: Any, robot: ChaoticRobot, start: tuple[float, float], target: float, budget: int
 ) -> dict[str, Any]:
     t = time.perf_counter()
-    p = planner.plan_coverage(ws, robot, start=start, target=target, selection="greedy",
+    p = plan_coverage(ws, robot, start=start, target=target, selection="greedy",
                          max_iterations=budget)  # fmt: skip
     return {"status": p.status, "coverage": p.coverage, "iterations": p.iterations,
             "length": p.path_length, "seconds": time.perf_counter() - t}  # fmt: skip

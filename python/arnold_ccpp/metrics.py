@@ -363,7 +363,8 @@ def generator_lyapunov(
     transient: float = 30.0,
     cache: dict[tuple[float, float, float], float] | None = None,
 ) -> float:
-    """The weighted mean of the largest Lyapunov exponent (per unit time) of the flow from the
+    """The weighted mean of the largest Lyapunov exponent (per unit of the robot's time, so the
+    flow's own exponent times ``robot.time_scale``) of the flow from the
     states that ``robot`` starts with at ``starts`` (e.g. a plan's sections, weighted by their
     iterations). ``time`` and ``transient`` are shorter than :func:`lyapunov_exponents`' defaults
     to keep many estimates cheap (about 0.01 of noise); ``cache`` reuses estimates across calls.
@@ -378,7 +379,9 @@ def generator_lyapunov(
     todo = sorted(set(states) - memo.keys())
 
     def one(u: tuple[float, float, float]) -> float:
-        return float(lyapunov_exponents(robot.system, u, time=time, transient=transient)[0])
+        # The robot runs the flow at time_scale of its own time: the exponent per robot time.
+        lam = lyapunov_exponents(robot.system, u, time=time, transient=transient)[0]
+        return float(lam) * robot.time_scale
 
     # The core releases the GIL, so threads run the estimates in parallel.
     with ThreadPoolExecutor(max_workers=2) as pool:
