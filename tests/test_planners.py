@@ -290,3 +290,13 @@ def test_no_file_imports_a_file_that_imports_it_back() -> None:
         if m not in state:
             visit(m, [])
     assert cycles == []
+
+
+def test_a_keyed_plan_reports_the_fingerprint_and_never_the_key() -> None:
+    key = bytes(range(32))
+    ws = ac.Workplace(8.0, 8.0, 1.0)
+    plan = ac.Greedy(candidates="greedy").plan(ws, target=0.6, key=key)
+    assert plan.key_fingerprint == ac.fingerprint(key) == plan.planner["key_fingerprint"]
+    assert plan.to_json_dict()["key_fingerprint"] == ac.fingerprint(key)
+    assert key.hex() not in repr(plan.to_json_dict())
+    assert ac.Greedy(candidates="greedy").plan(ws, target=0.6).key_fingerprint is None

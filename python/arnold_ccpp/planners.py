@@ -153,9 +153,11 @@ def _robot(robot: Any) -> ChaoticRobot:
 def _keyed(planner: Any, plan: Plan, key: Any) -> Plan:
     """``plan`` echoing ``planner`` and, for a keyed plan, the key's fingerprint (never the key)."""
     echo = planner.params()
-    if key is not None:
-        echo["key_fingerprint"] = keys.fingerprint(key)
-    return dataclasses.replace(plan, planner=echo)
+    if key is None:
+        return dataclasses.replace(plan, planner=echo)
+    fp = keys.fingerprint(key)
+    echo["key_fingerprint"] = fp
+    return dataclasses.replace(plan, planner=echo, key_fingerprint=fp)
 
 
 def _guard(name: str, value: Any, minimum: int = 1) -> int | None:
