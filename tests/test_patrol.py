@@ -221,3 +221,17 @@ def test_a_keyed_plan_does_not_depend_on_the_thread_count(small):
     one = ac.Greedy(threads=1).plan(small, (5.0, 5.0), 0.9, key=KEY)
     two = ac.Greedy(threads=2).plan(small, (5.0, 5.0), 0.9, key=KEY)
     assert np.array_equal(one.path, two.path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", _test_maps())
+def test_keyed_patrols_on_every_test_map_are_collision_free_and_cover_each_pass(path, greedy):
+    ws = ac.Workplace.from_ros_map(path, cell=0.5, robot_radius=0.2)
+    p = run_patrol(ws, greedy, ws.default_start(), key=KEY, passes=2, target=0.9)
+    assert ws.is_collision_free(p.path)
+    assert all(q.coverage >= 0.9 for q in p.passes)
+    # continuous: the second pass starts on the row where the first one ended (the first
+    # pass's rows include its start row), and no segment of the joined path jumps
+    a, b = p.passes
+    assert b.first_index == a.first_index + a.steps - 1
+    assert np.hypot(*np.diff(p.path, axis=0).T).max() < 2 * ws.cell
