@@ -9,6 +9,7 @@ mod fast;
 mod flows;
 mod integrate;
 mod layout;
+mod lyapunov;
 mod mirror;
 mod planner;
 mod proptest_geometry;
