@@ -1,6 +1,8 @@
 """Misuse, limits and faults: only documented exceptions, interrupts, threads, files."""
 
 import json
+import math
+import numbers
 import os
 import signal
 import subprocess
@@ -63,6 +65,20 @@ def test_constructors_raise_only_documented_errors(a, b, c, d):
 ROBOT, WS = ac.ChaoticRobot(), ac.Workplace()
 
 
+def _long_lyapunov(step: object, transient: object, time: object) -> bool:
+    """Whether ``lyapunov_exponents(step=, transient=, time=)`` is a valid request of more than
+    10^6 steps: it runs (up to the core's 10^9-step limit, minutes), and this test is about which
+    errors come back, not about long runs (the step limit has its own test)."""
+    vals = (step, transient, time)
+    if not all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in vals):
+        return False
+    st, tr, tm = (float(x) for x in vals)  # type: ignore[arg-type]
+    if not (math.isfinite(st) and st > 0 and math.isfinite(tr) and tr >= 0 and math.isfinite(tm)):
+        return False
+    work = tr / st + tm / st
+    return 1e6 < work <= 1.01e9
+
+
 @given(anything, anything, anything)
 def test_methods_raise_only_documented_errors(a, b, c):
     _only_documented(lambda: ROBOT.trajectory(a, b, max_points=10_000))
@@ -75,7 +91,8 @@ def test_methods_raise_only_documented_errors(a, b, c):
     _only_documented(lambda: WS.contraction(a, b))
     _only_documented(lambda: WS.contract(np.array([[1.0, 1.0], [2.0, 3.0]]), a))
     _only_documented(lambda: ac.lyapunov_exponents(state=a, time=1.0))
-    _only_documented(lambda: ac.lyapunov_exponents(step=a, transient=b, time=c))
+    if not _long_lyapunov(a, b, c):
+        _only_documented(lambda: ac.lyapunov_exponents(step=a, transient=b, time=c))
     _only_documented(lambda: ac.sensitivity(ROBOT, a, b, 10))
     _only_documented(
         lambda: ac.coverage_vs_iterations(WS, ROBOT, (1.0, 1.0), [10, 20][: 1 + (a is True)])
