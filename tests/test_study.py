@@ -135,8 +135,10 @@ def reference():
 
 @pytest.fixture
 def worker_path(monkeypatch):
-    """Workers in other processes import this module (spawned processes inherit PYTHONPATH)."""
-    paths = [ROOT, os.path.join(ROOT, "python"), os.environ.get("PYTHONPATH", "")]
+    """Workers in other processes import this module (spawned processes inherit PYTHONPATH).
+    Only the tests' folder is added: the package is the installed one (the source tree's
+    ``python/`` has no compiled extension unless the install is editable)."""
+    paths = [ROOT, os.environ.get("PYTHONPATH", "")]
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join(p for p in paths if p))
 
 
