@@ -295,7 +295,8 @@ class MapWorkplace(Workplace):
         return self.suggest_start()
 
     def suggest_start(self) -> tuple[float, float]:
-        """A clear start from which coverage is possible (map frame).
+        """A clear start from which coverage is possible (map frame); computed once per workplace
+        (every planner's default start asks for it).
 
         Chosen in three steps: (1) the *largest reachable region*: the clear pixels split into
         the regions the robot can drive between, and the one whose start would count the most
@@ -307,6 +308,10 @@ class MapWorkplace(Workplace):
         lower row, then column). So a start never lands in a slot too narrow to hold a cell,
         nor in a small pocket beside a large free space. ParameterError if no pixel is clear.
         """
+        return self._suggested_start
+
+    @functools.cached_property
+    def _suggested_start(self) -> tuple[float, float]:
         clear = np.asarray(self.clear_pixels())
         iy, ix = np.nonzero(clear)
         if not len(ix):
@@ -318,9 +323,9 @@ class MapWorkplace(Workplace):
         res, (ox, oy) = self.resolution, self.origin
         pts = np.column_stack([ox + (ix + 0.5) * res, oy + (iy + 0.5) * res])
         room = np.asarray(self.clearance(pts))
-        cells = self._cells_of(pts)
+        cells = np.asarray(self.cell_indices(pts))
         left = np.ones(len(pts), dtype=bool)
-        best: tuple[int, np.ndarray] | None = None
+        best: tuple[int, np.ndarray, np.ndarray] | None = None
         order = np.lexsort((np.arange(len(pts)), -room))  # most room first
         for k in order:
             if not left[k]:
@@ -331,17 +336,15 @@ class MapWorkplace(Workplace):
             region = status[iy, ix] == REACHABLE
             region[k] = True
             left &= ~region
-            n = self.reachability(tuple(pts[k])).n_reachable
-            if best is None or n > best[0]:
-                best = (n, region)
+            reach = self.reachability(tuple(pts[k]))
+            if best is None or reach.n_reachable > best[0]:
+                best = (reach.n_reachable, region, reach.status)
         assert best is not None
-        n_best, region = best
+        n_best, region, cell_status = best
         ok = region.copy()
         if n_best > 0:
             # only pixels in a cell the region's coverage counts
-            status = self.reachability(tuple(pts[np.flatnonzero(region)[0]])).status
-            cy, cx = cells // status.shape[1], cells % status.shape[1]
-            ok &= status[cy, cx] == REACHABLE
+            ok &= cell_status.ravel()[cells] == REACHABLE
             if not ok.any():
                 ok = region.copy()
         need = min(self.clearance_radius + self.cell / 2.0, float(room[ok].max()))
@@ -350,14 +353,6 @@ class MapWorkplace(Workplace):
         cand = np.flatnonzero(ok)
         k = int(cand[np.lexsort((ix[cand], iy[cand], d2[cand]))[0]])
         return (float(pts[k, 0]), float(pts[k, 1]))
-
-    def _cells_of(self, pts: np.ndarray) -> np.ndarray:
-        """The flat coverage-cell index (``iy * nx + ix``) of each point (map frame)."""
-        ny, nx = self.shape
-        local = pts - np.asarray(self.origin)
-        cx = np.clip((local[:, 0] // self.cell).astype(np.int64), 0, nx - 1)
-        cy = np.clip((local[:, 1] // self.cell).astype(np.int64), 0, ny - 1)
-        return cy * nx + cx
 
     def is_clear(self, points: Any) -> np.ndarray:
         """Whether each point (``(N, 2)``, map frame) is clear for the robot, bool ``(N,)``: more
