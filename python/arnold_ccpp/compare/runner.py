@@ -208,6 +208,15 @@ def map_starts(ws: MapWorkplace, n: int, seed: int) -> np.ndarray:
     return np.array(out, dtype=np.float64).reshape(-1, 2)
 
 
+def random_starts(ws: Workplace, n: int, seed: int) -> np.ndarray:
+    """``n`` seeded random starts on ``ws``: uniform on a rectangle; on a map
+    :func:`map_starts`. float64 ``(n, 2)`` (fewer rows on a map with fewer such pixels)."""
+    if isinstance(ws, MapWorkplace):
+        return map_starts(ws, n, seed)
+    rng = np.random.default_rng(seed)
+    return rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n, 2))
+
+
 def _le(value: float | None, limit: float) -> bool:
     return value is not None and value <= limit
 
@@ -317,12 +326,7 @@ def compare_planners(
     spacing = v.real("spacing", d, positive=True)
     horizon = v.real("horizon", horizon, positive=True)
     if isinstance(starts, int | np.integer) and not isinstance(starts, bool):
-        n_random = v.integer("starts", starts, minimum=1)
-        if on_map:
-            pts = map_starts(ws, n_random, seed)  # type: ignore[arg-type]
-        else:
-            rng = np.random.default_rng(seed)
-            pts = rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n_random, 2))
+        pts = random_starts(ws, v.integer("starts", starts, minimum=1), seed)
     else:
         pts = v.points("starts", starts)
         for i, s in enumerate(pts):

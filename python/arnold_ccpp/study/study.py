@@ -104,15 +104,11 @@ def random_starts(ws: Workplace, n: int, seed: int = DEFAULT_SEED) -> np.ndarray
 
     ``Study(starts=lambda ws: np.vstack([ws.default_start(), random_starts(ws, 20)]))`` is
     ``compare``'s mission and its 20 random starts."""
-    from ..compare.runner import map_starts
-    from ..maps import MapWorkplace
+    from ..compare.runner import random_starts as compare_starts
 
     n = v.integer("n", n, minimum=1)
     seed = v.integer("seed", seed, minimum=0)
-    if isinstance(ws, MapWorkplace):
-        return map_starts(ws, n, seed)
-    rng = np.random.default_rng(seed)
-    return rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n, 2))
+    return compare_starts(ws, n, seed)
 
 
 def uses_key(planner: Any) -> bool:
