@@ -447,7 +447,7 @@ def test_executor_failures_are_not_stored_and_are_retried(tmp_path):
     assert s.run(tmp_path, executor="threads", progress=False).done == 1
 
 
-SLOW_SPEC = """
+SLOW_STUDY_TOML = """
 [study]
 starts = 6
 targets = [0.5]
@@ -469,7 +469,7 @@ sys.exit(main(sys.argv[1:]))
 
 def test_ctrl_c_exits_130_and_leaves_no_partial_file(tmp_path, worker_path):
     spec = tmp_path / "spec.toml"
-    spec.write_text(SLOW_SPEC)
+    spec.write_text(SLOW_STUDY_TOML)
     out = tmp_path / "out"
     proc = subprocess.Popen(
         [sys.executable, "-c", CTRL_C, "study", str(spec), "--out", str(out), "--executor",

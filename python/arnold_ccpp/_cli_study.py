@@ -25,7 +25,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "study",
         help="run a study (planners x workplaces x starts x keys x targets) from a TOML spec",
         description=(
-            "Expands the study in SPEC (a TOML file: [study], [[workplaces]], [[planners]];\n"
+            "Expands the study in the spec file (TOML: [study], [[workplaces]], [[planners]];\n"
             "see docs/studies.md and examples/study.toml) into tasks and runs those not yet\n"
             "stored in --out, writing each finished task as its own Parquet file\n"
             "(planner=.../workplace=.../<task id>.parquet). Rerun the same command to resume\n"
@@ -35,7 +35,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         epilog=EXIT_STATUS_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("spec", help="the study's TOML file")
+    p.add_argument("spec", metavar="spec.toml", help="the study's TOML file")
     p.add_argument("--out", required=True, help="folder of the results dataset")
     p.add_argument("--executor", default="processes", help=EXECUTOR_HELP)
     p.add_argument("--workers", type=int, default=None,
