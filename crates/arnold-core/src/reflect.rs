@@ -56,7 +56,11 @@ fn normal(f: &FreeSpace, hit: &crate::freespace::Hit, dir: [f64; 2]) -> [f64; 2]
 fn may_move(f: &FreeSpace, p: [f64; 2], q: [f64; 2]) -> bool {
     let round_trip = |x: [f64; 2]| f.to_local(f.to_map(x));
     let (p2, q2) = (round_trip(p), round_trip(q));
-    f.segment_clear(p, q) && f.point_clear(q) && f.segment_clear(p2, q2) && f.point_clear(q2)
+    // Where the round trip is exact (an origin of 0, most steps elsewhere) the second pair of
+    // traces would repeat the first: this runs on every step of a walk.
+    f.segment_clear(p, q)
+        && f.point_clear(q)
+        && ((p2 == p && q2 == q) || (f.segment_clear(p2, q2) && f.point_clear(q2)))
 }
 
 /// `q` if the walk may move from the clear point `p` to it, else the farthest point of the
