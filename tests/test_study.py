@@ -29,7 +29,7 @@ MAPS = os.path.join(ROOT, "tests", "data", "maps")
 DOOR = os.path.join(MAPS, "door", "map.yaml")
 L_ROOM = os.path.join(MAPS, "l_room", "map.yaml")
 KEYS = [b"k" * 16, 7]
-N_TASKS = 32
+N_TASKS = 40
 
 
 # User-defined planners (module level, so workers in other processes import them) ----------------
@@ -101,8 +101,8 @@ def probe_threads(tmp_path, executor, **kw):
 
 
 def planners():
-    """Three planners: the package's greedy and random walk (no keys) and a keyed one of ours."""
-    return [ac.Greedy(), ac.RandomWalk(), Walk()]
+    """Three planners: the package's greedy (keyed) and sweep (no key) and a keyed one of ours."""
+    return [ac.Greedy(), ac.Sweep(), Walk()]
 
 
 def slow_planners(sleep=0.05):
@@ -148,18 +148,24 @@ def worker_path(monkeypatch):
 def test_expansion_counts_keys_only_for_keyed_planners():
     s = small_study()
     tasks = s.tasks()
-    # 2 maps x 4 starts x (2 unkeyed planners + 1 keyed planner x 2 keys)
-    assert len(tasks) == 2 * 4 * (1 + 1 + 2) == N_TASKS
+    # 2 maps x 4 starts x (1 unkeyed planner + 2 keyed planners x 2 keys)
+    assert len(tasks) == 2 * 4 * (1 + 2 + 2) == N_TASKS
     assert len({t.id for t in tasks}) == N_TASKS
-    greedy = [t for t in tasks if t.planner_name == "greedy"]
-    assert len(greedy) == 8 and all(t.key_fingerprint is None for t in greedy)
-    fps = {t.key_fingerprint for t in tasks if t.planner_name == "test walk"}
-    assert fps == {fingerprint(k) for k in KEYS}
-    assert {t.planner_name for t in tasks} == {"greedy", "random walk", "test walk"}
+    every_key = {fingerprint(k) for k in KEYS}
+    for name in ("greedy", "test walk"):
+        mine = [t for t in tasks if t.planner_name == name]
+        assert len(mine) == 16 and {t.key_fingerprint for t in mine} == every_key
+    sweeps = [t for t in tasks if t.planner_name == "boustrophedon"]
+    assert len(sweeps) == 8 and all(t.key is None for t in sweeps)
+    assert {t.planner_name for t in tasks} == {"greedy", "boustrophedon", "test walk"}
     assert {t.workplace_label for t in tasks} == {"door", "l_room"}
+    # every package planner but the sweep draws from its key
+    assert [st.study.uses_key(p) for p in (ac.Greedy(), ac.Nearest(), ac.Mirror(),
+            ac.RandomWalk(), ac.Sweep())] == [True] * 4 + [False]  # fmt: skip
     # the random walk of each start is its own (seed + the start's index, as compare does)
-    walks = [t for t in tasks if t.planner_name == "random walk"]
-    assert [t.planner.seed for t in walks] == [0, 1, 2, 3] * 2
+    walks = small_study(planners=[ac.RandomWalk()]).tasks()
+    assert [t.planner.seed for t in walks] == [0, 0, 1, 1, 2, 2, 3, 3] * 2
+    assert {t.key_fingerprint for t in walks} == every_key
     # two planners with one name and different parameters are labelled apart
     two = small_study(planners=[Walk(), Walk(turn=2.0), Sweep()]).tasks()
     assert {t.planner_name for t in two} == {"test walk", "test walk #2", "test sweep"}

@@ -18,6 +18,8 @@ from .errors import ParameterError
 
 #: Planners the verb takes (names of :data:`arnold_ccpp.planners.PLANNERS`).
 PATROL_PLANNERS = ("greedy", "nearest", "sweep", "random-walk", "mirror")
+#: The patrol planners the chaotic robot (its flow) drives.
+CHAOTIC_PLANNERS = ("greedy", "nearest", "mirror")
 
 
 def add_parser(subparsers: Any) -> None:
@@ -82,7 +84,7 @@ def _key(args: argparse.Namespace) -> Any:
 def _planner(name: str, robot: Any) -> Any:
     from . import planners
 
-    if name in ("greedy", "nearest", "mirror"):
+    if name in CHAOTIC_PLANNERS:
         return planners.PLANNERS[name](robot)
     return planners.PLANNERS[name](speed=robot.speed, step=robot.step)
 
@@ -108,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
         return _cmd_key(args)
     from . import _io, surveillance
     from ._cli_workplace import map_report
-    from .cli import _prepare_out, _robot_and_ws, _start_text
+    from .cli import _prepare_out, _robot_and_ws, _start_text, robot_text
     from .patrol import patrol as run_patrol
 
     if args.passes is None and args.duration is None:
@@ -158,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
             [
                 f"arnold-ccpp {__version__} patrol: planner {args.planner}, {key_text}, "
                 f"{_start_text(args)}",
+                *([f"  robot: {robot_text(robot)}"] if args.planner in CHAOTIC_PLANNERS else []),
                 f"  {len(p.passes)} passes, {p.duration:.1f} time units "
                 f"({p.duration / T:.2f} T, T = one sweep pass = {T:.1f})",
                 f"  worst idleness {m.worst_idleness / T:.2f} T, average "

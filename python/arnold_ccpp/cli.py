@@ -26,6 +26,7 @@ from typing import Any
 
 from ._version import __version__
 from .errors import ArnoldError, LimitError, ParameterError
+from .flows import FLOWS
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -110,6 +111,34 @@ def _arnold_state(text: str) -> Any:
     return parts
 
 
+#: The flows ``--flow`` accepts.
+FLOW_NAMES = tuple(FLOWS)
+
+
+def _flow_name(text: str) -> str:
+    if text not in FLOW_NAMES:
+        raise argparse.ArgumentTypeError(
+            f"invalid flow {text!r}: expected one of {', '.join(FLOW_NAMES)}"
+        )
+    return text
+
+
+def _flow_params(text: str) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for item in (t.strip() for t in text.split(",")):
+        name, eq, value = item.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            eq = ""
+        if not eq or not name.strip():
+            raise argparse.ArgumentTypeError(
+                f"invalid flow-params {text!r}: expected NAME=VALUE pairs separated by commas, "
+                "e.g. rho=28,beta=2.6667"
+            ) from None
+    return out
+
+
 def _integrator(text: str) -> str:
     """``rk2`` is Heun's method (the paper's RK2)."""
     names = {"heun": "heun", "rk2": "heun", "rk4": "rk4", "euler": "euler"}
@@ -149,10 +178,19 @@ def _add_common(p: argparse.ArgumentParser, out_help: str | None = None) -> None
     """Workplace, robot and output arguments shared by the verbs."""
     add_workplace_arguments(p)
     r = p.add_argument_group("robot")
-    r.add_argument("--a", type=float, default=1.0, help="Arnold A (default 1)")
-    r.add_argument("--b", type=float, default=0.5, help="Arnold B (default 0.5)")
-    r.add_argument("--c", type=float, default=0.5, help="Arnold C (default 0.5)")
-    r.add_argument("--heading", default="z", help="heading variable: z, x or y (default z)")
+    r.add_argument("--flow", type=_flow_name, default=None,
+                   help=f"the chaotic flow that drives the heading: {', '.join(FLOW_NAMES)} "
+                        "(default arnold, the paper's; docs/flows.md)")  # fmt: skip
+    r.add_argument("--flow-params", type=_flow_params, default=None, metavar="NAME=VALUE,...",
+                   help="the flow's parameters, e.g. rho=28,beta=2.6667 for lorenz (default: "
+                        "the flow's standard chaotic ones)")  # fmt: skip
+    r.add_argument("--a", type=float, default=None, help="Arnold A (default 1)")
+    r.add_argument("--b", type=float, default=None, help="Arnold B (default 0.5)")
+    r.add_argument("--c", type=float, default=None, help="Arnold C (default 0.5)")
+    r.add_argument("--heading", default=None,
+                   help="heading variable: z, x or y (default: the flow's, z for arnold)")  # fmt: skip
+    r.add_argument("--time-scale", type=float, default=None,
+                   help="flow-time units per robot-time unit (default: the flow's, 1 for arnold)")  # fmt: skip
     r.add_argument("--speed", type=float, default=1.0, help="speed v (default 1)")
     r.add_argument("--step", type=float, default=0.1, help="integration step h (default 0.1)")
     r.add_argument("--integrator", type=_integrator, default="heun",
@@ -368,7 +406,7 @@ def _mark_out(args: argparse.Namespace, *, complete: bool) -> None:
 
 def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     from .maps import MapWorkplace, default_start
-    from .robot import Arnold, ChaoticRobot
+    from .robot import ChaoticRobot
 
     ws = workplace_from_args(args)
     # Not given: the workplace's centre on a rectangle (the paper's (10, 10) on its 20 x 20), a
@@ -378,12 +416,41 @@ def _robot_and_ws(args: argparse.Namespace) -> tuple[Any, Any]:
     if args.start is None:
         args.start = default_start(ws)
     robot = ChaoticRobot(
-        system=Arnold(args.a, args.b, args.c), heading=args.heading, speed=args.speed,
-        step=args.step, integrator=args.integrator, arnold_state=args.arnold_state,
-        mode=args.mode,
+        flow=_flow_from_args(args), heading=args.heading, speed=args.speed, step=args.step,
+        integrator=args.integrator, arnold_state=args.arnold_state, mode=args.mode,
+        time_scale=args.time_scale,
     )  # fmt: skip
     ws.check_inside("--start", tuple(args.start))
     return robot, ws
+
+
+def _flow_from_args(args: argparse.Namespace) -> Any:
+    """The flow of ``--flow``, ``--flow-params`` and the Arnold flow's ``--a --b --c``."""
+    from .flows import make_flow
+
+    return make_flow(
+        args.flow, args.flow_params, {k: getattr(args, k) for k in "abc"},
+        spell=lambda k: f"--{k}", params_name="--flow-params NAME=VALUE,...",
+    )  # fmt: skip
+
+
+def robot_text(robot: Any) -> str:
+    """The robot in one line: its flow (with any parameter that is not the flow's default), its
+    heading, time scale, speed, step, integrator, seeding and mode."""
+    from .flows import flow_by_name
+
+    flow = robot.flow
+    name = flow.name
+    text = name
+    if name in FLOWS:
+        base = flow_by_name(name).params()
+        changed = [f"{k} {x:g}" for k, x in flow.params().items() if base.get(k) != x]
+        text += f" ({', '.join(changed)})" if changed else ""
+    return (
+        f"{text}, heading {robot.heading}, time scale {robot.time_scale:g}, v {robot.speed:g}, "
+        f"h {robot.step:g}, {robot.integrator}, arnold_state {robot.arnold_state}, "
+        f"mode {robot.mode}"
+    )
 
 
 def _start_text(args: argparse.Namespace) -> str:
@@ -512,8 +579,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             if args.selection == "greedy"
             else " (the paper's rule)"
         ),  # fmt: skip
-        f"  robot: heading {robot.heading}, v {robot.speed:g}, h {robot.step:g}, "
-        f"{robot.integrator}, arnold_state {robot.arnold_state}, mode {robot.mode}",
+        f"  robot: {robot_text(robot)}",
         f"  candidates ({args.candidates}): {cands.n_selected} of {cands.n_starts} starts passed "
         f"{cands.threshold:.4g}, headings {','.join(cands.heading_set)}, horizons "
         f"{cands.search_horizons[0]}..{cands.search_horizons[-1]} -> {len(cands)} records "
@@ -573,6 +639,7 @@ def _cmd_mirror(args: argparse.Namespace) -> int:
     lines = [
         f"arnold-ccpp {__version__} mirror ({args.mirror_mode}): {ws.width:g} x {ws.height:g}, "
         f"{_start_text(args)}",
+        f"  robot: {robot_text(robot)}",
         f"  iterations {run.iterations}, reflections n_f = {run.reflections}, "
         f"coverage {run.coverage:.2%}, {rate:.3f} reflections/step",
     ]
@@ -629,8 +696,34 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import run_cli
 
+    if args.flows is not None:
+        return _compare_flows(args)
+    if args.quick:
+        raise ParameterError("invalid --quick without --flows: it shortens the flows comparison")
     robot, ws = _robot_and_ws(args)
     return run_cli(args, robot, ws, lambda: _prepare_out(args))
+
+
+def _compare_flows(args: argparse.Namespace) -> int:
+    """``compare --flows``: every flow gets the robot options' speed, step, integrator, seeding
+    and mode, and its own heading and time scale; the workplace options add a map or another
+    rectangle to the literature's 20 x 20 and 50 x 50."""
+    from . import _cli_flows
+
+    _cli_flows.parse_names(args.flows)
+    own = {"--flow": args.flow, "--flow-params": args.flow_params, "--heading": args.heading,
+           "--time-scale": args.time_scale, "--a": args.a, "--b": args.b, "--c": args.c}  # fmt: skip
+    given = [k for k, x in own.items() if x is not None]
+    if given:
+        raise ParameterError(
+            f"invalid {given[0]} with --flows: each flow of the comparison takes its own "
+            "parameters, heading and time scale (compare one flow's robot without --flows)"
+        )
+    robot, ws = _robot_and_ws(args)
+    default = not args.start_on_map and (ws.width, ws.height, ws.cell) == (20.0, 20.0, 1.0)
+    return _cli_flows.run_comparison(
+        args, robot, None if default else ws, lambda: _prepare_out(args)
+    )
 
 
 @contextlib.contextmanager

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -311,8 +311,41 @@ FLOWS: dict[str, Callable[[], Flow]] = {
 Flow = Arnold | Lorenz | Chen | Lu | Rossler | Chua | Sprott | UserFlow
 
 
-def flow_by_name(name: str) -> Flow:
-    """The shipped flow called ``name`` at its default parameters."""
+def flow_by_name(name: str, **params: float) -> Flow:
+    """The shipped flow called ``name`` (a key of :data:`FLOWS`), at its standard chaotic
+    parameters unless ``params`` sets some: ``flow_by_name("lorenz", rho=28.0)``."""
     if name not in FLOWS:
         raise v.ParameterError(f"invalid flow = {name!r}: expected one of {', '.join(FLOWS)}")
-    return FLOWS[name]()
+    make = FLOWS[name]
+    accepted = [k for k in make().params() if k not in ("system", "diode", "case")]
+    unknown = [k for k in params if k not in accepted]
+    if unknown:
+        raise v.ParameterError(
+            f"invalid parameter {unknown[0]!r} of flow {name!r}: "
+            + (f"expected {', '.join(accepted)}" if accepted else "it has no parameters")
+        )
+    return make(**params)
+
+
+def make_flow(
+    name: str | None = None,
+    params: Mapping[str, float] | None = None,
+    arnold: Mapping[str, float] | None = None,
+    *,
+    spell: Callable[[str], str] = str,
+    params_name: str = "flow_params",
+) -> Flow:
+    """The flow a command line or a spec file describes: ``name`` (default ``"arnold"``) with
+    ``params``, and the Arnold flow's ``a``, ``b``, ``c`` given on their own in ``arnold``
+    (refused with another flow). ``spell`` and ``params_name`` name the options in errors."""
+    name = "arnold" if name is None else name
+    merged = dict(params or {})
+    given = {k: x for k, x in (arnold or {}).items() if x is not None}
+    if given and name != "arnold":
+        raise v.ParameterError(
+            f"invalid {' '.join(spell(k) for k in given)} with flow {name!r}: "
+            f"{', '.join(spell(k) for k in 'abc')} are the Arnold flow's; give {name}'s "
+            f"parameters as {params_name}"
+        )
+    merged.update(given)
+    return flow_by_name(name, **merged)

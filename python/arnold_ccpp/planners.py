@@ -328,6 +328,9 @@ class Greedy(_Sections):
 
     name = "greedy"
     selection = "greedy"
+    #: Whether ``plan`` draws from its ``key`` (a study runs a planner that does not once per
+    #: start, whatever its keys).
+    uses_key = True
     OPTIONS = (
         Option("k", "candidates evaluated per section"),
         Option("min_section", "shortest cut section in iterations"),
@@ -373,6 +376,7 @@ class Nearest(_Sections):
     avoid_walls: bool = _PLAN.avoid_walls
 
     name = "nearest"
+    uses_key = True
     selection = "nearest"
     OPTIONS = (
         Option("min_factor", "least contraction factor of the first tier"),
@@ -394,6 +398,8 @@ class Mirror:
     mode: Literal["position", "fold"] = "position"
     max_iterations: int = DEFAULT_MAX_ITERATIONS
     max_points: int = DEFAULT_MAX_POINTS
+
+    uses_key = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "robot", _robot(self.robot))
@@ -466,6 +472,7 @@ class RandomWalk:
     max_iterations: int = DEFAULT_MAX_ITERATIONS
 
     name = "random walk"
+    uses_key = True
 
     def __post_init__(self) -> None:
         v.real("speed", self.speed, positive=True)
@@ -520,6 +527,7 @@ class Sweep:
     step: float = 0.1
 
     name = "boustrophedon"
+    uses_key = False
 
     def __post_init__(self) -> None:
         v.real("speed", self.speed, positive=True)

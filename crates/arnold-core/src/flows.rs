@@ -10,7 +10,10 @@
 //! statistics it gives; we choose each flow's variable and τ the same way, on equal terms: the
 //! pair of x/y/z and τ = τ₀·2^k (k = −3..2, τ₀ = 0.0955/λ₁ the scale that gives the flow the
 //! Arnold flow's largest exponent per robot time) with the highest mean coverage of a 20 × 20
-//! workplace after 10,000 mirror-mapped iterations from four starts (docs/flows.md has the scan).
+//! workplace after 10,000 mirror-mapped iterations from four starts, among the τ with which the
+//! greedy planner reaches 99 % of a 50 × 50 workplace within 10,000 iterations (for Chua's
+//! circuits and Sprott C that raised τ 4–8 fold over the raw-coverage optimum; Sprott B meets
+//! it at no τ and takes the one that gets closest). docs/flows.md has the scan.
 //!
 //! Seeding. The Arnold flow is 2π-periodic, so the paper's seeding `(xr0, yr0, 0)` is a point of
 //! its phase space for any start. The flows here are dissipative with a bounded attractor but not
@@ -382,8 +385,8 @@ impl Flow for Chua {
     }
     fn default_time_scale(&self) -> f64 {
         match self.diode {
-            Diode::PiecewiseLinear { .. } => 0.025,
-            Diode::Cubic { .. } => 0.0375,
+            Diode::PiecewiseLinear { .. } => 0.1,
+            Diode::Cubic { .. } => 0.15,
         }
     }
     fn fixed_state(&self) -> [f64; 3] {
@@ -451,8 +454,8 @@ impl Flow for Sprott {
     }
     fn default_time_scale(&self) -> f64 {
         match self {
-            Sprott::B => 0.25,
-            Sprott::C => 0.3,
+            Sprott::B => 2.0,
+            Sprott::C => 1.2,
         }
     }
     fn fixed_state(&self) -> [f64; 3] {

@@ -56,6 +56,9 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
     g.add_argument("--baseline-iterations", type=int, default=DEFAULT_MAX_ITERATIONS,
                    help=f"cap of the baselines (default {DEFAULT_MAX_ITERATIONS})")  # fmt: skip
     g.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
+    from .._cli_flows import add_arguments as add_flow_arguments
+
+    add_flow_arguments(p.add_argument_group("flows (instead of the planners)"))
 
 
 def run_cli(

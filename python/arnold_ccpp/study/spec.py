@@ -20,7 +20,8 @@ cell = 0.5                   # per workplace, optional (robot_radius, safety_mar
 [[planners]]
 type = "greedy"              # greedy, nearest, mirror, random_walk, sweep; or
 # class = "my_package.module:MyPlanner"
-# other keys are the planner's constructor arguments; robot = {speed = 1.0, a = 1.0, ...}
+# other keys are the planner's constructor arguments; robot = {speed = 1.0, a = 1.0, ...} or
+# robot = {flow = "lorenz", flow_params = {rho = 30.0}, heading = "z", time_scale = 0.0125}
 ```
 """
 
@@ -196,10 +197,15 @@ def _planner(p: dict[str, Any], where: str) -> tuple[str | None, Any]:
 
 
 def _robot(r: dict[str, Any], where: str) -> Any:
-    from ..robot import Arnold, ChaoticRobot
+    from ..flows import make_flow
+    from ..robot import ChaoticRobot
 
-    system = {k: r.pop(k) for k in _ROBOT_SYSTEM if k in r}
+    arnold = {k: r.pop(k) for k in _ROBOT_SYSTEM if k in r}
     try:
-        return ChaoticRobot(system=Arnold(**system), **r)
-    except TypeError as exc:
+        params = r.pop("flow_params", None)
+        if params is not None and not isinstance(params, Mapping):
+            raise ParameterError(f"invalid flow_params = {params!r}: expected a table")
+        flow = make_flow(r.pop("flow", None), params, arnold)
+        return ChaoticRobot(flow=flow, **r)
+    except (TypeError, ParameterError) as exc:
         raise ParameterError(f"invalid spec {where}: robot: {exc}") from None

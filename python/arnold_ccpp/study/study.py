@@ -118,8 +118,6 @@ def uses_key(planner: Any) -> bool:
         flag = getattr(planner, attr, None)
         if isinstance(flag, bool):
             return flag
-    if type(planner).__module__ == "arnold_ccpp.planners":
-        return False  # the package's planners say so with uses_key once they draw from keys
     try:
         return "key" in inspect.signature(planner.plan).parameters
     except (TypeError, ValueError):

@@ -21,12 +21,12 @@ LABEL = "Fig. 14: the plan"
 def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
     """Plans on the candidate sets of the Figs. 8–11 section (``st.cands``) and on further grids."""
     ws, cfg = st.ws, st.cfg
-    sets: list[tuple[str, CandidateSet]] = [(f"grid {cfg.grid_step:g}", st.cands["start"])]
+    sets = [_usable(st, cfg.grid_step, st.cands["start"])]
     for step in cfg.extra_plan_grids:
         progress = st.progress_for(f"candidates, start, grid {step:g}")
         grid = start_grid(0.0, 10.0, step)
         c = build_candidates(ws, st.robots["start"], grid, cfg.horizons, progress=progress)
-        sets.append((f"grid {step:g}", c))
+        sets.append(_usable(st, step, c))
     runs: list[tuple[Seeding, str, str, CandidateSet]] = [
         ("start", label, rule, c) for label, c in sets for rule in PLAN_RULES
     ]
@@ -50,6 +50,17 @@ def compute(st: Study) -> tuple[dict[str, Any], dict[str, Any]]:
         out["runs"].append({"arnold_state": seed, "label": label, "rule": rule,
                             "records": len(cands), **plan_summary(ws, p)})  # fmt: skip
     return out, {"plans": plans}
+
+
+def _usable(st: Study, step: float, c: CandidateSet) -> tuple[str, CandidateSet]:
+    """``c`` and its label; a set the paper's threshold left empty (a flow other than the
+    Arnold flow may reach 40 % from no start) is searched again at threshold 0, and says so."""
+    label = f"grid {step:g}"
+    if len(c):
+        return label, c
+    grid = start_grid(0.0, 10.0, step)
+    zero = build_candidates(st.ws, st.robots["start"], grid, st.cfg.horizons, 0.0)
+    return f"{label}, threshold 0 (no start reached the paper's)", zero
 
 
 def write(doc: Report, st: Study, data: dict[str, Any]) -> None:
