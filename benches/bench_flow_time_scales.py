@@ -15,7 +15,7 @@ import sys
 import time
 
 import arnold_ccpp as ac
-from arnold_ccpp._cli_flows import BUDGET_50, STARTS_20, raw_coverage
+from arnold_ccpp.compare.flows import BUDGET_50, STARTS_20, raw_coverage
 from arnold_ccpp.flows import flow_by_name
 
 

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import arnold_ccpp as ac
-from arnold_ccpp import study as st
 from arnold_ccpp.cli import main
 from arnold_ccpp.flows import FLOWS, flow_by_name
 from arnold_ccpp.maps import from_ros_map
@@ -138,14 +137,20 @@ def test_the_reproduction_sections_run_with_another_flow():
         return study.res, doc
 
     res, doc = run("lorenz")
-    assert len(doc.figures) > 5 and all(os.path.exists(os.path.join(doc.figdir, f)) for f in doc.figures)
-    # the robot's flow drives the bounded-trajectory section: its numbers are not the Arnold's
-    arnold = ac.ChaoticRobot(mode=MODE)
-    lorenz = ac.ChaoticRobot(flow=ac.Lorenz(), mode=MODE)
+    assert len(doc.figures) > 5 and all(
+        os.path.exists(os.path.join(doc.figdir, f)) for f in doc.figures
+    )
+    # the robot's flow drives the sections: Figs. 4-5's compressed coverage from (10, 10) is the
+    # Lorenz robot's, computed here independently, and not the Arnold robot's
     ws = ac.Workplace(20.0, 20.0, 1.0)
-    a = ws.coverage(ws.compress(arnold.trajectory((1.0, 1.0), 800)))
-    b = ws.coverage(ws.compress(lorenz.trajectory((1.0, 1.0), 800)))
-    assert a != b
+    n = res["fig4_5"]["start"]["n"][-1]
+
+    def mapped(r):
+        return ws.coverage(ws.compress(r.trajectory((10.0, 10.0), n)))
+
+    got = res["fig4_5"]["start"]["mapped"][-1]
+    assert got == pytest.approx(mapped(ac.ChaoticRobot(flow=ac.Lorenz(), mode=MODE)))
+    assert got != pytest.approx(mapped(ac.ChaoticRobot(mode=MODE)))
     # every plan of the planner section reached its target or says why not
     for r in res["plan"]["runs"]:
         assert r["coverage"] >= 0.9 or r["status"] != "reached"
@@ -223,8 +228,10 @@ def test_cli_compare_flows_writes_the_table_and_a_report(tmp_path, capsys):
     assert "| arnold | z, 1 |" in so and "| rossler | y," in so
     assert "rossler done (2/2" in err  # progress
     data = json.loads((out / "flows.json").read_text())
-    assert data["arnold_ccpp"] == ac.__version__ and data["parameters"]["flows"] == ["arnold",
-                                                                                    "rossler"]
+    assert data["arnold_ccpp"] == ac.__version__ and data["parameters"]["flows"] == [
+        "arnold",
+        "rossler",
+    ]
     assert data["run"]["command_line"].startswith("arnold-ccpp compare --flows")
     rows = {r["flow"]: r for r in data["rows"]}
     # the Arnold row is the package's default robot: its greedy 90 % of 20 x 20 is the

@@ -694,36 +694,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import run_cli
+    from .compare import check_flow_options, run_cli
 
-    if args.flows is not None:
-        return _compare_flows(args)
-    if args.quick:
-        raise ParameterError("invalid --quick without --flows: it shortens the flows comparison")
+    check_flow_options(args)
     robot, ws = _robot_and_ws(args)
     return run_cli(args, robot, ws, lambda: _prepare_out(args))
-
-
-def _compare_flows(args: argparse.Namespace) -> int:
-    """``compare --flows``: every flow gets the robot options' speed, step, integrator, seeding
-    and mode, and its own heading and time scale; the workplace options add a map or another
-    rectangle to the literature's 20 x 20 and 50 x 50."""
-    from . import _cli_flows
-
-    _cli_flows.parse_names(args.flows)
-    own = {"--flow": args.flow, "--flow-params": args.flow_params, "--heading": args.heading,
-           "--time-scale": args.time_scale, "--a": args.a, "--b": args.b, "--c": args.c}  # fmt: skip
-    given = [k for k, x in own.items() if x is not None]
-    if given:
-        raise ParameterError(
-            f"invalid {given[0]} with --flows: each flow of the comparison takes its own "
-            "parameters, heading and time scale (compare one flow's robot without --flows)"
-        )
-    robot, ws = _robot_and_ws(args)
-    default = not args.start_on_map and (ws.width, ws.height, ws.cell) == (20.0, 20.0, 1.0)
-    return _cli_flows.run_comparison(
-        args, robot, None if default else ws, lambda: _prepare_out(args)
-    )
 
 
 @contextlib.contextmanager

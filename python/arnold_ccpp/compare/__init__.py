@@ -18,7 +18,7 @@ Layout: :mod:`.runner` (the runs and their rows, the targets), :mod:`.report` (M
 JSON), :mod:`.figures` (coverage curves, paths) and :mod:`.cli` (the subcommand).
 """
 
-from .cli import add_parser, run_cli
+from .cli import add_parser, check_flow_options, run_cli
 from .report import COLUMNS, to_csv, to_markdown, write
 from .runner import (
     BOUSTROPHEDON,
@@ -67,6 +67,7 @@ __all__ = [
     "add_parser",
     "compare",
     "map_starts",
+    "check_flow_options",
     "run_cli",
     "to_csv",
     "to_markdown",

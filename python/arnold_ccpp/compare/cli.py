@@ -11,9 +11,11 @@ from typing import Any
 from .. import _validate as v
 from ..baselines import DEFAULT_MAX_ITERATIONS
 from ..candidates import GREEDY_HEADINGS
+from ..maps import MapWorkplace
 from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING
 from ..robot import ChaoticRobot
 from ..workplace import Workplace
+from . import flows
 from .report import to_markdown, write
 from .runner import compare
 
@@ -56,9 +58,16 @@ def add_parser(sub: Any, add_common: Callable[[argparse.ArgumentParser], None]) 
     g.add_argument("--baseline-iterations", type=int, default=DEFAULT_MAX_ITERATIONS,
                    help=f"cap of the baselines (default {DEFAULT_MAX_ITERATIONS})")  # fmt: skip
     g.add_argument("--threads", type=int, default=None, help="rayon threads (default: all)")
-    from .._cli_flows import add_arguments as add_flow_arguments
+    flows.add_arguments(p.add_argument_group("flows (instead of the planners)"))
 
-    add_flow_arguments(p.add_argument_group("flows (instead of the planners)"))
+
+def check_flow_options(args: argparse.Namespace) -> None:
+    """Refuses what ``--flows`` and ``--quick`` cannot be given with, before any work."""
+    if args.flows is not None:
+        flows.parse_names(args.flows)
+        flows.check_options(args)
+    elif args.quick:
+        raise v.ParameterError("invalid --quick without --flows: it shortens the flows comparison")
 
 
 def run_cli(
@@ -68,8 +77,15 @@ def run_cli(
     prepare_out: Callable[[], str | None],
 ) -> int:
     """Runs ``compare`` for the CLI (``prepare_out`` makes the output folder once the arguments
-    are checked); prints the Markdown report."""
+    are checked); prints the Markdown report. With ``--flows``, the flows comparison
+    (:mod:`.flows`): every flow gets ``robot``'s speed, step, integrator, seeding and mode and
+    its own heading and time scale; a map or a rectangle other than the paper's 20 x 20 is
+    planned on besides the literature's 20 x 20 and 50 x 50."""
     from ..planners import Greedy, from_arguments
+
+    if args.flows is not None:
+        paper = not isinstance(ws, MapWorkplace) and (ws.width, ws.height, ws.cell) == (20, 20, 1)
+        return flows.run_comparison(args, robot, None if paper else ws, prepare_out)
 
     def say(msg: str) -> None:
         if not args.quiet:
