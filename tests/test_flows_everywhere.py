@@ -271,3 +271,15 @@ def test_a_study_spec_gives_a_planner_another_flow(tmp_path):
         with pytest.raises(ac.ParameterError) as info:
             load_spec(spec)
         assert "robot" in str(info.value) and all(w in str(info.value) for w in words)
+
+
+def test_cli_compare_of_the_planners_with_another_flows_robot(tmp_path, capsys):
+    # the Lorenz robot reaches the paper's 40 % from no start: the paper's rule still runs, on
+    # the same grid at threshold 0, and says so
+    code, so, err = _run(["compare", "--flow", "lorenz", "--random-starts", "1", "--out",
+                          str(tmp_path / "c")], capsys)  # fmt: skip
+    assert code == 0, err
+    assert "threshold 0" in err and "| nearest |" in so
+    rep = json.loads((tmp_path / "c" / "report.json").read_text())
+    text = json.dumps(rep["parameters"])
+    assert '"system": "lorenz"' in text

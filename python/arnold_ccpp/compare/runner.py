@@ -442,6 +442,16 @@ def compare(
     else:
         near_set = build_candidates(ws, robot, start_grid(*near_grid), PAPER_HORIZONS,
                                     PAPER_THRESHOLD, threads=threads)  # fmt: skip
+        if not len(near_set):
+            # A robot over another flow may reach the paper's 40 % from no start of its grid:
+            # the paper's rule then runs on the same starts and horizons at threshold 0 (the
+            # report's planner parameters show the set's threshold).
+            near_set = build_candidates(ws, robot, start_grid(*near_grid), PAPER_HORIZONS, 0.0,
+                                        threads=threads)  # fmt: skip
+            say = o.get("progress")
+            if say is not None:
+                say(f"no start of the paper's grid reaches its threshold {PAPER_THRESHOLD:.0%} "
+                    "with this robot: the nearest planner's set is searched at threshold 0")  # fmt: skip
     planners = default_planners(
         ws, robot, greedy_options=opts, candidates={"greedy": greedy_set, "nearest": near_set},
         max_iterations=o.pop("max_iterations", None),
