@@ -9,7 +9,7 @@ import argparse
 import platform
 import sys
 
-from arnold_ccpp import _cli_flows
+from arnold_ccpp import _cli_flows, _io
 
 
 def main() -> int:
@@ -17,6 +17,7 @@ def main() -> int:
     sub = ap.add_subparsers(dest="verb", required=True)
     _cli_flows.add_parser(sub)
     args = ap.parse_args(["flows", *sys.argv[1:]])
+    args._run_info = _io.run_info(["flows", *sys.argv[1:]])  # what the CLI records
     print(platform.processor() or platform.machine())
     return _cli_flows.run(args)
 

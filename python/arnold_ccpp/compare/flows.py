@@ -269,13 +269,15 @@ def run_comparison(
         described = {"width": workplace.width, "height": workplace.height,
                      "cell": workplace.cell, "n_cells": workplace.n_cells,
                      "start": list(start or workplace.default_start()),
+                     **{k: getattr(workplace, k) for k in ("robot_radius", "clearance_radius")
+                        if hasattr(workplace, k)},
                      **({"source": source} if source is not None else {})}  # fmt: skip
     text = (
         f"arnold-ccpp {__version__} flows: {', '.join(names)}{' (quick)' if args.quick else ''}"
         f" ({time.perf_counter() - t:.0f} s)\n\n{table(rows, label)}"
     )
     if out:
-        data = report(rows, names, args.quick, robot, described, args._run_info)
+        data = report(rows, names, args.quick, robot, described, getattr(args, "_run_info", None))
         files = write(out, rows, text, data, names, robot)
         text += f"\n\nwrote {', '.join(os.path.join(out, f) for f in files)}"
     print(text)
