@@ -570,7 +570,8 @@ def test_cli_runs_a_spec_and_resumes(tmp_path, worker_path):
 def test_shipped_example_spec_expands():
     s = st.load_spec(os.path.join(ROOT, "examples", "study.toml"))
     tasks = s.tasks()
-    assert len(tasks) > 0
+    # 3 workplaces x 4 starts x (greedy and random walk once per key of 2, the sweep once)
+    assert len(tasks) == 3 * 4 * (2 + 2 + 1)
     assert {t.workplace_label for t in tasks} >= {"door", "l_room"}
 
 
