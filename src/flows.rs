@@ -2,7 +2,7 @@
 //! `match` (the Arnold flow keeps its fast SIMD path through [`Flow::as_arnold`]; the others run
 //! the exact, rayon-parallel path) and a user's flow given as Python callables.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use arnold_core as core;
 use core::flows::{Chen, Chua, Diode, Lorenz, Lu, Rossler, Sprott};
@@ -14,7 +14,7 @@ use crate::to_py_err;
 /// A user's flow: `rhs(x, y, z) -> (fx, fy, fz)` and optionally `jacobian(x, y, z) -> 3 × 3`,
 /// called with the GIL held (so serially, whatever the thread count). An exception or a result
 /// that is not three (or 3 × 3) numbers becomes NaN, which the integration reports as
-/// `NonFiniteError` at that step.
+/// `NonFiniteError` at that step, naming the failure recorded in [`FAILURE`].
 pub(crate) struct Callables {
     rhs: Py<PyAny>,
     jacobian: Option<Py<PyAny>>,
@@ -22,24 +22,57 @@ pub(crate) struct Callables {
     radius: [f64; 2],
 }
 
+/// The first failure of a user's callable since it was last taken: which callable, where, and
+/// the Python exception. The NaN it became ends the integration with `NonFinite`, and
+/// [`crate::to_py_err`] takes this to name the cause (or to re-raise a Ctrl-C that arrived
+/// inside the callable).
+static FAILURE: Mutex<Option<(String, PyErr)>> = Mutex::new(None);
+
+fn record_failure(what: &str, u: &[f64; 3], err: PyErr) {
+    let mut slot = FAILURE.lock().unwrap_or_else(|e| e.into_inner());
+    if slot.is_none() {
+        let at = format!("({}, {}, {})", u[0], u[1], u[2]);
+        *slot = Some((format!("{what} failed at (x, y, z) = {at}"), err));
+    }
+}
+
+/// The recorded failure of a user's callable, if any (and forgets it).
+pub(crate) fn take_failure() -> Option<(String, PyErr)> {
+    FAILURE.lock().unwrap_or_else(|e| e.into_inner()).take()
+}
+
 impl Callables {
     fn call_rhs(&self, u: &[f64; 3]) -> [f64; 3] {
         Python::attach(|py| {
-            self.rhs
+            match self
+                .rhs
                 .bind(py)
                 .call1((u[0], u[1], u[2]))
                 .and_then(|r| r.extract::<[f64; 3]>())
-                .unwrap_or([f64::NAN; 3])
+            {
+                Ok(v) => v,
+                Err(e) => {
+                    record_failure("rhs_fn", u, e);
+                    [f64::NAN; 3]
+                }
+            }
         })
     }
 
     fn call_jacobian(&self, u: &[f64; 3]) -> [[f64; 3]; 3] {
         match &self.jacobian {
             Some(j) => Python::attach(|py| {
-                j.bind(py)
+                match j
+                    .bind(py)
                     .call1((u[0], u[1], u[2]))
                     .and_then(|r| r.extract::<[[f64; 3]; 3]>())
-                    .unwrap_or([[f64::NAN; 3]; 3])
+                {
+                    Ok(v) => v,
+                    Err(e) => {
+                        record_failure("jacobian_fn", u, e);
+                        [[f64::NAN; 3]; 3]
+                    }
+                }
             }),
             None => central_differences(|v| self.call_rhs(v), u),
         }

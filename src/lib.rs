@@ -42,15 +42,27 @@ pub(crate) fn to_py_err(py: Python<'_>, err: core::Error) -> PyErr {
             };
         }
     };
-    let msg = err.to_string();
-    match py
+    let mut msg = err.to_string();
+    let mut cause = None;
+    if matches!(err, core::Error::NonFinite { .. }) {
+        if let Some((what, e)) = flows::take_failure() {
+            if e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                return e; // Ctrl-C arrived inside a user's callable
+            }
+            msg = format!("{msg}; the user flow's {what}: {e}");
+            cause = Some(e);
+        }
+    }
+    let out = match py
         .import("arnold_ccpp.errors")
         .and_then(|m| m.getattr(class))
         .and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from))
     {
         Ok(ty) => PyErr::from_type(ty, msg),
         Err(e) => e,
-    }
+    };
+    out.set_cause(py, cause);
+    out
 }
 
 /// Runs `work` without the GIL on a worker thread while this thread polls for Ctrl-C

@@ -180,8 +180,31 @@ def test_user_flow_failures():
         return (1.0, 0.0, 0.0)
 
     robot = ac.ChaoticRobot(flow=ac.UserFlow(boom, reference=(0.0, 0.0, 0.0), radius=(0, 0)))
-    with pytest.raises(ac.NonFiniteError):
+    with pytest.raises(ac.NonFiniteError) as info:
         robot.trajectory((0.0, 0.0), 100)
+    # the error names the callable, where it failed and its exception, which is the cause
+    assert "rhs_fn failed at (x, y, z) = (" in str(info.value) and "boom" in str(info.value)
+    assert isinstance(info.value.__cause__, RuntimeError)
+    # a later failure of a shipped flow is not blamed on it
+    with pytest.raises(ac.NonFiniteError) as info:
+        ac.ChaoticRobot(flow=ac.Lorenz(sigma=1e300)).trajectory((1.0, 1.0), 100)
+    assert "rhs_fn" not in str(info.value) and info.value.__cause__ is None
+    bad_jacobian = ac.UserFlow(lorenz_py, jacobian_fn=lambda x, y, z: [[1.0, 2.0]],
+                               reference=(1.0, 1.0, 1.0), radius=(10.0, 10.0))  # fmt: skip
+    with pytest.raises(ac.NonFiniteError, match="jacobian_fn failed .* length 3"):
+        ac.lyapunov_exponents(bad_jacobian, time=10.0)
+
+    calls = []
+
+    def interrupted(x, y, z):
+        calls.append(x)
+        if len(calls) > 1:  # the constructor's check passes; Ctrl-C arrives during the run
+            raise KeyboardInterrupt
+        return lorenz_py(x, y, z)
+
+    # Ctrl-C that arrives inside a callable is Ctrl-C, not a non-finite state
+    with pytest.raises(KeyboardInterrupt):
+        ac.ChaoticRobot(flow=ac.UserFlow(interrupted)).trajectory((0.0, 0.0), 10)
     blow = ac.UserFlow(lambda x, y, z: (x * x, 0.0, 0.0), reference=(1.0, 0.0, 0.0),
                        radius=(0.0, 0.0))  # fmt: skip
     with pytest.raises(ac.NonFiniteError):

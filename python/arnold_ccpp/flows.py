@@ -239,7 +239,9 @@ class UserFlow(_Flow):
     into Python (holding the GIL, so serially) once per right-hand-side evaluation. A start seeds
     ``reference + radius ⊙ (sin xr0, sin yr0, 0)``; ``arnold_state="fixed"`` is ``reference``. An
     exception in a callable, a result that is not three numbers, or a flow that diverges ends the
-    integration with ``NonFiniteError`` at the step where it happened.
+    integration with ``NonFiniteError`` at the step where it happened; for a callable's failure
+    the message names the callable, the state and the exception (also the error's
+    ``__cause__``). Ctrl-C inside a callable stays ``KeyboardInterrupt``.
     """
 
     rhs_fn: Callable[[float, float, float], Sequence[float]] = field(compare=True)
