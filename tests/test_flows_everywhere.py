@@ -115,6 +115,23 @@ def test_compare_planners_with_another_flow_measures_that_flow():
     assert lam == pytest.approx(0.906 * r.time_scale, rel=0.2)
 
 
+def test_the_default_planners_over_another_flow_all_plan():
+    # the paper's rule gets a set even where the paper's threshold leaves none: the Lorenz robot
+    # reaches 40 % of 20 x 20 from no start of the paper's grid, so its set has threshold 0;
+    # on 12 x 12 some starts reach 40 % and the paper's set is kept as it is
+    def nearest_set(ws):
+        planners = ac.compare.default_planners(ws, robot("lorenz"), max_iterations=4000,
+                                               baseline_iterations=4000)  # fmt: skip
+        assert planners[1].name == "nearest"
+        return planners, planners[1].candidates
+
+    assert nearest_set(ac.Workplace(12.0, 12.0, 1.0))[1].threshold == 0.4
+    planners, cands = nearest_set(ac.Workplace(20.0, 20.0, 1.0))
+    assert cands.threshold == 0.0 and len(cands) > 0
+    c = ac.compare_planners(ac.Workplace(20.0, 20.0, 1.0), planners, starts=1)
+    assert {r.planner for r in c.mission} == set(ac.compare.PLANNERS)
+
+
 # The reproduction's sections --------------------------------------------------------------------
 
 

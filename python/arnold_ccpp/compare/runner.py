@@ -26,6 +26,7 @@ from ..candidates import (
     build_candidates,
     start_grid,
 )
+from ..flows import Arnold
 from ..maps import MapWorkplace
 from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics, measure
 from ..planner import Plan
@@ -232,6 +233,27 @@ def _fmt_m(length: float | None) -> str:
     return "not reached" if length is None or math.isinf(length) else f"{length:.0f} m"
 
 
+def paper_set(
+    ws: Workplace,
+    robot: ChaoticRobot,
+    grid: tuple[float, float, float] = (0.0, 10.0, 0.1),
+    threads: int | None = None,
+    progress: Callable[[str], object] | None = None,
+) -> CandidateSet:
+    """The paper's candidate set for the nearest planner: its horizons and 40 % threshold over
+    the raw start ``grid``. A robot over another flow may reach 40 % from no start of the grid;
+    the set is then searched on the same starts and horizons at threshold 0 (the plan's planner
+    parameters show the set's threshold) and ``progress`` is told so."""
+    c = build_candidates(ws, robot, start_grid(*grid), PAPER_HORIZONS, PAPER_THRESHOLD,
+                         threads=threads)  # fmt: skip
+    if len(c):
+        return c
+    if progress is not None:
+        progress(f"no start of the paper's grid reaches its threshold {PAPER_THRESHOLD:.0%} "
+                 "with this robot: the nearest planner's set is searched at threshold 0")  # fmt: skip
+    return build_candidates(ws, robot, start_grid(*grid), PAPER_HORIZONS, 0.0, threads=threads)
+
+
 def default_planners(
     ws: Workplace,
     robot: ChaoticRobot | None = None,
@@ -258,6 +280,8 @@ def default_planners(
     opts = check_greedy_options(dict(greedy_options or {}))
     sets = dict(candidates or {})
     near: Any = sets.get("nearest", "auto" if on_map else "paper")
+    if near == "paper" and not isinstance(robot.flow, Arnold):
+        near = paper_set(ws, robot, threads=threads)  # another flow may need threshold 0
     return [
         Greedy(robot, candidates=sets.get("greedy", "auto"), max_iterations=max_iterations,
                threads=threads, **opts),
@@ -440,18 +464,7 @@ def compare(
     if isinstance(ws, MapWorkplace):
         near_set = greedy_set
     else:
-        near_set = build_candidates(ws, robot, start_grid(*near_grid), PAPER_HORIZONS,
-                                    PAPER_THRESHOLD, threads=threads)  # fmt: skip
-        if not len(near_set):
-            # A robot over another flow may reach the paper's 40 % from no start of its grid:
-            # the paper's rule then runs on the same starts and horizons at threshold 0 (the
-            # report's planner parameters show the set's threshold).
-            near_set = build_candidates(ws, robot, start_grid(*near_grid), PAPER_HORIZONS, 0.0,
-                                        threads=threads)  # fmt: skip
-            say = o.get("progress")
-            if say is not None:
-                say(f"no start of the paper's grid reaches its threshold {PAPER_THRESHOLD:.0%} "
-                    "with this robot: the nearest planner's set is searched at threshold 0")  # fmt: skip
+        near_set = paper_set(ws, robot, near_grid, threads, o.get("progress"))
     planners = default_planners(
         ws, robot, greedy_options=opts, candidates={"greedy": greedy_set, "nearest": near_set},
         max_iterations=o.pop("max_iterations", None),
