@@ -36,5 +36,4 @@ def run(args: argparse.Namespace) -> int:
 
     parse_names(args.flows)  # a bad name is refused before the map is read
     ws = from_ros_map(args.map) if args.map else None
-    args.start_suggested = True
     return run_comparison(args, ChaoticRobot(), ws, lambda: _prepare_out(args))

@@ -8,7 +8,7 @@ import json
 import math
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
 from typing import IO, Any
 
 import numpy as np
@@ -36,6 +36,23 @@ def atomic_write(path: str | os.PathLike[str], *, binary: bool = False) -> Itera
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def plain(value: Any, leaf: Callable[[Any], object] | None = None) -> Any:
+    """``value`` as plain Python data: mappings as dicts with string keys, lists and tuples as
+    lists, NumPy arrays as (nested) lists and NumPy scalars as Python numbers. ``leaf`` is called
+    on every other value (it may raise to refuse one)."""
+    if isinstance(value, Mapping):
+        return {str(k): plain(x, leaf) for k, x in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(x, leaf) for x in value]
+    if isinstance(value, np.ndarray):
+        return plain(value.tolist(), leaf)
+    if isinstance(value, np.generic):
+        return value.item()
+    if leaf is not None:
+        leaf(value)
+    return value
 
 
 def json_safe(data: Any) -> Any:

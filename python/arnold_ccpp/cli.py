@@ -111,18 +111,6 @@ def _arnold_state(text: str) -> Any:
     return parts
 
 
-#: The flows ``--flow`` accepts.
-FLOW_NAMES = tuple(FLOWS)
-
-
-def _flow_name(text: str) -> str:
-    if text not in FLOW_NAMES:
-        raise argparse.ArgumentTypeError(
-            f"invalid flow {text!r}: expected one of {', '.join(FLOW_NAMES)}"
-        )
-    return text
-
-
 def _flow_params(text: str) -> dict[str, float]:
     out: dict[str, float] = {}
     for item in (t.strip() for t in text.split(",")):
@@ -178,8 +166,8 @@ def _add_common(p: argparse.ArgumentParser, out_help: str | None = None) -> None
     """Workplace, robot and output arguments shared by the verbs."""
     add_workplace_arguments(p)
     r = p.add_argument_group("robot")
-    r.add_argument("--flow", type=_flow_name, default=None,
-                   help=f"the chaotic flow that drives the heading: {', '.join(FLOW_NAMES)} "
+    r.add_argument("--flow", choices=tuple(FLOWS), default=None, metavar="NAME",
+                   help=f"the chaotic flow that drives the heading: {', '.join(FLOWS)} "
                         "(default arnold, the paper's; docs/flows.md)")  # fmt: skip
     r.add_argument("--flow-params", type=_flow_params, default=None, metavar="NAME=VALUE,...",
                    help="the flow's parameters, e.g. rho=28,beta=2.6667 for lorenz (default: "

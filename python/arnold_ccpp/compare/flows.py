@@ -214,9 +214,8 @@ def report(
 
 
 def write(
-    out: str, rows: list[dict[str, Any]], text: str, data: dict[str, Any],
-    names: list[str], robot: ChaoticRobot,
-) -> list[str]:  # fmt: skip
+    out: str, text: str, data: dict[str, Any], names: list[str], robot: ChaoticRobot
+) -> list[str]:
     """Writes flows.md, flows.json and (with matplotlib) raw-coverage.png into ``out``; returns
     the files written."""
     from .. import _io, plot
@@ -278,7 +277,7 @@ def run_comparison(
     )
     if out:
         data = report(rows, names, args.quick, robot, described, getattr(args, "_run_info", None))
-        files = write(out, rows, text, data, names, robot)
+        files = write(out, text, data, names, robot)
         text += f"\n\nwrote {', '.join(os.path.join(out, f) for f in files)}"
     print(text)
     return 0
@@ -298,9 +297,8 @@ def add_arguments(p: Any, default: str | None = None) -> None:
 def check_options(args: argparse.Namespace) -> None:
     """``compare --flows`` refuses the options that choose one flow's robot: each flow of the
     comparison takes its own parameters, heading and time scale."""
-    names = {"--flow": "flow", "--flow-params": "flow_params", "--heading": "heading",
-             "--time-scale": "time_scale", "--a": "a", "--b": "b", "--c": "c"}  # fmt: skip
-    given = [k for k, dest in names.items() if getattr(args, dest, None) is not None]
+    flags = ("--flow", "--flow-params", "--heading", "--time-scale", "--a", "--b", "--c")
+    given = [f for f in flags if getattr(args, f[2:].replace("-", "_"), None) is not None]
     if given:
         raise ParameterError(
             f"invalid {given[0]} with --flows: each flow of the comparison takes its own "

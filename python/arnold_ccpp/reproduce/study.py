@@ -8,8 +8,6 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
 from .. import _io
 from .._version import __version__
 from ..errors import ParameterError
@@ -92,7 +90,7 @@ def run(
         "figures": doc.figures,
         **st.res,
     }
-    _io.write_json(os.path.join(out, os.path.splitext(report)[0] + ".json"), _jsonable(results))
+    _io.write_json(os.path.join(out, os.path.splitext(report)[0] + ".json"), _io.plain(results))
     with _io.atomic_write(os.path.join(out, report)) as fh:
         fh.write(text)
     for name in os.listdir(doc.figdir):
@@ -100,15 +98,3 @@ def run(
             os.unlink(os.path.join(doc.figdir, name))
     log(f"wrote {os.path.join(out, report)} and {len(doc.figures)} figures ({elapsed:.1f} s)")
     return results
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    return x

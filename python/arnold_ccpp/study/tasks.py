@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _io
 from .._version import __version__
 from ..errors import ParameterError
 from ..keys import Key, fingerprint
@@ -67,21 +68,14 @@ ERROR = "error"
 def canonical(value: Any) -> str:
     """``value`` as canonical JSON (sorted keys, no spaces; floats by ``repr``, NumPy scalars and
     arrays as lists), the text the ids hash."""
-    return json.dumps(_plain(value), sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return json.dumps(
+        _io.plain(value, _refuse_keys), sort_keys=True, separators=(",", ":"), allow_nan=True
+    )
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _plain(x) for k, x in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(x) for x in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
+def _refuse_keys(value: Any) -> None:
     if isinstance(value, Key):
         raise TypeError("a key must never be part of an id or a row; use its fingerprint")
-    return value
 
 
 def _hash(text: str, size: int = 10) -> str:
