@@ -39,6 +39,7 @@ from .errors import (
     NonFiniteError,
     ParameterError,
 )
+from .fleet import Fleet, FleetPatrol, FleetPlan
 from .flows import Chen, Chua, Lorenz, Lu, Rossler, Sprott, UserFlow
 from .keys import fingerprint, new_key
 from .maps import Collisions, MapWorkplace, Reachability
@@ -52,6 +53,9 @@ from .study import Study, read_results
 from .workplace import Contraction, Workplace
 
 __all__ = [
+    "Fleet",
+    "FleetPatrol",
+    "FleetPlan",
     "GREEDY_HEADINGS",
     "GREEDY_HORIZONS",
     "PAPER_HORIZONS",
