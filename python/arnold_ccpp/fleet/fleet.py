@@ -134,6 +134,7 @@ class Layout:
     start_cells: tuple[tuple[int, int], ...]
     regions: np.ndarray
     spacing: float
+    bridges: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -290,7 +291,7 @@ class Fleet:
                 raise ParameterError(
                     f"invalid k = {k}: more robots than the {n} reachable cells; give k <= {n}"
                 )
-            cells = split.spread(mask, k)
+            cells = split.spread(mask, k, grid.bridges(mask))
             pts = tuple(cell_centre(ws, c) for c in cells)
         else:
             rows = np.asarray(starts, dtype=np.float64) if not isinstance(starts, np.ndarray) else starts
@@ -332,16 +333,20 @@ class Fleet:
                 "invalid starts: two robots start in one coverage cell; give starts in different "
                 f"cells (cell {ws.cell:g})"
             )
+        br = grid.bridges(mask)
         if k == 1:
             regions = np.where(mask, 0, -1).astype(np.int64)
         elif self.split == "darp":
-            regions = split.darp(mask, start_cells)
+            regions = split.darp(mask, start_cells, bridges=br)
         else:
-            regions, _ = split.kmeans(mask, start_cells)
-        return Layout(pts, mask, tuple(start_cells), regions, gap)
+            regions, _ = split.kmeans(mask, start_cells, bridges=br)
+        return Layout(pts, mask, tuple(start_cells), regions, gap, br)
 
     def _region_planners(self, lay: Layout) -> list[RegionPlanner]:
-        k = len(lay.starts)
+        return self._region_planners_for(lay.regions, len(lay.starts))
+
+    def _region_planners_for(self, regions: np.ndarray, k: int) -> list[RegionPlanner]:
+        """Each robot's planner: the fleet's, counting only the robot's region."""
         if k == 1:
             return [RegionPlanner(self.planner, None)]
         if not takes_region(self.planner):
@@ -350,7 +355,7 @@ class Fleet:
                 "take region= in plan(); a fleet of more than one robot needs a planner that "
                 "counts only its region's cells (arnold_ccpp.Greedy does)"
             )
-        return [RegionPlanner(self.planner, lay.regions == i) for i in range(k)]
+        return [RegionPlanner(self.planner, regions == i) for i in range(k)]
 
     def _workers(self, k: int) -> int:
         return self.workers or max(1, min(k, os.cpu_count() or 1))

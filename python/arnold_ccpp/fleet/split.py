@@ -54,7 +54,8 @@ def _labels(E: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return lab
 
 
-def repair(labels: np.ndarray, mask: np.ndarray, seeds: list[tuple[int, int]]) -> np.ndarray:
+def repair(labels: np.ndarray, mask: np.ndarray, seeds: list[tuple[int, int]],
+           bridges: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
     """Each region keeps the piece of its cells that holds its seed cell; every other cell of
     ``mask`` goes, a ring at a time, to the smallest neighbouring region (ties: lower index), so
     each region grows only by cells next to it and stays connected. int64 ``(ny, nx)``, -1
@@ -66,7 +67,7 @@ def repair(labels: np.ndarray, mask: np.ndarray, seeds: list[tuple[int, int]]) -
         mine[iy, ix] = True
         seed = np.zeros_like(mask)
         seed[iy, ix] = True
-        keep = np.isfinite(geodesic(mine & (out < 0) | seed, seed))
+        keep = np.isfinite(geodesic(mine & (out < 0) | seed, seed, bridges))
         out[keep] = r
     while True:
         free = mask & (out < 0)
@@ -82,6 +83,10 @@ def repair(labels: np.ndarray, mask: np.ndarray, seeds: list[tuple[int, int]]) -
             nb[:-1, :] |= reg[1:, :]
             nb[:, 1:] |= reg[:, :-1]
             nb[:, :-1] |= reg[:, 1:]
+            if bridges is not None and len(bridges):
+                f, flat = reg.ravel(), nb.ravel()
+                flat[bridges[f[bridges[:, 0]], 1]] = True
+                flat[bridges[f[bridges[:, 1]], 0]] = True
             take = nb & free & (best < 0)
             best[take] = r
             best_size[take] = size[r]
@@ -98,12 +103,13 @@ def darp(
     iterations: int = DARP_ITERATIONS,
     step: float = DARP_STEP,
     connectivity: float = DARP_CONNECTIVITY,
+    bridges: np.ndarray | None = None,
 ) -> np.ndarray:
     """DARP's regions (see the module documentation): int64 ``(ny, nx)``, the robot of each
     reachable cell, -1 elsewhere; robot ``r``'s region holds its start cell."""
     k = len(start_cells)
     starts = _onehot(start_cells, mask.shape)
-    E0 = np.stack([geodesic(mask, starts[r]) for r in range(k)]) + 1.0
+    E0 = np.stack([geodesic(mask, starts[r], bridges) for r in range(k)]) + 1.0
     E0[:, ~mask] = np.inf
     E = E0.copy()
     n = int(mask.sum())
@@ -118,13 +124,14 @@ def darp(
         split_pieces = 0
         C = np.ones_like(E)
         for r in range(k):
-            ps = pieces(lab == r)
+            ps = pieces(lab == r, bridges)
             if len(ps) > 1:
                 split_pieces += len(ps) - 1
                 own = next(p for p in ps if p[start_cells[r]])
                 other = (lab == r) & ~own
-                d = geodesic(mask, own) - geodesic(mask, other)
-                fin = np.isfinite(d) & mask
+                d_own, d_other = geodesic(mask, own, bridges), geodesic(mask, other, bridges)
+                fin = np.isfinite(d_own) & np.isfinite(d_other) & mask
+                d = np.where(fin, d_own - np.where(fin, d_other, 0.0), 0.0)
                 lo, hi = d[fin].min(), d[fin].max()
                 c = np.ones(mask.shape)
                 c[fin] = 1.0 + connectivity * (d[fin] - lo) / (hi - lo if hi > lo else 1.0)
@@ -139,7 +146,7 @@ def darp(
         E = E * m[:, None, None] * C
         E[:, ~mask] = np.inf
     assert best is not None
-    return repair(best, mask, start_cells)
+    return repair(best, mask, start_cells, bridges)
 
 
 def _euclid(shape: tuple[int, int], c: tuple[int, int], r: int) -> np.ndarray:
@@ -150,12 +157,12 @@ def _euclid(shape: tuple[int, int], c: tuple[int, int], r: int) -> np.ndarray:
     return 1e-3 * np.hypot(yy - c[0], xx - c[1]) + 1e-4 * r * (xx + yy / shape[0])
 
 
-def spread(mask: np.ndarray, k: int) -> list[tuple[int, int]]:
+def spread(mask: np.ndarray, k: int, bridges: np.ndarray | None = None) -> list[tuple[int, int]]:
     """k cells of ``mask`` spread by farthest-point sampling on geodesic distances, from the
     cell farthest from the first cell in row-major order."""
     first = np.zeros_like(mask)
     first.flat[int(np.flatnonzero(mask)[0])] = True
-    d = geodesic(mask, first)
+    d = geodesic(mask, first, bridges)
     d[~mask] = -1
     out: list[tuple[int, int]] = []
     near = np.full(mask.shape, np.inf)
@@ -165,25 +172,29 @@ def spread(mask: np.ndarray, k: int) -> list[tuple[int, int]]:
         out.append((iy, ix))
         one = np.zeros_like(mask)
         one[iy, ix] = True
-        near = np.minimum(near, geodesic(mask, one))
+        near = np.minimum(near, geodesic(mask, one, bridges))
         score = np.where(mask, near, -1.0)
         g = int(np.argmax(score))
     return out
 
 
 def kmeans(
-    mask: np.ndarray, start_cells: list[tuple[int, int]], *, rounds: int = 12
+    mask: np.ndarray,
+    start_cells: list[tuple[int, int]],
+    *,
+    rounds: int = 12,
+    bridges: np.ndarray | None = None,
 ) -> tuple[np.ndarray, list[tuple[int, int]]]:
     """Balanced geodesic k-means regions matched to the robots (see the module documentation):
     the labels (int64 ``(ny, nx)``, -1 off ``mask``) and each region's centre cell."""
     k = len(start_cells)
-    centres = spread(mask, k)
+    centres = spread(mask, k, bridges)
     n = int(mask.sum())
     f = n / k
     ys, xs = np.nonzero(mask)
     lab = np.full(mask.shape, -1, dtype=np.int64)
     for _ in range(rounds):
-        D = np.stack([geodesic(mask, _onehot([c], mask.shape)[0]) + _euclid(mask.shape, c, r)
+        D = np.stack([geodesic(mask, _onehot([c], mask.shape)[0], bridges) + _euclid(mask.shape, c, r)
                       for r, c in enumerate(centres)])  # fmt: skip
         D[:, ~mask] = np.inf
         scale = float(np.mean(D[:, mask][np.isfinite(D[:, mask])])) or 1.0
@@ -196,7 +207,7 @@ def kmeans(
                 break
             bias += gain * (counts - f) / n
             gain *= 0.98
-        lab = repair(lab, mask, centres)
+        lab = repair(lab, mask, centres, bridges)
         new = []
         for r in range(k):
             sel = lab[ys, xs] == r
@@ -208,7 +219,7 @@ def kmeans(
         centres = new
     # Match regions to robots: the assignment whose longest travel is smallest (ties: total).
     starts = _onehot(start_cells, mask.shape)
-    travel = np.array([[geodesic(mask, starts[i])[lab == r].min() for r in range(k)]
+    travel = np.array([[geodesic(mask, starts[i], bridges)[lab == r].min() for r in range(k)]
                        for i in range(k)])  # fmt: skip
     if k <= 7:
         perms = itertools.permutations(range(k))

@@ -95,7 +95,8 @@ def region_sweep(ws: Any, start: tuple[float, float], region: np.ndarray,
     for c in order:
         if c in seen:
             continue
-        step = [c] if c in nb[cells[-1]] else _route(nb, cells[-1], c)
+        # No grid route (a piece joined to the rest only between cell centres): straight there.
+        step = [c] if c in nb[cells[-1]] else (_route(nb, cells[-1], c) or [c])
         for s in step:
             seen.add(s)
         cells += step
