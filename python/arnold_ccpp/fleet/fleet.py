@@ -304,7 +304,7 @@ class Fleet:
                 raise ParameterError(
                     f"invalid starts: {k} points for k = {self.k} robots; give {self.k} starts"
                 )
-            pts = tuple(ws.check_inside(f"starts[{i}]", tuple(r)) for i, r in enumerate(rows))
+            pts = tuple(_check_start(ws, i, r) for i, r in enumerate(rows))
             mask = grid.places(ws, pts[0])
             n = int(mask.sum())
             if k > n:
@@ -463,6 +463,18 @@ class Fleet:
                 f"{total:.3g} points, over the limit of {MAX_FLEET_POINTS:g}; patrol in pieces "
                 f"(a shorter {what}, several runs each from the last run's ends) or with fewer robots"
             )
+
+
+def _check_start(ws: Workplace, i: int, row: np.ndarray) -> tuple[float, float]:
+    """``starts[i]`` checked by the workplace (a clear point inside it); the error names
+    ``starts[i]`` whatever name the workplace's check gives it."""
+    try:
+        return ws.check_inside(f"starts[{i}]", (float(row[0]), float(row[1])))
+    except ParameterError as exc:
+        text = str(exc)
+        if f"starts[{i}]" in text:
+            raise
+        raise ParameterError(f"invalid starts[{i}] = {tuple(map(float, row))}: {text}") from None
 
 
 def _nearest_cell(ws: Workplace, mask: np.ndarray, p: tuple[float, float]) -> tuple[int, int]:
