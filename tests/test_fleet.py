@@ -242,3 +242,16 @@ def test_patrol_keeps_spacing_and_counts_passes() -> None:
     assert m.unvisited == 0
     d = res.to_json_dict()
     assert d["passes"] == 2 and len(d["robots"]) == 2
+
+
+def test_a_study_takes_a_fleet_like_any_planner(tmp_path) -> None:
+    study = ac.Study(WS, [ac.Fleet(2, KeyedStub())], starts=[(1.0, 1.0)], keys=[1, 2],
+                     targets=0.99, metrics=("coverage",))  # fmt: skip
+    rep = study.run(str(tmp_path / "s"), progress=False)
+    assert rep.failed == 0 and rep.done == 2
+    rows = ac.read_results(str(tmp_path / "s"))
+    assert list(rows["status"]) == ["reached", "reached"]
+    direct = ac.Fleet(2, KeyedStub()).plan(WS, start=(1.0, 1.0), target=0.99, key=1)
+    assert direct.starts == ((1.0, 1.0), (1.6, 1.0))  # parked side by side at the dock
+    assert direct.coverage == 1.0 and direct.status == "reached"
+    assert list(rows["plan_coverage"]) == [1.0, 1.0]

@@ -34,6 +34,8 @@ MAX_ROBOTS = 64
 MAX_FLEET_POINTS = 100_000_000
 #: The robot's radius on a rectangle (a map workplace has its own).
 RECTANGLE_RADIUS = 0.2
+#: Distance between two robots parked side by side at a dock (m).
+DOCK_GAP = 0.6
 #: Purpose label of the robots' keys.
 ROBOT_PURPOSE = "fleet/robot"
 
@@ -198,10 +200,33 @@ class FleetPlan(FleetResult):
 
     plans: tuple[Any, ...] = ()
     target: float = 0.99
+    coverage: float = float("nan")
+    """Union coverage of the places (every robot's path counts)."""
+
+    @property
+    def path(self) -> np.ndarray:
+        """The robots' paths one after another (for code that takes one path, e.g. a study:
+        its coverage is the fleet's union coverage; its length includes the jumps between
+        robots)."""
+        return np.vstack(self.paths)
+
+    @property
+    def status(self) -> str:
+        return "reached" if self.coverage >= self.target else "not reached"
+
+    @property
+    def reason(self) -> str:
+        return f"union coverage {self.coverage:.4f} of target {self.target}"
+
+    @property
+    def path_length(self) -> float:
+        """The robots' path lengths together."""
+        return float(self.lengths().sum())
 
     def to_json_dict(self) -> dict[str, Any]:
         out = super().to_json_dict()
         out["target"] = self.target
+        out["coverage"] = self.coverage
         for r, p in zip(out["robots"], self.plans, strict=True):
             r["coverage_of_region"] = float(getattr(p, "coverage", np.nan))
             r["status"] = str(getattr(p, "status", ""))
@@ -388,11 +413,17 @@ class Fleet:
     # Work ----------------------------------------------------------------------------------------
 
     def plan(self, ws: Workplace, starts: Any = None, target: float = 0.99, *,
-             key: Any = None) -> FleetPlan:  # fmt: skip
+             key: Any = None, start: Any = None, **_: Any) -> FleetPlan:  # fmt: skip
         """Covers ``ws`` with the fleet: each robot plans to ``target`` coverage of its region
-        from its start with its own key (None: every robot unkeyed)."""
+        from its start with its own key (None: every robot unkeyed). ``start`` (one point, as
+        code that takes any planner passes it, e.g. a study) is a dock: the robots parked side by
+        side :data:`DOCK_GAP` apart from it (:func:`dock`)."""
         tgt = v.fraction("target", target)
         k = None if key is None else _keys.as_key(key)
+        if start is not None:
+            if starts is not None:
+                raise ParameterError("invalid start with starts: give one of them")
+            starts = dock(ws, start, self.k or 1)
         lay = self.layout(ws, starts)
         planners = self._region_planners(lay)
 
@@ -404,8 +435,12 @@ class Fleet:
             plans = list(pool.map(one, range(len(planners))))
         speeds = [speed_of(self.planner)] * len(plans)
         paths = [np.asarray(p.path, dtype=np.float64) for p in plans]
+        hit = np.zeros(lay.places.shape, dtype=bool)
+        for p in paths:
+            hit |= np.asarray(ws.visit_counts(p)) > 0
+        cov = float((hit & lay.places).sum() / max(int(lay.places.sum()), 1))
         return FleetPlan(**self._finish(ws, lay, paths, speeds, k), plans=tuple(plans),
-                         target=tgt)  # fmt: skip
+                         target=tgt, coverage=cov)  # fmt: skip
 
     def patrol(self, ws: Workplace, starts: Any = None, *, key: Any, passes: int | None = None,
                duration: float | None = None) -> FleetPatrol:  # fmt: skip
@@ -463,6 +498,22 @@ class Fleet:
                 f"{total:.3g} points, over the limit of {MAX_FLEET_POINTS:g}; patrol in pieces "
                 f"(a shorter {what}, several runs each from the last run's ends) or with fewer robots"
             )
+
+
+def dock(ws: Workplace, start: Any, k: int, gap: float = DOCK_GAP) -> list[tuple[float, float]]:
+    """``k`` starts parked side by side ``gap`` apart from ``start``: along +x, else -x, +y,
+    -y, the first row whose every start is clear."""
+    s = np.asarray(ws.check_inside("start", start), dtype=np.float64)
+    for d in ((1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)):
+        row = [s + i * gap * np.asarray(d) for i in range(k)]
+        try:
+            return [ws.check_inside("start", (float(p[0]), float(p[1]))) for p in row]
+        except ParameterError:
+            continue
+    raise ParameterError(
+        f"invalid start = {tuple(s)}: no row of {k} clear starts {gap:g} apart from it; give the "
+        "starts or another start"
+    )
 
 
 def _check_start(ws: Workplace, i: int, row: np.ndarray) -> tuple[float, float]:
