@@ -11,6 +11,15 @@ workplace, share the work evenly and keep apart (docs/fleets.md).
 """
 
 from .fleet import Fleet, FleetPatrol, FleetPlan, RegionPlanner, robot_key
+from .fleet import dock as dock_row
 from .spacing import SpacingError
 
-__all__ = ["Fleet", "FleetPatrol", "FleetPlan", "RegionPlanner", "SpacingError", "robot_key"]
+__all__ = [
+    "Fleet",
+    "FleetPatrol",
+    "FleetPlan",
+    "RegionPlanner",
+    "SpacingError",
+    "dock_row",
+    "robot_key",
+]
