@@ -28,7 +28,6 @@ from typing import Any
 import numpy as np
 
 import arnold_ccpp as ac
-from arnold_ccpp import keys
 from arnold_ccpp.fleet import dock_row, measures
 from arnold_ccpp.fleet.fleet import takes_region
 from arnold_ccpp.fleet.sweep import RegionSweep
@@ -104,7 +103,9 @@ def main() -> int:
         start = ws.default_start()
         single = planner.plan(ws, start, 0.99, key=key)
         L = float(single.path_length) / ac.fleet.fleet.speed_of(planner)
-        splits = ("darp", "kmeans") if name in ("rect20", "office02") or which == "full" else ("darp",)
+        splits = (
+            ("darp", "kmeans") if name in ("rect20", "office02") or which == "full" else ("darp",)
+        )
         for k in ks:
             for kind in ("spread", "dock"):
                 starts = None if kind == "spread" else dock_row(ws, start, k)
@@ -139,8 +140,10 @@ def main() -> int:
                     worst["balance"] = max(worst["balance"], m.balance)
                     worst["collisions"] += m.collisions
     print()
-    print("L = the single robot's path length with the same planner from the map's default "
-          "start (time at speed 1); sweep = each robot sweeping its region on the same split")
+    print(
+        "L = the single robot's path length with the same planner from the map's default "
+        "start (time at speed 1); sweep = each robot sweeping its region on the same split"
+    )
     # Patrols.
     ws = ac.Workplace(20.0, 20.0, 0.5)
     T = float(ac.Sweep().plan(ws, ws.default_start(), 1.0).path_length)

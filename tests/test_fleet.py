@@ -179,7 +179,7 @@ def test_fleet_idleness_merges_the_robots_visits() -> None:
         c = WS.cell_indices(spacing.at(tp, ts))
         occupied[np.arange(len(ts)), c] = True
     worst_ref = 0.0
-    for node, cell in enumerate(vs.graph.cells):
+    for cell in vs.graph.cells:
         inside = occupied[:, cell]
         assert inside.any()
         idx = np.flatnonzero(inside)

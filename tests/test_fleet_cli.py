@@ -32,7 +32,7 @@ def test_fleet_writes_a_timed_path_per_robot_a_report_and_a_bag(tmp_path, capsys
         t = np.array([s for s, _ in poses]) / 1e9
         np.testing.assert_array_equal(xy, np.column_stack([csv["x"], csv["y"]]))
         np.testing.assert_allclose(t, csv["time"], atol=1e-9)
-        (_, path_msg), = bag[f"/robot_{i}/plan"]
+        ((_, path_msg),) = bag[f"/robot_{i}/plan"]
         got = np.array([[p.pose.position.x, p.pose.position.y] for p in path_msg.poses])
         np.testing.assert_array_equal(got, xy)
         # The orientation is the heading of travel: a unit quaternion about z.

@@ -113,9 +113,15 @@ def run(args: argparse.Namespace) -> int:
     report: dict[str, Any] = {
         "package": "arnold-ccpp",
         "version": __version__,
-        "parameters": {"k": k, "split": args.split, "planner": args.planner,
-                       "starts": None if starts is None else [list(s) for s in starts],
-                       "target": args.target, "passes": args.passes, "duration": args.duration},  # fmt: skip
+        "parameters": {
+            "k": k,
+            "split": args.split,
+            "planner": args.planner,
+            "starts": None if starts is None else [list(s) for s in starts],
+            "target": args.target,
+            "passes": args.passes,
+            "duration": args.duration,
+        },  # fmt: skip
         "fleet": res.to_json_dict(),
         "measures": m.to_json_dict(),
         "sweep_pass_time": T,

@@ -46,7 +46,13 @@ every failure prints one line on stderr (ARNOLD_CCPP_TRACEBACK=1 adds the traceb
 
 #: Modules (in this package) that each define one more verb: ``add_parser(subparsers)`` adds its
 #: sub-parser and ``run(args) -> int`` runs it.
-VERB_MODULES: tuple[str, ...] = ("_cli_drive", "_cli_study", "_cli_patrol", "_cli_flows", "_cli_fleet")
+VERB_MODULES: tuple[str, ...] = (
+    "_cli_drive",
+    "_cli_study",
+    "_cli_patrol",
+    "_cli_flows",
+    "_cli_fleet",
+)
 #: Modules (in this package) that add workplace arguments: ``add_workplace_arguments(parser)``
 #: and ``workplace_from_args(args) -> Workplace | None``.
 WORKPLACE_MODULES: tuple[str, ...] = ("_cli_workplace",)

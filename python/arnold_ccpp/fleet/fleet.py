@@ -26,7 +26,8 @@ from ..errors import LimitError, ParameterError
 from ..maps import SAFETY_MARGIN, MapWorkplace
 from ..metrics import bounds
 from ..workplace import Workplace
-from . import grid, spacing, split
+from . import grid, split
+from . import spacing as _spacing
 
 #: Most robots in a fleet.
 MAX_ROBOTS = 64
@@ -166,8 +167,8 @@ class FleetResult:
     def k(self) -> int:
         return len(self.paths)
 
-    def timed(self) -> list[spacing.Timed]:
-        return [spacing.Timed(p, t) for p, t in zip(self.paths, self.times, strict=True)]
+    def timed(self) -> list[_spacing.Timed]:
+        return [_spacing.Timed(p, t) for p, t in zip(self.paths, self.times, strict=True)]
 
     def lengths(self) -> np.ndarray:
         """Each robot's path length."""
@@ -184,11 +185,26 @@ class FleetResult:
             "spacing": self.spacing,
             "makespan": self.makespan,
             "robots": [
-                {"start": list(s), "cells": int((self.regions == i).sum()), "end_time": float(t[-1]),
-                 "path_length": float(n), "points": int(len(p)), "detours": d, "speed": sp}
-                for i, (s, t, n, p, d, sp) in enumerate(zip(
-                    self.starts, self.times, self.lengths(), self.paths, self.detours,
-                    self.speeds, strict=True))
+                {
+                    "start": list(s),
+                    "cells": int((self.regions == i).sum()),
+                    "end_time": float(t[-1]),
+                    "path_length": float(n),
+                    "points": int(len(p)),
+                    "detours": d,
+                    "speed": sp,
+                }
+                for i, (s, t, n, p, d, sp) in enumerate(
+                    zip(
+                        self.starts,
+                        self.times,
+                        self.lengths(),
+                        self.paths,
+                        self.detours,
+                        self.speeds,
+                        strict=True,
+                    )
+                )
             ],  # fmt: skip
             "workplace": v.thaw(self.workplace),
         }
@@ -319,7 +335,11 @@ class Fleet:
             cells = split.spread(mask, k, grid.bridges(mask))
             pts = tuple(cell_centre(ws, c) for c in cells)
         else:
-            rows = np.asarray(starts, dtype=np.float64) if not isinstance(starts, np.ndarray) else starts
+            rows = (
+                np.asarray(starts, dtype=np.float64)
+                if not isinstance(starts, np.ndarray)
+                else starts
+            )
             if rows.ndim != 2 or rows.shape[1] != 2:
                 raise ParameterError(
                     f"invalid starts of shape {rows.shape}: expected k points (k, 2)"
@@ -387,8 +407,8 @@ class Fleet:
 
     def _finish(self, ws: Workplace, lay: Layout, paths: Sequence[np.ndarray], speeds: list[float],
                 key: Any, **extra: Any) -> dict[str, Any]:  # fmt: skip
-        tp = [spacing.timed(p, s) for p, s in zip(paths, speeds, strict=True)]
-        sep, detours = spacing.separate(tp, lay.spacing, speeds, clear_move(ws))
+        tp = [_spacing.timed(p, s) for p, s in zip(paths, speeds, strict=True)]
+        sep, detours = _spacing.separate(tp, lay.spacing, speeds, clear_move(ws))
         k = None if key is None else _keys.as_key(key)
         return dict(
             paths=tuple(v.frozen_array(np.ascontiguousarray(t.points)) for t in sep),
@@ -459,7 +479,9 @@ class Fleet:
         self._check_memory(ws, n_pass, dur, starts)
         lay = self.layout(ws, starts)
         planners = self._region_planners(lay)
-        kw = {"strategy": "ages"} if "strategy" in inspect.signature(patrol).parameters else {}
+        kw: dict[str, Any] = {}
+        if "strategy" in inspect.signature(patrol).parameters:
+            kw["strategy"] = "ages"  # the age-aware strategy where the patrol has one
 
         def one(i: int) -> Any:
             rk = None if k is None else robot_key(k, i)
@@ -479,17 +501,17 @@ class Fleet:
         k = self.k if starts is None else len(starts)
         if not k:
             return
-        step = getattr(getattr(self.planner, "robot", None), "step", None) or getattr(
-            self.planner, "step", 0.1
-        )
-        sp = speed_of(self.planner)
+        robot = getattr(self.planner, "robot", None)
+        raw = getattr(robot, "step", None) if robot is not None else None
+        step = float(raw if raw is not None else getattr(self.planner, "step", 0.1))
         if duration is not None:
-            per = duration * sp / (sp * float(step))
+            # Points lie speed · step apart along duration · speed of path.
+            per = duration / step
             what, value = "duration", duration
         else:
             assert passes is not None
             # About four cells' width of path per cell of a region (a generous bound).
-            per = passes * 4.0 * ws.n_cells * ws.cell / (int(k) * float(step))
+            per = passes * 4.0 * ws.n_cells * ws.cell / (int(k) * step)
             what, value = "passes", passes
         total = int(k) * per
         if total > MAX_FLEET_POINTS:

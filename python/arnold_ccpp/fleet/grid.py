@@ -41,7 +41,9 @@ def _neighbours(front: np.ndarray) -> np.ndarray:
     return out
 
 
-def geodesic(mask: np.ndarray, sources: np.ndarray, bridges: np.ndarray | None = None) -> np.ndarray:
+def geodesic(
+    mask: np.ndarray, sources: np.ndarray, bridges: np.ndarray | None = None
+) -> np.ndarray:
     """Steps from the nearest ``sources`` cell to every cell of ``mask`` through ``mask``
     (4-neighbour and ``bridges``); ``inf`` where not joined. float64 ``(ny, nx)``."""
     dist = np.full(mask.shape, np.inf)

@@ -84,7 +84,9 @@ def visits(ws: Any, result: FleetResult,
     """The fleet's visits to the places: a place is visited while any robot is in it (the
     robots' visits to one place merged where they overlap), in time order."""
     g = surveillance.cell_graph(ws, result.starts[0]) if graph is None else graph
-    parts = [_robot_visits(ws, tp, sp, g) for tp, sp in zip(result.timed(), result.speeds, strict=True)]
+    parts = [
+        _robot_visits(ws, tp, sp, g) for tp, sp in zip(result.timed(), result.speeds, strict=True)
+    ]
     node = np.concatenate([p[0] for p in parts])
     enter = np.concatenate([p[1] for p in parts])
     leave = np.concatenate([p[2] for p in parts])
@@ -123,6 +125,7 @@ def predictor(ws: Any, fleet: Any, result: FleetResult, key: Any, *, references:
         refs = [np.asarray(rp.plan(ws, s, getattr(result, "target", 0.99),
                                    key=_keys.derive(rk, "fleet/reference", j)).path)
                 for j in range(references)]  # fmt: skip
-        own = result.plans[i].path if hasattr(result, "plans") else result.patrols[i].path
+        runs = getattr(result, "plans", None) or getattr(result, "patrols", ())
+        own = runs[i].path
         out.append(surveillance.informed_predictor(ws, own, refs, horizon))
     return out

@@ -199,7 +199,11 @@ def separate(
             tc = first_conflict(path, others, spacing, dt, t_from, t_end)
             if tc is None:
                 break
-            if tc <= float(path.times[0]) and detours[i] == 0 and _standing_clash(path, others, spacing):
+            if (
+                tc <= float(path.times[0])
+                and detours[i] == 0
+                and _standing_clash(path, others, spacing)
+            ):
                 raise SpacingError(
                     f"invalid starts: robot {i} starts within spacing = {spacing:g} of another "
                     "robot's start; give starts at least that far apart"

@@ -36,7 +36,9 @@ def _edges_clear(ws: Any, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def moves(ws: Any, mask: np.ndarray) -> dict[tuple[int, int], list[tuple[int, int]]]:
     """The 4-neighbour moves between cells of ``mask`` whose straight move is clear."""
     ys, xs = np.nonzero(mask)
-    nb: dict[tuple[int, int], list[tuple[int, int]]] = {(int(y), int(x)): [] for y, x in zip(ys, xs, strict=True)}
+    nb: dict[tuple[int, int], list[tuple[int, int]]] = {
+        (int(y), int(x)): [] for y, x in zip(ys, xs, strict=True)
+    }
     lo, _ = bounds(ws)
     for dy, dx in ((0, 1), (1, 0)):
         ok = (ys + dy < mask.shape[0]) & (xs + dx < mask.shape[1])
