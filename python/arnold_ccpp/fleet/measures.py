@@ -125,7 +125,9 @@ def predictor(ws: Any, fleet: Any, result: FleetResult, key: Any, *, references:
         refs = [np.asarray(rp.plan(ws, s, getattr(result, "target", 0.99),
                                    key=_keys.derive(rk, "fleet/reference", j)).path)
                 for j in range(references)]  # fmt: skip
-        runs: tuple[Any, ...] = tuple(getattr(result, "plans", ()) or getattr(result, "patrols", ()))
+        runs: tuple[Any, ...] = tuple(
+            getattr(result, "plans", ()) or getattr(result, "patrols", ())
+        )
         own = runs[i].path
         out.append(surveillance.informed_predictor(ws, own, refs, horizon))
     return out

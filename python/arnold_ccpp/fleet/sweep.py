@@ -6,7 +6,7 @@ straight moves are clear; it reaches its region from its start the same way."""
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import KW_ONLY, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -15,6 +15,7 @@ from .. import _validate as v
 from ..errors import ParameterError
 from ..metrics import bounds, resample
 from ..planner import Plan
+from ..planners import Sweep
 from . import grid
 
 
@@ -107,26 +108,22 @@ def region_sweep(ws: Any, start: tuple[float, float], region: np.ndarray,
 
 
 @dataclass(frozen=True)
-class RegionSweep:
+class RegionSweep(Sweep):
     """The boustrophedon of a region as a planner (``plan(ws, start, target, *, region=...)``,
     points ``speed · step`` apart), the fleet's sweep baseline. Unkeyed."""
 
-    _: KW_ONLY
-    speed: float = 1.0
-    step: float = 0.1
-
     name = "region sweep"
-    uses_key = False
 
-    def __post_init__(self) -> None:
-        v.real("speed", self.speed, positive=True)
-        v.real("step", self.step, positive=True)
-
-    def params(self) -> dict[str, Any]:
-        return {"name": self.name, "speed": self.speed, "step": self.step}
-
-    def plan(self, ws: Any, start: Any = None, target: float = 1.0, *, key: Any = None,
-             region: np.ndarray | None = None, **_: Any) -> Plan:  # fmt: skip
+    def plan(  # type: ignore[override]
+        self,
+        ws: Any,
+        start: Any = None,
+        target: float = 1.0,
+        *,
+        key: Any = None,
+        region: np.ndarray | None = None,
+        **_: Any,
+    ) -> Plan:
         if key is not None:
             raise ParameterError("invalid key for the region sweep: it has no random choice")
         s = ws.default_start() if start is None else ws.check_inside("start", start)
