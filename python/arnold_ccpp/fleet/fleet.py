@@ -523,18 +523,31 @@ class Fleet:
 
 
 def dock(ws: Workplace, start: Any, k: int, gap: float = DOCK_GAP) -> list[tuple[float, float]]:
-    """``k`` starts parked side by side ``gap`` apart from ``start``: along +x, else -x, +y,
-    -y, the first row whose every start is clear."""
-    s = np.asarray(ws.check_inside("start", start), dtype=np.float64)
-    for d in ((1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)):
-        row = [s + i * gap * np.asarray(d) for i in range(k)]
+    """``k`` starts parked ``gap`` apart at a dock at ``start``: the clear points of a square grid
+    of spacing ``gap`` through ``start`` nearest it (ties: by angle), each in the same connected
+    free space as ``start`` (``start`` itself first), so a dock in a corner or a corridor still
+    parks k robots side by side."""
+    s = ws.check_inside("start", start)
+    places = grid.places(ws, s)
+    n = int(np.ceil(np.sqrt(k))) + 3
+    ij = np.array([(i, j) for i in range(-n, n + 1) for j in range(-n, n + 1)], dtype=np.float64)
+    angle = np.mod(np.arctan2(ij[:, 1], ij[:, 0]), 2 * np.pi)  # +x first, counter-clockwise
+    order = np.lexsort((angle, np.hypot(ij[:, 0], ij[:, 1])))
+    out: list[tuple[float, float]] = []
+    for p in np.asarray(s) + gap * ij[order]:
+        q = (float(p[0]), float(p[1]))
         try:
-            return [ws.check_inside("start", (float(p[0]), float(p[1]))) for p in row]
+            ws.check_inside("start", q)
         except ParameterError:
             continue
+        if isinstance(ws, MapWorkplace) and not np.array_equal(grid.places(ws, q), places):
+            continue
+        out.append(q)
+        if len(out) == k:
+            return out
     raise ParameterError(
-        f"invalid start = {tuple(s)}: no row of {k} clear starts {gap:g} apart from it; give the "
-        "starts or another start"
+        f"invalid start = {s}: fewer than {k} clear parking spots {gap:g} apart near it; give "
+        "the starts or another start"
     )
 
 

@@ -78,6 +78,42 @@ def _route(nb: dict[tuple[int, int], list[tuple[int, int]]], a: tuple[int, int],
     return out[::-1][1:]
 
 
+def pixel_route(ws: Any, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A clear route from ``a`` to ``b`` through the reachable pixels of a map (8-neighbour
+    steps down the 4-neighbour pixel distance to ``b``), where the cells' grid has no route:
+    float64 ``(V, 2)`` from ``a`` to ``b``; the straight move when there is no map."""
+    from ..maps import REACHABLE
+
+    if not hasattr(ws, "pixel_status"):
+        return np.vstack([a, b])
+    ok = np.asarray(ws.pixel_status((float(a[0]), float(a[1])))) == REACHABLE
+    res, org = ws.resolution, np.asarray(ws.origin, dtype=np.float64)
+
+    def pix(p: np.ndarray) -> tuple[int, int]:
+        ix, iy = np.floor((p - org) / res).astype(int)
+        return int(np.clip(iy, 0, ok.shape[0] - 1)), int(np.clip(ix, 0, ok.shape[1] - 1))
+
+    tb = np.zeros_like(ok)
+    tb[pix(b)] = True
+    dist = grid.geodesic(ok | tb, tb)
+    cur = pix(a)
+    if not np.isfinite(dist[cur]):
+        return np.vstack([a, b])
+    out = [a]
+    while dist[cur] > 0:
+        y, x = cur
+        best = cur
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                n = (y + dy, x + dx)
+                if 0 <= n[0] < ok.shape[0] and 0 <= n[1] < ok.shape[1] and dist[n] < dist[best]:
+                    best = n
+        cur = best
+        out.append(org + (np.array([cur[1], cur[0]]) + 0.5) * res)
+    out.append(b)
+    return np.asarray(out)
+
+
 def region_sweep(ws: Any, start: tuple[float, float], region: np.ndarray,
                  places: np.ndarray) -> np.ndarray:  # fmt: skip
     """The vertices of the sweep of ``region`` (bool ``(ny, nx)``) from ``start`` through
@@ -91,20 +127,40 @@ def region_sweep(ws: Any, start: tuple[float, float], region: np.ndarray,
         cur = (int(ys[j]), int(xs[j]))
     cells = [cur]
     seen = {cur}
+    # The grid's pieces (cells joined by clear moves), the start's first, then by distance; the
+    # sweep finishes a piece before it routes through the map's pixels to the next.
+    piece: dict[tuple[int, int], int] = {}
+    for c0 in [cur, *sorted(nb)]:
+        if c0 in piece:
+            continue
+        piece[c0] = len(set(piece.values()))
+        todo = deque([c0])
+        while todo:
+            c = todo.popleft()
+            for n in nb[c]:
+                if n not in piece:
+                    piece[n] = piece[c0]
+                    todo.append(n)
     order = []
     for iy in range(region.shape[0]):
         row = np.flatnonzero(region[iy])
         order += [(iy, int(x)) for x in (row if iy % 2 == 0 else row[::-1])]
+    order.sort(key=lambda c: piece[c])  # stable: serpentine within a piece
+    pts = [np.asarray(start, dtype=np.float64), _centre(ws, cur)]
     for c in order:
         if c in seen:
             continue
-        # No grid route (a piece joined to the rest only between cell centres): straight there.
-        step = [c] if c in nb[cells[-1]] else (_route(nb, cells[-1], c) or [c])
-        for s in step:
-            seen.add(s)
+        step = [c] if c in nb[cells[-1]] else _route(nb, cells[-1], c)
+        if not step:
+            # No grid route (a piece joined to the rest only between cell centres): through the
+            # map's reachable pixels.
+            pts += list(pixel_route(ws, _centre(ws, cells[-1]), _centre(ws, c))[1:])
+            step = [c]
+        else:
+            pts += [_centre(ws, x) for x in step]
+        seen.update(step)
         cells += step
-    pts = np.array([_centre(ws, c) for c in cells])
-    return np.vstack([np.asarray(start, dtype=np.float64)[None], pts])
+    return np.asarray(pts)
 
 
 @dataclass(frozen=True)
