@@ -12,6 +12,8 @@ Two splits, measured against each other in docs/fleets.md:
   the piece holding the robot than the others (min–max normalised into ``[1, 1 + cc]``). Travel
   from the start is corrected for by the geodesic evaluation, and a region always holds its
   robot's start cell. The paper's random perturbation is left out (the split is deterministic).
+  The round kept is the one whose regions, made connected by :func:`repair`, are the most
+  equal (connected rounds, and every tenth round in pieces, are scored).
 - :func:`kmeans` — balanced geodesic k-means: k centres spread by farthest-point sampling, each
   cell to the centre with the smallest geodesic distance plus a per-centre offset that a few
   rounds tune until the regions have equal areas, centres moved to their regions' medoids; then
@@ -35,7 +37,7 @@ from .grid import geodesic, pieces
 #: Splits by name.
 SPLITS = ("darp", "kmeans")
 #: DARP's iterations at most.
-DARP_ITERATIONS = 400
+DARP_ITERATIONS = 200
 #: DARP's step ``c`` of the load correction and the spread ``cc`` of its connectivity matrix.
 DARP_STEP = 0.02
 DARP_CONNECTIVITY = 0.1
@@ -109,12 +111,13 @@ def darp(
     reachable cell, -1 elsewhere; robot ``r``'s region holds its start cell."""
     k = len(start_cells)
     starts = _onehot(start_cells, mask.shape)
-    E0 = np.stack([geodesic(mask, starts[r], bridges) for r in range(k)]) + 1.0
+    E0 = np.stack([geodesic(mask, starts[r], bridges) + 1.0 + _euclid(mask.shape, c, r)
+                   for r, c in enumerate(start_cells)])  # fmt: skip
     E0[:, ~mask] = np.inf
     E = E0.copy()
     n = int(mask.sum())
-    best, best_score = None, (np.inf, np.inf)
-    for _ in range(iterations):
+    best, best_score = None, np.inf
+    for it in range(iterations):
         lab = _labels(E, mask)
         for r, (iy, ix) in enumerate(start_cells):
             lab[iy, ix] = r
@@ -137,9 +140,18 @@ def darp(
                 c[fin] = 1.0 + connectivity * (d[fin] - lo) / (hi - lo if hi > lo else 1.0)
                 C[r] = c
         imbalance = float(np.abs(load - f).max())
-        score = (split_pieces, imbalance)
-        if score < best_score:
-            best, best_score = lab.copy(), score
+        # The rounds are scored by the balance of their repaired (connected) regions: every
+        # connected round, and every tenth round in pieces.
+        cand = None
+        if split_pieces == 0:
+            cand = lab
+        elif it % 10 == 0:
+            cand = repair(lab, mask, start_cells, bridges)
+        if cand is not None:
+            c_counts = np.bincount(cand[cand >= 0], minlength=k)
+            score = float(np.abs(c_counts - f).max())
+            if score < best_score:
+                best, best_score = cand.copy(), score
         if split_pieces == 0 and imbalance <= max(1.0, 0.005 * f):
             break
         m = 1.0 + step * (load - f) / f
