@@ -9,7 +9,7 @@ k); fleet patrols' worst idleness in units of T / k (T = one sweep pass of the w
 one robot); the informed predictor per robot (horizon 20); the fleet's plan time for k = 8 on
 office02 against the single robot's.
 
-    python benches/bench_fleet.py            # the rectangle, office02 and l_room (a few minutes)
+    python benches/bench_fleet.py            # the rectangle and office02
     python benches/bench_fleet.py --full     # every shipped map
     python benches/bench_fleet.py --quick    # the rectangle, k = 2 (CI)
 """
@@ -61,7 +61,7 @@ def workplaces(which: str) -> list[tuple[str, Any]]:
     out = [("rect20", ac.Workplace(20.0, 20.0, 0.5))]
     if which == "quick":
         return out
-    names = None if which == "full" else {"office02", "l_room"}
+    names = None if which == "full" else {"office02"}
     for y in sorted(glob.glob(os.path.join(ROOT, "tests/data/maps/**/map.yaml"), recursive=True)):
         name = os.path.basename(os.path.dirname(y))
         if names is None or name in names:
@@ -110,8 +110,6 @@ def main() -> int:
             for kind in ("spread", "dock"):
                 starts = None if kind == "spread" else dock_row(ws, start, k)
                 for sp in splits:
-                    if kind == "dock" and sp == "kmeans" and which != "full":
-                        continue
                     t0 = time.perf_counter()
                     fleet = ac.Fleet(k, planner, split=sp)
                     try:
@@ -121,17 +119,18 @@ def main() -> int:
                         continue
                     secs = time.perf_counter() - t0
                     m = measures.measure(ws, res)
-                    base = ac.Fleet(k, RegionSweep(), split=sp).plan(ws, res.starts)
-                    mb = measures.measure(ws, base)
-                    if keyed:
-                        unk = ac.Fleet(k, planner, split=sp).plan(ws, res.starts, 0.99)
-                        unk_ratio = f"{unk.makespan / (L / k):16.3f}"
-                    else:
-                        unk_ratio = f"{'(same)':>16}"
+                    # Baselines on the same split (k = 4 only unless --full: they take long).
+                    sweep_ratio, unk_ratio = f"{'-':>14}", f"{'-':>16}"
+                    if which == "full" or k == 4 or which == "quick":
+                        base = ac.Fleet(k, RegionSweep(), split=sp).plan(ws, res.starts)
+                        sweep_ratio = f"{base.makespan / (L / k):14.3f}"
+                        if keyed:
+                            unk = ac.Fleet(k, planner, split=sp).plan(ws, res.starts, 0.99)
+                            unk_ratio = f"{unk.makespan / (L / k):16.3f}"
                     ratio = m.makespan / (L / k)
                     print(f"{name:<12} {k:>2} {kind:<6} {sp:<6} {100 * m.union_coverage:6.2f} "
                           f"{m.collisions:>4} {m.closest_approach / res.spacing:7.3f} {ratio:8.3f} "
-                          f"{m.balance:7.3f} {sum(res.detours):>7} {mb.makespan / (L / k):14.3f} "
+                          f"{m.balance:7.3f} {sum(res.detours):>7} {sweep_ratio} "
                           f"{unk_ratio} {secs:5.1f}", flush=True)  # fmt: skip
                     rows.append((name, k, kind, sp, m))
                     worst["coverage"] = min(worst["coverage"], m.union_coverage)
