@@ -497,8 +497,12 @@ impl PyPlan {
 /// coverage-aware selection with its options (`None`: the paper's nearest rule). Every record is
 /// regenerated with `robot` but its own heading. With `map` (whose coverage grid must be `ws`),
 /// the plan avoids the map's obstacles and covers its cells reachable from `start` (local frame).
+/// `weights` (float64, one per cell, row-major from the bottom row) are what each cell is worth
+/// to the greedy's score (cells of weight 0 do not count); `choice` `(seed, top, temperature)`
+/// draws each section among the `top` best.
 #[pyfunction]
-#[pyo3(signature = (ws, robot, start, candidates, options, greedy = None, progress = None, map = None))]
+#[pyo3(signature = (ws, robot, start, candidates, options, greedy = None, progress = None, map = None,
+                    weights = None, choice = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     py: Python<'_>,
@@ -510,6 +514,8 @@ pub(crate) fn plan(
     greedy: Option<&PyGreedyOptions>,
     progress: Option<Py<PyAny>>,
     map: Option<&PyMap>,
+    weights: Option<PyReadonlyArray1<'_, f64>>,
+    choice: Option<(u64, usize, f64)>,
 ) -> PyResult<PyPlan> {
     let selection = greedy.map_or(Selection::Nearest, |g| Selection::Greedy(g.inner));
     let (r, w, o) = (&robot.inner, &ws.inner, &options.inner);
@@ -520,30 +526,25 @@ pub(crate) fn plan(
             "invalid map: its coverage grid is not the workplace ws",
         ));
     }
+    let weights: Option<Vec<f64>> = match &weights {
+        None => None,
+        Some(a) => Some(
+            a.as_slice()
+                .map_err(|_| PyTypeError::new_err("weights must be C-contiguous"))?
+                .to_vec(),
+        ),
+    };
+    let choice = choice.map(|(seed, top, temperature)| core::greedy::KeyedChoice {
+        seed,
+        top,
+        temperature,
+    });
     let p = run_long(py, progress, |control| {
-        let s = [start.0, start.1];
-        match &m {
-            None => core::plan_with(
-                w,
-                r,
-                s,
-                &c.records,
-                Some(&c.headings),
-                o,
-                &selection,
-                control,
-            ),
-            Some(m) => core::plan_on_map(
-                m,
-                r,
-                s,
-                &c.records,
-                Some(&c.headings),
-                o,
-                &selection,
-                control,
-            ),
-        }
+        let job = core::Job::new(w, r, [start.0, start.1], &c.records, o, &selection)
+            .headings(Some(&c.headings))
+            .weights(weights.as_deref())
+            .choice(choice);
+        core::plan_job(&job, m.as_deref(), control)
     })?;
     PyPlan::from_core(py, p)
 }

@@ -220,3 +220,89 @@ def test_headings_are_validated() -> None:
         dataclasses.replace(z, headings=np.array(["q"] * len(z)))
     with pytest.raises(ac.ParameterError, match="one per record"):
         dataclasses.replace(z, headings=np.array(["z"]))
+
+
+# Regions: per-cell weights in the greedy's score ------------------------------------------------
+
+REGION_WS = ac.Workplace(10.0, 10.0, 0.5)
+
+
+def _region_coverage(ws, path, region):
+    """Fraction of the region's cells the path visits (independent of the planner's count)."""
+    seen = ws.visit_counts(path) > 0
+    return np.count_nonzero(seen & region) / np.count_nonzero(region)
+
+
+def _left_half(ws):
+    ny, nx = ws.shape
+    region = np.zeros((ny, nx), dtype=bool)
+    region[:, : nx // 2] = True
+    return region
+
+
+def test_a_region_of_every_cell_is_the_plain_plan_bit_for_bit():
+    g = ac.Greedy()
+    plain = g.plan(REGION_WS, (5.0, 5.0), 0.9)
+    every = g.plan(REGION_WS, (5.0, 5.0), 0.9, region=np.ones(REGION_WS.shape, dtype=bool))
+    assert plain.path.tobytes() == every.path.tobytes()
+    assert (plain.coverage, plain.iterations) == (every.coverage, every.iterations)
+
+
+def test_a_region_plan_reaches_its_target_over_the_region_and_stops_there():
+    region = _left_half(REGION_WS)
+    p = ac.Greedy().plan(REGION_WS, (7.5, 5.0), 0.95, region=region)
+    assert p.status == "reached"
+    got = _region_coverage(REGION_WS, p.path, region)
+    assert got >= 0.95 and p.coverage == pytest.approx(got, abs=1e-12)
+    # The stop is measured over the region: one point before reaching, it was below the target.
+    assert _region_coverage(REGION_WS, p.path[: p.reached_at], region) < 0.95
+    # The cells outside never count: the whole workplace is far from covered when it stops.
+    assert REGION_WS.coverage(p.path) < 0.8
+
+
+def test_cells_outside_the_region_weigh_nothing():
+    # A region of one corner block: the plan covers it and its coverage ignores every other cell,
+    # however many of them the path crosses on its way.
+    ny, nx = REGION_WS.shape
+    region = np.zeros((ny, nx), dtype=bool)
+    region[:4, :4] = True
+    p = ac.Greedy().plan(REGION_WS, (8.0, 8.0), 1.0, region=region)
+    assert p.status == "reached" and p.coverage == 1.0
+    assert _region_coverage(REGION_WS, p.path, region) == 1.0
+    # Most sections end once the block is covered: far fewer cells than the workplace has.
+    assert np.count_nonzero(REGION_WS.visit_counts(p.path)) < REGION_WS.n_cells
+
+
+def test_an_empty_region_is_reached_at_once():
+    p = ac.Greedy().plan(REGION_WS, (5.0, 5.0), 0.9, region=np.zeros(REGION_WS.shape, dtype=bool))
+    assert p.iterations == 0 and p.coverage == 1.0
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        np.ones((3, 3), dtype=bool),
+        np.ones(REGION_WS.shape, dtype=np.int64),
+        np.ones(REGION_WS.shape[::-1] + (1,), dtype=bool),
+        [[True]],
+    ],
+)
+def test_a_bad_region_names_the_parameter(bad):
+    with pytest.raises(ac.ParameterError, match="invalid region.*bool array of shape"):
+        ac.Greedy().plan(REGION_WS, (5.0, 5.0), 0.9, region=bad)
+
+
+def test_a_region_on_a_map_counts_its_reachable_cells_and_stays_collision_free():
+    import os
+
+    path = os.path.join(os.path.dirname(__file__), "data", "maps", "l_room", "map.yaml")
+    ws = ac.Workplace.from_ros_map(path, cell=0.5, robot_radius=0.2)
+    region = _left_half(ws)
+    p = ac.Greedy().plan(ws, None, 0.95, region=region)
+    assert ws.is_collision_free(p.path)
+    # Over region ∩ reachable (the plain plan's counted cells, found by a plan to 100 %).
+    reach = ws.visit_counts(ac.Greedy().plan(ws, None, 1.0).path) > 0
+    counted = region & reach
+    got = np.count_nonzero((ws.visit_counts(p.path) > 0) & counted) / np.count_nonzero(counted)
+    assert p.status == "reached" and got >= 0.95
+    assert p.coverage == pytest.approx(got, abs=1e-12)

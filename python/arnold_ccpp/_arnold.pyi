@@ -257,6 +257,8 @@ def plan(
     greedy: GreedyOptions | None = None,
     progress: _Progress = None,
     map: MapSpec | None = None,
+    weights: _F64 | None = None,
+    choice: tuple[int, int, float] | None = None,
 ) -> Plan: ...
 def map_sweep(
     map: MapSpec, start: tuple[float, float], step: float

@@ -313,11 +313,16 @@ def run_sections(
     options: _arnold.PlanOptions,
     greedy: _arnold.GreedyOptions | None,
     progress: Progress | None,
+    weights: np.ndarray | None = None,
+    choice: tuple[int, int, float] | None = None,
 ) -> Plan:
     """The section loop of paper §6 on ``candidates`` from ``start`` (checked), with the nearest
     rule (``greedy`` None) or the greedy selection: what :class:`arnold_ccpp.Greedy` and
     :class:`arnold_ccpp.Nearest` run. The set must have been built on ``ws`` with ``robot`` (up to
-    the heading, for a set that mixes headings)."""
+    the heading, for a set that mixes headings). ``weights`` (float64 ``(n_cells,)``, row-major
+    from the bottom row, finite and >= 0) are what each cell is worth to the greedy's score;
+    cells of weight 0 do not count towards the coverage (None: every cell counts, weight 1).
+    ``choice`` ``(seed, top, temperature)`` draws each greedy section among the ``top`` best."""
     mixed = len(candidates.heading_set) > 1
     same_robot = _same_but_heading(candidates.robot, robot) if mixed else candidates.robot == robot
     if not same_robot or candidates.workplace != ws:
@@ -330,7 +335,7 @@ def run_sections(
         raise EmptyCandidatesError(_empty_set_message(c))
     p = _arnold.plan(
         ws._spec, robot._spec, ws._planning_point(start), c.records, options, greedy, progress,
-        ws._obstacle_map(),
+        ws._obstacle_map(), weights, choice,
     )  # fmt: skip
     plan = Plan(
         path=p.path,

@@ -160,6 +160,21 @@ def _keyed(planner: Any, plan: Plan, key: Any) -> Plan:
     return dataclasses.replace(plan, planner=echo, key_fingerprint=fp)
 
 
+def region_weights(ws: Workplace, region: Any) -> np.ndarray:
+    """The core's per-cell weights of a ``region`` mask (1 in the region, 0 outside), checked:
+    a bool array of shape ``ws.shape``."""
+    a = np.asarray(region)
+    if a.dtype != np.bool_:
+        raise ParameterError(
+            f"invalid region: dtype {a.dtype}; expected a bool array of shape {ws.shape} (ny, nx)"
+        )
+    if a.shape != ws.shape:
+        raise ParameterError(
+            f"invalid region: shape {a.shape}; expected a bool array of shape {ws.shape} (ny, nx)"
+        )
+    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
+
+
 def _guard(name: str, value: Any, minimum: int = 1) -> int | None:
     return None if value is None else v.integer(name, value, minimum=minimum)
 
@@ -260,14 +275,22 @@ class _Sections:
         target: float = DEFAULT_TARGET,
         *,
         key: Any = None,
+        region: Any = None,
         progress: Progress | None = None,
         max_iterations: int | None = None,
     ) -> Plan:
         """Plans a continuous path on ``ws`` from ``start`` until ``target`` coverage (see the
         class documentation); returns a :class:`Plan` whose ``sections`` are the contracted
-        trajectories."""
+        trajectories.
+
+        ``region``: a bool array of shape ``ws.shape`` (``(ny, nx)``, row 0 at the bottom, as
+        :meth:`~arnold_ccpp.Workplace.visit_counts`) marking the cells that count: the coverage,
+        the target and the stop are measured over the marked cells (that are reachable, on a
+        map); the others weigh 0 in the score, but the robot may cross them. ``None``: every
+        cell counts (the plain plan, bit for bit)."""
         ws = _workplace(ws)
         s = _start(ws, start)
+        weights = None if region is None else region_weights(ws, region)
         k = None if key is None else keys.as_key(key)
         mi = _guard("max_iterations", max_iterations)
         if mi is None:
@@ -277,7 +300,11 @@ class _Sections:
         ms = self.max_sections if self.max_sections is not None else max_sections_for(ws)
         options = self._options(target, ms, mi)
         cands = self.candidate_set(ws) if k is None else self.keyed_candidate_set(ws, k)
-        plan = run_sections(ws, self._robot, s, cands, options, self._greedy(), progress)
+        plan = run_sections(ws, self._robot, s, cands, options, self._greedy(), progress, weights)
+        if weights is not None:
+            plan = dataclasses.replace(
+                plan, parameters={**plan.parameters, "region_cells": int(np.count_nonzero(weights))}
+            )
         return _keyed(self, plan, k)
 
     def keyed_candidate_set(self, ws: Workplace, key: Any) -> CandidateSet:

@@ -58,6 +58,8 @@ pub use freespace::{CellStatus, FreeSpace, Hit, MapWorkplace, Reach};
 pub use integrate::{Integrator, Mode, Rhs};
 pub use lyapunov::{lyapunov_exponents, LyapunovOptions};
 pub use mirror::{mirror_mapping, MirrorMode, MirrorRun};
-pub use planner::{plan, plan_on_map, plan_with, Plan, PlanOptions, Section, StopReason, Transit};
+pub use planner::{
+    plan, plan_job, plan_on_map, plan_with, Job, Plan, PlanOptions, Section, StopReason, Transit,
+};
 pub use selection::{GreedyOptions, Scoring, Selection};
 pub use workplace::{Bounds, Grid, Workplace};

@@ -224,8 +224,10 @@ pub fn plan_with<F: Flow + Clone>(
     selection: &Selection,
     control: &Control,
 ) -> Result<Plan> {
-    plan_core(
-        ws, robot, start, cands, headings, opts, selection, None, control,
+    plan_job(
+        &Job::new(ws, robot, start, cands, opts, selection).headings(headings),
+        None,
+        control,
     )
 }
 
@@ -243,33 +245,111 @@ pub fn plan_on_map<F: Flow + Clone>(
     selection: &Selection,
     control: &Control,
 ) -> Result<Plan> {
-    let reach = map.reach("start", start)?;
-    let obstacles = Obstacles::new(map, &reach);
-    plan_core(
-        map.grid(),
+    plan_job(
+        &Job::new(map.grid(), robot, start, cands, opts, selection).headings(headings),
+        Some(map),
+        control,
+    )
+}
+
+/// Everything one plan takes: the workplace (a map's coverage grid with [`plan_job`]'s `map`),
+/// the robot, the start, the candidate records (with their headings), the options and the
+/// selection, and optionally per-cell weights and a keyed choice of the greedy's sections.
+#[derive(Debug, Clone, Copy)]
+pub struct Job<'a, F: Flow> {
+    pub ws: &'a Workplace,
+    pub robot: &'a Robot<F>,
+    pub start: [f64; 2],
+    pub cands: &'a [Candidate],
+    /// The heading of each record (`None`: the robot's for all).
+    pub headings: Option<&'a [Heading]>,
+    pub opts: &'a PlanOptions,
+    pub selection: &'a Selection,
+    /// Per cell of `ws` (row-major, row 0 at the bottom), what covering it is worth to the
+    /// greedy's score (finite, >= 0). Cells of weight 0 do not count: the coverage, the target and
+    /// the stop are measured over the cells of positive weight (that are reachable, on a map),
+    /// and the fallbacks seek those; the robot may cross the others. `None`: every cell weighs 1
+    /// (the plain plan, bit for bit).
+    pub weights: Option<&'a [f64]>,
+    /// A keyed choice among the best greedy sections (see [`greedy::KeyedChoice`]).
+    pub choice: Option<greedy::KeyedChoice>,
+}
+
+impl<'a, F: Flow> Job<'a, F> {
+    pub fn new(
+        ws: &'a Workplace,
+        robot: &'a Robot<F>,
+        start: [f64; 2],
+        cands: &'a [Candidate],
+        opts: &'a PlanOptions,
+        selection: &'a Selection,
+    ) -> Self {
+        Job {
+            ws,
+            robot,
+            start,
+            cands,
+            headings: None,
+            opts,
+            selection,
+            weights: None,
+            choice: None,
+        }
+    }
+
+    pub fn headings(self, headings: Option<&'a [Heading]>) -> Self {
+        Job { headings, ..self }
+    }
+
+    pub fn weights(self, weights: Option<&'a [f64]>) -> Self {
+        Job { weights, ..self }
+    }
+
+    pub fn choice(self, choice: Option<greedy::KeyedChoice>) -> Self {
+        Job { choice, ..self }
+    }
+}
+
+/// Plans `job`; with `map` (whose coverage grid must be `job.ws`) on the map, as
+/// [`plan_on_map`]. Every input is checked before any work.
+pub fn plan_job<F: Flow + Clone>(
+    job: &Job<'_, F>,
+    map: Option<&MapWorkplace>,
+    control: &Control,
+) -> Result<Plan> {
+    match map {
+        None => plan_core(job, None, control),
+        Some(m) => {
+            if m.grid() != job.ws {
+                return Err(Error::invalid(
+                    "map",
+                    "a map whose coverage grid is not the job's workplace",
+                    "the map of the workplace planned on",
+                ));
+            }
+            let reach = m.reach("start", job.start)?;
+            let obstacles = Obstacles::new(m, &reach);
+            plan_core(job, Some(&obstacles), control)
+        }
+    }
+}
+
+fn plan_core<F: Flow + Clone>(
+    job: &Job<'_, F>,
+    obstacles: Option<&Obstacles>,
+    control: &Control,
+) -> Result<Plan> {
+    let &Job {
+        ws,
         robot,
         start,
         cands,
         headings,
         opts,
         selection,
-        Some(&obstacles),
-        control,
-    )
-}
-
-#[allow(clippy::too_many_arguments)]
-fn plan_core<F: Flow + Clone>(
-    ws: &Workplace,
-    robot: &Robot<F>,
-    start: [f64; 2],
-    cands: &[Candidate],
-    headings: Option<&[Heading]>,
-    opts: &PlanOptions,
-    selection: &Selection,
-    obstacles: Option<&Obstacles>,
-    control: &Control,
-) -> Result<Plan> {
+        weights,
+        choice,
+    } = job;
     ws.check_inside("start", start)?;
     if cands.is_empty() {
         return Err(Error::EmptyCandidates);
@@ -280,6 +360,41 @@ fn plan_core<F: Flow + Clone>(
                 "headings",
                 format!("{} entries", h.len()),
                 format!("one per candidate record ({})", cands.len()),
+            ));
+        }
+    }
+    if let Some(w) = weights {
+        if w.len() != ws.n_cells() {
+            return Err(Error::invalid(
+                "weights",
+                format!("{} entries", w.len()),
+                format!(
+                    "one per cell ({} x {} = {})",
+                    ws.nx(),
+                    ws.ny(),
+                    ws.n_cells()
+                ),
+            ));
+        }
+        if let Some((i, x)) = w
+            .iter()
+            .enumerate()
+            .find(|(_, x)| !(x.is_finite() && **x >= 0.0))
+        {
+            return Err(Error::invalid(
+                "weights",
+                format!("cell {i}: {x}"),
+                "finite numbers >= 0",
+            ));
+        }
+    }
+    if let Some(c) = choice {
+        count_usize("choice top", c.top, 1)?;
+        if !(c.temperature.is_finite() && c.temperature > 0.0) {
+            return Err(Error::invalid(
+                "temperature",
+                c.temperature,
+                "a finite number > 0",
             ));
         }
     }
@@ -325,32 +440,50 @@ fn plan_core<F: Flow + Clone>(
         workers * (n_max * 16 + ws.n_cells() as u128 * 4) + n_max * 32,
         DEFAULT_MAX_MEMORY,
     )?;
-    pool.install(|| {
-        plan_sections(
-            ws, robot, start, cands, headings, opts, selection, obstacles, control,
-        )
-    })
+    pool.install(|| plan_sections(job, obstacles, control))
 }
 
-/// The section loop of [`plan_with`] (inputs validated).
-#[allow(clippy::too_many_arguments)]
+/// The section loop of [`plan_job`] (inputs validated).
 fn plan_sections<F: Flow + Clone>(
-    ws: &Workplace,
-    robot: &Robot<F>,
-    start: [f64; 2],
-    cands: &[Candidate],
-    headings: Option<&[Heading]>,
-    opts: &PlanOptions,
-    selection: &Selection,
+    job: &Job<'_, F>,
     obstacles: Option<&Obstacles>,
     control: &Control,
 ) -> Result<Plan> {
+    let &Job {
+        ws,
+        robot,
+        start,
+        cands,
+        headings,
+        opts,
+        selection,
+        weights,
+        choice,
+    } = job;
     let robots = greedy::Robots::new(robot);
     let heading_of = |i: usize| headings.map_or(robot.heading, |h| h[i]);
     let mut used = vec![false; cands.len()];
     let mut grid = Grid::new(ws);
-    let offset = obstacles.map_or(0, |o| o.seed(&mut grid));
-    let rate = |g: &Grid| obstacles.map_or_else(|| g.rate(), |o| o.rate(g, offset));
+    obstacles.map(|o| o.seed(&mut grid));
+    if let Some(w) = weights {
+        // Cells of weight 0 do not count: marked covered, like a map's unreachable cells.
+        for (i, &x) in w.iter().enumerate() {
+            if x == 0.0 {
+                grid.visit_index(i);
+            }
+        }
+    }
+    // Covered counted cells over counted cells (1 when none counts); without weights, on a
+    // rectangle `covered / n_cells` and on a map the reachable cells' rate, in the same bits.
+    let offset = grid.covered();
+    let n_counted = ws.n_cells() - offset;
+    let rate = |g: &Grid| {
+        if n_counted == 0 {
+            1.0
+        } else {
+            (g.covered() - offset) as f64 / n_counted as f64
+        }
+    };
     let free = obstacles.map(|o| o.free);
     let mut path = vec![start];
     grid.visit(ws, start);
@@ -383,20 +516,47 @@ fn plan_sections<F: Flow + Clone>(
             _ if stuck => Some(Pick::Transit),
             Selection::Nearest => nearest(ws, cands, &used, e, opts.min_factor, opts.avoid_walls)
                 .map(|ci| Pick::Section(ci, cands[ci].n)),
-            Selection::Greedy(g) => greedy::choose(
-                ws,
-                &robots,
-                cands,
-                &heading_of,
-                &used,
-                &grid,
-                e,
-                free,
-                obstacles.map(|o| &o.counted[..]),
-                g,
-                &mut scratch,
-                control,
-            )?,
+            Selection::Greedy(g) => {
+                let draw = choice.as_ref().map(|c| (c, sections.len() as u64));
+                let counted = obstacles.map(|o| &o.counted[..]);
+                match weights {
+                    None => greedy::choose(
+                        ws,
+                        &robots,
+                        cands,
+                        &heading_of,
+                        &used,
+                        &grid,
+                        &grid,
+                        e,
+                        free,
+                        counted,
+                        g,
+                        draw,
+                        &mut scratch,
+                        control,
+                    )?,
+                    Some(weights) => greedy::choose(
+                        ws,
+                        &robots,
+                        cands,
+                        &heading_of,
+                        &used,
+                        &grid,
+                        &greedy::Weighted {
+                            grid: &grid,
+                            weights,
+                        },
+                        e,
+                        free,
+                        counted,
+                        g,
+                        draw,
+                        &mut scratch,
+                        control,
+                    )?,
+                }
+            }
         };
         let approach = matches!(choice, Some(Pick::Approach(..)));
         let (ci, n_used) = match (choice, obstacles) {

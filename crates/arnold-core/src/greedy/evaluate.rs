@@ -17,6 +17,46 @@ use crate::workplace::{Bounds, Grid, Workplace};
 
 use super::{GreedyOptions, Robots, Scoring};
 
+/// What covering a cell is worth to the section being scored: the score of a candidate is the
+/// worth of the cells it enters for the first time (within the section) per unit of cost. A cell
+/// of worth 0 adds nothing (the robot may still cross it).
+pub trait Worth: Sync {
+    /// The worth of cell `i` (finite, >= 0).
+    fn worth(&self, i: usize) -> f64;
+}
+
+/// Coverage: an uncovered cell is worth 1, a covered one 0 (the plain greedy's score, the new
+/// cells per unit of cost).
+impl Worth for Grid {
+    #[inline(always)]
+    fn worth(&self, i: usize) -> f64 {
+        if self.is_covered(i) {
+            0.0
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Per-cell weights on top of coverage: an uncovered cell is worth its weight, a covered one 0.
+#[derive(Debug, Clone, Copy)]
+pub struct Weighted<'a> {
+    pub grid: &'a Grid,
+    /// One weight per cell of the grid (finite, >= 0).
+    pub weights: &'a [f64],
+}
+
+impl Worth for Weighted<'_> {
+    #[inline(always)]
+    fn worth(&self, i: usize) -> f64 {
+        if self.grid.is_covered(i) {
+            0.0
+        } else {
+            self.weights[i]
+        }
+    }
+}
+
 /// Buffers reused between the sections of one plan.
 #[derive(Debug, Default)]
 pub struct Scratch {
@@ -31,11 +71,11 @@ pub struct Scratch {
 pub struct Evaluation {
     /// Iterations kept (the cut point).
     pub used: usize,
-    /// New cells the kept prefix covers.
+    /// New cells of positive worth the kept prefix covers.
     pub gain: usize,
     /// Its length.
     pub length: f64,
-    /// `gain` per unit of the scoring's cost.
+    /// The worth of those cells (see [`Worth`]) per unit of the scoring's cost.
     pub score: f64,
     /// When nothing near adds a cell (a rectangle's fallback section, a map's approach): the
     /// smallest distance, in cells, from an allowed cut point to an uncovered cell, and the cut
@@ -44,7 +84,8 @@ pub struct Evaluation {
 }
 
 /// Scores the mapped trajectory `mapped` (`mapped[0]` its start) contracted onto `e` (axis
-/// factors at most `max_factors`, see [`max_factors`]) against the covered cells of `grid`;
+/// factors at most `max_factors`, see [`max_factors`]) against the worth of the cells (`grid`'s
+/// uncovered cells for coverage);
 /// `seen` is a scratch grid. See the module documentation for the cut.
 /// With `dist` (per cell, the distance to the nearest uncovered cell, see [`distance_through`])
 /// it also finds the allowed cut point nearest an uncovered cell. With `free` (a map, local frame)
@@ -55,7 +96,7 @@ pub fn evaluate(
     mapped: impl Iterator<Item = [f64; 2]>,
     e: [f64; 2],
     max_factors: [f64; 2],
-    grid: &Grid,
+    grid: &impl Worth,
     seen: &mut Grid,
     dist: Option<&[u32]>,
     free: Option<&FreeSpace>,
@@ -75,7 +116,7 @@ pub fn evaluate(
     let maps = axis_maps_at_most(ws, first, e, max_factors);
     let (w, h) = (ws.width(), ws.height());
     seen.clear();
-    let (mut gain, mut length, mut prev) = (0usize, 0.0f64, e);
+    let (mut gain, mut value, mut length, mut prev) = (0usize, 0.0f64, 0.0f64, e);
     let (mut have_best, mut reach) = (false, None::<(u32, usize)>);
     let mut last = best;
     for (j, p) in mapped.enumerate() {
@@ -93,8 +134,11 @@ pub fn evaluate(
         prev = q;
         let cell = ws.cell_index(q);
         if let Some(i) = cell {
-            if !grid.is_covered(i) && seen.visit_index(i) {
+            let w = grid.worth(i);
+            if w > 0.0 && seen.visit_index(i) {
                 gain += 1;
+                // For coverage a sum of ones: exactly `gain`, so the score keeps its bits.
+                value += w;
             }
         }
         let denom = match opts.scoring {
@@ -106,11 +150,7 @@ pub fn evaluate(
             used: j,
             gain,
             length,
-            score: if denom > 0.0 {
-                gain as f64 / denom
-            } else {
-                0.0
-            },
+            score: if denom > 0.0 { value / denom } else { 0.0 },
             reach: None,
         };
         let inside = q[0] >= opts.margin
@@ -153,7 +193,7 @@ pub(crate) fn evaluate_all<F: Flow>(
     cands: &[Candidate],
     heading_of: &(dyn Fn(usize) -> Heading + Sync),
     idx: &[usize],
-    grid: &Grid,
+    grid: &impl Worth,
     e: [f64; 2],
     dist: Option<&[u32]>,
     free: Option<&FreeSpace>,

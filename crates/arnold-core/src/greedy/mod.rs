@@ -27,7 +27,7 @@ use crate::nearest::NearIndex;
 use crate::workplace::{Grid, Workplace};
 
 pub use distance::{distance_through, distance_to_free};
-pub use evaluate::{evaluate, max_factors, Evaluation, Scratch};
+pub use evaluate::{evaluate, max_factors, Evaluation, Scratch, Weighted, Worth};
 pub(crate) use evaluate::{evaluate_all, map_prefix};
 
 pub use crate::selection::{
@@ -60,6 +60,52 @@ impl<F: Flow> Robots<F> {
     }
 }
 
+/// A keyed choice among the best sections instead of the best one (a patrol's surprise): at an
+/// end, the `top` best-scoring sections that add worth are drawn from with probabilities
+/// proportional to `exp((score / best - 1) / temperature)`, by a draw derived from `seed` and the
+/// section's number. The fallbacks (approach, transit) are unchanged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeyedChoice {
+    pub seed: u64,
+    /// How many of the best sections are drawn from (>= 1; 1 is the plain greedy choice).
+    pub top: usize,
+    /// The temperature (> 0): small keeps near the best, large draws the `top` nearly evenly.
+    pub temperature: f64,
+}
+
+/// SplitMix64: the draw of [`KeyedChoice`] (a fixed, platform-independent mix).
+pub(crate) fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl KeyedChoice {
+    /// The candidate drawn among `scored` (`(candidate, evaluation)` of the sections that add
+    /// worth, in the order scored) for draw number `draw`.
+    fn pick(&self, scored: &mut [(usize, Evaluation)], draw: u64) -> (usize, Evaluation) {
+        // Best first; ties by candidate index, so the order does not depend on the threads.
+        scored.sort_by(|a, b| b.1.score.total_cmp(&a.1.score).then(a.0.cmp(&b.0)));
+        let top = &scored[..self.top.clamp(1, scored.len())];
+        let best = top[0].1.score;
+        let w: Vec<f64> = top
+            .iter()
+            .map(|(_, ev)| ((ev.score / best - 1.0) / self.temperature).exp())
+            .collect();
+        let total: f64 = w.iter().sum();
+        let u = (splitmix64(self.seed ^ splitmix64(draw)) >> 11) as f64 / (1u64 << 53) as f64;
+        let mut acc = 0.0;
+        for (x, wi) in top.iter().zip(&w) {
+            acc += wi / total;
+            if u < acc {
+                return *x;
+            }
+        }
+        top[top.len() - 1]
+    }
+}
+
 /// The greedy choice at an end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Pick {
@@ -73,7 +119,10 @@ pub enum Pick {
 }
 
 /// The greedy choice at end `e`: `(candidate index, iterations to keep)`, or `None` when no
-/// unused candidate is left. Stops with [`Error::Cancelled`] within
+/// unused candidate is left. Sections are scored by the `worth` of the cells they enter (see
+/// [`Worth`]; `grid` itself for coverage), whose cells of worth 0 must be covered in `grid` (the
+/// fallbacks seek `grid`'s uncovered cells). With `choice`, a keyed draw (number `.1`) among the
+/// best sections replaces the best (see [`KeyedChoice`]). Stops with [`Error::Cancelled`] within
 /// [`CHECK_EVERY`](crate::control::CHECK_EVERY) steps of a cancel, and with [`Error::NonFinite`]
 /// if a candidate's trajectory stops being finite.
 ///
@@ -98,10 +147,12 @@ pub fn choose<F: Flow>(
     heading_of: &(dyn Fn(usize) -> Heading + Sync),
     used: &[bool],
     grid: &Grid,
+    worth: &impl Worth,
     e: [f64; 2],
     free: Option<&FreeSpace>,
     counted: Option<&[bool]>,
     opts: &GreedyOptions,
+    choice: Option<(&KeyedChoice, u64)>,
     scratch: &mut Scratch,
     control: &Control,
 ) -> Result<Option<Pick>> {
@@ -129,7 +180,7 @@ pub fn choose<F: Flow>(
             cands,
             heading_of,
             &near[from..],
-            grid,
+            worth,
             e,
             dist.as_deref(),
             free,
@@ -141,6 +192,16 @@ pub fn choose<F: Flow>(
             if ev.gain > 0 && best.is_none_or(|(_, b)| ev.score > b.score) {
                 best = Some((ci, *ev));
             }
+        }
+        if let (Some((kc, draw)), Some(_)) = (choice, best) {
+            let mut scored: Vec<(usize, Evaluation)> = near[from..]
+                .iter()
+                .zip(&evals)
+                .filter(|(_, ev)| ev.gain > 0)
+                .map(|(&ci, ev)| (ci, *ev))
+                .collect();
+            let (ci, ev) = kc.pick(&mut scored, draw);
+            return Ok(Some(Pick::Section(ci, ev.used)));
         }
         if let Some((ci, ev)) = best {
             return Ok(Some(Pick::Section(ci, ev.used)));

@@ -6,6 +6,7 @@ use crate::contraction::axis_maps_at_most;
 use crate::control::Control;
 use crate::error::Error;
 use crate::planner::{plan, plan_with, PlanOptions};
+use crate::selection::Selection;
 use crate::workplace::Bounds;
 
 fn line() -> Vec<[f64; 2]> {
@@ -473,4 +474,142 @@ fn a_start_on_a_wall_does_not_stall_the_greedy_planner() {
     let (_, _, _, heads) = setup();
     let p = run([20.0, 20.0], 0.5, Some(&heads), &greedy(20)).unwrap();
     assert!(p.reached_at.is_some(), "{:?} at {}", p.reason, p.coverage);
+}
+
+/// A plan with per-cell weights (and optionally a keyed choice), through [`plan_job`].
+fn weighted_plan(
+    weights: Option<&[f64]>,
+    choice: Option<KeyedChoice>,
+    target: f64,
+) -> crate::planner::Plan {
+    let (ws, robot, cands, heads) = setup();
+    let opts = PlanOptions {
+        target,
+        max_sections: 400,
+        max_iterations: 100_000,
+        ..PlanOptions::default()
+    };
+    let sel = Selection::Greedy(GreedyOptions::default());
+    let job = crate::planner::Job::new(&ws, &robot, [10.0, 10.0], &cands, &opts, &sel)
+        .headings(Some(&heads))
+        .weights(weights)
+        .choice(choice);
+    crate::planner::plan_job(&job, None, &Control::new()).unwrap()
+}
+
+#[test]
+fn weights_that_encode_coverage_give_the_plain_plan_bit_for_bit() {
+    let (ws, robot, cands, heads) = setup();
+    let opts = PlanOptions {
+        target: 0.9,
+        max_sections: 400,
+        max_iterations: 100_000,
+        ..PlanOptions::default()
+    };
+    let sel = Selection::Greedy(GreedyOptions::default());
+    let plain = plan_with(
+        &ws,
+        &robot,
+        [10.0, 10.0],
+        &cands,
+        Some(&heads),
+        &opts,
+        &sel,
+        &Control::new(),
+    )
+    .unwrap();
+    let ones = vec![1.0; ws.n_cells()];
+    let weighted = weighted_plan(Some(&ones), None, 0.9);
+    let bits = |p: &crate::planner::Plan| -> Vec<u64> {
+        p.path.iter().flat_map(|q| q.map(f64::to_bits)).collect()
+    };
+    assert_eq!(bits(&plain), bits(&weighted));
+    assert_eq!(plain.sections, weighted.sections);
+    assert_eq!(plain.coverage.to_bits(), weighted.coverage.to_bits());
+    // A candidate evaluated against `Weighted` ones and against the grid: the same bits.
+    let mut grid = Grid::new(&ws);
+    for i in (0..ws.n_cells()).step_by(3) {
+        grid.visit_index(i);
+    }
+    let w = Weighted {
+        grid: &grid,
+        weights: &ones,
+    };
+    let mut seen = Grid::new(&ws);
+    let traj = robot.trajectory(cands[5].start, cands[5].n);
+    let b = Bounds::of(&traj);
+    let o = GreedyOptions::default();
+    let mapped = || traj.iter().map(|&p| ws.map_point(&b, p));
+    let e = [9.3, 10.7];
+    let by_grid = evaluate(&ws, mapped(), e, NO_LIMIT, &grid, &mut seen, None, None, &o);
+    let by_weights = evaluate(&ws, mapped(), e, NO_LIMIT, &w, &mut seen, None, None, &o);
+    assert!(by_grid.gain > 0);
+    assert_eq!(by_grid.score.to_bits(), by_weights.score.to_bits());
+    assert_eq!(by_grid, by_weights);
+}
+
+#[test]
+fn cells_of_weight_zero_do_not_count_and_weights_steer_the_plan() {
+    // Only the left half counts: the plan reaches its target over the left half, and its
+    // coverage is the left half's (counted here from the path).
+    let ws = Workplace::new(20.0, 20.0, 1.0).unwrap();
+    let left: Vec<f64> = (0..ws.n_cells())
+        .map(|i| if i % ws.nx() < ws.nx() / 2 { 1.0 } else { 0.0 })
+        .collect();
+    let p = weighted_plan(Some(&left), None, 0.95);
+    assert_eq!(p.reason, crate::planner::StopReason::TargetReached);
+    let mut seen = vec![false; ws.n_cells()];
+    for &q in &p.path {
+        if let Some(i) = ws.cell_index(q) {
+            seen[i] = true;
+        }
+    }
+    let counted = left.iter().filter(|&&x| x > 0.0).count();
+    let hit = (0..ws.n_cells())
+        .filter(|&i| seen[i] && left[i] > 0.0)
+        .count();
+    assert_eq!(p.coverage, hit as f64 / counted as f64);
+    assert!(p.coverage >= 0.95);
+    // Bad weights are refused before any work.
+    let (ws, robot, cands, _) = setup();
+    let opts = PlanOptions::default();
+    let sel = Selection::Greedy(GreedyOptions::default());
+    for bad in [
+        vec![1.0; 3],
+        vec![f64::NAN; ws.n_cells()],
+        vec![-1.0; ws.n_cells()],
+    ] {
+        let job = crate::planner::Job::new(&ws, &robot, [10.0, 10.0], &cands, &opts, &sel)
+            .weights(Some(&bad));
+        let err = crate::planner::plan_job(&job, None, &Control::new()).unwrap_err();
+        assert!(err.to_string().contains("weights"), "{err}");
+    }
+}
+
+#[test]
+fn a_keyed_choice_is_reproducible_and_its_seed_matters() {
+    let choice = |seed| {
+        Some(KeyedChoice {
+            seed,
+            top: 8,
+            temperature: 0.5,
+        })
+    };
+    let a = weighted_plan(None, choice(1), 0.6);
+    let b = weighted_plan(None, choice(1), 0.6);
+    let c = weighted_plan(None, choice(2), 0.6);
+    assert_eq!(a.path, b.path);
+    assert_ne!(a.path, c.path);
+    // top = 1 is the best section, as without a choice (ties aside: the first scored wins
+    // without a choice, the lowest index with one; the plain plan has no exact ties here).
+    let one = weighted_plan(
+        None,
+        Some(KeyedChoice {
+            seed: 9,
+            top: 1,
+            temperature: 1.0,
+        }),
+        0.6,
+    );
+    assert_eq!(one.path, weighted_plan(None, None, 0.6).path);
 }
