@@ -109,6 +109,9 @@ def write_animation(path: str, ws: Any, result: FleetResult, *, frames: int = AN
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".gif", dir=folder)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # the permissions open() would give (mkstemp's are 0600)
     try:
         anim.save(tmp, writer=PillowWriter(fps=fps), dpi=50)
         os.replace(tmp, path)
