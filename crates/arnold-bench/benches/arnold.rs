@@ -1,4 +1,4 @@
-//! Criterion benchmarks of the core: `cargo bench -p arnold-core [-- <group>]`.
+//! Criterion benchmarks of the core: `cargo bench -p arnold-bench [-- <group>]`.
 //!
 //! - `integrate`: steps/s of one trajectory (exact, fast) and of a block of 16 (fast);
 //! - `coverage`: points/s of `Workplace::coverage` on a mapped path;

@@ -1,5 +1,5 @@
 //! Criterion benchmarks of map workplaces on the largest shipped maps (600 x 600 pixels):
-//! `cargo bench -p arnold-core --bench maps [-- <group>]`.
+//! `cargo bench -p arnold-bench --bench maps [-- <group>]`.
 //!
 //! - `load`: the ROS YAML and PGM read into OccupancyGrid values;
 //! - `edt`: the exact Euclidean distance transform (pixels/s);
