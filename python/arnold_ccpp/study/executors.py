@@ -62,6 +62,9 @@ class Engine:
     description: str
     close: Callable[[bool], None]
     """Called with ``interrupted``; stops what the study started (nothing for the user's own)."""
+    restart: Callable[[], None] | None = None
+    """Stops the workers at once and replaces ``executor`` with a fresh pool (a process pool
+    whose worker is stuck); None where workers cannot be stopped."""
 
 
 def require(module: str, extra: str) -> Any:
@@ -119,28 +122,40 @@ def _shutdown(pool: cf.Executor) -> Callable[[bool], None]:
 
 def _processes(n: int) -> Engine:
     threads = core_threads(n)
-    # spawn, not fork: the parent may already run rayon threads, which fork does not copy.
-    pool = cf.ProcessPoolExecutor(
-        max_workers=n, mp_context=multiprocessing.get_context("spawn"), initializer=init_worker,
-        initargs=(threads,),
-    )  # fmt: skip
+
+    def pool() -> cf.ProcessPoolExecutor:
+        # spawn, not fork: the parent may already run rayon threads, which fork does not copy.
+        return cf.ProcessPoolExecutor(
+            max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+            initializer=init_worker, initargs=(threads,),
+        )  # fmt: skip
 
     def close(interrupted: bool) -> None:
+        ex = eng.executor
         if interrupted:
-            # Running plans are not interruptible from outside: stop the workers instead of
-            # waiting for them (concurrent.futures has no public way to do this).
-            procs = list(getattr(pool, "_processes", {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
-            for p in procs:
-                with contextlib.suppress(Exception):
-                    p.terminate()
-            for p in procs:
-                with contextlib.suppress(Exception):
-                    p.join(5)
+            _terminate(ex)
         else:
-            pool.shutdown(wait=True)
+            ex.shutdown(wait=True)
 
-    return Engine(pool, n, f"process pool ({n} workers x {threads} core threads)", close)
+    def restart() -> None:
+        _terminate(eng.executor)
+        eng.executor = pool()
+
+    eng = Engine(pool(), n, f"process pool ({n} workers x {threads} core threads)", close, restart)
+    return eng
+
+
+def _terminate(pool: cf.Executor) -> None:
+    """Stops a process pool's workers without waiting for their tasks (a running plan is not
+    interruptible from outside; concurrent.futures has no public way to do this)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.terminate()
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.join(5)
 
 
 # Dask ----------------------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import _validate as v
 from .._version import __version__
-from ..errors import ArnoldError, ParameterError
+from ..errors import ArnoldError, LimitError, ParameterError
 from ..keys import Key, as_key
 from ..workplace import Workplace
 from . import storage
@@ -27,14 +27,31 @@ from .tasks import (
     METRICS,
     OPTIONAL_METRICS,
     Task,
+    TaskTimeout,
     check_names,
+    error_row,
     make_task,
-    plan_task,
+    measure_task,
     run_task,
 )
 
 #: Seed of the random starts unless ``seed=`` is given (the seed ``compare`` uses).
 DEFAULT_SEED = 2019
+#: Most tasks one study may have unless ``options={"max_tasks": ...}`` raises it: each is a file
+#: in the results folder, so a larger study is better split into several studies and folders.
+MAX_TASKS = 1_000_000
+#: Most memory (bytes) the paths of the tasks running at once may take unless
+#: ``options={"max_memory": ...}`` raises it (see :meth:`Study.memory`).
+MAX_MEMORY = 2 << 30
+#: Bytes per path point a running task holds: its positions (16) and the metrics' coverage and
+#: length curves (16).
+BYTES_PER_POINT = 32
+#: Seconds a task may run before it becomes an error row, unless ``timeout=`` is given.
+DEFAULT_TIMEOUT = 3600.0
+#: A task no timer could stop is given up on ``2 * timeout + TIMEOUT_GRACE`` seconds after its
+#: future reports it running (a process pool reports a task running when it queues it for the
+#: next free worker, which may first run the task before it for up to ``timeout``).
+TIMEOUT_GRACE = 5.0
 
 
 class StudyError(ArnoldError):
@@ -162,7 +179,9 @@ class Study:
         How map files and polygons are read: ``cell`` (default 0.5), ``robot_radius`` (0.2) and
         ``safety_margin`` (None: the map's default).
     options : mapping, optional
-        ``max_iterations`` of every plan, and the metrics' ``spacing`` and ``horizon``.
+        ``max_iterations`` of every plan, the metrics' ``spacing`` and ``horizon``, and the
+        study's limits ``max_tasks`` (default :data:`MAX_TASKS`) and ``max_memory`` (bytes,
+        default :data:`MAX_MEMORY`; see :meth:`memory`), checked before any work.
     cell, robot_radius : float, default 0.5 and 0.2 (keys of ``maps``)
         Coverage cell and robot radius (metres) of the workplaces read from files or polygons.
     safety_margin : float, optional
@@ -190,12 +209,18 @@ class Study:
         from .tasks import workplace_source
 
         m = _options("maps", maps, ("cell", "robot_radius", "safety_margin"))
-        o = _options("options", options, ("max_iterations", "spacing", "horizon"))
+        o = _options("options", options, ("max_iterations", "spacing", "horizon", "max_tasks",
+                                            "max_memory"))  # fmt: skip
         cell, robot_radius = m.get("cell", 0.5), m.get("robot_radius", 0.2)
         safety_margin = m.get("safety_margin")
         max_iterations, spacing, horizon = (o.get(k) for k in ("max_iterations", "spacing",
                                                                  "horizon"))  # fmt: skip
         self.seed = v.integer("seed", seed, minimum=0)
+        self.limits = {
+            "max_tasks": v.integer("max_tasks", _given(o, "max_tasks", MAX_TASKS), minimum=1),
+            "max_memory": v.integer("max_memory", _given(o, "max_memory", MAX_MEMORY),
+                                    minimum=1),
+        }  # fmt: skip
         cell = v.real("cell", cell, positive=True)
         robot_radius = v.real("robot_radius", robot_radius, minimum=0.0)
         if safety_margin is not None:
@@ -285,6 +310,7 @@ class Study:
         planners; a duplicate, such as a planner given twice, only once)."""
         if self._tasks is not None:
             return self._tasks
+        self._check_count()
         out: dict[str, Task] = {}
         for label, ws, src in self.workplaces:
             starts = self.starts_of(ws)
@@ -310,6 +336,78 @@ class Study:
     def __len__(self) -> int:
         return len(self.tasks())
 
+    # Limits ----------------------------------------------------------------------------------
+
+    def count(self) -> int:
+        """The tasks the study expands into, counted without expanding them (an upper bound: a
+        duplicate counts twice; a map may have fewer random starts than asked for)."""
+        keyed = sum(uses_key(p) for _name, p in self.planners)
+        per_start = keyed * len(self.keys) + (len(self.planners) - keyed)
+        total = 0
+        for _label, ws, _src in self.workplaces:
+            s = self.starts
+            n = s if isinstance(s, int) else len(self.starts_of(ws)) if callable(s) else len(s)
+            total += n * len(self.targets) * per_start
+        return total
+
+    def _check_count(self) -> None:
+        n, limit = self.count(), self.limits["max_tasks"]
+        if n > limit:
+            raise LimitError(
+                f"the study has {n:,} tasks ({len(self.workplaces)} workplaces x starts x "
+                f"{len(self.targets)} targets x {len(self.planners)} planners x {len(self.keys)} "
+                f"keys), over the limit max_tasks = {limit:,} (each task is a file in the results "
+                "folder): split it into several studies, each in its own folder (one per "
+                "workplace or planner), or raise the limit with options={'max_tasks': N}"
+            )
+
+    def points_per_task(self) -> dict[str, int | None]:
+        """The most path points a task of each planner (by label) is estimated to hold: its
+        iteration guard + 1 (the study's ``max_iterations``, else the planner's, else the
+        workplace's default guard for the candidate planners), capped by its ``max_points``;
+        None for a planner with neither (not counted)."""
+        from ..defaults import max_iterations_for
+
+        out: dict[str, int | None] = {}
+        for label, p in self.planners:
+            cap = _int_attr(p, "max_points")
+            guard = self.options["max_iterations"] or _int_attr(p, "max_iterations")
+            worst: int | None = None
+            for _lb, ws, _src in self.workplaces:
+                g = guard
+                if g is None and hasattr(p, "candidate_set") and hasattr(p, "max_points"):
+                    g = min(max_iterations_for(ws), max(int(p.max_points) // 2, 1))
+                n = None if g is None else g + 1
+                if cap is not None:
+                    n = cap if n is None else min(n, cap)
+                if n is not None:
+                    worst = n if worst is None else max(worst, n)
+            out[label] = worst
+        return out
+
+    def memory(self, workers: int = 1) -> int:
+        """Bytes the paths of ``workers`` tasks running at once are estimated to take: ``workers``
+        × the largest :meth:`points_per_task` × :data:`BYTES_PER_POINT` (a row keeps no path, so
+        finished tasks hold none)."""
+        known = [n for n in self.points_per_task().values() if n is not None]
+        return workers * max(known, default=0) * BYTES_PER_POINT
+
+    def check_limits(self, workers: int = 1) -> None:
+        """Refuses (:class:`LimitError`) a study over its limits, before any work: more tasks
+        than ``max_tasks``, or :meth:`memory` of ``workers`` running tasks over ``max_memory``."""
+        self._check_count()
+        need, limit = self.memory(workers), self.limits["max_memory"]
+        if need > limit:
+            per = self.points_per_task()
+            label = max((lb for lb in per if per[lb] is not None), key=lambda lb: per[lb] or 0)
+            raise LimitError(
+                f"the study's running tasks may take {need / 2**20:,.0f} MiB ({workers} at once x "
+                f"{per[label]:,} path points of planner {label!r} x {BYTES_PER_POINT} bytes), over "
+                f"the limit max_memory = {limit / 2**20:,.0f} MiB: run fewer at once (workers=), "
+                "lower the plans' max_iterations (options={'max_iterations': N}) or raise the "
+                "limit with options={'max_memory': BYTES}"
+            )
+
     def __repr__(self) -> str:
         return (
             f"Study({len(self.workplaces)} workplaces x {len(self.planners)} planners, "
@@ -328,6 +426,7 @@ class Study:
         max_pending: int | None = None,
         retry_failed: bool = False,
         force: bool = False,
+        timeout: float | None = DEFAULT_TIMEOUT,
     ) -> RunReport:
         """Runs the tasks not yet stored in ``out`` and stores each row as it finishes.
 
@@ -352,6 +451,14 @@ class Study:
             Rerun the tasks stored as error rows.
         force : bool, default False
             Write into a non-empty folder that is not a study's.
+        timeout : float or None, default 3600
+            Seconds a task may run; a longer one becomes an error row (``error`` =
+            ``"TaskTimeout"``) and the study goes on. On a process pool (and Ray) a timer in the
+            worker stops the task; a task no timer stops (threads, Dask's threaded workers, a
+            planner that swallows the exception) is given up on ``2 * timeout +``
+            :data:`TIMEOUT_GRACE` s after it began, its worker processes terminated and replaced (a thread
+            cannot be stopped: it runs on, and the study's pool is left without waiting for
+            it). None: no limit.
 
         Returns
         -------
@@ -360,6 +467,11 @@ class Study:
 
         Raises
         ------
+        LimitError
+            The study is over its limits (:meth:`check_limits`); nothing has run.
+        ParameterError
+            A planner that a process pool, Dask or Ray cannot send to its workers (it does not
+            pickle, or its class is defined interactively); nothing has run.
         StudyError
             Some tasks did not run because the executor failed (not the planner: a planner's
             exception is an error row); the others are stored, a rerun retries these.
@@ -369,8 +481,15 @@ class Study:
         root = os.fspath(out)
         if max_pending is not None:
             max_pending = v.integer("max_pending", max_pending, minimum=1)
+        if timeout is not None:
+            timeout = v.real("timeout", timeout, positive=True)
+        if workers is not None:
+            workers = v.integer("workers", workers, minimum=1)
         if executor is None or executor == "processes":
             self._check_importable()
+        if not _in_process(executor):
+            self._check_picklable()
+        self.check_limits(_workers_of(executor, workers))
         self._prepare(root, force)
         self.out = root
         tasks = self.tasks()
@@ -394,41 +513,69 @@ class Study:
                 window = max_pending or 2 * eng.workers
                 queue = iter(todo)
                 pending: dict[cf.Future[Any], Task] = {}
+                watch = _Watch(timeout)
+
+                def submit(task: Task) -> None:
+                    fut = eng.executor.submit(run_task, task, timeout)
+                    pending[fut] = task
 
                 def fill() -> None:
                     while len(pending) < window:
                         task = next(queue, None)
                         if task is None:
                             return
-                        pending[eng.executor.submit(run_task, task)] = task
+                        submit(task)
+
+                def store(task: Task, row: dict[str, Any]) -> None:
+                    nonlocal done, failed
+                    row["planner"], row["workplace"] = task.planner_name, task.workplace_label
+                    storage.write_row(root, row)
+                    done += 1
+                    failed += row["status"] == ERROR
+                    if bar is not None:
+                        bar.update(1)
+                        bar.set_postfix(failed=failed, lost=len(lost), refresh=False)
 
                 try:
                     fill()
                     while pending:
-                        ready, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+                        ready, _ = cf.wait(list(pending), timeout=watch.poll,
+                                           return_when=cf.FIRST_COMPLETED)  # fmt: skip
                         for fut in ready:
                             task = pending.pop(fut)
+                            watch.forget(fut)
                             try:
                                 row = fut.result()
                             except Exception as exc:  # the executor's failure, not the task's
                                 lost.append((task, exc))
+                                if bar is not None:
+                                    bar.update(1)
                             else:
-                                row["planner"], row["workplace"] = (
-                                    task.planner_name,
-                                    task.workplace_label,
-                                )
-                                storage.write_row(root, row)
-                                done += 1
-                                failed += row["status"] == ERROR
-                            if bar is not None:
-                                bar.update(1)
-                                bar.set_postfix(failed=failed, lost=len(lost), refresh=False)
+                                store(task, row)
+                        for fut in watch.overdue(pending):
+                            task = pending.pop(fut)
+                            watch.forget(fut)
+                            fut.cancel()
+                            store(task, error_row(task, TaskTimeout(watch.message()),
+                                                  watch.limit))  # fmt: skip
+                            if eng.restart is not None:
+                                # A stuck worker process: replace the pool, resubmit the rest.
+                                others = list(pending.values())
+                                pending.clear()
+                                eng.restart()
+                                for t in others:
+                                    submit(t)
+                            else:
+                                watch.abandoned += 1
                         fill()
                 except BaseException:
                     for fut in pending:
                         fut.cancel()
                     raise
                 desc = eng.description
+                if watch.abandoned:
+                    eng.close(True)  # do not wait for the threads that never returned
+                    eng.close = lambda _interrupted: None
         finally:
             if bar is not None:
                 bar.close()
@@ -456,6 +603,22 @@ class Study:
                     "interactively (in __main__), so the process pool's spawned workers cannot "
                     "import it; define it in a module, or pass executor='threads' or a Dask Client"
                 )
+
+    def _check_picklable(self) -> None:
+        """Workers in other processes get each planner pickled: one that does not pickle (a
+        lambda or an open file among its attributes, say) is refused before any work."""
+        import pickle
+
+        for label, p in self.planners:
+            try:
+                pickle.dumps(p)
+            except Exception as exc:
+                raise ParameterError(
+                    f"invalid planners entry {label!r}: the planner {p!r} does not pickle "
+                    f"({type(exc).__name__}: {exc}), so a process pool, Dask or Ray cannot send it "
+                    "to its workers; make its attributes picklable (no lambdas, open files or "
+                    "locks), or pass executor='threads'"
+                ) from None
 
     def _prepare(self, root: str, force: bool) -> None:
         from .._io import write_json
@@ -529,6 +692,62 @@ class Study:
         return self.out
 
 
+def _in_process(executor: Any) -> bool:
+    """Whether ``executor`` runs tasks in this process (no pickling): threads."""
+    return executor == "threads" or isinstance(executor, cf.ThreadPoolExecutor)
+
+
+def _workers_of(executor: Any, workers: int | None) -> int:
+    """The tasks ``executor`` runs at once, as far as is known before it starts (Dask and Ray:
+    ``workers`` or 1; their own count is checked by their clusters)."""
+    from .executors import cpu_count
+
+    if workers is not None:
+        return workers
+    if executor is None or executor in ("processes", "threads"):
+        return cpu_count()
+    n = getattr(executor, "_max_workers", None)
+    return int(n) if isinstance(n, int) else 1
+
+
+class _Watch:
+    """When the study gives up on a task that no timer stopped: ``timeout`` plus a grace after its
+    future began running (an executor whose futures never say so, Dask's or Ray's, is not
+    watched: Ray's workers run the timer, Dask's threads cannot be stopped)."""
+
+    def __init__(self, timeout: float | None) -> None:
+        self.timeout = timeout
+        # Twice the timeout: a process pool marks a task running when it queues it for the next
+        # free worker, which may first finish (or time out) the task before it.
+        self.limit = math.inf if timeout is None else 2 * timeout + TIMEOUT_GRACE
+        self.poll = None if timeout is None else min(1.0, self.limit / 4)
+        self._began: dict[cf.Future[Any], float] = {}
+        self.abandoned = 0
+
+    def forget(self, fut: cf.Future[Any]) -> None:
+        self._began.pop(fut, None)
+
+    def overdue(self, pending: Mapping[cf.Future[Any], Task]) -> list[cf.Future[Any]]:
+        if self.timeout is None:
+            return []
+        now = time.monotonic()
+        out = []
+        for fut in pending:
+            if fut not in self._began and fut.running():
+                self._began[fut] = now
+            since = self._began.get(fut)
+            if since is not None and now - since > self.limit and not fut.done():
+                out.append(fut)
+        return out
+
+    def message(self) -> str:
+        return (
+            f"the task did not finish within timeout = {self.timeout:g} s (given up after "
+            f"{self.limit:g} s: nothing stopped it in its worker); raise the study's timeout= "
+            "(or None) if the planner needs longer"
+        )
+
+
 def _renamed(task: Task, name: str) -> Task:
     from dataclasses import replace
 
@@ -544,18 +763,26 @@ def run_tasks(
     """Runs ``tasks`` in this process, in order: their rows, or with ``plans`` ``(row, plan)``
     pairs (plan None for an error row)."""
     out: list[Any] = []
-    for i, task in enumerate(tasks):
-        if plans:
-            try:
-                plan, row = plan_task(task)
-            except Exception:
-                plan, row = None, run_task(task)
-            out.append((row, plan))
-        else:
-            out.append(run_task(task))
+    for i, (_task, row, plan, _metrics) in enumerate(measured(tasks)):
+        out.append((row, plan) if plans else row)
         if progress is not None:
             progress(i + 1, len(tasks))
     return out
+
+
+def measured(tasks: Iterable[Task], *, errors: str = "row") -> Iterator[tuple[Task, Any, Any, Any]]:
+    """Runs ``tasks`` in this process, in order, yielding ``(task, row, plan, metrics)``: a task
+    that raises gives its error row with plan and metrics None (``errors="raise"``: the exception
+    propagates). One code path for :func:`run_tasks` and ``compare``."""
+    for task in tasks:
+        t0 = time.perf_counter()
+        try:
+            plan, metrics, row = measure_task(task)
+        except Exception as exc:
+            if errors == "raise":
+                raise
+            plan, metrics, row = None, None, error_row(task, exc, time.perf_counter() - t0)
+        yield task, row, plan, metrics
 
 
 def _bar(total: int, initial: int, progress: bool) -> Any:
@@ -606,6 +833,18 @@ def summarize(results: Any) -> Any:
         rows.append(r)
     return pd.DataFrame(rows, columns=["workplace", "planner", "runs", "reached", "errors",
                                        *SUMMARY_MEDIANS, "collisions"])  # fmt: skip
+
+
+def _given(options: Mapping[str, Any], name: str, default: Any) -> Any:
+    """``options[name]``, or ``default`` when it is missing or None."""
+    x = options.get(name)
+    return default if x is None else x
+
+
+def _int_attr(obj: Any, name: str) -> int | None:
+    """``obj.name`` if it is an integer (not a bool), else None."""
+    x = getattr(obj, name, None)
+    return int(x) if isinstance(x, int | np.integer) and not isinstance(x, bool) else None
 
 
 def _options(

@@ -4,22 +4,26 @@ target, and the function a worker runs on it.
 A task is plain data: the workplace travels as what makes it (a rectangle's sides; a map's file
 contents; a polygon's geometry), the planner as its picklable object, the key as its bytes. Its id
 is a hash of the workplace digest, the planner's name and parameters, the start, the key's
-fingerprint, the target, the plan options and the package version, so the same task has the same
+fingerprint, the target, the plan options, the metrics chosen and the package version, so the same task has the same
 id on every machine and every run.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import inspect
 import json
 import math
 import os
 import pickle
+import signal
 import tempfile
+import threading
 import time
 import traceback
 import zlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -323,7 +327,10 @@ def task_id(
     options: Mapping[str, Any],
 ) -> str:
     """The stable id of a task: a 20-hex-digit hash of what determines its plan and row."""
-    plan_opts = {k: options.get(k) for k in ("max_iterations", "spacing", "horizon")}
+    plan_opts: dict[str, Any] = {k: options.get(k) for k in ("max_iterations", "spacing",
+                                                             "horizon")}  # fmt: skip
+    # The metrics a row holds (their order does not change the row).
+    plan_opts["metrics"] = sorted(options.get("metrics", METRICS))
     return _hash(
         canonical(
             {
@@ -388,6 +395,33 @@ def base_row(task: Task) -> dict[str, Any]:
 
 def plan_task(task: Task) -> tuple[Any, dict[str, Any]]:
     """Plans ``task`` in this process: ``(plan, row)``; raises what the planner raises."""
+    plan, _metrics, row = measure_task(task)
+    return plan, row
+
+
+#: Lyapunov estimates of flow states, shared by the tasks one process runs (an estimate depends
+#: only on the robot and the state, so reusing it changes no row); cleared when it grows large.
+_LYAPUNOV_CACHE: dict[Any, float] = {}
+_MAX_LYAPUNOV_CACHE = 100_000
+
+
+def _lyapunov(planner: Any, plan: Any) -> float | None:
+    f = getattr(planner, "generator_lyapunov", None)
+    if not callable(f):
+        return None
+    if len(_LYAPUNOV_CACHE) > _MAX_LYAPUNOV_CACHE:
+        _LYAPUNOV_CACHE.clear()
+    try:
+        takes_cache = "cache" in inspect.signature(f).parameters
+    except (TypeError, ValueError):
+        takes_cache = False
+    return _num(f(plan, cache=_LYAPUNOV_CACHE) if takes_cache else f(plan))
+
+
+def measure_task(task: Task) -> tuple[Any, Any, dict[str, Any]]:
+    """Plans and measures ``task`` in this process: ``(plan, metrics, row)``, ``metrics`` the
+    :class:`~arnold_ccpp.metrics.Metrics` (None when no metric is chosen); raises what the
+    planner raises."""
     from ..maps import MapWorkplace
     from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, measure
 
@@ -418,16 +452,17 @@ def plan_task(task: Task) -> tuple[Any, dict[str, Any]]:
     wanted = task.options.get("metrics", METRICS)
     for name in (*METRICS, *OPTIONAL_METRICS):
         row[name] = None
+    metrics = None
     if wanted:
-        lle = None
-        if "lyapunov" in wanted and callable(getattr(task.planner, "generator_lyapunov", None)):
-            lle = _num(task.planner.generator_lyapunov(plan))
+        lle = _lyapunov(task.planner, plan) if "lyapunov" in wanted else None
         spacing = task.options.get("spacing")
         if spacing is None:
             spacing = DEFAULT_SPACING * ws.cell if isinstance(ws, MapWorkplace) else DEFAULT_SPACING
         horizon = task.options.get("horizon") or DEFAULT_HORIZON
-        m = measure(ws, path, planner=task.planner_name, target=task.target, spacing=spacing,
-                    horizon=horizon, transit_length=transit_length, lyapunov=lle).row()  # fmt: skip
+        metrics = measure(ws, path, planner=task.planner_name, target=task.target,
+                          spacing=spacing, horizon=horizon, transit_length=transit_length,
+                          lyapunov=lle)  # fmt: skip
+        m = metrics.row()
         for name in wanted:
             row[name] = m[name]
     if not row["status"]:  # a planner of one's own that does not say
@@ -437,7 +472,7 @@ def plan_task(task: Task) -> tuple[Any, dict[str, Any]]:
         row["status"] = "reached" if reached else "not reached"
     row.update(seconds=t1 - t0, measure_seconds=time.perf_counter() - t1, worker=_worker(),
                traceback=None)  # fmt: skip
-    return plan, row
+    return plan, metrics, row
 
 
 def _count(x: Any) -> int | None:
@@ -452,26 +487,67 @@ def _worker() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
-def run_task(task: Task) -> dict[str, Any]:
+class TaskTimeout(Exception):  # noqa: N818 (the error row's name reads as what happened)
+    """A task ran longer than the study's ``timeout`` (its row is an error row)."""
+
+
+def run_task(task: Task, timeout: float | None = None) -> dict[str, Any]:
     """The function a worker runs: ``task``'s row. A task that raises an ``Exception`` gives an
     error row (status ``"error"``, ``error`` = the exception's type and message, ``traceback``)
-    instead of failing the study; Ctrl-C and exits propagate."""
+    instead of failing the study; Ctrl-C and exits propagate.
+
+    ``timeout`` (seconds): on a process's main thread (a process pool's or Ray's worker, or
+    inline), a ``SIGALRM`` timer stops a task that runs longer, in Python code or in the core
+    (which checks for signals as it checks for Ctrl-C), and the row is a ``TaskTimeout`` error
+    row. On other threads no timer can stop the task; the study gives up waiting instead
+    (:meth:`arnold_ccpp.Study.run`)."""
     t0 = time.perf_counter()
     try:
-        return plan_task(task)[1]
+        with _alarm(timeout):
+            return plan_task(task)[1]
     except Exception as exc:
-        row = base_row(task)
-        row.update({name: None for name in (*METRICS, *OPTIONAL_METRICS)})
-        row.update(
-            status=ERROR,
-            reason=f"{type(exc).__name__}: {' '.join(str(exc).split())}",
-            error=type(exc).__name__,
-            seconds=time.perf_counter() - t0,
-            measure_seconds=0.0,
-            worker=_worker(),
-            traceback="".join(traceback.format_exception(exc))[-4000:],
+        return error_row(task, exc, time.perf_counter() - t0)
+
+
+@contextlib.contextmanager
+def _alarm(timeout: float | None) -> Iterator[None]:
+    """Raises :class:`TaskTimeout` in this block after ``timeout`` seconds, where a timer can
+    (the main thread of a process with ``SIGALRM``); elsewhere, or with None, does nothing."""
+    if (timeout is None or not hasattr(signal, "setitimer")
+            or threading.current_thread() is not threading.main_thread()):  # fmt: skip
+        yield
+        return
+
+    def expired(_signum: int, _frame: Any) -> None:
+        raise TaskTimeout(
+            f"the task ran longer than timeout = {timeout:g} s and was stopped; raise the "
+            "study's timeout= (or None) if the planner needs longer"
         )
-        return row
+
+    previous = signal.signal(signal.SIGALRM, expired)
+    signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def error_row(task: Task, exc: BaseException, seconds: float) -> dict[str, Any]:
+    """The row of a task that raised ``exc`` after ``seconds``: status ``"error"``, the exception's
+    type and message, its traceback, no metrics."""
+    row = base_row(task)
+    row.update({name: None for name in (*METRICS, *OPTIONAL_METRICS)})
+    row.update(
+        status=ERROR,
+        reason=f"{type(exc).__name__}: {' '.join(str(exc).split())}",
+        error=type(exc).__name__,
+        seconds=seconds,
+        measure_seconds=0.0,
+        worker=_worker(),
+        traceback="".join(traceback.format_exception(exc))[-4000:],
+    )
+    return row
 
 
 def finite_or_none(x: Any) -> Any:
