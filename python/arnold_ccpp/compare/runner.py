@@ -28,8 +28,7 @@ from ..candidates import (
 )
 from ..flows import Arnold
 from ..maps import MapWorkplace
-from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics, measure
-from ..planner import Plan
+from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics
 from ..planner import greedy_options as check_greedy_options
 from ..planners import Greedy, Mirror, Nearest, RandomWalk, Sweep
 from ..robot import ChaoticRobot
@@ -294,18 +293,63 @@ def default_planners(
     ]  # fmt: skip
 
 
-def _lyapunov(planner: Any, plan: Plan, cache: dict[Any, float]) -> float | None:
-    """The largest Lyapunov exponent of the plan's generator, if the planner can say (a planner
-    of one's own without ``generator_lyapunov`` gives None)."""
-    f = getattr(planner, "generator_lyapunov", None)
-    return None if f is None else f(plan, cache=cache)
+class _Described:
+    """A planner without ``params()`` (or ``name``), as a study takes it: named, with its name
+    as its parameters."""
+
+    def __init__(self, planner: Any, name: str) -> None:
+        self.planner, self.name = planner, name
+
+    def params(self) -> dict[str, Any]:
+        return {"name": self.name}
+
+    def plan(self, ws: Workplace, **kw: Any) -> Any:
+        return self.planner.plan(ws, **kw)
+
+    def __getattr__(self, attr: str) -> Any:  # for_run, generator_lyapunov, uses_key, ...
+        if attr == "planner":
+            raise AttributeError(attr)
+        return getattr(self.planner, attr)
 
 
-def _for_run(planner: Any, i: int) -> Any:
-    """The planner for run ``i`` (0 the mission, then the random starts): a planner with a
-    ``for_run`` method (the random walk: seed + i) gives its own variant, so runs differ."""
-    f = getattr(planner, "for_run", None)
-    return planner if f is None else f(i)
+def _run_study(
+    ws: Workplace,
+    planners: Sequence[Any],
+    names: Sequence[str],
+    mission_start: tuple[float, float],
+    pts: np.ndarray,
+    target: float,
+    spacing: float,
+    horizon: float,
+    say: Callable[[str], object],
+) -> tuple[list[Run], list[Run]]:
+    """The runs of every planner on the mission (start 0) and from each random start, as a
+    small study run in this process (its tasks, rows and metrics; a planner's exception
+    propagates)."""
+    from ..study import METRICS, Study
+    from ..study.study import measured
+
+    study = Study(
+        {"workplace": ws},
+        {n: p if hasattr(p, "params") and hasattr(p, "name") else _Described(p, n)
+         for p, n in zip(planners, names, strict=True)},
+        starts=[mission_start, *(tuple(map(float, s)) for s in pts)],
+        targets=[target], metrics=(*METRICS, "lyapunov"),
+        options={"spacing": spacing, "horizon": horizon},
+    )  # fmt: skip
+    mission: list[Run] = []
+    random_runs: list[Run] = []
+    tasks = study.tasks(unique=False)
+    at = -1
+    for task, row, plan, m in measured(tasks, errors="raise"):
+        i = task.start_index
+        if i != at:
+            at = i
+            say("mission" if i == 0 else f"random start {i}/{len(pts)}")
+        run = Run(task.planner_name, task.start, plan.path, m, row["seconds"], plan.status,
+                  plan.reason)  # fmt: skip
+        (mission if i == 0 else random_runs).append(run)
+    return mission, random_runs
 
 
 def compare_planners(
@@ -357,31 +401,13 @@ def compare_planners(
             ws.check_inside(f"starts[{i}]", tuple(s))
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
-    cache: dict[Any, float] = {}
     for p, name in zip(planners, names, strict=True):  # candidate sets first, timed apart
         if hasattr(p, "candidate_set"):
             say(f"candidates: {name}")
             p.candidate_set(ws)
     t_cands = time.perf_counter() - t0
-
-    def run(s: tuple[float, float], i: int) -> list[Run]:
-        out = []
-        for planner, name in zip(planners, names, strict=True):
-            t = time.perf_counter()
-            plan = _for_run(planner, i).plan(ws, s, tgt)
-            secs = time.perf_counter() - t
-            m = measure(ws, plan.path, planner=name, target=tgt,
-                        lyapunov=_lyapunov(planner, plan, cache), spacing=spacing,
-                        horizon=horizon, transit_length=plan.transit_length)  # fmt: skip
-            out.append(Run(name, s, plan.path, m, secs, plan.status, plan.reason))
-        return out
-
-    say("mission")
-    mission = run(mission_start, 0)
-    random_runs: list[Run] = []
-    for i, s in enumerate(pts):
-        say(f"random start {i + 1}/{len(pts)}")
-        random_runs += run((float(s[0]), float(s[1])), i + 1)
+    mission, random_runs = _run_study(ws, planners, names, mission_start, pts, tgt,
+                                      spacing, horizon, say)  # fmt: skip
     return Comparison(
         mission=tuple(mission),
         random_starts=v.frozen_array(np.array(pts, dtype=np.float64).reshape(-1, 2)),

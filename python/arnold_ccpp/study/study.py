@@ -206,7 +206,7 @@ class Study:
         maps: Mapping[str, Any] | None = None,
         options: Mapping[str, Any] | None = None,
     ) -> None:
-        from .tasks import workplace_source
+        from .tasks import remember, workplace_source
 
         m = _options("maps", maps, ("cell", "robot_radius", "safety_margin"))
         o = _options("options", options, ("max_iterations", "spacing", "horizon", "max_tasks",
@@ -238,6 +238,7 @@ class Study:
                 continue  # the same workplace twice
             labels[name] = src.digest
             self.workplaces.append((name, ws, src))
+            remember(src, ws)  # tasks run in this process plan on this very object
         self.planners: list[tuple[str, Any]] = []
         seen: dict[str, str] = {}
         for label, p in _labelled("planners", planners):
@@ -305,13 +306,15 @@ class Study:
             ws.check_inside(f"starts[{i}]", (float(p[0]), float(p[1])))
         return pts
 
-    def tasks(self) -> list[Task]:
+    def tasks(self, *, unique: bool = True) -> list[Task]:
         """The study's tasks in the order they are submitted (workplaces, targets, starts, keys,
-        planners; a duplicate, such as a planner given twice, only once)."""
-        if self._tasks is not None:
+        planners; a duplicate, such as a planner given twice, only once, unless ``unique`` is
+        False: then one task per combination, as ``compare`` runs them)."""
+        if unique and self._tasks is not None:
             return self._tasks
         self._check_count()
         out: dict[str, Task] = {}
+        every: list[Task] = []
         for label, ws, src in self.workplaces:
             starts = self.starts_of(ws)
             for t in self.targets:
@@ -330,6 +333,9 @@ class Study:
                             if name != task.planner_name:
                                 task = _renamed(task, name)
                             out.setdefault(task.id, task)
+                            every.append(task)
+        if not unique:
+            return every
         self._tasks = list(out.values())
         return self._tasks
 

@@ -156,6 +156,14 @@ _BUILT: dict[str, Workplace] = {}
 _MAX_BUILT = 16
 
 
+def remember(source: WorkplaceSource, ws: Workplace) -> None:
+    """Makes ``source.build()`` in this process return ``ws`` itself (the workplace the study was
+    given, whose candidate sets may already be built) instead of rebuilding it."""
+    if len(_BUILT) >= _MAX_BUILT and source.digest not in _BUILT:
+        _BUILT.pop(next(iter(_BUILT)))
+    _BUILT[source.digest] = ws
+
+
 def workplace_digest(ws: Workplace) -> str:
     """A digest of everything that makes ``ws`` plan as it does: its parameters without where it
     was read from (a map's pixels enter through its own digest)."""
@@ -173,6 +181,11 @@ def _ros_files(yaml_path: str, image: str | None = None) -> dict[str, Any]:
     img = Path(image)
     if not img.is_absolute() and not img.exists():
         img = y.parent / img
+    if not img.is_file():
+        raise ParameterError(
+            f"invalid workplaces entry {yaml_path!r}: its image {image!r} is not a file (looked "
+            f"for {os.path.abspath(img)!r}); fix the YAML's image field or put the image beside it"
+        )
     lines = [
         f"image: {img.name}" if ln.lstrip().startswith("image:") else ln for ln in text.splitlines()
     ]
@@ -233,6 +246,13 @@ def workplace_source(
         built, kind, data = ws, "rectangle", dict(ws.params())
         cell, radius = ws.cell, 0.0
         label = f"{ws.width:g}x{ws.height:g}-cell{ws.cell:g}"
+    elif _looks_like_file(ws) and not _is_file(ws):
+        path = os.fspath(ws)
+        raise ParameterError(
+            f"invalid workplaces entry {path!r}: no such file (looked for "
+            f"{os.path.abspath(path)!r}); expected an existing map file (.yaml ROS map; .geojson, "
+            ".json or .wkt polygon)"
+        )
     elif isinstance(ws, str | os.PathLike) and _is_file(ws):
         path = os.fspath(ws)
         label = _file_label(path)
@@ -266,6 +286,18 @@ def workplace_source(
         opts = {}
     source = WorkplaceSource(kind, data, workplace_digest(built), cell, radius, opts)
     return built, source, label
+
+
+#: The file names a study reads as maps or polygons.
+MAP_SUFFIXES = (".yaml", ".yml", ".geojson", ".json", ".wkt")
+
+
+def _looks_like_file(p: Any) -> bool:
+    """A path object, or a string naming a map file (by its suffix) rather than holding a
+    polygon."""
+    if isinstance(p, os.PathLike):
+        return True
+    return isinstance(p, str) and "\n" not in p and p.strip().lower().endswith(MAP_SUFFIXES)
 
 
 def _is_file(p: Any) -> bool:
