@@ -32,6 +32,8 @@ from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics
 from ..planner import greedy_options as check_greedy_options
 from ..planners import Greedy, Mirror, Nearest, RandomWalk, Sweep
 from ..robot import ChaoticRobot
+from ..study.starts import map_starts as map_starts  # re-exported by compare
+from ..study.starts import random_starts
 from ..workplace import Workplace
 
 GREEDY = "greedy"
@@ -189,32 +191,6 @@ class Comparison:
             out += [{"scope": scope, "target": t, "value": val, "met": bool(ok), "shown": shown}
                     for t, val, ok, shown in checks]  # fmt: skip
         return out
-
-
-def map_starts(ws: MapWorkplace, n: int, seed: int) -> np.ndarray:
-    """``n`` random starts on a map: clear pixel centres drawn without replacement from
-    ``seed`` (a permutation of the clear pixels, keeping, in its order, those from which some
-    coverage cell is reachable). float64 ``(n, 2)``, map frame; fewer rows if the map has fewer
-    such pixels."""
-    iy, ix = np.nonzero(ws.clear_pixels())
-    res, (ox, oy) = ws.resolution, ws.origin
-    pts = np.column_stack([ox + (ix + 0.5) * res, oy + (iy + 0.5) * res])
-    out: list[np.ndarray] = []
-    for k in np.random.default_rng(seed).permutation(len(pts)):
-        if len(out) == n:
-            break
-        if ws.reachability(tuple(pts[k])).n_reachable > 0:
-            out.append(pts[k])
-    return np.array(out, dtype=np.float64).reshape(-1, 2)
-
-
-def random_starts(ws: Workplace, n: int, seed: int) -> np.ndarray:
-    """``n`` seeded random starts on ``ws``: uniform on a rectangle; on a map
-    :func:`map_starts`. float64 ``(n, 2)`` (fewer rows on a map with fewer such pixels)."""
-    if isinstance(ws, MapWorkplace):
-        return map_starts(ws, n, seed)
-    rng = np.random.default_rng(seed)
-    return rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n, 2))
 
 
 def _le(value: float | None, limit: float) -> bool:

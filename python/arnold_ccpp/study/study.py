@@ -121,7 +121,7 @@ def random_starts(ws: Workplace, n: int, seed: int = DEFAULT_SEED) -> np.ndarray
 
     ``Study(starts=lambda ws: np.vstack([ws.default_start(), random_starts(ws, 20)]))`` is
     ``compare``'s mission and its 20 random starts."""
-    from ..compare.runner import random_starts as compare_starts
+    from .starts import random_starts as compare_starts
 
     n = v.integer("n", n, minimum=1)
     seed = v.integer("seed", seed, minimum=0)
