@@ -43,6 +43,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--retry-failed", action="store_true", help="rerun the tasks stored as errors")
     p.add_argument("--force", action="store_true",
                    help="write into a non-empty folder that is not a study's")  # fmt: skip
+    p.add_argument("--timeout", type=float, default=3600.0,
+                   help="seconds a task may run before it becomes an error row (default 3600; "
+                        "0: no limit)")  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -84,6 +87,10 @@ def run(args: argparse.Namespace) -> int:
         ("dask://", "tcp://", "tls://", "ray://")
     ):
         raise ParameterError(f"invalid --executor = {executor!r}: expected {EXECUTOR_HELP}")
+    if not math.isfinite(args.timeout) or args.timeout < 0:
+        raise ParameterError(
+            f"invalid --timeout = {args.timeout}: expected seconds >= 0 (0: no limit)"
+        )
     study = load_spec(args.spec)
     n = len(study.tasks())
     print(
@@ -92,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
         flush=True,
     )
     rep = study.run(args.out, executor=executor, progress=not args.quiet, workers=args.workers,
-                    retry_failed=args.retry_failed, force=args.force)  # fmt: skip
+                    retry_failed=args.retry_failed, force=args.force,
+                    timeout=args.timeout or None)  # fmt: skip
     summary = study.summary()
     lines = [
         f"  {rep.executor}: {rep.done} tasks run in {rep.seconds:.1f} s, {rep.skipped} already "

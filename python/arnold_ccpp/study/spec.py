@@ -45,8 +45,9 @@ PLANNER_TYPES = {
     "sweep": "Sweep",
     "boustrophedon": "Sweep",
 }
+_OPTION_KEYS = ("max_iterations", "spacing", "horizon", "max_tasks", "max_memory")
 _STUDY_KEYS = {"starts", "seed", "keys", "key_files", "targets", "cell", "robot_radius",
-               "safety_margin", "max_iterations", "metrics", "spacing", "horizon"}  # fmt: skip
+               "safety_margin", "metrics", *_OPTION_KEYS}  # fmt: skip
 _ROBOT_SYSTEM = ("a", "b", "c")
 
 
@@ -95,7 +96,7 @@ def load_spec(path: str | os.PathLike[str]) -> Any:
         workplaces=ws, planners=pl, starts=starts, keys=keys, targets=st.get("targets"),
         metrics=st.get("metrics"), seed=st.get("seed", 2019),
         maps={"cell": cell, "robot_radius": radius, "safety_margin": st.get("safety_margin")},
-        options={k: st.get(k) for k in ("max_iterations", "spacing", "horizon")},
+        options={k: st.get(k) for k in _OPTION_KEYS},
     )  # fmt: skip
 
 

@@ -48,9 +48,8 @@ MAX_MEMORY = 2 << 30
 BYTES_PER_POINT = 32
 #: Seconds a task may run before it becomes an error row, unless ``timeout=`` is given.
 DEFAULT_TIMEOUT = 3600.0
-#: A task no timer could stop is given up on ``2 * timeout + TIMEOUT_GRACE`` seconds after its
-#: future reports it running (a process pool reports a task running when it queues it for the
-#: next free worker, which may first run the task before it for up to ``timeout``).
+#: A task no timer could stop is given up on ``timeout + TIMEOUT_GRACE`` seconds after its
+#: future reports it running.
 TIMEOUT_GRACE = 5.0
 
 
@@ -459,12 +458,15 @@ class Study:
             Write into a non-empty folder that is not a study's.
         timeout : float or None, default 3600
             Seconds a task may run; a longer one becomes an error row (``error`` =
-            ``"TaskTimeout"``) and the study goes on. On a process pool (and Ray) a timer in the
-            worker stops the task; a task no timer stops (threads, Dask's threaded workers, a
-            planner that swallows the exception) is given up on ``2 * timeout +``
-            :data:`TIMEOUT_GRACE` s after it began, its worker processes terminated and replaced (a thread
-            cannot be stopped: it runs on, and the study's pool is left without waiting for
-            it). None: no limit.
+            ``"TaskTimeout"``) and the study goes on. A timer (``SIGALRM``) stops it where the task
+            runs on a process's main thread: a process pool's workers (Ray's and Dask's only if
+            they run it there). A task no timer stopped (on threads, or a planner that swallows
+            the exception) is given up on ``timeout +`` :data:`TIMEOUT_GRACE` s after it began: a
+            process pool is then terminated and replaced, and its other running tasks start
+            again; a thread cannot be stopped, so it runs on, and the study leaves its pool
+            without waiting for it. On a process pool with a timeout each worker is given one
+            task at a time (unless ``max_pending`` says otherwise), so a task's clock starts when
+            a worker takes it. None: no limit.
 
         Returns
         -------
@@ -516,7 +518,12 @@ class Study:
             with running(executor, workers) as eng:
                 if bar is not None:
                     bar.set_description(eng.description.split(" (")[0])
-                window = max_pending or 2 * eng.workers
+                # With a timeout on a process pool, one task per worker: a task the pool reports
+                # running then is running, so the watch's clock starts when it does.
+                window = max_pending or (
+                    eng.workers if timeout is not None and eng.restart is not None
+                    else 2 * eng.workers
+                )  # fmt: skip
                 queue = iter(todo)
                 pending: dict[cf.Future[Any], Task] = {}
                 watch = _Watch(timeout)
@@ -564,15 +571,19 @@ class Study:
                             fut.cancel()
                             store(task, error_row(task, TaskTimeout(watch.message()),
                                                   watch.limit))  # fmt: skip
-                            if eng.restart is not None:
-                                # A stuck worker process: replace the pool, resubmit the rest.
-                                others = list(pending.values())
-                                pending.clear()
-                                eng.restart()
-                                for t in others:
-                                    submit(t)
-                            else:
-                                watch.abandoned += 1
+                            if eng.restart is None:
+                                watch.abandoned += 1  # a thread: it runs on
+                                continue
+                            # A stuck worker process: replace the pool, resubmit the others
+                            # (their clocks start again).
+                            others = list(pending.values())
+                            for f in pending:
+                                watch.forget(f)
+                            pending.clear()
+                            eng.restart()
+                            for t in others:
+                                submit(t)
+                            break
                         fill()
                 except BaseException:
                     for fut in pending:
@@ -723,9 +734,7 @@ class _Watch:
 
     def __init__(self, timeout: float | None) -> None:
         self.timeout = timeout
-        # Twice the timeout: a process pool marks a task running when it queues it for the next
-        # free worker, which may first finish (or time out) the task before it.
-        self.limit = math.inf if timeout is None else 2 * timeout + TIMEOUT_GRACE
+        self.limit = math.inf if timeout is None else timeout + TIMEOUT_GRACE
         self.poll = None if timeout is None else min(1.0, self.limit / 4)
         self._began: dict[cf.Future[Any], float] = {}
         self.abandoned = 0
