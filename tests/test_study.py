@@ -684,6 +684,30 @@ def test_metrics_chosen_and_none(tmp_path):
         none.run(tmp_path, executor="threads", progress=False, max_pending=0)
 
 
+def test_ids_hash_the_metrics_and_a_rerun_skips_what_is_stored(tmp_path):
+    ws = ac.Workplace(6, 6, 1)
+
+    def study(metrics):
+        return st.Study(ws, [Sweep()], starts=2, targets=0.5, metrics=metrics)
+
+    some, more = study(["coverage"]), study(["coverage", "hit_rate"])
+    ids = [t.id for t in some.tasks()]
+    assert set(ids).isdisjoint(t.id for t in more.tasks())  # other rows, other tasks
+    assert ids != [t.id for t in study(None).tasks()] != [t.id for t in study(()).tasks()]
+    # the order the metrics are named in changes no row, so no id
+    assert [t.id for t in study(["hit_rate", "coverage"]).tasks()] == [t.id for t in more.tasks()]
+    out = tmp_path / "out"
+    first = some.run(out, executor="threads", progress=False)
+    assert (first.done, first.skipped) == (2, 0)
+    again = study(["coverage"]).run(out, executor="threads", progress=False)
+    assert (again.done, again.skipped) == (0, 2)  # the same spec: every task stored
+    other = more.run(out, executor="threads", progress=False)
+    assert (other.done, other.skipped) == (2, 0)  # more metrics: new rows, not the stored ones
+    rows = st.read_results(out)
+    assert len(rows) == 4
+    assert rows["hit_rate"].isna().sum() == 2  # the first study's rows did not compute it
+
+
 def test_missing_extras_name_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     monkeypatch.setitem(sys.modules, "ray", None)

@@ -39,12 +39,27 @@ def core_threads(workers: int, cores: int | None = None) -> int:
     return max(1, (cpu_count() if cores is None else cores) // max(1, workers))
 
 
-def init_worker(threads: int) -> None:
-    """A pool worker's initializer: the core's thread count and Ctrl-C left to the parent (which
-    cancels the queued tasks and stops the workers)."""
+#: In a process pool's worker: where it announces the tasks it begins (see :func:`announce`).
+_STARTS: Any = None
+
+
+def init_worker(threads: int, starts: Any = None) -> None:
+    """A pool worker's initializer: the core's thread count, Ctrl-C left to the parent (which
+    cancels the queued tasks and stops the workers), and the queue ``starts`` the worker
+    announces each task it begins on."""
+    global _STARTS
     os.environ["RAYON_NUM_THREADS"] = str(threads)
+    _STARTS = starts
     with contextlib.suppress(ValueError):
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def announce(task_id: str) -> None:
+    """Tells the parent that this worker begins ``task_id`` (a process pool's worker only), so
+    the study's timeout counts from then, not from when the pool queued the task."""
+    if _STARTS is not None:
+        with contextlib.suppress(Exception):
+            _STARTS.put(task_id)
 
 
 def _fit_threads(share: int) -> None:
@@ -65,6 +80,9 @@ class Engine:
     restart: Callable[[], None] | None = None
     """Stops the workers at once and replaces ``executor`` with a fresh pool (a process pool
     whose worker is stuck); None where workers cannot be stopped."""
+    started: Callable[[], list[str]] | None = None
+    """The ids of the tasks the workers announced they began since the last call (a process
+    pool's); None: the executor's futures say when they run."""
 
 
 def require(module: str, extra: str) -> Any:
@@ -122,13 +140,14 @@ def _shutdown(pool: cf.Executor) -> Callable[[bool], None]:
 
 def _processes(n: int) -> Engine:
     threads = core_threads(n)
+    ctx = multiprocessing.get_context("spawn")
+    starts: list[Any] = []
 
     def pool() -> cf.ProcessPoolExecutor:
+        starts[:] = [ctx.SimpleQueue()]
         # spawn, not fork: the parent may already run rayon threads, which fork does not copy.
-        return cf.ProcessPoolExecutor(
-            max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-            initializer=init_worker, initargs=(threads,),
-        )  # fmt: skip
+        return cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=init_worker,
+                                      initargs=(threads, starts[0]))  # fmt: skip
 
     def close(interrupted: bool) -> None:
         ex = eng.executor
@@ -141,7 +160,14 @@ def _processes(n: int) -> Engine:
         _terminate(eng.executor)
         eng.executor = pool()
 
-    eng = Engine(pool(), n, f"process pool ({n} workers x {threads} core threads)", close, restart)
+    def started() -> list[str]:
+        q, out = starts[0], []
+        while not q.empty():
+            out.append(q.get())
+        return out
+
+    eng = Engine(pool(), n, f"process pool ({n} workers x {threads} core threads)", close,
+                 restart, started)  # fmt: skip
     return eng
 
 

@@ -48,8 +48,8 @@ MAX_MEMORY = 2 << 30
 BYTES_PER_POINT = 32
 #: Seconds a task may run before it becomes an error row, unless ``timeout=`` is given.
 DEFAULT_TIMEOUT = 3600.0
-#: A task no timer could stop is given up on ``timeout + TIMEOUT_GRACE`` seconds after its
-#: future reports it running.
+#: A task no timer could stop is given up on ``timeout + TIMEOUT_GRACE`` seconds after it began
+#: (as a process pool's worker announces it, or a thread pool's future reports it).
 TIMEOUT_GRACE = 5.0
 
 
@@ -464,9 +464,7 @@ class Study:
             the exception) is given up on ``timeout +`` :data:`TIMEOUT_GRACE` s after it began: a
             process pool is then terminated and replaced, and its other running tasks start
             again; a thread cannot be stopped, so it runs on, and the study leaves its pool
-            without waiting for it. On a process pool with a timeout each worker is given one
-            task at a time (unless ``max_pending`` says otherwise), so a task's clock starts when
-            a worker takes it. None: no limit.
+            without waiting for it. None: no limit.
 
         Returns
         -------
@@ -518,12 +516,7 @@ class Study:
             with running(executor, workers) as eng:
                 if bar is not None:
                     bar.set_description(eng.description.split(" (")[0])
-                # With a timeout on a process pool, one task per worker: a task the pool reports
-                # running then is running, so the watch's clock starts when it does.
-                window = max_pending or (
-                    eng.workers if timeout is not None and eng.restart is not None
-                    else 2 * eng.workers
-                )  # fmt: skip
+                window = max_pending or 2 * eng.workers
                 queue = iter(todo)
                 pending: dict[cf.Future[Any], Task] = {}
                 watch = _Watch(timeout)
@@ -565,7 +558,7 @@ class Study:
                                     bar.update(1)
                             else:
                                 store(task, row)
-                        for fut in watch.overdue(pending):
+                        for fut in watch.overdue(pending, eng.started):
                             task = pending.pop(fut)
                             watch.forget(fut)
                             fut.cancel()
@@ -728,9 +721,9 @@ def _workers_of(executor: Any, workers: int | None) -> int:
 
 
 class _Watch:
-    """When the study gives up on a task that no timer stopped: ``timeout`` plus a grace after its
-    future began running (an executor whose futures never say so, Dask's or Ray's, is not
-    watched: Ray's workers run the timer, Dask's threads cannot be stopped)."""
+    """When the study gives up on a task that no timer stopped: ``timeout`` plus a grace after it
+    began (a process pool's workers announce it; a thread pool's futures report it running; an
+    executor whose futures never say so, Dask's or Ray's, is not watched)."""
 
     def __init__(self, timeout: float | None) -> None:
         self.timeout = timeout
@@ -742,13 +735,18 @@ class _Watch:
     def forget(self, fut: cf.Future[Any]) -> None:
         self._began.pop(fut, None)
 
-    def overdue(self, pending: Mapping[cf.Future[Any], Task]) -> list[cf.Future[Any]]:
+    def overdue(
+        self, pending: Mapping[cf.Future[Any], Task], started: Callable[[], list[str]] | None
+    ) -> list[cf.Future[Any]]:
+        """The pending futures past the limit; ``started`` (a process pool's) gives the ids of
+        the tasks its workers began, else the futures' ``running()`` says."""
         if self.timeout is None:
             return []
         now = time.monotonic()
         out = []
-        for fut in pending:
-            if fut not in self._began and fut.running():
+        began = set(started()) if started is not None else set()
+        for fut, task in pending.items():
+            if fut not in self._began and (task.id in began if started else fut.running()):
                 self._began[fut] = now
             since = self._began.get(fut)
             if since is not None and now - since > self.limit and not fut.done():

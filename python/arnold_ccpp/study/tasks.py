@@ -533,6 +533,9 @@ def run_task(task: Task, timeout: float | None = None) -> dict[str, Any]:
     (which checks for signals as it checks for Ctrl-C), and the row is a ``TaskTimeout`` error
     row. On other threads no timer can stop the task; the study gives up waiting instead
     (:meth:`arnold_ccpp.Study.run`)."""
+    from .executors import announce
+
+    announce(task.id)
     t0 = time.perf_counter()
     try:
         with _alarm(timeout):
