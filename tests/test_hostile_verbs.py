@@ -190,6 +190,27 @@ def test_the_command_line_names_a_missing_map_with_exit_2(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    ("extra", "args", "message"),
+    [
+        ("max_tasks = 5", [], "over the limit max_tasks = 5"),
+        ("", ["--timeout", "-1"], "invalid --timeout = -1.0"),
+    ],
+)
+def test_the_command_line_refuses_limits_with_exit_2(tmp_path, extra, args, message):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f"[study]\nstarts = 10\n{extra}\n[[workplaces]]\nrectangle = [4, 4, 1]\n"
+                    "[[planners]]\ntype = 'sweep'\n")  # fmt: skip
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "arnold_ccpp", "study", str(spec), "--out",
+                        str(out), "--quiet", *args], capture_output=True, text=True,
+                       timeout=120)  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], r.stderr
+    assert not out.exists()
+
+
 # Planners the workers cannot receive -----------------------------------------------------------
 
 

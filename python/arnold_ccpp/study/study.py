@@ -519,7 +519,11 @@ class Study:
                 window = max_pending or 2 * eng.workers
                 queue = iter(todo)
                 pending: dict[cf.Future[Any], Task] = {}
-                watch = _Watch(timeout)
+                # Watched where a task's start is known: the study's process pool (its workers
+                # announce it) and thread pools (their futures report it). Elsewhere only the
+                # timer in the worker applies.
+                known = eng.started is not None or isinstance(eng.executor, cf.ThreadPoolExecutor)
+                watch = _Watch(timeout if known else None)
 
                 def submit(task: Task) -> None:
                     fut = eng.executor.submit(run_task, task, timeout)
@@ -722,8 +726,8 @@ def _workers_of(executor: Any, workers: int | None) -> int:
 
 class _Watch:
     """When the study gives up on a task that no timer stopped: ``timeout`` plus a grace after it
-    began (a process pool's workers announce it; a thread pool's futures report it running; an
-    executor whose futures never say so, Dask's or Ray's, is not watched)."""
+    began (a process pool's workers announce it; a thread pool's futures report it running; other
+    executors, whose futures do not say when a task begins, are not watched)."""
 
     def __init__(self, timeout: float | None) -> None:
         self.timeout = timeout
@@ -740,11 +744,11 @@ class _Watch:
     ) -> list[cf.Future[Any]]:
         """The pending futures past the limit; ``started`` (a process pool's) gives the ids of
         the tasks its workers began, else the futures' ``running()`` says."""
+        began = set(started()) if started is not None else set()  # drained in any case
         if self.timeout is None:
             return []
         now = time.monotonic()
         out = []
-        began = set(started()) if started is not None else set()
         for fut, task in pending.items():
             if fut not in self._began and (task.id in began if started else fut.running()):
                 self._began[fut] = now

@@ -535,7 +535,8 @@ def run_task(task: Task, timeout: float | None = None) -> dict[str, Any]:
     (:meth:`arnold_ccpp.Study.run`)."""
     from .executors import announce
 
-    announce(task.id)
+    if timeout is not None:
+        announce(task.id)
     t0 = time.perf_counter()
     try:
         with _alarm(timeout):
