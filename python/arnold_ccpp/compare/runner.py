@@ -311,7 +311,9 @@ def _run_study(
          for p, n in zip(planners, names, strict=True)},
         starts=[mission_start, *(tuple(map(float, s)) for s in pts)],
         targets=[target], metrics=(*METRICS, "lyapunov"),
-        options={"spacing": spacing, "horizon": horizon},
+        # compare takes no limits of a study: its runs are what it was asked for, as before
+        options={"spacing": spacing, "horizon": horizon,
+                 "max_tasks": max(1, (len(pts) + 1) * len(planners))},
     )  # fmt: skip
     mission: list[Run] = []
     random_runs: list[Run] = []

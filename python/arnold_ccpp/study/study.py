@@ -684,7 +684,9 @@ class Study:
     ) -> list[Any]:
         """Runs every task in this process, in order, without storing anything: the rows
         (``plans=True``: ``(row, plan)`` pairs, the plan None for an error row), for callers that
-        want the plans too, as ``compare`` does for its figures."""
+        want the plans too, as ``compare`` does for its figures. Its limits are checked first
+        (:meth:`check_limits` with one task at a time; the plans kept are the caller's)."""
+        self.check_limits(1)
         return run_tasks(self.tasks(), plans=plans, progress=progress)
 
     # Results -------------------------------------------------------------------------------------
