@@ -270,7 +270,7 @@ def test_a_task_that_swallows_the_timer_is_given_up_and_its_pool_replaced(
     t0 = time.perf_counter()
     rep = s.run(tmp_path / "out", executor="processes", workers=1, progress=False, timeout=0.3)
     assert time.perf_counter() - t0 < 60  # a hang guard
-    assert (rep.done, rep.failed) == (2, 1)
+    assert (rep.done, rep.failed, rep.abandoned) == (2, 1, 0)  # the process was stopped
     rows = st.read_results(tmp_path / "out").set_index("planner")
     assert rows.loc["stubborn", "error"] == "TaskTimeout"
     assert "given up after 0.6 s" in rows.loc["stubborn", "reason"]
@@ -284,12 +284,31 @@ def test_threads_give_up_on_a_hanging_task_without_waiting_for_it(tmp_path, monk
         s = ac.Study(SMALL, [Held(), Columns()], starts=1)
         rep = s.run(tmp_path / "out", executor="threads", workers=2, progress=False, timeout=0.2)
         assert not Held.release.is_set()  # the run returned while the thread still waits
-        assert (rep.done, rep.failed) == (2, 1)
+        assert (rep.done, rep.failed, rep.abandoned) == (2, 1, 1)
         rows = st.read_results(tmp_path / "out").set_index("planner")
         assert rows.loc["held", "error"] == "TaskTimeout"
         assert rows.loc["columns", "status"] == "reached"
     finally:
         Held.release.set()  # lets the abandoned thread end
+
+
+def test_the_command_line_on_threads_exits_despite_a_thread_that_never_returns(tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text("[study]\nstarts = 1\n[[workplaces]]\nrectangle = [4, 4, 1]\n"
+                    "[[planners]]\nclass = 'tests.test_hostile_verbs:Held'\n"
+                    "[[planners]]\ntype = 'sweep'\n")  # fmt: skip
+    out = tmp_path / "out"
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "arnold_ccpp", "study", str(spec), "--out",
+                        str(out), "--quiet", "--executor", "threads", "--timeout", "0.2"],
+                       capture_output=True, text=True, timeout=120, cwd=ROOT)  # fmt: skip
+    # Held waits 60 s for a release that never comes; the grace is 5 s.
+    assert time.perf_counter() - t0 < 50
+    assert r.returncode == 1, r.stderr
+    assert "1 of 2 tasks raised" in r.stderr
+    rows = st.read_results(out).set_index("planner")
+    assert rows.loc["held", "error"] == "TaskTimeout"
+    assert rows.loc["boustrophedon", "status"] == "reached"
 
 
 def test_timeout_none_waits(tmp_path):

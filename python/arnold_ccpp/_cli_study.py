@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from typing import Any
 
@@ -110,11 +111,18 @@ def run(args: argparse.Namespace) -> int:
     ]
     print("\n".join(lines))
     errors = int(summary["errors"].sum()) if len(summary) else 0
+    status = EXIT_OK
     if errors:
         print(
             f"arnold-ccpp: {errors} of {n} tasks raised; their error rows (columns reason, "
             f"traceback) are in {args.out}; exit status {EXIT_FAILURE}",
             file=sys.stderr,
         )
-        return EXIT_FAILURE
-    return EXIT_OK
+        status = EXIT_FAILURE
+    if rep.abandoned:
+        # Threads that never returned would keep the interpreter from exiting: every row is
+        # stored, so leave without waiting for them.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    return status

@@ -73,6 +73,9 @@ class RunReport:
     """Of ``done``, the tasks whose planner raised (stored as error rows)."""
     seconds: float
     executor: str
+    abandoned: int = 0
+    """Of ``failed``, the timed-out tasks left running on threads (no timer could stop them, and
+    a thread cannot be stopped from outside)."""
 
 
 def default_target(ws: Workplace) -> float:
@@ -601,7 +604,7 @@ class Study:
                 "rerun the study to retry"
             )
         return RunReport(root, len(tasks), len(tasks) - len(todo), done, failed,
-                         time.perf_counter() - t0, desc)  # fmt: skip
+                         time.perf_counter() - t0, desc, watch.abandoned)  # fmt: skip
 
     def _check_importable(self) -> None:
         """Spawned workers import each planner's class: one defined interactively cannot be."""
