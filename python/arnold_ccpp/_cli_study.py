@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from typing import Any
 
@@ -43,6 +44,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--retry-failed", action="store_true", help="rerun the tasks stored as errors")
     p.add_argument("--force", action="store_true",
                    help="write into a non-empty folder that is not a study's")  # fmt: skip
+    p.add_argument("--timeout", type=float, default=3600.0,
+                   help="seconds a task may run before it becomes an error row (default 3600; "
+                        "0: no limit)")  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -84,6 +88,10 @@ def run(args: argparse.Namespace) -> int:
         ("dask://", "tcp://", "tls://", "ray://")
     ):
         raise ParameterError(f"invalid --executor = {executor!r}: expected {EXECUTOR_HELP}")
+    if not math.isfinite(args.timeout) or args.timeout < 0:
+        raise ParameterError(
+            f"invalid --timeout = {args.timeout}: expected seconds >= 0 (0: no limit)"
+        )
     study = load_spec(args.spec)
     n = len(study.tasks())
     print(
@@ -92,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
         flush=True,
     )
     rep = study.run(args.out, executor=executor, progress=not args.quiet, workers=args.workers,
-                    retry_failed=args.retry_failed, force=args.force)  # fmt: skip
+                    retry_failed=args.retry_failed, force=args.force,
+                    timeout=args.timeout or None)  # fmt: skip
     summary = study.summary()
     lines = [
         f"  {rep.executor}: {rep.done} tasks run in {rep.seconds:.1f} s, {rep.skipped} already "
@@ -102,11 +111,18 @@ def run(args: argparse.Namespace) -> int:
     ]
     print("\n".join(lines))
     errors = int(summary["errors"].sum()) if len(summary) else 0
+    status = EXIT_OK
     if errors:
         print(
             f"arnold-ccpp: {errors} of {n} tasks raised; their error rows (columns reason, "
             f"traceback) are in {args.out}; exit status {EXIT_FAILURE}",
             file=sys.stderr,
         )
-        return EXIT_FAILURE
-    return EXIT_OK
+        status = EXIT_FAILURE
+    if rep.abandoned:
+        # Threads that never returned would keep the interpreter from exiting: every row is
+        # stored, so leave without waiting for them.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    return status
