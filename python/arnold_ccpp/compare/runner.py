@@ -28,11 +28,12 @@ from ..candidates import (
 )
 from ..flows import Arnold
 from ..maps import MapWorkplace
-from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics, measure
-from ..planner import Plan
+from ..metrics import DEFAULT_HORIZON, DEFAULT_SPACING, Metrics
 from ..planner import greedy_options as check_greedy_options
 from ..planners import Greedy, Mirror, Nearest, RandomWalk, Sweep
 from ..robot import ChaoticRobot
+from ..study.starts import map_starts as map_starts  # re-exported by compare
+from ..study.starts import random_starts
 from ..workplace import Workplace
 
 GREEDY = "greedy"
@@ -192,32 +193,6 @@ class Comparison:
         return out
 
 
-def map_starts(ws: MapWorkplace, n: int, seed: int) -> np.ndarray:
-    """``n`` random starts on a map: clear pixel centres drawn without replacement from
-    ``seed`` (a permutation of the clear pixels, keeping, in its order, those from which some
-    coverage cell is reachable). float64 ``(n, 2)``, map frame; fewer rows if the map has fewer
-    such pixels."""
-    iy, ix = np.nonzero(ws.clear_pixels())
-    res, (ox, oy) = ws.resolution, ws.origin
-    pts = np.column_stack([ox + (ix + 0.5) * res, oy + (iy + 0.5) * res])
-    out: list[np.ndarray] = []
-    for k in np.random.default_rng(seed).permutation(len(pts)):
-        if len(out) == n:
-            break
-        if ws.reachability(tuple(pts[k])).n_reachable > 0:
-            out.append(pts[k])
-    return np.array(out, dtype=np.float64).reshape(-1, 2)
-
-
-def random_starts(ws: Workplace, n: int, seed: int) -> np.ndarray:
-    """``n`` seeded random starts on ``ws``: uniform on a rectangle; on a map
-    :func:`map_starts`. float64 ``(n, 2)`` (fewer rows on a map with fewer such pixels)."""
-    if isinstance(ws, MapWorkplace):
-        return map_starts(ws, n, seed)
-    rng = np.random.default_rng(seed)
-    return rng.uniform([0.0, 0.0], [ws.width, ws.height], size=(n, 2))
-
-
 def _le(value: float | None, limit: float) -> bool:
     return value is not None and value <= limit
 
@@ -294,18 +269,65 @@ def default_planners(
     ]  # fmt: skip
 
 
-def _lyapunov(planner: Any, plan: Plan, cache: dict[Any, float]) -> float | None:
-    """The largest Lyapunov exponent of the plan's generator, if the planner can say (a planner
-    of one's own without ``generator_lyapunov`` gives None)."""
-    f = getattr(planner, "generator_lyapunov", None)
-    return None if f is None else f(plan, cache=cache)
+class _Described:
+    """A planner without ``params()`` (or ``name``), as a study takes it: named, with its name
+    as its parameters."""
+
+    def __init__(self, planner: Any, name: str) -> None:
+        self.planner, self.name = planner, name
+
+    def params(self) -> dict[str, Any]:
+        return {"name": self.name}
+
+    def plan(self, ws: Workplace, **kw: Any) -> Any:
+        return self.planner.plan(ws, **kw)
+
+    def __getattr__(self, attr: str) -> Any:  # for_run, generator_lyapunov, uses_key, ...
+        if attr == "planner":
+            raise AttributeError(attr)
+        return getattr(self.planner, attr)
 
 
-def _for_run(planner: Any, i: int) -> Any:
-    """The planner for run ``i`` (0 the mission, then the random starts): a planner with a
-    ``for_run`` method (the random walk: seed + i) gives its own variant, so runs differ."""
-    f = getattr(planner, "for_run", None)
-    return planner if f is None else f(i)
+def _run_study(
+    ws: Workplace,
+    planners: Sequence[Any],
+    names: Sequence[str],
+    mission_start: tuple[float, float],
+    pts: np.ndarray,
+    target: float,
+    spacing: float,
+    horizon: float,
+    say: Callable[[str], object],
+) -> tuple[list[Run], list[Run]]:
+    """The runs of every planner on the mission (start 0) and from each random start, as a
+    small study run in this process (its tasks, rows and metrics; a planner's exception
+    propagates)."""
+    from ..study import METRICS, Study
+    from ..study.study import measured
+
+    study = Study(
+        {"workplace": ws},
+        {n: p if hasattr(p, "params") and hasattr(p, "name") else _Described(p, n)
+         for p, n in zip(planners, names, strict=True)},
+        starts=[mission_start, *(tuple(map(float, s)) for s in pts)],
+        targets=[target], metrics=(*METRICS, "lyapunov"),
+        # compare takes no limits of a study: its runs are what it was asked for, as before
+        options={"spacing": spacing, "horizon": horizon,
+                 "max_tasks": max(1, (len(pts) + 1) * len(planners))},
+    )  # fmt: skip
+    mission: list[Run] = []
+    random_runs: list[Run] = []
+    tasks = study.tasks(unique=False)
+    at = -1
+    for task, row, plan, m in measured(tasks, errors="raise"):
+        i = task.start_index
+        if i != at:
+            at = i
+            say("mission" if i == 0 else f"random start {i}/{len(pts)}")
+        run = Run(task.planner_name, task.start, plan.path, m, row["seconds"], plan.status,
+                  plan.reason)  # fmt: skip
+        (mission if i == 0 else random_runs).append(run)
+    return mission, random_runs
 
 
 def compare_planners(
@@ -357,31 +379,13 @@ def compare_planners(
             ws.check_inside(f"starts[{i}]", tuple(s))
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
-    cache: dict[Any, float] = {}
     for p, name in zip(planners, names, strict=True):  # candidate sets first, timed apart
         if hasattr(p, "candidate_set"):
             say(f"candidates: {name}")
             p.candidate_set(ws)
     t_cands = time.perf_counter() - t0
-
-    def run(s: tuple[float, float], i: int) -> list[Run]:
-        out = []
-        for planner, name in zip(planners, names, strict=True):
-            t = time.perf_counter()
-            plan = _for_run(planner, i).plan(ws, s, tgt)
-            secs = time.perf_counter() - t
-            m = measure(ws, plan.path, planner=name, target=tgt,
-                        lyapunov=_lyapunov(planner, plan, cache), spacing=spacing,
-                        horizon=horizon, transit_length=plan.transit_length)  # fmt: skip
-            out.append(Run(name, s, plan.path, m, secs, plan.status, plan.reason))
-        return out
-
-    say("mission")
-    mission = run(mission_start, 0)
-    random_runs: list[Run] = []
-    for i, s in enumerate(pts):
-        say(f"random start {i + 1}/{len(pts)}")
-        random_runs += run((float(s[0]), float(s[1])), i + 1)
+    mission, random_runs = _run_study(ws, planners, names, mission_start, pts, tgt,
+                                      spacing, horizon, say)  # fmt: skip
     return Comparison(
         mission=tuple(mission),
         random_starts=v.frozen_array(np.array(pts, dtype=np.float64).reshape(-1, 2)),
