@@ -81,7 +81,9 @@ def main() -> None:
         1,
     )
     base = dr.DiffDrive()
-    t_traj, tr = best(lambda: dr.trajectory(plan, base, dt=args.dt), args.repeat)
+    t_traj, tr = best(
+        lambda: dr.trajectory(plan, base, profile=dr.Profile(dt=args.dt)), args.repeat
+    )
     assert isinstance(tr, dr.Trajectory)
     offset = (0.1, -0.1, 0.2)
     t_track, tk = best(lambda: dr.track(tr, base, offset=offset), args.repeat)

@@ -1,7 +1,11 @@
 """The Python contract: names, defaults, shapes, dtypes, frozen results and exceptions."""
 
 import dataclasses
+import importlib
+import inspect
+import pkgutil
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -298,3 +302,103 @@ def test_versions_agree():
     cargo = tomllib.loads((root / "Cargo.toml").read_text())["workspace"]["package"]["version"]
     assert py == cargo == ac.__version__
     assert re.fullmatch(r"\d+\.\d+\.\d+", py)
+
+
+# Layout: every public module keeps the parameter rule, and no source file outgrows a room ---------
+
+ROOT = Path(__file__).resolve().parent.parent
+#: Most lines a source file may have: past it, split it by idea.
+MAX_LINES = 800
+
+
+def _public_modules():
+    """Every module of the package whose dotted name has no part starting with ``_``."""
+    out = [ac]
+    for info in pkgutil.walk_packages(ac.__path__, "arnold_ccpp."):
+        if any(part.startswith("_") for part in info.name.split(".")[1:]):
+            continue
+        if info.name.startswith("arnold_ccpp.reproduce.") or info.name == "arnold_ccpp.__main__":
+            continue  # scripts of the reproduction (they run on import)
+        out.append(importlib.import_module(info.name))
+    return out
+
+
+def _callables_of(module):
+    """The public functions and classes a module defines (not re-exports), and the public
+    methods of those classes."""
+    for name, obj in vars(module).items():
+        if name.startswith("_") or getattr(obj, "__module__", None) != module.__name__:
+            continue
+        if inspect.isclass(obj):
+            yield name, obj
+            for m, f in vars(obj).items():
+                if not m.startswith("_") and callable(f):
+                    yield f"{name}.{m}", f
+        elif inspect.isfunction(obj):
+            yield name, obj
+
+
+def _count(f) -> int:
+    try:
+        sig = inspect.signature(f)
+    except (TypeError, ValueError):
+        return 0
+    return len([p for p in sig.parameters.values() if p.name not in ("self", "cls")
+                and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)])  # fmt: skip
+
+
+def test_no_public_function_of_any_public_module_takes_more_than_ten_parameters():
+    mods = _public_modules()
+    assert {"arnold_ccpp.drive", "arnold_ccpp.maps.build", "arnold_ccpp.study.study"} <= {
+        m.__name__ for m in mods
+    }
+    too_many = [
+        (f"{m.__name__}.{name}", _count(f))
+        for m in mods
+        for name, f in _callables_of(m)
+        if _count(f) > 10 and not dataclasses.is_dataclass(f)
+    ]
+    assert too_many == []
+
+
+def _sources():
+    for top in ("python", "src", "crates"):
+        for p in sorted((ROOT / top).rglob("*")):
+            if p.suffix in (".py", ".rs") and "target" not in p.parts and p.is_file():
+                yield p
+
+
+def test_no_source_file_is_longer_than_the_rule():
+    files = list(_sources())
+    assert any(p.name == "drive.py" for p in files)  # the walk finds the package
+    long = [(str(p.relative_to(ROOT)), n) for p in files
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES]  # fmt: skip
+    assert long == []
+
+
+def test_drive_options_are_objects_and_the_old_keywords_still_work():
+    from arnold_ccpp import drive as dr
+
+    path = np.array([[0.5, 0.5], [2.0, 0.5], [2.0, 2.0]])
+    new = dr.trajectory(path, profile=dr.Profile(tolerance=0.02, dt=0.1),
+                        limits=dr.Limits(headroom=0.2))  # fmt: skip
+    with pytest.warns(DeprecationWarning) as got:
+        old = dr.trajectory(path, tolerance=0.02, dt=0.1, headroom=0.2)
+    assert sorted(str(w.message) for w in got) == [
+        "trajectory(headroom=...) is deprecated; use limits=Limits(headroom=...)",
+        "trajectory(tolerance=..., dt=...) is deprecated; use profile=Profile(tolerance=..., dt=...)",
+    ]
+    assert all(w.filename == __file__ for w in got)  # points at the caller's line
+    assert np.array_equal(new.samples, old.samples) and new.parameters == old.parameters
+    ctl = dr.Controller(noise=0.01, seed=3)
+    with pytest.warns(DeprecationWarning, match=r"controller=Controller\(noise=..., seed=...\)"):
+        old_tk = dr.track(new, noise=0.01, seed=3)
+    assert np.array_equal(dr.track(new, controller=ctl).samples, old_tk.samples)
+    with pytest.raises(TypeError, match="not both"):
+        dr.trajectory(path, profile=dr.Profile(), tolerance=0.1)
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        dr.trajectory(path, tolerence=0.1)
+    with pytest.raises(ac.ParameterError, match="headroom"):
+        dr.Limits(headroom=1.0)
+    with pytest.raises(ac.ParameterError, match=r"gains\[1\]"):
+        dr.Controller(gains=(1.0, -1.0, 1.0))

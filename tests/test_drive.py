@@ -46,7 +46,12 @@ def test_limits_are_never_exceeded_on_random_plans(base, steps, corners, tol):
     pts = [(0.0, 0.0)]
     for a, r in steps:
         pts.append((pts[-1][0] + r * math.cos(a), pts[-1][1] + r * math.sin(a)))
-    tr = dr.trajectory(np.array(pts), base, corners=corners, tolerance=tol, headroom=0.0)
+    tr = dr.trajectory(
+        np.array(pts),
+        base,
+        profile=dr.Profile(corners=corners, tolerance=tol),
+        limits=dr.Limits(headroom=0.0),
+    )
     assert_within_limits(tr.samples, base)
     # Starts and ends at rest at the plan's ends.
     assert tr.v[0] == 0.0 and abs(tr.v[-1]) < 1e-12 and tr.w[0] == 0.0
@@ -55,7 +60,7 @@ def test_limits_are_never_exceeded_on_random_plans(base, steps, corners, tol):
 
 
 def test_straight_line_closed_form():
-    tr = dr.trajectory([(0.0, 0.0), (3.0, 4.0)], headroom=0.0)
+    tr = dr.trajectory([(0.0, 0.0), (3.0, 4.0)], limits=dr.Limits(headroom=0.0))
     v, a = BASE.max_wheel_speed, BASE.max_accel
     # Continuous optimum L/v + v/a; the profile grid (ds) costs at most ds / v per switch.
     opt = 5.0 / v + v / a
@@ -68,7 +73,9 @@ def test_straight_line_closed_form():
 
 def test_turn_in_place_closed_form_and_totals():
     square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.0, 0.0)]
-    tr = dr.trajectory(square, corners="turn", tolerance=0.0, headroom=0.0)
+    tr = dr.trajectory(
+        square, profile=dr.Profile(corners="turn", tolerance=0.0), limits=dr.Limits(headroom=0.0)
+    )
     assert (tr.turns, tr.spins, tr.rounded) == (3, 3, 0)
     assert tr.total_turn == pytest.approx(3 * math.pi / 2, abs=1e-14)
     spin = tr.samples[np.abs(tr.v) == 0.0]
@@ -87,7 +94,7 @@ def test_turn_in_place_closed_form_and_totals():
 def test_headroom_scales_every_limit():
     rng = np.random.default_rng(5)
     plan = np.cumsum(rng.normal(scale=0.3, size=(30, 2)), axis=0)
-    tr = dr.trajectory(plan, headroom=0.25)
+    tr = dr.trajectory(plan, limits=dr.Limits(headroom=0.25))
     scaled = dr.DiffDrive(
         max_wheel_speed=0.75 * BASE.max_wheel_speed, max_accel=0.75 * BASE.max_accel,
         max_angular_accel=0.75 * BASE.max_angular_accel,
@@ -101,7 +108,7 @@ def test_rounded_corners_stay_within_the_tolerance():
     rng = np.random.default_rng(3)
     plan = np.cumsum(rng.normal(scale=0.3, size=(60, 2)), axis=0)
     for tol in (0.02, 0.1):
-        tr = dr.trajectory(plan, tolerance=tol, dt=0.01)
+        tr = dr.trajectory(plan, profile=dr.Profile(tolerance=tol, dt=0.01))
         assert tr.rounded > 0
         # Every plan point lies within tol of the reference; samples are at most v_max dt apart,
         # so the sampled distance may exceed it by half of that.
@@ -117,7 +124,7 @@ def test_a_plan_that_doubles_back_is_driven_back():
 
 
 def test_the_reference_is_smooth_when_rounded():
-    tr = dr.trajectory([(0.0, 0.0), (2.0, 0.0), (2.0, 2.0)], tolerance=0.4)
+    tr = dr.trajectory([(0.0, 0.0), (2.0, 0.0), (2.0, 2.0)], profile=dr.Profile(tolerance=0.4))
     assert (tr.rounded, tr.spins) == (1, 0)
     assert tr.total_turn == pytest.approx(math.pi / 2, abs=1e-15)
     assert np.all(tr.v[1:-1] > 0)  # never stops on the way
@@ -126,7 +133,9 @@ def test_the_reference_is_smooth_when_rounded():
 def test_min_turn_radius_without_turns_in_place_is_an_error():
     base = dr.DiffDrive(min_turn_radius=2.0)
     with pytest.raises(ac.ParameterError, match="min_turn_radius"):
-        dr.trajectory([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], base, turn_in_place=False)
+        dr.trajectory(
+            [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], base, profile=dr.Profile(turn_in_place=False)
+        )
     tr = dr.trajectory([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], base)
     assert tr.spins == 1
 
@@ -167,7 +176,7 @@ def test_noiseless_tracking_of_a_smooth_reference_stays_close():
     # each command for dt while the reference accelerates and turns.
     rng = np.random.default_rng(11)
     plan = np.cumsum(rng.normal(scale=0.5, size=(80, 2)), axis=0)
-    tr = dr.trajectory(plan, tolerance=0.2)
+    tr = dr.trajectory(plan, profile=dr.Profile(tolerance=0.2))
     tk = dr.track(tr)
     assert tk.error[0] == 0.0
     assert tk.max_error < 0.02
@@ -175,9 +184,9 @@ def test_noiseless_tracking_of_a_smooth_reference_stays_close():
 
 def test_noise_is_seeded_and_echoed():
     ref = circle_reference(n=200)
-    a = dr.track(ref, noise=0.01, seed=5)
-    b = dr.track(ref, noise=0.01, seed=5)
-    c = dr.track(ref, noise=0.01, seed=6)
+    a = dr.track(ref, controller=dr.Controller(noise=0.01, seed=5))
+    b = dr.track(ref, controller=dr.Controller(noise=0.01, seed=5))
+    c = dr.track(ref, controller=dr.Controller(noise=0.01, seed=6))
     np.testing.assert_array_equal(a.samples, b.samples)
     assert not np.array_equal(a.samples, c.samples)
     assert a.parameters["seed"] == 5 and a.parameters["noise"] == 0.01
@@ -192,7 +201,9 @@ def test_progress_is_reported_to_the_end():
 
 def test_results_are_frozen_and_echo_their_parameters():
     base = dr.DiffDrive.turtlebot3_waffle_pi()
-    tr = dr.trajectory([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], base, tolerance=0.1)
+    tr = dr.trajectory(
+        [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], base, profile=dr.Profile(tolerance=0.1)
+    )
     with pytest.raises(ValueError):
         tr.samples[0, 0] = 1.0
     with pytest.raises(AttributeError):
@@ -205,7 +216,7 @@ def test_results_are_frozen_and_echo_their_parameters():
 
 
 def test_outputs_csv_and_nav_path(tmp_path):
-    tr = dr.trajectory([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], tolerance=0.1)
+    tr = dr.trajectory([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], profile=dr.Profile(tolerance=0.1))
     tr.write_csv(tmp_path / "t.csv")
     rows = (tmp_path / "t.csv").read_text().splitlines()
     assert rows[0] == "t,x,y,yaw,v,w,v_left,v_right" and len(rows) == len(tr.samples) + 1
@@ -251,9 +262,9 @@ def test_collision_check_keeps_rounding_off_obstacles():
         return np.hypot(*(path - c).T) < 0.02
 
     assert not collides(plan).any()
-    free = dr.trajectory(plan, tolerance=0.1)
+    free = dr.trajectory(plan, profile=dr.Profile(tolerance=0.1))
     assert free.rounded == 1 and collides(free.path).any()
-    safe = dr.trajectory(plan, tolerance=0.1, collides=collides)
+    safe = dr.trajectory(plan, collides=collides, profile=dr.Profile(tolerance=0.1))
     assert safe.collisions == 0 and not collides(safe.path).any()
     assert safe.spins == 1 and safe.parameters["collision_check"]
 
@@ -268,18 +279,20 @@ def test_map_collisions_keep_rounding_off_obstacles():
     ws = ac.Workplace.from_array(occ, 0.02, cell=0.5, robot_radius=0.1)
     plan = np.array([(0.5, 0.5), (3.0, 0.5), (3.0, 3.0)])
     assert len(ws.collisions(plan)) == 0
-    loose = dr.trajectory(plan, tolerance=0.3)
+    loose = dr.trajectory(plan, profile=dr.Profile(tolerance=0.3))
     assert loose.rounded == 1 and len(ws.collisions(loose.path)) > 0
-    safe = dr.trajectory(plan, ws=ws, tolerance=0.3)
+    safe = dr.trajectory(plan, ws=ws, profile=dr.Profile(tolerance=0.3))
     assert safe.collisions == 0 and len(ws.collisions(safe.path)) == 0 and safe.spins == 1
-    rep = dr.drive(plan, ws, tolerance=0.3)
+    rep = dr.drive(plan, ws, profile=dr.Profile(tolerance=0.3))
     assert rep.collisions == 0
 
 
 def test_drive_reports_coverage_beside_the_plan():
     ws = ac.Workplace(4.0, 4.0, 0.5)
     plan = np.array([(0.25, 0.25), (3.75, 0.25), (3.75, 1.0), (0.25, 1.0), (0.25, 1.75)])
-    rep = dr.drive(plan, ws, offset=(0.05, 0.05, 0.1), noise=0.002, seed=1)
+    rep = dr.drive(
+        plan, ws, offset=(0.05, 0.05, 0.1), controller=dr.Controller(noise=0.002, seed=1)
+    )
     for k in ("planned", "driven"):
         assert set(rep.coverage[k]) == {"points", "footprint"}
         assert 0 < rep.coverage[k]["points"] <= rep.coverage[k]["footprint"] <= 1
@@ -318,15 +331,35 @@ def test_chaotic_drive_with_tight_wheels_lags_and_departs():
         (lambda: dr.trajectory([(0.0, 0.0)]), ac.ParameterError, "plan"),
         (lambda: dr.trajectory([(1.0, 1.0), (1.0, 1.0)]), ac.ParameterError, "plan"),
         (lambda: dr.trajectory([(0.0, 0.0), (1e-300, 0.0)]), ac.ParameterError, "plan"),
-        (lambda: dr.trajectory([(0, 0), (1, 0)], corners="x"), ac.ParameterError, "corners"),
-        (lambda: dr.trajectory([(0, 0), (1, 0)], tolerance=-1), ac.ParameterError, "tolerance"),
-        (lambda: dr.trajectory([(0, 0), (1, 0)], dt=0), ac.ParameterError, "dt"),
+        (
+            lambda: dr.trajectory([(0, 0), (1, 0)], profile=dr.Profile(corners="x")),
+            ac.ParameterError,
+            "corners",
+        ),
+        (
+            lambda: dr.trajectory([(0, 0), (1, 0)], profile=dr.Profile(tolerance=-1)),
+            ac.ParameterError,
+            "tolerance",
+        ),
+        (
+            lambda: dr.trajectory([(0, 0), (1, 0)], profile=dr.Profile(dt=0)),
+            ac.ParameterError,
+            "dt",
+        ),
         (lambda: dr.trajectory([(0, 0), (1e6, 0)]), ac.LimitError, "profile points"),
         (lambda: dr.trajectory([(0, 0), (1, 0)], base=1), TypeError, "base"),
         (lambda: dr.track(np.zeros((3, 5))), ac.ParameterError, "reference"),
         (lambda: dr.track(np.zeros((3, 6))), ac.ParameterError, "reference"),
-        (lambda: dr.track(circle_reference(n=5), gains=(1, 0, 1)), ac.ParameterError, "gains"),
-        (lambda: dr.track(circle_reference(n=5), noise=-1), ac.ParameterError, "noise"),
+        (
+            lambda: dr.track(circle_reference(n=5), controller=dr.Controller(gains=(1, 0, 1))),
+            ac.ParameterError,
+            "gains",
+        ),
+        (
+            lambda: dr.track(circle_reference(n=5), controller=dr.Controller(noise=-1)),
+            ac.ParameterError,
+            "noise",
+        ),
         (lambda: dr.chaotic_drive(n=0), ac.ParameterError, "n"),
         (lambda: dr.chaotic_drive(gain=0.0), ac.ParameterError, "gain"),
         (lambda: dr.chaotic_drive(n=10, max_points=5), ac.LimitError, "n"),

@@ -143,10 +143,12 @@ def run(args: argparse.Namespace) -> int:
     out = _prepare_out(args.out, args.force)
     assert out is not None
     res = dr.drive(
-        plan, ws, base, corners=args.corners, tolerance=args.tolerance,
-        turn_in_place=not args.no_turn_in_place, headroom=args.headroom, ds=args.ds, dt=args.dt,
-        offset=tuple(args.offset), gains=tuple(args.gains), noise=args.noise, seed=args.seed,
-        progress=_progress("trajectory (moves)", args.quiet),
+        plan, ws, base,
+        profile=dr.Profile(corners=args.corners, tolerance=args.tolerance,
+                           turn_in_place=not args.no_turn_in_place, ds=args.ds, dt=args.dt),
+        limits=dr.Limits(headroom=args.headroom),
+        controller=dr.Controller(gains=tuple(args.gains), noise=args.noise, seed=args.seed),
+        offset=tuple(args.offset), progress=_progress("trajectory (moves)", args.quiet),
     )  # fmt: skip
     tr, tk = res.trajectory, res.track
     tr.write_csv(os.path.join(out, "trajectory.csv"))

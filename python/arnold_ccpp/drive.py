@@ -30,6 +30,9 @@ from .robot import ChaoticRobot
 
 #: Largest number of profile points or samples of a trajectory unless ``max_samples`` is raised.
 DEFAULT_MAX_SAMPLES = 20_000_000
+#: Kanayama gains ``(K_x [1/s], K_y [1/m²], K_θ [1/m])``: critically damped lateral error with a
+#: distance constant of 0.2 m.
+DEFAULT_GAINS = (2.0, 25.0, 10.0)
 
 _COLUMNS = ("t", "x", "y", "yaw", "v", "w", "v_left", "v_right")
 
@@ -96,6 +99,97 @@ def _base(base: Any) -> DiffDrive:
     if not isinstance(base, DiffDrive):
         raise TypeError(f"base must be an arnold_ccpp.drive.DiffDrive, got {type(base).__name__}")
     return base
+
+
+@dataclass(frozen=True)
+class Profile:
+    """How a plan becomes a timed reference (:func:`trajectory`).
+
+    The plan is simplified so no plan point is farther than ``tolerance`` (m) from the result;
+    ``corners="round"`` rounds each corner with clothoids (a corner that does not fit is turned
+    in place, or with ``turn_in_place=False`` raises), ``"turn"`` stops and turns at every corner.
+    The speed profile is computed on a grid of ``ds`` (m) and sampled every ``dt`` (s).
+    """
+
+    corners: str = "round"
+    tolerance: float = 0.05
+    turn_in_place: bool = True
+    ds: float = 0.01
+    dt: float = 0.05
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "corners", v.choice("corners", self.corners, ("round", "turn")))
+        object.__setattr__(self, "tolerance", v.real("tolerance", self.tolerance, minimum=0.0))
+        object.__setattr__(self, "turn_in_place", v.boolean("turn_in_place", self.turn_in_place))
+        object.__setattr__(self, "ds", v.real("ds", self.ds, positive=True))
+        object.__setattr__(self, "dt", v.real("dt", self.dt, positive=True))
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What share of the base's limits a reference may use, and how large it may grow.
+
+    The reference meets the wheel-speed and acceleration limits of the base scaled by
+    ``1 − headroom`` (in [0, 1); default 0.1), so the tracking controller keeps authority to
+    correct errors; more than ``max_samples`` profile points or samples raise LimitError (checked
+    before allocating).
+    """
+
+    headroom: float = 0.1
+    max_samples: int = DEFAULT_MAX_SAMPLES
+
+    def __post_init__(self) -> None:
+        hr = v.real("headroom", self.headroom, minimum=0.0)
+        if hr >= 1.0:
+            raise v.ParameterError(f"invalid headroom = {hr}: expected a number in [0, 1)")
+        object.__setattr__(self, "headroom", hr)
+        object.__setattr__(self, "max_samples", v.integer("max_samples", self.max_samples,
+                                                          minimum=2))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Kanayama's tracking controller (:func:`track`): gains ``(K_x [1/s], K_y [1/m²],
+    K_θ [1/m])``, each > 0, and Gaussian wheel-speed noise of standard deviation ``noise`` (m/s)
+    seeded by ``seed``."""
+
+    gains: tuple[float, float, float] = DEFAULT_GAINS
+    noise: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        g = tuple(v.real(f"gains[{i}]", x, positive=True)
+                  for i, x in enumerate(_triple("gains", self.gains)))  # fmt: skip
+        object.__setattr__(self, "gains", g)
+        object.__setattr__(self, "noise", v.real("noise", self.noise, minimum=0.0))
+        object.__setattr__(self, "seed", v.integer("seed", self.seed, minimum=0,
+                                                   maximum=2**64 - 1))  # fmt: skip
+
+
+_OPTIONS: dict[str, type] = {"profile": Profile, "limits": Limits, "controller": Controller}
+
+
+def _options(kind: str, given: Any, old: dict[str, Any], where: str) -> Any:
+    """The ``kind`` options object: ``given`` (None: the defaults), with the deprecated keywords
+    of ``old`` that belong to it (each warned about, naming the new spelling) applied."""
+    cls = _OPTIONS[kind]
+    if given is not None and not isinstance(given, cls):
+        raise TypeError(f"{kind} must be an arnold_ccpp.drive.{cls.__name__}, "
+                        f"got {type(given).__name__}")  # fmt: skip
+    names = [f.name for f in dataclasses.fields(cls)]
+    mine = {k: old.pop(k) for k in list(old) if k in names}
+    if not mine:
+        return cls() if given is None else given
+    if given is not None:
+        raise TypeError(f"give {kind}= or its deprecated keywords {sorted(mine)}, not both")
+    given_as = ", ".join(f"{k}=..." for k in mine)
+    v.deprecated(f"{where}({given_as})", f"{kind}={cls.__name__}({given_as})", stacklevel=4)
+    return cls(**mine)
+
+
+def _no_more(old: dict[str, Any], where: str) -> None:
+    if old:
+        raise TypeError(f"{where}() got unexpected keyword arguments {sorted(old)}")
 
 
 def _yaw_quaternion(yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -310,13 +404,25 @@ def _collision_check(ws: Any, collides: Collides | None) -> Collides | None:
     if check is None:
         return None
 
-    def via_ws(path: np.ndarray) -> Any:
-        res = check(path)
+    def segments(res: Any) -> Any:
         # A map's Collisions lists the colliding segments in ``segment``.
         for name in ("segment", "segments"):
             if hasattr(res, name):
                 return getattr(res, name)
         return res
+
+    body = getattr(ws, "body", None)
+
+    def via_ws(path: np.ndarray) -> Any:
+        if body is None or not len(path) or ws.is_clear(path[:1])[0]:
+            return segments(check(path))
+        # A path from a start inside the safety margin (a map robot parked near a wall): until
+        # it first reaches clear space it is checked against the robot's body, then as usual.
+        ok = np.flatnonzero(ws.is_clear(path))
+        k = int(ok[0]) if len(ok) else len(path) - 1
+        head = np.asarray(segments(body.collisions(path[: k + 1])), dtype=np.int64)
+        rest = np.asarray(segments(check(path[k:])), dtype=np.int64) + k
+        return np.concatenate([head, rest]) if k < len(path) - 1 else head
 
     return via_ws
 
@@ -326,17 +432,18 @@ def trajectory(
     base: DiffDrive | None = None,
     *,
     ws: Any = None,
-    corners: str = "round",
-    tolerance: float = 0.05,
-    turn_in_place: bool = True,
-    headroom: float = 0.1,
-    ds: float = 0.01,
-    dt: float = 0.05,
+    profile: Profile | None = None,
+    limits: Limits | None = None,
     collides: Collides | None = None,
-    max_samples: int = DEFAULT_MAX_SAMPLES,
     progress: Progress = None,
+    **deprecated: Any,
 ) -> Trajectory:
     """A timed trajectory of ``plan`` that ``base`` can drive.
+
+    ``profile`` (:class:`Profile`) says how corners and the speed profile are made, ``limits``
+    (:class:`Limits`) what share of the base's limits the reference uses; the keywords
+    ``corners``, ``tolerance``, ``turn_in_place``, ``ds``, ``dt``, ``headroom`` and
+    ``max_samples`` of earlier versions still work (a DeprecationWarning names the new spelling).
 
     The plan is simplified so no plan point is farther than ``tolerance`` (m) from the result.
     With ``corners="round"`` each corner becomes a curvature-continuous pair of clothoids (radius
@@ -370,16 +477,12 @@ def trajectory(
         more than ``max_samples`` profile points or samples (checked before allocating).
     """
     b = _base(base)
+    pf = _options("profile", profile, deprecated, "trajectory")
+    lm = _options("limits", limits, deprecated, "trajectory")
+    _no_more(deprecated, "trajectory")
     pts = v.points("plan", getattr(plan, "path", plan), min_rows=2)
-    mode = v.choice("corners", corners, ("round", "turn"))
-    tol = v.real("tolerance", tolerance, minimum=0.0)
-    tip = v.boolean("turn_in_place", turn_in_place)
-    hr = v.real("headroom", headroom, minimum=0.0)
-    if hr >= 1.0:
-        raise v.ParameterError(f"invalid headroom = {hr}: expected a number in [0, 1)")
-    ds_ = v.real("ds", ds, positive=True)
-    dt_ = v.real("dt", dt, positive=True)
-    ms = v.integer("max_samples", max_samples, minimum=2)
+    mode, tol, tip, ds_, dt_ = pf.corners, pf.tolerance, pf.turn_in_place, pf.ds, pf.dt
+    hr, ms = lm.headroom, lm.max_samples
     k = 1.0 - hr
     lim = (b.wheel_base, k * b.max_wheel_speed, k * b.max_accel, k * b.max_angular_accel)
     check = _collision_check(ws, collides)
@@ -433,24 +536,19 @@ def trajectory(
     )
 
 
-#: Kanayama gains ``(K_x [1/s], K_y [1/m²], K_θ [1/m])``: critically damped lateral error with a
-#: distance constant of 0.2 m.
-DEFAULT_GAINS = (2.0, 25.0, 10.0)
-
-
 def track(
     reference: Trajectory | Any,
     base: DiffDrive | None = None,
     *,
     start: Any = None,
     offset: Any = (0.0, 0.0, 0.0),
-    gains: Any = DEFAULT_GAINS,
-    noise: float = 0.0,
-    seed: int = 0,
+    controller: Controller | None = None,
     progress: Progress = None,
+    **deprecated: Any,
 ) -> Track:
     """Simulates ``base`` (the robot of Eqs. 4–5) following ``reference`` with Kanayama's
-    controller.
+    controller (:class:`Controller`: its gains, noise and seed; the keywords ``gains``,
+    ``noise`` and ``seed`` of earlier versions still work, with a DeprecationWarning).
 
     At each reference row the error in the robot's frame ``(e_x, e_y, e_θ)`` gives
     ``v = v_ref cos e_θ + K_x e_x`` and ``ω = ω_ref + v_ref (K_y e_y + K_θ sin e_θ)``; the command
@@ -477,6 +575,8 @@ def track(
         bad limits, gains (must be > 0), noise < 0, a non-finite or non-increasing reference.
     """
     b = _base(base)
+    ctl = _options("controller", controller, deprecated, "track")
+    _no_more(deprecated, "track")
     if isinstance(reference, Trajectory):
         ref = np.ascontiguousarray(reference.samples[:, :6])
     else:
@@ -488,9 +588,7 @@ def track(
                 f"invalid reference with shape {ref.shape}: expected (K, 6) rows "
                 "(t, x, y, yaw, v, w), K >= 1"
             )
-    g = tuple(
-        v.real(f"gains[{i}]", x, positive=True) for i, x in enumerate(_triple("gains", gains))
-    )
+    g = ctl.gains
     r0 = [float(ref[0, 1]), float(ref[0, 2]), float(ref[0, 3])]
     if start is None:
         off = [v.real(f"offset[{i}]", x) for i, x in enumerate(_triple("offset", offset))]
@@ -498,8 +596,7 @@ def track(
     else:
         s0 = [v.real(f"start[{i}]", x) for i, x in enumerate(_triple("start", start))]
         off = [s0[i] - r0[i] for i in range(3)]
-    nz = v.real("noise", noise, minimum=0.0)
-    sd = v.integer("seed", seed, minimum=0, maximum=2**64 - 1)
+    nz, sd = ctl.noise, ctl.seed
     d = _arnold.drive_track(
         ref, b._limits(), (g[0], g[1], g[2]), (s0[0], s0[1], s0[2]), nz, sd, progress
     )
@@ -573,29 +670,25 @@ def drive(
     ws: Any,
     base: DiffDrive | None = None,
     *,
-    corners: str = "round",
-    tolerance: float = 0.05,
-    turn_in_place: bool = True,
-    headroom: float = 0.1,
-    ds: float = 0.01,
-    dt: float = 0.05,
+    profile: Profile | None = None,
+    limits: Limits | None = None,
+    controller: Controller | None = None,
     offset: Any = (0.0, 0.0, 0.0),
-    gains: Any = DEFAULT_GAINS,
-    noise: float = 0.0,
-    seed: int = 0,
     collides: Collides | None = None,
-    max_samples: int = DEFAULT_MAX_SAMPLES,
     progress: Progress = None,
+    **deprecated: Any,
 ) -> DriveReport:
-    """:func:`trajectory`, then :func:`track` from its first pose plus ``offset``, then the
-    coverage of the planned and driven paths on ``ws`` (points, and footprint of
-    ``base.radius``). Parameters and exceptions as there."""
+    """:func:`trajectory` (``profile``, ``limits``), then :func:`track` (``controller``) from its
+    first pose plus ``offset``, then the coverage of the planned and driven paths on ``ws``
+    (points, and footprint of ``base.radius``). Parameters and exceptions as there (the keywords
+    of earlier versions still work, with a DeprecationWarning naming the new spelling)."""
     b = _base(base)
-    tr = trajectory(
-        plan, b, ws=ws, corners=corners, tolerance=tolerance, turn_in_place=turn_in_place,
-        headroom=headroom, ds=ds, dt=dt, collides=collides, max_samples=max_samples, progress=progress,
-    )  # fmt: skip
-    tk = track(tr, b, offset=offset, gains=gains, noise=noise, seed=seed)
+    pf = _options("profile", profile, deprecated, "drive")
+    lm = _options("limits", limits, deprecated, "drive")
+    ctl = _options("controller", controller, deprecated, "drive")
+    _no_more(deprecated, "drive")
+    tr = trajectory(plan, b, ws=ws, profile=pf, limits=lm, collides=collides, progress=progress)
+    tk = track(tr, b, offset=offset, controller=ctl)
     planned = v.points("plan", getattr(plan, "path", plan), min_rows=2)
 
     def cov(p: np.ndarray) -> dict[str, float]:
