@@ -293,14 +293,15 @@ impl PyMap {
     }
 
     /// Coverage after each point of `path` (map frame, float64 (N, 2)) as the fraction of the
-    /// cells reachable from `path[0]`, float64 (N,).
-    #[pyo3(signature = (path, method = "points", radius = None))]
+    /// cells reachable from `start` (map frame; None: `path[0]`), float64 (N,).
+    #[pyo3(signature = (path, method = "points", radius = None, start = None))]
     fn coverage_curve<'py>(
         &self,
         py: Python<'py>,
         path: PyReadonlyArray2<'py, f64>,
         method: &str,
         radius: Option<f64>,
+        start: Option<(f64, f64)>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let meth = self::method(py, method, radius)?;
         let pts = points(&path, "path")?;
@@ -308,8 +309,11 @@ impl PyMap {
         let curve = py
             .detach(|| {
                 let local: Vec<[f64; 2]> = pts.iter().map(|&p| m.free().to_local(p)).collect();
-                let start = local.first().copied().unwrap_or([f64::NAN; 2]);
-                m.reach("path[0]", start)
+                let (name, start) = match start {
+                    Some(q) => ("start", m.free().to_local([q.0, q.1])),
+                    None => ("path[0]", local.first().copied().unwrap_or([f64::NAN; 2])),
+                };
+                m.reach(name, start)
                     .map(|reach| m.coverage_curve(&reach, &local, meth))
             })
             .map_err(|e| to_py_err(py, e))?;
@@ -330,14 +334,7 @@ impl PyMap {
     ) -> PyResult<Bound<'py, PyDict>> {
         let pts = points(&path, "path")?;
         let f = self.inner.free();
-        let hits = py.detach(|| {
-            let local: Vec<[f64; 2]> = pts.iter().map(|&p| f.to_local(p)).collect();
-            if first {
-                f.first_collision(&local).into_iter().collect()
-            } else {
-                f.collisions(&local)
-            }
-        });
+        let hits = py.detach(|| f.map_collisions(&pts, first));
         let d = PyDict::new(py);
         d.set_item(
             "segment",
@@ -385,7 +382,7 @@ impl PyMap {
         let p = points(&pts, "points")?;
         let f = self.inner.free();
         let out: Vec<bool> =
-            py.detach(|| p.iter().map(|&q| f.point_clear(f.to_local(q))).collect());
+            py.detach(|| p.iter().map(|&q| f.map_point_clear(q)).collect());
         Ok(out.into_pyarray(py))
     }
 

@@ -48,19 +48,10 @@ fn normal(f: &FreeSpace, hit: &crate::freespace::Hit, dir: [f64; 2]) -> [f64; 2]
     }
 }
 
-/// Whether the walk may move from `p` to `q`: the segment is clear and so is its end (the
-/// segment test lets a segment end on the clear boundary, where the point test is strict), in
-/// the local frame and once more after the round trip through the map frame that every path
-/// makes on its way to the user (`x + origin - origin` rounds, and a walk that hugs the clear
-/// boundary is within that rounding of it).
+/// Whether the walk may move from `p` to `q`: the segment is clear (the strict rule, tested at
+/// the points the user receives; see `FreeSpace::image`).
 fn may_move(f: &FreeSpace, p: [f64; 2], q: [f64; 2]) -> bool {
-    let round_trip = |x: [f64; 2]| f.to_local(f.to_map(x));
-    let (p2, q2) = (round_trip(p), round_trip(q));
-    // Where the round trip is exact (an origin of 0, most steps elsewhere) the second pair of
-    // traces would repeat the first: this runs on every step of a walk.
     f.segment_clear(p, q)
-        && f.point_clear(q)
-        && ((p2 == p && q2 == q) || (f.segment_clear(p2, q2) && f.point_clear(q2)))
 }
 
 /// `q` if the walk may move from the clear point `p` to it, else the farthest point of the

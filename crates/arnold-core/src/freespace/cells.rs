@@ -180,8 +180,8 @@ impl MapWorkplace {
                 name,
                 at,
                 format!(
-                    "a point in the free space at least robot_radius = {} from obstacles, \
-                     unknown space and the map's edge (it is {:.3} m from {what})",
+                    "a point in the free space more than robot_radius + safety_margin = {} from \
+                     obstacles, unknown space and the map's edge (it is {:.3} m from {what})",
                     f.radius,
                     f.clearance(start).max(0.0)
                 ),

@@ -11,7 +11,9 @@
 //! The one rule: a position `p` is *clear* when its distance to every occupied or unknown pixel
 //! and to the outside of the map is greater than the robot radius `r` (so with `r = 0`, touching
 //! an obstacle pixel is a collision), by more than [`TANGENCY`] (0.1 nm, so that exact tangencies
-//! are collisions in any frame). A segment is clear when all of its points are.
+//! are collisions in any frame). A segment is clear when all of its points are. Every test of the
+//! rule is made at the local image of the map point the user receives (`FreeSpace::image`), so a
+//! planner's test and the checker's test of a point see the same bits.
 
 mod cells;
 mod collide;
@@ -375,8 +377,10 @@ impl FreeSpace {
     /// obstacle pixel or the map's edge, or `None` if it is clear. Exact: every obstacle pixel
     /// near the segment is tested as a square; far from obstacles the segment is skipped in
     /// steps of the known clearance (sphere tracing on the distance transform).
+    /// Tested at the [`FreeSpace::image`] of `a` and `b` (the hit is on the segment between
+    /// the images).
     pub fn first_hit(&self, a: [f64; 2], b: [f64; 2]) -> Option<Hit> {
-        self.trace(a, b, true)
+        self.trace(self.image(a), self.image(b), true)
     }
 
     /// [`FreeSpace::first_hit`]; without `entry` the first unclear pixel found stops the
@@ -393,7 +397,15 @@ impl FreeSpace {
         let limit = border.unwrap_or(1.0);
         let d = [b[0] - a[0], b[1] - a[1]];
         let len = d[0].hypot(d[1]);
-        let at = |s: f64| [a[0] + s * d[0], a[1] + s * d[1]];
+        // The far end is `b` itself (`a + 1·(b − a)` can round off `b`: a segment ending on the
+        // boundary of the clear space would be tested an ulp inside it).
+        let at = |s: f64| {
+            if s >= 1.0 {
+                b
+            } else {
+                [a[0] + s * d[0], a[1] + s * d[1]]
+            }
+        };
         let mut s = 0.0f64;
         let mut obstacle: Option<(f64, usize)> = None;
         if border != Some(0.0) {
@@ -445,40 +457,80 @@ impl FreeSpace {
         })
     }
 
-    /// Whether the segment `a → b` (local frame) is clear.
+    /// The local point the strict rule is tested at for local point `p`: the local image of the
+    /// map point a user receives for it, `to_local(to_map(p))`. Every planner computes in the
+    /// local frame and every path reaches the user in the map frame (`p + origin`, rounded); the
+    /// checker takes map points back to local (`q − origin`, rounded). Testing the image makes a
+    /// planner's test and the checker's test of the same point see the same bits, so a point a
+    /// planner accepted is clear for the checker whatever the origin (UTM origins of 10⁶ m round
+    /// by more than [`TANGENCY`]).
     #[inline]
-    pub fn segment_clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
-        self.trace(a, b, false).is_none()
+    pub fn image(&self, p: [f64; 2]) -> [f64; 2] {
+        self.to_local(self.to_map(p))
     }
 
-    /// Whether local point `p` is clear.
+    /// Whether the segment `a → b` (local frame) is clear: the one strict predicate of the crate
+    /// (every planner, approach, transit and the checker use it or [`FreeSpace::first_hit`], on
+    /// the [`FreeSpace::image`] of their points). A segment is clear exactly when every point
+    /// of it is more than `radius + TANGENCY` from every obstacle and the edge, so a segment
+    /// ending on the boundary of the clear space is not clear, as that end point is not.
+    #[inline]
+    pub fn segment_clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        self.trace(self.image(a), self.image(b), false).is_none()
+    }
+
+    /// Whether local point `p` is clear ([`FreeSpace::segment_clear`] of `p → p`).
     #[inline]
     pub fn point_clear(&self, p: [f64; 2]) -> bool {
+        self.segment_clear(p, p)
+    }
+
+    /// Whether map point `q` is clear: the strict rule at `to_local(q)` (what the checker and
+    /// `MapWorkplace.is_clear` test; for `q = to_map(p)` the same test as
+    /// [`FreeSpace::point_clear`] of `p`).
+    #[inline]
+    pub fn map_point_clear(&self, q: [f64; 2]) -> bool {
+        let p = self.to_local(q);
         self.trace(p, p, false).is_none()
+    }
+
+    /// [`FreeSpace::collisions`] of a map-frame path (hits in the local frame): the checker,
+    /// testing `to_local` of each point the user holds.
+    pub fn map_collisions(&self, path: &[[f64; 2]], first: bool) -> Vec<(usize, Hit)> {
+        let local: Vec<[f64; 2]> = path.iter().map(|&q| self.to_local(q)).collect();
+        self.scan(&local, first, false)
     }
 
     /// Every segment of `path` (local frame) that is not clear, with where it first becomes
     /// unclear: `(segment index, hit)`, segment `i` joining points `i` and `i + 1`. A path of one
     /// point is checked as the point (segment 0).
     pub fn collisions(&self, path: &[[f64; 2]]) -> Vec<(usize, Hit)> {
-        self.scan(path, false)
+        self.scan(path, false, true)
     }
 
     /// The first segment of `path` that is not clear (see [`FreeSpace::collisions`]).
     pub fn first_collision(&self, path: &[[f64; 2]]) -> Option<(usize, Hit)> {
-        self.scan(path, true).pop()
+        self.scan(path, true, true).pop()
     }
 
-    fn scan(&self, path: &[[f64; 2]], first: bool) -> Vec<(usize, Hit)> {
+    /// The hits of `path`'s segments, at the points' images (`image`) or as given.
+    fn scan(&self, path: &[[f64; 2]], first: bool, image: bool) -> Vec<(usize, Hit)> {
+        let hit = |a: [f64; 2], b: [f64; 2]| {
+            if image {
+                self.first_hit(a, b)
+            } else {
+                self.trace(a, b, true)
+            }
+        };
         let mut out = Vec::new();
         if path.len() == 1 {
-            if let Some(h) = self.first_hit(path[0], path[0]) {
+            if let Some(h) = hit(path[0], path[0]) {
                 out.push((0, h));
             }
             return out;
         }
         for (i, w) in path.windows(2).enumerate() {
-            if let Some(h) = self.first_hit(w[0], w[1]) {
+            if let Some(h) = hit(w[0], w[1]) {
                 out.push((i, h));
                 if first {
                     break;

@@ -265,3 +265,62 @@ fn checker_matches_dense_sampling() {
         }
     }
 }
+
+/// One strict rule: a segment is clear only if both of its ends are (a segment ending exactly
+/// on the boundary of the clear space is not clear), and a planner's test of a local point is
+/// the checker's test of the map point the user gets for it, also with origins of UTM size,
+/// where `x + origin − origin` rounds by more than the tangency margin.
+#[test]
+fn one_strict_rule_in_one_frame() {
+    let mut seed = 7u64;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // A wall on a pixel line: pixels x < 4 occupied, resolution 0.05, so the wall's face is
+    // x = 0.2 and the clear boundary (radius 0.24) is x = 0.44 (+ TANGENCY).
+    for origin in [[0.0, 0.0], [-3.7, 12.1], [512_345.3, 5_123_456.7]] {
+        let (nx, ny) = (40, 40);
+        let class: Vec<u8> = (0..nx * ny)
+            .map(|i| if i % nx < 4 { OCCUPIED } else { FREE })
+            .collect();
+        let f = FreeSpace::new(nx, ny, 0.05, origin, 0.24, class).unwrap();
+        let mut near = 0;
+        for case in 0..4000 {
+            // b on (or within a few nm of) the clear boundary of the wall or of the corner the
+            // wall makes with the map's bottom edge.
+            let y = if case % 2 == 0 {
+                0.5 + next() * 1.0
+            } else {
+                0.24 + (next() - 0.5) * 1e-8
+            };
+            let b = [0.2 + 0.24 + TANGENCY + (next() - 0.5) * 4e-9, y];
+            let a = [0.6 + next() * 1.0, 0.3 + next() * 1.4];
+            let seg = f.segment_clear(a, b);
+            assert!(!seg || (f.point_clear(a) && f.point_clear(b)), "{a:?} {b:?}");
+            // The local test of b is the checker's test of the map point the user receives.
+            assert_eq!(f.point_clear(b), f.map_point_clear(f.to_map(b)), "{b:?}");
+            let mapped = [f.to_map(a), f.to_map(b)];
+            assert_eq!(seg, f.map_collisions(&mapped, true).is_empty(), "{a:?} {b:?}");
+            near += usize::from(f.point_clear(b));
+        }
+        // The cases straddle the boundary: some ends are clear and some not.
+        assert!(near > 100 && near < 3900, "{near}");
+    }
+}
+
+#[test]
+fn a_segment_ending_on_the_boundary_is_not_clear() {
+    // Radius 0.5 on pixel side 1: the clear boundary of the wall at x = 1 is x = 1.5 + TANGENCY.
+    let f = map(&["#....", "#....", "#...."], 1.0, 0.5);
+    let edge = 1.5 + TANGENCY;
+    let b = [edge, 1.5];
+    assert!(!f.point_clear(b));
+    // Many a (with a + (b − a) ≠ b in floating point) all end exactly at b.
+    for k in 0..200 {
+        let a = [2.0 + k as f64 * 0.0137, 1.0 + k as f64 * 0.0049];
+        assert!(!f.segment_clear(a, b), "{a:?}");
+    }
+}
