@@ -63,7 +63,8 @@ def random_walk(
         # On a map every obstacle edge reflects too (and turns the later steps with it).
         steps = np.ascontiguousarray(np.column_stack([ds * np.cos(theta), ds * np.sin(theta)]))
         local, _ = _arnold.map_reflect(handle, ws._planning_point((x0, y0)), steps, True)
-        path = ws._from_planning(local)
+        # After the move out of the safety margin, for a start inside it.
+        path = np.vstack([ws._departure((x0, y0)), ws._from_planning(local)])
     return path if target is None else until_target(ws, path, target)
 
 
@@ -103,7 +104,12 @@ def _map_sweep(
 ) -> tuple[np.ndarray, tuple[tuple[int, int], ...]]:
     """:func:`map_sweep` and its transits, each ``(first_index, steps)`` as a plan's."""
     local, transits = _arnold.map_sweep(ws._obstacle_map(), ws._planning_point(start), step)
-    return np.asarray(ws._from_planning(local)), tuple((int(a), int(b)) for a, b in transits)
+    # A start inside the safety margin: the move out of it comes first, as a transit.
+    head = ws._departure(start)
+    k = len(head)
+    moves = ((0, k),) if k else ()
+    return (np.vstack([head, ws._from_planning(local)]),
+            moves + tuple((int(a) + k, int(b)) for a, b in transits))  # fmt: skip
 
 
 def _sweep(

@@ -123,7 +123,9 @@ def mirror_mapping(
         d = _arnold.mirror_mapping(ws._spec, robot._spec, ws._planning_point(s), n, m, ur, mp)
     else:
         d = _reflected(handle, robot, ws._planning_point(s), n, m, ur, mp)
-    path = v.frozen_array(ws._from_planning(d["path"]))  # a map workplace: back to the map frame
+    # A map workplace: back to the map frame, after the move out of the safety margin (if any).
+    head = ws._departure(s)
+    path = v.frozen_array(np.vstack([head, ws._from_planning(d["path"])]))
     return MirrorRun(
         path=path,
         reflections=int(d["reflection_steps"].shape[0]),

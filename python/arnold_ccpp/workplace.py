@@ -224,6 +224,11 @@ class Workplace:
     def _planned(self, plan: Plan) -> Plan:
         return plan
 
+    def _departure(self, start: tuple[float, float]) -> np.ndarray:
+        """Rows a path from ``start`` begins with before the planner's first point (a map
+        workplace: the move out of its safety margin); none on a rectangle."""
+        return np.zeros((0, 2))
+
     def _obstacle_map(self) -> Any:
         """The map the planner must avoid obstacles on (None: a plain rectangle)."""
         return None

@@ -16,6 +16,7 @@ from .. import _arnold
 from .. import _validate as v
 from ..errors import ParameterError
 from ..workplace import Contraction, CoverageMethod, Workplace, _alias, _method
+from .margin import MarginExit, leave_margin
 from .results import MAX_PIXELS, REACHABLE, Collisions, Reachability
 
 
@@ -139,12 +140,14 @@ class MapWorkplace(Workplace):
         return ox <= x <= ox + self.width and oy <= y <= oy + self.height
 
     def check_inside(self, name: str, p: Any) -> tuple[float, float]:
-        """Validates a start: a point of the map's free space more than :attr:`clearance_radius`
-        (``robot_radius + safety_margin``) from obstacles, unknown space and the edge. Raises ParameterError saying what it is too close
-        to (and suggesting a clear point) otherwise."""
+        """Validates a start: a point of the map's free space clear for the robot's body (more
+        than ``robot_radius`` from obstacles, unknown space and the edge) and joined to the free
+        space; one inside the safety margin is a start too (a plan from it begins with
+        :meth:`leave_margin`'s move). Raises ParameterError saying what it is too close to (and
+        suggesting a clear point) otherwise."""
         x, y = v.point(name, p)
         try:
-            self._handle.check_start((x, y), name)
+            self.leave_margin((x, y), name)
         except ParameterError as exc:
             try:
                 tip = f"; a clear start is {self.suggest_start()}"
@@ -152,6 +155,22 @@ class MapWorkplace(Workplace):
                 tip = ""
             raise ParameterError(f"{exc}{tip}") from None
         return (x, y)
+
+    def leave_margin(self, start: Any, name: str = "start") -> MarginExit:
+        """Where a robot at ``start`` (map frame) begins to plan: ``start`` if it is clear, else
+        the end of the shortest body-clear straight move out of the safety margin
+        (:func:`arnold_ccpp.maps.margin.leave_margin`); ParameterError for a start not clear for
+        the body. Every planner, ``mirror_mapping``, ``patrol``, ``drive`` and studies plan from
+        its ``point`` and begin their path with the move (a transit). Computed once per start."""
+        s = v.point(name, start)
+        got = self._exits.get(s)
+        if got is None:
+            got = self._exits[s] = leave_margin(self, s, name)
+        return got
+
+    @functools.cached_property
+    def _exits(self) -> dict[tuple[float, float], MarginExit]:
+        return {}
 
     def default_start(self) -> tuple[float, float]:
         """The start a planner uses when none is given: :meth:`suggest_start` (a
@@ -275,7 +294,7 @@ class MapWorkplace(Workplace):
         """Classifies every coverage cell for a robot starting at ``start`` (map frame):
         reachable, free behind a narrow passage, free but enclosed, or blocked."""
         s = v.point("start", start)
-        st = self._handle.cell_status(s, "start")
+        st = self._handle.cell_status(self.leave_margin(s).point, "start")
         return Reachability(start=s, status=v.frozen_array(st), robot_radius=self.clearance_radius)
 
     def cell_status(self, start: Any) -> np.ndarray:
@@ -286,7 +305,7 @@ class MapWorkplace(Workplace):
         """Per pixel, by its centre, the codes of :attr:`Reachability.status`: uint8 ``(ny, nx)``
         (the eroded free space split into what the robot reaches from ``start`` and what not)."""
         s = v.point("start", start)
-        return v.frozen_array(self._handle.pixel_status(s, "start"))
+        return v.frozen_array(self._handle.pixel_status(self.leave_margin(s).point, "start"))
 
     def compress(self, path: Any) -> np.ndarray:
         """The Map onto the map's bounding rectangle (per-axis min–max), map frame ``(N, 2)``."""
@@ -306,7 +325,12 @@ class MapWorkplace(Workplace):
     ) -> np.ndarray:
         """Coverage of the reachable cells after each point, float64 ``(N,)``, non-decreasing."""
         m, r = _method(method, radius)
-        return v.frozen_array(self._handle.coverage_curve(v.points("path", path), m, r))
+        pts = v.points("path", path)
+        start = None
+        if len(pts):
+            p0 = (float(pts[0, 0]), float(pts[0, 1]))
+            start = self.leave_margin(p0, "path[0]").point
+        return v.frozen_array(self._handle.coverage_curve(pts, m, r, start))
 
     def visit_counts(self, path: Any) -> np.ndarray:
         """Points per coverage cell, uint32 ``(ny, nx)`` (map-frame path)."""
@@ -339,9 +363,17 @@ class MapWorkplace(Workplace):
         return (p[0] - self.origin[0], p[1] - self.origin[1])
 
     def _planning_point(self, p: tuple[float, float]) -> tuple[float, float]:
-        """Validates a start (clear, joined to the free space) and moves it into the local
-        frame the planner works in."""
-        return self._local_point(self.check_inside("start", p))
+        """Validates a start and moves the point a plan from it begins at (out of the safety
+        margin, :meth:`leave_margin`) into the local frame the planner works in."""
+        self.check_inside("start", p)
+        return self._local_point(self.leave_margin(p).point)
+
+    def _departure(self, start: tuple[float, float]) -> np.ndarray:
+        """The rows a path from ``start`` begins with before the planner's first point: the
+        start itself when it lay inside the safety margin (the move out of it is the segment to
+        the planner's first row), none otherwise. Map frame, float64 ``(k, 2)``."""
+        e = self.leave_margin(start)
+        return np.array([e.start], dtype=np.float64) if e.moved else np.zeros((0, 2))
 
     def _obstacle_map(self) -> Any:
         return self._handle
@@ -361,7 +393,30 @@ class MapWorkplace(Workplace):
             for s in plan.sections
         )
         path = v.frozen_array(np.ascontiguousarray(self.to_map(plan.path)))
-        return dataclasses.replace(plan, path=path, sections=sections)
+        plan = dataclasses.replace(plan, path=path, sections=sections)
+        head = self._departure(tuple(plan.parameters["start"]))
+        return _with_departure(self, plan, head) if len(head) else plan
+
+
+def _with_departure(ws: MapWorkplace, plan: Any, head: np.ndarray) -> Any:
+    """``plan`` (map frame) beginning with the move out of the safety margin: ``head`` (the
+    start) prepended, the move reported as the first transit, every row index shifted, and the
+    coverage measured on the whole path (from the cells reachable from the move's end)."""
+    k = len(head)
+    path = v.frozen_array(np.ascontiguousarray(np.vstack([head, plan.path])))
+    move = float(np.hypot(*(path[k] - path[0])))
+    curve = np.asarray(ws.coverage_curve(path))
+    hit = np.flatnonzero(curve >= plan.target)
+    reached_at = plan.reached_at
+    if reached_at is not None:
+        reached_at = int(hit[0]) if len(hit) else reached_at + k
+    sections = tuple(dataclasses.replace(s, first_index=s.first_index + k) for s in plan.sections)
+    transits = ((0, k),) + tuple((a + k, b) for a, b in plan.transits)
+    return dataclasses.replace(
+        plan, path=path, sections=sections, iterations=plan.iterations + k,
+        coverage=float(curve[-1]), reached_at=reached_at, path_length=plan.path_length + move,
+        transits=transits, transit_length=plan.transit_length + move,
+    )  # fmt: skip
 
 
 def default_start(ws: Workplace) -> tuple[float, float]:
