@@ -381,8 +381,7 @@ impl PyMap {
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let p = points(&pts, "points")?;
         let f = self.inner.free();
-        let out: Vec<bool> =
-            py.detach(|| p.iter().map(|&q| f.map_point_clear(q)).collect());
+        let out: Vec<bool> = py.detach(|| p.iter().map(|&q| f.map_point_clear(q)).collect());
         Ok(out.into_pyarray(py))
     }
 

@@ -1,4 +1,16 @@
 use super::*;
+use crate::footprint::Method;
+use crate::workplace::Workplace;
+
+/// A seeded stream of uniform numbers in [0, 1) (a 64-bit LCG's top 53 bits).
+fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
 
 /// A map from text rows, top row first: '.' free, '#' occupied, '?' unknown.
 fn map(rows: &[&str], res: f64, radius: f64) -> FreeSpace {
@@ -202,13 +214,7 @@ fn masked_coverage_counts_reachable_cells_only() {
 /// rounding) and no earlier sample is.
 #[test]
 fn checker_matches_dense_sampling() {
-    let mut seed = 99u64;
-    let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = uniform(99);
     for case in 0..300 {
         let (nx, ny) = (3 + (next() * 10.0) as usize, 3 + (next() * 10.0) as usize);
         let res = 0.05 + next() * 0.5;
@@ -272,13 +278,7 @@ fn checker_matches_dense_sampling() {
 /// where `x + origin − origin` rounds by more than the tangency margin.
 #[test]
 fn one_strict_rule_in_one_frame() {
-    let mut seed = 7u64;
-    let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = uniform(7);
     // A wall on a pixel line: pixels x < 4 occupied, resolution 0.05, so the wall's face is
     // x = 0.2 and the clear boundary (radius 0.24) is x = 0.44 (+ TANGENCY).
     for origin in [[0.0, 0.0], [-3.7, 12.1], [512_345.3, 5_123_456.7]] {
@@ -299,11 +299,18 @@ fn one_strict_rule_in_one_frame() {
             let b = [0.2 + 0.24 + TANGENCY + (next() - 0.5) * 4e-9, y];
             let a = [0.6 + next() * 1.0, 0.3 + next() * 1.4];
             let seg = f.segment_clear(a, b);
-            assert!(!seg || (f.point_clear(a) && f.point_clear(b)), "{a:?} {b:?}");
+            assert!(
+                !seg || (f.point_clear(a) && f.point_clear(b)),
+                "{a:?} {b:?}"
+            );
             // The local test of b is the checker's test of the map point the user receives.
             assert_eq!(f.point_clear(b), f.map_point_clear(f.to_map(b)), "{b:?}");
             let mapped = [f.to_map(a), f.to_map(b)];
-            assert_eq!(seg, f.map_collisions(&mapped, true).is_empty(), "{a:?} {b:?}");
+            assert_eq!(
+                seg,
+                f.map_collisions(&mapped, true).is_empty(),
+                "{a:?} {b:?}"
+            );
             near += usize::from(f.point_clear(b));
         }
         // The cases straddle the boundary: some ends are clear and some not.

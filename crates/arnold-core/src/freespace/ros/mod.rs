@@ -56,7 +56,6 @@ pub struct MapYaml {
     pub mode: MapMode,
 }
 
-
 /// The `OccupancyGrid` value of each pixel by the map_server rules (module docs), row-major with
 /// row 0 at the *bottom* (the image flipped).
 pub fn occupancy(img: &Image, meta: &MapYaml) -> Vec<i8> {
