@@ -11,16 +11,18 @@
 //! The one rule: a position `p` is *clear* when its distance to every occupied or unknown pixel
 //! and to the outside of the map is greater than the robot radius `r` (so with `r = 0`, touching
 //! an obstacle pixel is a collision), by more than [`TANGENCY`] (0.1 nm, so that exact tangencies
-//! are collisions in any frame). A segment is clear when all of its points are.
+//! are collisions in any frame). A segment is clear when all of its points are. Every test of the
+//! rule is made at the local image of the map point the user receives (`FreeSpace::image`), so a
+//! planner's test and the checker's test of a point see the same bits.
 
+mod cells;
 mod collide;
 pub mod edt;
 pub mod raster;
 pub mod ros;
 
 use crate::error::{finite, within_limit, Error, Result};
-use crate::footprint::Method;
-use crate::workplace::{Grid, Workplace};
+pub use cells::{cell_centre, coverage_curve_counted, CellStatus, MapWorkplace, Reach};
 use collide::{open_rect_exit, point_box, rounded_box_entry};
 
 /// Pixel classes.
@@ -375,8 +377,10 @@ impl FreeSpace {
     /// obstacle pixel or the map's edge, or `None` if it is clear. Exact: every obstacle pixel
     /// near the segment is tested as a square; far from obstacles the segment is skipped in
     /// steps of the known clearance (sphere tracing on the distance transform).
+    /// Tested at the [`FreeSpace::image`] of `a` and `b` (the hit is on the segment between
+    /// the images).
     pub fn first_hit(&self, a: [f64; 2], b: [f64; 2]) -> Option<Hit> {
-        self.trace(a, b, true)
+        self.trace(self.image(a), self.image(b), true)
     }
 
     /// [`FreeSpace::first_hit`]; without `entry` the first unclear pixel found stops the
@@ -393,7 +397,15 @@ impl FreeSpace {
         let limit = border.unwrap_or(1.0);
         let d = [b[0] - a[0], b[1] - a[1]];
         let len = d[0].hypot(d[1]);
-        let at = |s: f64| [a[0] + s * d[0], a[1] + s * d[1]];
+        // The far end is `b` itself (`a + 1·(b − a)` can round off `b`: a segment ending on the
+        // boundary of the clear space would be tested an ulp inside it).
+        let at = |s: f64| {
+            if s >= 1.0 {
+                b
+            } else {
+                [a[0] + s * d[0], a[1] + s * d[1]]
+            }
+        };
         let mut s = 0.0f64;
         let mut obstacle: Option<(f64, usize)> = None;
         if border != Some(0.0) {
@@ -445,40 +457,80 @@ impl FreeSpace {
         })
     }
 
-    /// Whether the segment `a → b` (local frame) is clear.
+    /// The local point the strict rule is tested at for local point `p`: the local image of the
+    /// map point a user receives for it, `to_local(to_map(p))`. Every planner computes in the
+    /// local frame and every path reaches the user in the map frame (`p + origin`, rounded); the
+    /// checker takes map points back to local (`q − origin`, rounded). Testing the image makes a
+    /// planner's test and the checker's test of the same point see the same bits, so a point a
+    /// planner accepted is clear for the checker whatever the origin (UTM origins of 10⁶ m round
+    /// by more than [`TANGENCY`]).
     #[inline]
-    pub fn segment_clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
-        self.trace(a, b, false).is_none()
+    pub fn image(&self, p: [f64; 2]) -> [f64; 2] {
+        self.to_local(self.to_map(p))
     }
 
-    /// Whether local point `p` is clear.
+    /// Whether the segment `a → b` (local frame) is clear: the one strict predicate of the crate
+    /// (every planner, approach, transit and the checker use it or [`FreeSpace::first_hit`], on
+    /// the [`FreeSpace::image`] of their points). A segment is clear exactly when every point
+    /// of it is more than `radius + TANGENCY` from every obstacle and the edge, so a segment
+    /// ending on the boundary of the clear space is not clear, as that end point is not.
+    #[inline]
+    pub fn segment_clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        self.trace(self.image(a), self.image(b), false).is_none()
+    }
+
+    /// Whether local point `p` is clear ([`FreeSpace::segment_clear`] of `p → p`).
     #[inline]
     pub fn point_clear(&self, p: [f64; 2]) -> bool {
+        self.segment_clear(p, p)
+    }
+
+    /// Whether map point `q` is clear: the strict rule at `to_local(q)` (what the checker and
+    /// `MapWorkplace.is_clear` test; for `q = to_map(p)` the same test as
+    /// [`FreeSpace::point_clear`] of `p`).
+    #[inline]
+    pub fn map_point_clear(&self, q: [f64; 2]) -> bool {
+        let p = self.to_local(q);
         self.trace(p, p, false).is_none()
+    }
+
+    /// [`FreeSpace::collisions`] of a map-frame path (hits in the local frame): the checker,
+    /// testing `to_local` of each point the user holds.
+    pub fn map_collisions(&self, path: &[[f64; 2]], first: bool) -> Vec<(usize, Hit)> {
+        let local: Vec<[f64; 2]> = path.iter().map(|&q| self.to_local(q)).collect();
+        self.scan(&local, first, false)
     }
 
     /// Every segment of `path` (local frame) that is not clear, with where it first becomes
     /// unclear: `(segment index, hit)`, segment `i` joining points `i` and `i + 1`. A path of one
     /// point is checked as the point (segment 0).
     pub fn collisions(&self, path: &[[f64; 2]]) -> Vec<(usize, Hit)> {
-        self.scan(path, false)
+        self.scan(path, false, true)
     }
 
     /// The first segment of `path` that is not clear (see [`FreeSpace::collisions`]).
     pub fn first_collision(&self, path: &[[f64; 2]]) -> Option<(usize, Hit)> {
-        self.scan(path, true).pop()
+        self.scan(path, true, true).pop()
     }
 
-    fn scan(&self, path: &[[f64; 2]], first: bool) -> Vec<(usize, Hit)> {
+    /// The hits of `path`'s segments, at the points' images (`image`) or as given.
+    fn scan(&self, path: &[[f64; 2]], first: bool, image: bool) -> Vec<(usize, Hit)> {
+        let hit = |a: [f64; 2], b: [f64; 2]| {
+            if image {
+                self.first_hit(a, b)
+            } else {
+                self.trace(a, b, true)
+            }
+        };
         let mut out = Vec::new();
         if path.len() == 1 {
-            if let Some(h) = self.first_hit(path[0], path[0]) {
+            if let Some(h) = hit(path[0], path[0]) {
                 out.push((0, h));
             }
             return out;
         }
         for (i, w) in path.windows(2).enumerate() {
-            if let Some(h) = self.first_hit(w[0], w[1]) {
+            if let Some(h) = hit(w[0], w[1]) {
                 out.push((i, h));
                 if first {
                     break;
@@ -523,241 +575,6 @@ impl FreeSpace {
             (l != 0 && self.segment_clear(p, self.pixel_centre(jx, jy))).then_some((jx, jy))
         })
     }
-}
-
-/// What a coverage cell is, for a given start.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum CellStatus {
-    /// Its centre is clear and joined to the start within the free space: counted by coverage.
-    Reachable = 0,
-    /// Its centre is clear, and a point robot could get there, but the passage is narrower than
-    /// the robot (`2 · radius`).
-    Narrow = 1,
-    /// Its centre is clear but walled off from the start (by obstacles or unknown space).
-    Enclosed = 2,
-    /// Its centre is not clear (in or near an obstacle, unknown space or the edge).
-    Blocked = 3,
-}
-
-/// A map workplace: the coverage grid (`cell`, local frame, covering the whole map) over the free
-/// space of a map. A coverage cell is *free* when its centre is clear — the robot can stand at
-/// the centre — and *reachable* when that centre is joined to the start within the clear space.
-#[derive(Debug, Clone)]
-pub struct MapWorkplace {
-    grid: Workplace,
-    free: FreeSpace,
-    /// Per cell: the safe component its centre joins (0: centre not clear, u32::MAX: clear but
-    /// joined to none).
-    cell_label: Vec<u32>,
-    /// Per cell: the free component (radius ignored) of its centre's pixel (0 if not free).
-    cell_free_label: Vec<u32>,
-}
-
-/// The cells reachable from one start.
-#[derive(Debug, Clone)]
-pub struct Reach {
-    /// Local start.
-    pub start: [f64; 2],
-    /// Per cell, row-major `(ny, nx)` of the coverage grid.
-    pub status: Vec<CellStatus>,
-    /// Number of reachable cells (the denominator of coverage).
-    pub n_reachable: usize,
-}
-
-impl Reach {
-    /// Whether each cell counts (is reachable).
-    pub fn counted(&self) -> Vec<bool> {
-        self.status
-            .iter()
-            .map(|&s| s == CellStatus::Reachable)
-            .collect()
-    }
-}
-
-impl MapWorkplace {
-    /// The coverage grid of side `cell` over `free`.
-    pub fn new(free: FreeSpace, cell: f64) -> Result<Self> {
-        let grid = Workplace::new(free.width(), free.height(), cell)?;
-        let (nx, ny) = (grid.nx(), grid.ny());
-        let mut cell_label = vec![0u32; nx * ny];
-        let mut cell_free_label = vec![0u32; nx * ny];
-        for iy in 0..ny {
-            for ix in 0..nx {
-                let q = cell_centre(&grid, ix, iy);
-                let i = iy * nx + ix;
-                if free.point_clear(q) {
-                    cell_label[i] = free.attach(q).unwrap_or(u32::MAX);
-                    let (px, py) = free.pixel_of(q);
-                    cell_free_label[i] = free.free_label[py * free.nx + px];
-                }
-            }
-        }
-        Ok(MapWorkplace {
-            grid,
-            free,
-            cell_label,
-            cell_free_label,
-        })
-    }
-
-    /// The coverage grid (local frame).
-    pub fn grid(&self) -> &Workplace {
-        &self.grid
-    }
-    /// The free space.
-    pub fn free(&self) -> &FreeSpace {
-        &self.free
-    }
-
-    /// Classifies every coverage cell for a robot starting at local point `start`; an error if
-    /// the start is not clear (named `name`).
-    pub fn reach(&self, name: &'static str, start: [f64; 2]) -> Result<Reach> {
-        let classify = self.classifier(name, start)?;
-        let status: Vec<CellStatus> = self
-            .cell_label
-            .iter()
-            .zip(&self.cell_free_label)
-            .map(|(&l, &fl)| classify(l, fl))
-            .collect();
-        let n_reachable = status
-            .iter()
-            .filter(|&&s| s == CellStatus::Reachable)
-            .count();
-        Ok(Reach {
-            start,
-            status,
-            n_reachable,
-        })
-    }
-
-    /// The rule that classifies a cell or pixel for `start` from its clear-component label `l`
-    /// and its free-component label `fl`: 0 is not clear (blocked); the start's clear component
-    /// is reachable; the start's free component otherwise is behind a narrow passage; the rest
-    /// is walled off.
-    fn classifier(
-        &self,
-        name: &'static str,
-        start: [f64; 2],
-    ) -> Result<impl Fn(u32, u32) -> CellStatus> {
-        let label = self.start_label(name, start)?;
-        let (px, py) = self.free.pixel_of(start);
-        let start_free = self.free.free_label[py * self.free.nx + px];
-        Ok(move |l: u32, fl: u32| {
-            if l == 0 {
-                CellStatus::Blocked
-            } else if l == label {
-                CellStatus::Reachable
-            } else if fl == start_free {
-                CellStatus::Narrow
-            } else {
-                CellStatus::Enclosed
-            }
-        })
-    }
-
-    /// Classifies every *pixel* for a start, as [`MapWorkplace::reach`] classifies cells: by
-    /// its centre (clear and in the start's component, clear elsewhere behind a narrow passage
-    /// or walled off, or not clear). Row-major `(ny, nx)` of the pixel grid.
-    pub fn pixel_status(&self, name: &'static str, start: [f64; 2]) -> Result<Vec<CellStatus>> {
-        let classify = self.classifier(name, start)?;
-        let f = &self.free;
-        Ok(f.safe_label
-            .iter()
-            .zip(&f.free_label)
-            .map(|(&l, &fl)| classify(l, fl))
-            .collect())
-    }
-
-    /// The safe component of the start, or an error that says why there is none.
-    pub fn start_label(&self, name: &'static str, start: [f64; 2]) -> Result<u32> {
-        let f = &self.free;
-        let shown = f.to_map(start);
-        let at = format!("({}, {})", shown[0], shown[1]);
-        if !start.iter().all(|v| v.is_finite()) {
-            return Err(Error::invalid(name, at, "a point of finite numbers"));
-        }
-        if let Some(h) = f.first_hit(start, start) {
-            let what = match h.kind {
-                BORDER => "the map's edge".to_string(),
-                k => {
-                    let (ix, iy) = h.pixel.unwrap_or((0, 0));
-                    let c = f.to_map(f.pixel_centre(ix, iy));
-                    format!(
-                        "{} pixel at ({:.3}, {:.3})",
-                        if k == OCCUPIED {
-                            "an occupied"
-                        } else {
-                            "an unknown"
-                        },
-                        c[0],
-                        c[1]
-                    )
-                }
-            };
-            return Err(Error::invalid(
-                name,
-                at,
-                format!(
-                    "a point in the free space at least robot_radius = {} from obstacles, \
-                     unknown space and the map's edge (it is {:.3} m from {what})",
-                    f.radius,
-                    f.clearance(start).max(0.0)
-                ),
-            ));
-        }
-        f.attach(start).ok_or_else(|| {
-            Error::invalid(
-                name,
-                at,
-                "a point joined to the free pixel grid (this one is clear but boxed in by \
-                 obstacles within a pixel)",
-            )
-        })
-    }
-
-    /// Coverage after each point of `path` (local frame) under `method`, as the fraction of the
-    /// cells of `reach` that are reachable.
-    pub fn coverage_curve(&self, reach: &Reach, path: &[[f64; 2]], method: Method) -> Vec<f64> {
-        coverage_curve_counted(&self.grid, &reach.counted(), path, method)
-    }
-}
-
-/// Centre of coverage cell `(ix, iy)` (of its part inside the map, for a partial last cell).
-pub fn cell_centre(ws: &Workplace, ix: usize, iy: usize) -> [f64; 2] {
-    let c = ws.cell();
-    let x1 = ((ix + 1) as f64 * c).min(ws.width());
-    let y1 = ((iy + 1) as f64 * c).min(ws.height());
-    [(ix as f64 * c + x1) / 2.0, (iy as f64 * c + y1) / 2.0]
-}
-
-/// Coverage after each point of `path` under `method`, counting only the cells with
-/// `counted[i]`: covered counted cells / counted cells (1 if none is counted).
-pub fn coverage_curve_counted(
-    ws: &Workplace,
-    counted: &[bool],
-    path: &[[f64; 2]],
-    method: Method,
-) -> Vec<f64> {
-    let total = counted.iter().filter(|&&c| c).count();
-    let mut grid = Grid::new(ws);
-    // Cells that do not count are marked covered up front and subtracted.
-    for (i, &c) in counted.iter().enumerate() {
-        if !c {
-            grid.visit_index(i);
-        }
-    }
-    let offset = grid.covered();
-    (0..path.len())
-        .map(|i| {
-            ws.mark(path, i, method, &mut grid);
-            if total == 0 {
-                1.0
-            } else {
-                (grid.covered() - offset) as f64 / total as f64
-            }
-        })
-        .collect()
 }
 
 #[cfg(test)]
