@@ -303,7 +303,7 @@ def _run_study(
     small study run in this process (its tasks, rows and metrics; a planner's exception
     propagates)."""
     from ..study import METRICS, Study
-    from ..study.study import measured
+    from ..study.inline import measured
 
     study = Study(
         {"workplace": ws},

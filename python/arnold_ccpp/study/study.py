@@ -9,7 +9,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,6 +22,9 @@ from ..keys import Key, as_key
 from ..workplace import Workplace
 from . import storage
 from .executors import running
+from .inline import run_tasks
+from .options import _given, _int_attr, _options
+from .summary import summarize
 from .tasks import (
     ERROR,
     METRICS,
@@ -31,7 +34,6 @@ from .tasks import (
     check_names,
     error_row,
     make_task,
-    measure_task,
     run_task,
 )
 
@@ -776,37 +778,6 @@ def _renamed(task: Task, name: str) -> Task:
     return replace(task, planner_name=name)
 
 
-def run_tasks(
-    tasks: Sequence[Task],
-    *,
-    plans: bool = False,
-    progress: Callable[[int, int], object] | None = None,
-) -> list[Any]:
-    """Runs ``tasks`` in this process, in order: their rows, or with ``plans`` ``(row, plan)``
-    pairs (plan None for an error row)."""
-    out: list[Any] = []
-    for i, (_task, row, plan, _metrics) in enumerate(measured(tasks)):
-        out.append((row, plan) if plans else row)
-        if progress is not None:
-            progress(i + 1, len(tasks))
-    return out
-
-
-def measured(tasks: Iterable[Task], *, errors: str = "row") -> Iterator[tuple[Task, Any, Any, Any]]:
-    """Runs ``tasks`` in this process, in order, yielding ``(task, row, plan, metrics)``: a task
-    that raises gives its error row with plan and metrics None (``errors="raise"``: the exception
-    propagates). One code path for :func:`run_tasks` and ``compare``."""
-    for task in tasks:
-        t0 = time.perf_counter()
-        try:
-            plan, metrics, row = measure_task(task)
-        except Exception as exc:
-            if errors == "raise":
-                raise
-            plan, metrics, row = None, None, error_row(task, exc, time.perf_counter() - t0)
-        yield task, row, plan, metrics
-
-
 def _bar(total: int, initial: int, progress: bool) -> Any:
     if not progress:
         return None
@@ -818,68 +789,3 @@ def _bar(total: int, initial: int, progress: bool) -> Any:
             "'arnold-ccpp[study]' (or pass progress=False)"
         ) from None
     return tqdm(total=total, initial=initial, unit="task", dynamic_ncols=True, smoothing=0.05)
-
-
-#: The columns :func:`summarize` gives medians of; ``*_to_target`` count a start that does not
-#: reach the target as infinitely long, as ``compare`` does.
-SUMMARY_MEDIANS = (
-    "coverage", "iterations_to_target", "length_to_target", "revisits", "evenness_cv",
-    "transition_entropy", "hit_rate_velocity", "hit_rate_markov", "hit_rate", "transit_share",
-    "turns", "turning", "lyapunov", "seconds",
-)  # fmt: skip
-
-
-def summarize(results: Any) -> Any:
-    """Medians per workplace and planner of a results DataFrame (:func:`read_results`), as
-    ``compare`` takes them: one row per pair with ``runs``, ``reached``, ``errors``, the medians
-    of :data:`SUMMARY_MEDIANS` over the rows that are not errors (``iterations_to_target`` and
-    ``length_to_target`` are ``inf`` once half of them miss the target) and ``collisions``
-    summed (None on rectangles)."""
-    import pandas as pd  # type: ignore[import-untyped,unused-ignore]
-
-    rows = []
-    for (wp, pl), g in results.groupby(["workplace", "planner"], sort=True):
-        ok = g[g["status"] != ERROR]
-        r: dict[str, Any] = {"workplace": wp, "planner": pl, "runs": len(g),
-                             "reached": int(ok["reached"].fillna(False).astype(bool).sum()),
-                             "errors": len(g) - len(ok)}  # fmt: skip
-        for col in SUMMARY_MEDIANS:
-            x = ok[col].astype("float64")
-            if col.endswith("_to_target"):
-                x = x.fillna(math.inf)
-            else:
-                x = x.dropna()
-            r[col] = float(np.median(x)) if len(x) else None
-        cols = ok["collisions"].dropna()
-        r["collisions"] = int(cols.sum()) if len(cols) else None
-        rows.append(r)
-    return pd.DataFrame(rows, columns=["workplace", "planner", "runs", "reached", "errors",
-                                       *SUMMARY_MEDIANS, "collisions"])  # fmt: skip
-
-
-def _given(options: Mapping[str, Any], name: str, default: Any) -> Any:
-    """``options[name]``, or ``default`` when it is missing or None."""
-    x = options.get(name)
-    return default if x is None else x
-
-
-def _int_attr(obj: Any, name: str) -> int | None:
-    """``obj.name`` if it is an integer (not a bool), else None."""
-    x = getattr(obj, name, None)
-    return int(x) if isinstance(x, int | np.integer) and not isinstance(x, bool) else None
-
-
-def _options(
-    name: str, given: Mapping[str, Any] | None, allowed: tuple[str, ...]
-) -> dict[str, Any]:
-    """A mapping of keyword options, its keys checked against ``allowed``."""
-    if given is None:
-        return {}
-    if not isinstance(given, Mapping):
-        raise TypeError(
-            f"{name} must be a mapping of {', '.join(allowed)}, got {type(given).__name__}"
-        )
-    unknown = sorted(set(given) - set(allowed))
-    if unknown:
-        raise ParameterError(f"invalid {name} keys {unknown}: expected any of {list(allowed)}")
-    return dict(given)
