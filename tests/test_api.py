@@ -358,6 +358,16 @@ def test_no_public_function_of_any_public_module_takes_more_than_ten_parameters(
         for name, f in _callables_of(m)
         if _count(f) > 10 and not dataclasses.is_dataclass(f)
     ]
+    from arnold_ccpp import _arnold  # the binding's functions too
+
+    too_many += [
+        (f"_arnold.{name}", _count(f))
+        for name in dir(_arnold)
+        if not name.startswith("_")
+        and callable(f := getattr(_arnold, name))
+        and not inspect.isclass(f)
+        and _count(f) > 10
+    ]
     assert too_many == []
 
 

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import ast
-import dataclasses
-import inspect
 import pickle
 from pathlib import Path
 from typing import Any
@@ -13,7 +11,6 @@ import numpy as np
 import pytest
 
 import arnold_ccpp as ac
-from arnold_ccpp import _arnold
 from arnold_ccpp import compare as C
 
 DATA = Path(__file__).parent / "data" / "maps"
@@ -200,38 +197,6 @@ def test_workplaces_planners_sets_and_plans_pickle_to_equal_objects(
 
 
 # The public surface ------------------------------------------------------------------------------
-
-
-def _public_callables() -> list[tuple[str, Any]]:
-    out = []
-    for name in ac.__all__:
-        obj = getattr(ac, name)
-        if inspect.isclass(obj):
-            out.append((name, obj))
-            for m, f in vars(obj).items():
-                if not m.startswith("_") and callable(f):
-                    out.append((f"{name}.{m}", f))
-        elif callable(obj):
-            out.append((name, obj))
-    for name in dir(_arnold):
-        f = getattr(_arnold, name)
-        if not name.startswith("_") and callable(f) and not inspect.isclass(f):
-            out.append((f"_arnold.{name}", f))
-    return out
-
-
-def test_no_public_function_takes_more_than_ten_parameters() -> None:
-    too_many = []
-    for name, f in _public_callables():
-        try:
-            sig = inspect.signature(f)
-        except (TypeError, ValueError):
-            continue
-        params = [p for p in sig.parameters.values() if p.name not in ("self", "cls")
-                  and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]  # fmt: skip
-        if len(params) > 10 and not dataclasses.is_dataclass(f):
-            too_many.append((name, len(params)))
-    assert too_many == []
 
 
 def _imports(path: Path, package: str) -> set[str]:
