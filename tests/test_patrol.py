@@ -54,18 +54,20 @@ def test_no_key_is_todays_plan(greedy, small):
 
 
 def test_patrol_is_continuous_timed_and_reproducible(greedy, small):
-    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
-    again = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3)
-    other = run_patrol(small, greedy, (5.0, 5.0), key=flip(KEY, 3), passes=3)
+    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3, strategy="passes")
+    again = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=3, strategy="passes")
+    other = run_patrol(small, greedy, (5.0, 5.0), key=flip(KEY, 3), passes=3, strategy="passes")
     assert np.array_equal(p.path, again.path)
     assert not np.array_equal(p.path[:200], other.path[:200])
     assert len(p.passes) == 3 and p.passes[0].first_index == 0
     assert np.allclose(p.time, metrics.cumulative_length(p.path) / p.speed)
-    # Each pass starts at the row where the last one ended and covers the whole workplace.
+    # Each pass starts at the row where the last one ended and covers the whole workplace; every
+    # pass counts the rows after its start row, the first one too.
     steps = np.array([q.steps for q in p.passes])
-    assert np.array_equal(p.pass_starts[1:], np.cumsum(steps)[:-1] - 1)
+    assert np.array_equal(p.pass_starts[1:], np.cumsum(steps)[:-1])
+    assert steps.sum() == len(p.path) - 1
     for q in p.passes:
-        seg = p.path[q.first_index : q.first_index + q.steps + (1 if q.first_index else 0)]
+        seg = p.path[q.first_index : q.first_index + q.steps + 1]
         assert small.coverage(seg) == 1.0 and q.status == "reached"
     # Fresh randomness per pass: the passes differ from one another.
     lens = [q.path_length for q in p.passes]
@@ -73,7 +75,7 @@ def test_patrol_is_continuous_timed_and_reproducible(greedy, small):
 
 
 def test_patrol_idleness_is_bounded_by_two_passes(greedy, small):
-    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=4)
+    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, passes=4, strategy="passes")
     m = p.measures(small)
     durs = [q.path_length / p.speed for q in p.passes]
     bound = max(a + b for a, b in zip(durs, durs[1:], strict=False))
@@ -89,16 +91,22 @@ def test_patrol_idleness_is_bounded_by_two_passes(greedy, small):
 
 
 def test_patrol_for_a_duration_ends_on_time(greedy, small):
-    p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, duration=150.0)
-    assert p.duration == pytest.approx(150.0, abs=1e-9)
-    assert p.time[-1] == pytest.approx(150.0, abs=1e-9)
+    for strategy in ("passes", "ages"):
+        seen = []
+        p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, duration=150.0, strategy=strategy,
+                       progress=lambda d, t: seen.append((d, t)))  # fmt: skip
+        assert p.duration == pytest.approx(150.0, abs=1e-9)
+        assert p.time[-1] == pytest.approx(150.0, abs=1e-9)
+        # The progress of a duration is a real bar: time done over the duration, to the end.
+        assert seen[-1] == (1000, 1000) and all(t == 1000 for _, t in seen)
+        assert [d for d, _ in seen] == sorted(d for d, _ in seen)
 
 
 def test_keyed_patrol_on_a_map_is_collision_free(greedy):
     ws = ac.Workplace.from_ros_map(os.path.join(MAPS, "door", "map.yaml"), cell=0.5,
                                    robot_radius=0.2)  # fmt: skip
     start = ws.default_start()
-    p = run_patrol(ws, greedy, start, key=KEY, passes=2, target=0.99)
+    p = run_patrol(ws, greedy, start, key=KEY, passes=2, target=0.99, strategy="passes")
     assert ws.is_collision_free(p.path)
     for q in p.passes:
         assert q.coverage >= 0.99
@@ -227,11 +235,12 @@ def test_a_keyed_plan_does_not_depend_on_the_thread_count(small):
 @pytest.mark.parametrize("path", _test_maps())
 def test_keyed_patrols_on_every_test_map_are_collision_free_and_cover_each_pass(path, greedy):
     ws = ac.Workplace.from_ros_map(path, cell=0.5, robot_radius=0.2)
-    p = run_patrol(ws, greedy, ws.default_start(), key=KEY, passes=2, target=0.9)
+    p = run_patrol(ws, greedy, ws.default_start(), key=KEY, passes=2, target=0.9,
+                   strategy="passes")  # fmt: skip
     assert ws.is_collision_free(p.path)
     assert all(q.coverage >= 0.9 for q in p.passes)
-    # continuous: the second pass starts on the row where the first one ended (the first
-    # pass's rows include its start row), and no segment of the joined path jumps
+    # continuous: the second pass starts on the row where the first one ended, and no segment
+    # of the joined path jumps
     a, b = p.passes
-    assert b.first_index == a.first_index + a.steps - 1
+    assert b.first_index == a.first_index + a.steps
     assert np.hypot(*np.diff(p.path, axis=0).T).max() < 2 * ws.cell

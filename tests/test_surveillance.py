@@ -242,3 +242,68 @@ def test_chains_need_a_connected_graph_and_components_give_one():
     part = cut.component(0)
     assert part.n == 8 and 8 not in part.cells.tolist()
     assert np.allclose(s.stationary(s.merw_chain(part.adjacency)).sum(), 1.0)
+
+
+def _chain_visits(graph, walk):
+    """The visits of a chain sample at one step per time unit (a stay is one longer visit)."""
+    change = np.concatenate([[True], walk[1:] != walk[:-1]])
+    first = np.flatnonzero(change)
+    last = np.concatenate([first[1:] - 1, [len(walk) - 1]])
+    return s.Visits(graph=graph, node=walk[first], enter=first.astype(float),
+                    leave=last.astype(float), duration=float(len(walk) - 1))  # fmt: skip
+
+
+def _local_capture_closed_form(P, tau):
+    """P(return within tau steps | the chain leaves i), by the first-passage recursion written
+    out here: H_1 = P, H_{k+1}[j, i] = sum over l != i of P[j, l] H_k[l, i]."""
+    n = len(P)
+    H = P.copy()
+    caught = np.zeros(n)
+    for k in range(2, tau + 1):
+        nxt = np.empty_like(H)
+        for i in range(n):
+            mask = np.ones(n, dtype=bool)
+            mask[i] = False
+            nxt[:, i] = P[:, mask] @ H[mask, i]
+        H = nxt
+        caught += np.diag(H)
+    return caught / (1 - np.diag(P))
+
+
+def test_capture_over_keys_against_a_markov_chains_closed_form():
+    ws = ac.Workplace(4.0, 1.0, 1.0)
+    g = s.cell_graph(ws)
+    P = 0.5 * s.random_walk_chain(g.adjacency) + 0.25 * np.eye(4)
+    P /= P.sum(axis=1, keepdims=True)
+    tau = 4
+    want = _local_capture_closed_form(P, tau)
+    assert np.all((want > 0.2) & (want < 0.95))
+    # Many batches of 32 independent "keys" (chain samples): the estimate's error in units of its
+    # standard error has mean about 0 and spread about 1 when the interval is honest.
+    z = []
+    rng = np.random.default_rng(5)
+    for _ in range(24):
+        runs = [_chain_visits(g, s.chain_walk(P, int(rng.integers(4)), 300, rng)) for _ in range(32)]
+        est = s.capture_over_keys(runs, tau + 0.5)
+        assert est.keys == 32 and np.all(est.lo <= est.p) and np.all(est.p <= est.hi)
+        z.append((est.p - want) / est.se)
+    z = np.concatenate(z)
+    assert abs(z.mean()) < 0.35
+    assert 0.7 < z.std() < 1.4
+    # The worst place's interval holds the closed form's worst place's value.
+    lo, hi = est.worst_interval
+    assert est.worst == est.p.min() and lo <= est.worst <= hi
+
+
+def test_capture_over_keys_of_a_tour_is_all_or_nothing_and_needs_two_keys():
+    ws = ac.Workplace(4.0, 1.0, 1.0)
+    g = s.cell_graph(ws)
+    tour = np.tile(np.array([0, 1, 2, 3, 2, 1]), 50)
+    runs = [_chain_visits(g, tour), _chain_visits(g, tour)]
+    # Gaps of 6 at the ends, 2 and 4 inside: within 6.5 every attack is caught (but a last
+    # departure with 6.5 left and no return, 1 of 50), within 1.5 none.
+    assert np.all(s.capture_over_keys(runs, 6.5).p >= 49 / 50)
+    assert np.array_equal(s.capture_over_keys(runs, 1.5).p, np.zeros(4))
+    assert np.array_equal(s.capture_over_keys(runs, 1.5).se, np.zeros(4))
+    with pytest.raises(ac.ParameterError, match="runs"):
+        s.capture_over_keys(runs[:1], 3.0)

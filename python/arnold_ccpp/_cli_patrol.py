@@ -50,7 +50,15 @@ def add_parser(subparsers: Any) -> None:
     g.add_argument("--duration", type=float, default=None,
                    help="time to patrol instead (path length / speed)")  # fmt: skip
     g.add_argument("--target", type=float, default=1.0,
-                   help="coverage each pass plans to (default 1)")  # fmt: skip
+                   help="--strategy passes: coverage each pass plans to (default 1)")  # fmt: skip
+    g.add_argument("--strategy", choices=("ages", "passes"), default="ages",
+                   help="ages: the places that waited longest first, rolling (default; greedy "
+                        "planner only); passes: complete coverages one after another")  # fmt: skip
+    g.add_argument("--surprise", type=float, default=0.0,
+                   help="--strategy ages: 0 (most tour-like) to 1 (most surprising) (default 0)")
+    g.add_argument("--priority", default=None, metavar="FILE",
+                   help="--strategy ages: per-place priorities, a .npy float array (ny, nx) or "
+                        'a JSON list of {"place": [x, y] or [[x, y], ...], "weight": w}')  # fmt: skip
     g.add_argument("--key-file", default=None, metavar="FILE",
                    help="the secret key (arnold-ccpp key new FILE writes one); default: the "
                         "environment variable ARNOLD_CCPP_KEY")  # fmt: skip
@@ -110,19 +118,30 @@ def run(args: argparse.Namespace) -> int:
         return _cmd_key(args)
     from . import _io, surveillance
     from ._cli_workplace import map_report
-    from .cli import _prepare_out, _robot_and_ws, _start_text, robot_text
+    from .cli import _prepare_out, _progress, _robot_and_ws, _start_text, robot_text
     from .patrol import patrol as run_patrol
 
     if args.passes is None and args.duration is None:
         args.passes = 3
     key = _key(args)
+    priority = None if args.priority is None else read_priority(args.priority)
     robot, ws = _robot_and_ws(args)
     planner = _planner(args.planner, robot)
     out = _prepare_out(args)
     assert out is not None
     start = (float(args.start[0]), float(args.start[1]))
+    strategy = args.strategy if args.planner == "greedy" else "passes"
+    if strategy != args.strategy and (args.surprise or priority is not None):
+        raise ParameterError(
+            f"invalid --planner {args.planner} with --surprise/--priority: the ages strategy "
+            "needs --planner greedy"
+        )
     p = run_patrol(ws, planner, start, key=key, passes=args.passes, duration=args.duration,
-                  target=args.target, speed=robot.speed)  # fmt: skip
+                   strategy=strategy, surprise=args.surprise, priority=priority,
+                   target=args.target, speed=robot.speed,
+                   progress=_progress("patrol (passes)" if args.duration is None else
+                                      "patrol (thousandths of the duration)",
+                                      getattr(args, "quiet", False)))  # fmt: skip
     sweep = _planner("sweep", robot).plan(ws, start, 1.0)
     T = float(sweep.path_length) / robot.speed
     vs = p.visits(ws)
@@ -158,8 +177,9 @@ def run(args: argparse.Namespace) -> int:
     print(
         "\n".join(
             [
-                f"arnold-ccpp {__version__} patrol: planner {args.planner}, {key_text}, "
-                f"{_start_text(args)}",
+                f"arnold-ccpp {__version__} patrol: planner {args.planner}, strategy "
+                f"{strategy}" + (f", surprise {args.surprise:g}" if strategy == "ages" else "")
+                + f", {key_text}, {_start_text(args)}",
                 *([f"  robot: {robot_text(robot)}"] if args.planner in CHAOTIC_PLANNERS else []),
                 f"  {len(p.passes)} passes, {p.duration:.1f} time units "
                 f"({p.duration / T:.2f} T, T = one sweep pass = {T:.1f})",
@@ -174,6 +194,27 @@ def run(args: argparse.Namespace) -> int:
         )
     )
     return 0
+
+
+def read_priority(path: str) -> Any:
+    """The priorities of ``--priority FILE``: a ``.npy`` array or a JSON list of places."""
+    import json
+
+    try:
+        if path.endswith(".npy"):
+            return np.load(path, allow_pickle=False)
+        with open(path, encoding="utf-8") as fh:
+            items = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"invalid --priority {path!r}: {exc}") from None
+    if not isinstance(items, list) or not all(
+        isinstance(x, dict) and set(x) == {"place", "weight"} for x in items
+    ):
+        raise ParameterError(
+            f"invalid --priority {path!r}: expected a JSON list of "
+            '{"place": [x, y] or [[x, y], ...], "weight": w}'
+        )
+    return [(x["place"], x["weight"]) for x in items]
 
 
 def _picture(ws: Any, p: Any, m: Any, vs: Any, path: str) -> str:

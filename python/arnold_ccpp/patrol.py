@@ -1,7 +1,16 @@
-"""Patrols: a planner's complete coverages driven one after another, each with fresh keyed
-randomness, for a number of passes or for a duration.
+"""Patrols: a planner driven for a number of passes or for a duration, with keyed randomness.
 
-A patrol robot does not cover once and stop. :func:`patrol` asks a planner for pass after pass,
+Two strategies. ``"ages"`` (the default) keeps, for every place, the time since its last visit
+(its *age*) and plans short stretches of the greedy planner one after another, each scoring the
+cells by age × priority (the core's per-cell weights): a place is *due* again a set time after its
+visit, the cells due weigh their age and the others nothing, and when nothing near is due the
+planner's approach heads for the oldest places (only the oldest count then). Rolling, not passes:
+the order of one round carries into the next. ``surprise`` in [0, 1] trades waits for
+unpredictability: at 0 each stretch takes the best-scoring section, above 0 a keyed draw among the
+best few sections with a temperature (and the due time falls, so more places compete). A "pass"
+of this strategy is a round: the time until every place has been visited again.
+
+``"passes"`` is the earlier design: :func:`patrol` asks a planner for pass after pass,
 each starting where the last one ended (so the path is continuous) and each with its own key,
 ``keys.derive(key, "patrol/pass", i)``: an adversary who saw the earlier passes learns nothing
 about the next one's randomness. Every pass counts its coverage afresh, so the cells a pass covers
@@ -15,6 +24,7 @@ are in :mod:`arnold_ccpp.surveillance`.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,6 +40,27 @@ from .workplace import Workplace
 DEFAULT_PASS_TARGET = 1.0
 #: Most passes a patrol plans (a duration needing more is refused before any work).
 MAX_PASSES = 10_000
+#: The patrol strategies.
+STRATEGIES = ("ages", "passes")
+#: The ages strategy: a place is due again this many T after its visit at surprise 0 (T: the
+#: time of one pass over the places at one cell per cell size, ``places · cell / speed``) ...
+DUE_AT_0 = 0.6
+#: ... and this many T at surprise 1.
+DUE_AT_1 = 0.1
+#: The ages strategy: only the places within this many T of the oldest count (at surprise 0 and
+#: at 1), weighted by (age / T) ** POWER.
+BAND_AT_0 = 0.3
+BAND_AT_1 = 1.0
+POWER = 2.0
+#: The ages strategy: when fewer places than this share of them are due, the oldest this share
+#: count instead (the pull towards the longest-waiting places).
+OLDEST_SHARE = 0.05
+#: The ages strategy: iterations of one stretch (the weights are refreshed between stretches).
+STRETCH = 300
+#: The ages strategy at surprise s > 0: a keyed draw among the ``1 + round(s · TOP)`` best
+#: sections at temperature ``s · TEMPERATURE``.
+TOP = 24
+TEMPERATURE = 1.0
 
 
 @dataclass(frozen=True)
@@ -37,9 +68,10 @@ class PassInfo:
     """One pass of a patrol: where it starts in the patrol's path, its plan's results."""
 
     first_index: int
-    """Row of ``Patrol.path`` where the pass starts (the previous pass's end)."""
+    """Row of ``Patrol.path`` where the pass starts (the previous pass's end; 0 for the first)."""
     steps: int
-    """Rows it appends."""
+    """Rows it appends after its start row (the same count for every pass: the pass holds rows
+    ``first_index`` to ``first_index + steps``)."""
     coverage: float
     """Coverage of the pass on its own."""
     status: str
@@ -109,6 +141,30 @@ def _speed(planner: Any) -> float:
     return 1.0 if sp is None else float(sp)
 
 
+@dataclass(frozen=True)
+class PatrolOptions:
+    """The settings of :func:`patrol` beyond its strategy (each also a keyword of ``patrol``)."""
+
+    target: float = DEFAULT_PASS_TARGET
+    """``strategy="passes"``: the coverage each pass plans to (default 1.0, a complete coverage)."""
+    speed: float | None = None
+    """The robot's speed (None: the planner's robot's, else 1)."""
+    choices: int = 1
+    """``strategy="passes"``: keyed plans drawn for each pass (>= 1); the patrol keeps the one whose
+    worst gap (for every place, the time since its last visit plus the time the pass takes to
+    reach it) is smallest (ties: the first drawn)."""
+    progress: Callable[[int, int], object] | None = None
+    """``progress(done, total)``: after each pass; for a duration, in thousandths of it."""
+    first_pass: int = 0
+    """``strategy="passes"``: the number of the first pass (its key is ``keys.derive(key,
+    "patrol/pass", first_pass)``): a long patrol in pieces, each piece of ``passes=n`` starting at
+    the last one's end with ``first_pass`` the passes before it, is the same patrol as one run."""
+
+
+#: The keywords of :class:`PatrolOptions` that :func:`patrol` takes directly.
+_OPTION_KEYWORDS = frozenset(f for f in PatrolOptions.__dataclass_fields__)
+
+
 def patrol(
     ws: Workplace,
     planner: Any,
@@ -117,37 +173,43 @@ def patrol(
     key: Any,
     passes: int | None = None,
     duration: float | None = None,
-    target: float = DEFAULT_PASS_TARGET,
-    speed: float | None = None,
-    choices: int = 1,
-    progress: Callable[[int, int], object] | None = None,
+    strategy: str = "ages",
+    surprise: float = 0.0,
+    priority: Any = None,
+    options: PatrolOptions | None = None,
+    **more: Any,
 ) -> Patrol:
-    """Patrols ``ws`` with ``planner`` from ``start`` for ``passes`` complete coverages or for
-    ``duration`` (time = path length / speed; exactly one of the two).
+    """Patrols ``ws`` with ``planner`` from ``start`` for ``passes`` or for ``duration`` (time =
+    path length / speed; exactly one of the two).
 
     Parameters
     ----------
     ws : the workplace (a rectangle or a map workplace).
-    planner : any object with ``plan(ws, start, target, *, key=...)`` returning a plan with a
-        ``path`` (the :class:`~arnold_ccpp.planners.Planner` protocol) and ``params()``.
-    start : the first pass's start (None: ``ws.default_start()`` when the workplace has one).
+    planner : ``strategy="ages"``: an :class:`arnold_ccpp.Greedy`; ``"passes"``: any object with
+        ``plan(ws, start, target, *, key=...)`` returning a plan with a ``path`` (the
+        :class:`~arnold_ccpp.planners.Planner` protocol) and ``params()``.
+    start : the patrol's start (None: ``ws.default_start()``).
     key : the secret key (bytes, int or str; see :mod:`arnold_ccpp.keys`), or None for a
-        deterministic patrol (every pass planned without a key). Required as a keyword so a
-        forgotten key is a visible choice.
-    passes : number of passes, >= 1.
-    duration : time to patrol, > 0; the last pass is cut where the time is reached.
-    target : coverage each pass plans to (default 1.0, a complete coverage).
-    speed : the robot's speed (None: the planner's robot's, else 1).
-    choices : keyed plans drawn for each pass (>= 1); the patrol keeps the one whose worst gap
-        (for every place, the time since its last visit plus the time the pass takes to reach
-        it) is smallest (ties: the first drawn). Each draw has its own derived key, so the choice
-        is as secret as the key; 1 (default) keeps the first.
-    progress : ``progress(done_passes, total_passes)`` after each pass (total 0 for a duration).
+        deterministic patrol. Required as a keyword so a forgotten key is a visible choice.
+    passes : number of passes, >= 1 (``"ages"``: rounds, each lasting until every place has been
+        visited again).
+    duration : time to patrol, > 0; the patrol is cut where the time is reached.
+    strategy : ``"ages"`` (places that waited longest first, see the module documentation) or
+        ``"passes"`` (complete coverages one after another, each with its own key).
+    surprise : ``"ages"`` only: in [0, 1], 0 the most tour-like, 1 the most surprising.
+    priority : ``"ages"`` only: None (every place 1), a float array of shape ``ws.shape`` (row 0
+        at the bottom, as ``ws.visit_counts``), or a sequence of ``(place, weight)`` pairs where a
+        place is a point ``(x, y)`` (its cell) or a polygon ``[(x, y), ...]`` of >= 3 vertices (the
+        cells whose centre it holds), the others 1. Weights finite, >= 0; a place of priority w is
+        due again after 1/w of the time, so it waits about 1/w as long; priority 0: never due.
+    options : :class:`PatrolOptions` (``target``, ``speed``, ``choices``, ``progress``), whose
+        fields may also be given as keywords.
 
     Returns
     -------
     Patrol
     """
+    opts = _patrol_options(options, more)
     if not isinstance(ws, Workplace):
         raise TypeError(f"ws must be an arnold_ccpp.Workplace, got {type(ws).__name__}")
     if not callable(getattr(planner, "plan", None)):
@@ -158,27 +220,116 @@ def patrol(
         )
     n_pass = None if passes is None else v.integer("passes", passes, minimum=1, maximum=MAX_PASSES)
     dur = None if duration is None else v.real("duration", duration, positive=True)
-    tgt = v.fraction("target", target)
+    strat = v.choice("strategy", strategy, STRATEGIES)
+    sur = v.fraction("surprise", surprise)
+    tgt = v.fraction("target", opts.target)
     if tgt <= 0:
         raise v.ParameterError(f"invalid target = {tgt}: expected a coverage in (0, 1]")
-    sp = _speed(planner) if speed is None else v.real("speed", speed, positive=True)
+    sp = _speed(planner) if opts.speed is None else v.real("speed", opts.speed, positive=True)
+    m = v.integer("choices", opts.choices, minimum=1, maximum=64)
+    first = v.integer("first_pass", opts.first_pass, minimum=0, maximum=2**62)
     k = None if key is None else _keys.as_key(key)
     if start is None:
         start = ws.default_start() if hasattr(ws, "default_start") else _default_start(ws)
     s = ws.check_inside("start", start)
+    if dur is not None:
+        _check_duration(ws, s, dur, sp)
+    if strat == "passes":
+        if sur != 0.0 or priority is not None:
+            raise v.ParameterError(
+                f"invalid surprise = {sur} / priority with strategy = 'passes': the pass patrol "
+                "has neither; use strategy='ages'"
+            )
+        pieces, infos = _passes_patrol(ws, planner, s, k, (n_pass, dur, first), tgt, sp, m,
+                                       opts.progress)  # fmt: skip
+    else:
+        from .planners import Greedy
+
+        if not isinstance(planner, Greedy):
+            raise v.ParameterError(
+                f"invalid planner = {type(planner).__name__} with strategy = 'ages': it needs an "
+                "arnold_ccpp.Greedy (the core's per-cell weights); other planners patrol with "
+                "strategy='passes'"
+            )
+        prio = priority_grid(ws, priority)
+        pieces, infos = _ages_patrol(ws, planner, s, k, n_pass, dur, sur, prio, sp, opts.progress)
+    path = np.ascontiguousarray(np.vstack(pieces))
+    t = cumulative_length(path) / sp
+    params = planner.params() if callable(getattr(planner, "params", None)) else {}
+    params = {**params, "patrol": {"strategy": strat, "surprise": sur,
+                                   "priority": priority is not None}}  # fmt: skip
+    return Patrol(
+        path=v.frozen_array(path),
+        time=v.frozen_array(t),
+        speed=sp,
+        passes=tuple(infos),
+        planner=v.deep_freeze(dict(params)),
+        key_fingerprint=None if k is None else _keys.fingerprint(k),
+        start=s,
+        target=tgt,
+        duration=float(t[-1]),
+        workplace=v.deep_freeze(dict(ws.params())),
+    )
+
+
+def least_pass_time(ws: Workplace, start: tuple[float, float], speed: float) -> float:
+    """A lower bound on the time of one pass (or round) over the places: a stretch of path no
+    longer than a cell meets at most 4 cells (a 2 × 2 block), so visiting ``N`` places takes at
+    least ``cell · (N / 4 − 1)`` of path length."""
+    n = int(np.count_nonzero(surveillance.places_mask(ws, start)))
+    return max(ws.cell * (n / 4 - 1), ws.cell) / speed
+
+
+def _check_duration(ws: Workplace, start: tuple[float, float], dur: float, speed: float) -> None:
+    """Refuses, before any work, a duration that could need more than :data:`MAX_PASSES` passes."""
+    t = least_pass_time(ws, start, speed)
+    if dur / t > MAX_PASSES:
+        raise v.LimitError(
+            f"invalid duration = {dur:g}: the patrol could need up to {dur / t:.3g} passes (a pass "
+            f"over the places takes at least {t:.4g} time units), more than the limit "
+            f"{MAX_PASSES}; patrol in pieces of at most duration = {MAX_PASSES * t:.4g}, each from "
+            "the last one's end (start=previous.path[-1]; with strategy='passes', passes=n and "
+            "first_pass= the passes before continue one patrol with the same key)"
+        )
+
+
+def _patrol_options(options: Any, more: dict[str, Any]) -> PatrolOptions:
+    unknown = sorted(set(more) - _OPTION_KEYWORDS)
+    if unknown:
+        raise TypeError(f"patrol() got unexpected keyword arguments {unknown}")
+    if options is None:
+        options = PatrolOptions()
+    if not isinstance(options, PatrolOptions):
+        raise TypeError(f"options must be a PatrolOptions, got {type(options).__name__}")
+    return dataclasses.replace(options, **more) if more else options
+
+
+def _passes_patrol(
+    ws: Workplace,
+    planner: Any,
+    s: tuple[float, float],
+    k: _keys.Key | None,
+    span: tuple[int | None, float | None, int],
+    tgt: float,
+    sp: float,
+    m: int,
+    progress: Callable[[int, int], object] | None,
+) -> tuple[list[np.ndarray], list[PassInfo]]:
+    """The pass patrol (``strategy="passes"``): complete coverages one after another, ``span``
+    ``(passes, duration, first pass)``."""
+    n_pass, dur, first = span
     pieces: list[np.ndarray] = []
     infos: list[PassInfo] = []
     rows = 0
     length = 0.0
     cur = s
     i = 0
-    m = v.integer("choices", choices, minimum=1, maximum=64)
     if k is None:
         m = 1  # without a key every draw is the same plan
     graph = surveillance.cell_graph(ws, s)
     last_leave = np.zeros(graph.n)  # idleness starts at 0 (Machado)
     while True:
-        pk = None if k is None else _keys.derive(k, "patrol/pass", i)
+        pk = None if k is None else _keys.derive(k, "patrol/pass", first + i)
         plan = _best_pass(ws, planner, cur, tgt, pk, m, graph, last_leave, length / sp, sp)
         p = np.asarray(plan.path, dtype=np.float64)
         piece = p if i == 0 else p[1:]
@@ -198,7 +349,7 @@ def patrol(
         infos.append(
             PassInfo(
                 first_index=max(rows - 1, 0),
-                steps=len(piece),
+                steps=len(p) - 1,
                 coverage=float(getattr(plan, "coverage", np.nan)),
                 status=str(getattr(plan, "status", "")),
                 reason=str(getattr(plan, "reason", "")),
@@ -214,7 +365,10 @@ def patrol(
         np.maximum.at(last_leave, vs.node, vs.leave + (length / sp - vs.duration))
         i += 1
         if progress is not None:
-            progress(i, n_pass or 0)
+            if dur is None:
+                progress(i, n_pass or 0)
+            else:
+                progress(min(int(1000 * length / sp / dur), 1000), 1000)
         if stop or (n_pass is not None and i >= n_pass):
             break
         if dur is not None and i >= MAX_PASSES:
@@ -225,21 +379,186 @@ def patrol(
             raise v.ParameterError(
                 f"invalid planner: pass {i - 1} has no motion (its path is one point)"
             )
-    path = np.ascontiguousarray(np.vstack(pieces))
-    t = cumulative_length(path) / sp
-    params = planner.params() if callable(getattr(planner, "params", None)) else {}
-    return Patrol(
-        path=v.frozen_array(path),
-        time=v.frozen_array(t),
-        speed=sp,
-        passes=tuple(infos),
-        planner=v.deep_freeze(dict(params)),
-        key_fingerprint=None if k is None else _keys.fingerprint(k),
-        start=s,
-        target=tgt,
-        duration=float(t[-1]),
-        workplace=v.deep_freeze(dict(ws.params())),
-    )
+    return pieces, infos
+
+
+def priority_grid(ws: Workplace, priority: Any) -> np.ndarray:
+    """The per-cell priority of ``priority`` (see :func:`patrol`), float64 ``ws.shape``."""
+    shape = ws.shape
+    if priority is None:
+        return np.ones(shape)
+    if isinstance(priority, np.ndarray):
+        a = priority
+        if a.shape != shape or not np.issubdtype(a.dtype, np.number) or a.dtype == np.bool_:
+            raise v.ParameterError(
+                f"invalid priority: an array of shape {a.shape} and dtype {a.dtype}; expected a "
+                f"float array of shape {shape} (ny, nx), or (place, weight) pairs"
+            )
+        out = np.array(a, dtype=np.float64)
+        bad = ~(np.isfinite(out) & (out >= 0))
+        if bad.any():
+            iy, ix = np.argwhere(bad)[0]
+            raise v.ParameterError(
+                f"invalid priority[{iy}, {ix}] = {out[iy, ix]}: expected finite weights >= 0"
+            )
+        return out
+    try:
+        items = list(priority)
+    except TypeError:
+        raise v.ParameterError(
+            f"invalid priority of type {type(priority).__name__}: expected None, a float array of "
+            f"shape {shape} or (place, weight) pairs"
+        ) from None
+    out = np.ones(shape)
+    ny, nx = shape
+    ys, xs = np.mgrid[0:ny, 0:nx]
+    centres = np.column_stack([(xs.ravel() + 0.5) * ws.cell, (ys.ravel() + 0.5) * ws.cell])
+    centres = ws._from_planning(centres) if len(centres) else centres
+    for j, item in enumerate(items):
+        if not (isinstance(item, tuple | list) and len(item) == 2):
+            raise v.ParameterError(
+                f"invalid priority[{j}] = {item!r}: expected a (place, weight) pair"
+            )
+        place, weight = item
+        w = v.real(f"priority[{j}] weight", weight, minimum=0.0)
+        pts = np.asarray(place, dtype=np.float64)
+        if pts.shape == (2,):
+            cells = ws.cell_indices(pts[None, :])
+            if cells[0] < 0:
+                raise v.ParameterError(
+                    f"invalid priority[{j}] place = {tuple(pts)}: not in the workplace"
+                )
+        elif pts.ndim == 2 and pts.shape[1] == 2 and len(pts) >= 3 and np.isfinite(pts).all():
+            cells = np.flatnonzero(_inside(centres, pts))
+        else:
+            raise v.ParameterError(
+                f"invalid priority[{j}] place of shape {pts.shape}: expected a point (x, y) or a "
+                "polygon of >= 3 finite vertices"
+            )
+        out.reshape(-1)[cells] = w
+    return out
+
+
+def _inside(q: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Whether each point of ``q`` lies inside the polygon ``poly`` (even-odd rule)."""
+    x, y = q[:, 0][:, None], q[:, 1][:, None]
+    a, b = poly, np.roll(poly, -1, axis=0)
+    crosses = (a[:, 1] > y) != (b[:, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return np.asarray((crosses & (x < xc)).sum(axis=1) % 2 == 1)
+
+
+def pass_time(ws: Workplace, start: tuple[float, float], speed: float) -> float:
+    """The ages strategy's time unit T: one cell size per place at ``speed`` (about a sweep's
+    pass; the due times are multiples of it)."""
+    return float(np.count_nonzero(surveillance.places_mask(ws, start))) * ws.cell / speed
+
+
+def _ages_patrol(
+    ws: Workplace,
+    planner: Any,
+    s: tuple[float, float],
+    k: _keys.Key | None,
+    n_pass: int | None,
+    dur: float | None,
+    surprise: float,
+    prio: np.ndarray,
+    sp: float,
+    progress: Callable[[int, int], object] | None,
+) -> tuple[list[np.ndarray], list[PassInfo]]:
+    """The ages patrol (see the module documentation): stretches of the greedy planner scored by
+    age × priority, until ``n_pass`` rounds or ``dur``."""
+    from .planner import run_sections
+
+    places = surveillance.places_mask(ws, s).reshape(-1)
+    n_places = int(np.count_nonzero(places))
+    T = pass_time(ws, s, sp)
+    due = (DUE_AT_0 + (DUE_AT_1 - DUE_AT_0) * surprise) * T
+    band = (BAND_AT_0 + (BAND_AT_1 - BAND_AT_0) * surprise) * T
+    prio = prio.reshape(-1) * places
+    cands = planner.candidate_set(ws) if k is None else planner.keyed_candidate_set(
+        ws, _keys.derive(k, "patrol/candidates"))  # fmt: skip
+    greedy = planner._greedy()
+    options = planner._options(1.0, 64, STRETCH)
+    top = 1 + round(surprise * TOP)
+    # Every place starts due (as if visited one due time before the start); the measures count
+    # idleness from 0 (Machado).
+    last = np.full(ws.n_cells, -due)
+    seen = np.zeros(ws.n_cells, dtype=bool)
+    pieces: list[np.ndarray] = [np.array([s], dtype=np.float64)]
+    infos: list[PassInfo] = []
+    rows, round_start, round_len, round_transit = 1, 0, 0.0, 0.0
+    now, cur, j = 0.0, s, 0
+    first = ws.cell_indices(np.array([s]))[0]
+    last[first], seen[first] = 0.0, True
+    while True:
+        age = (now - last) * prio
+        # Only the oldest band counts: the places due whose age is within BAND of the oldest.
+        floor = max(due, float(age[places].max()) - band)
+        w = np.where(places & (age >= floor), (age / T) ** POWER, 0.0)
+        if np.count_nonzero(w) < OLDEST_SHARE * n_places:
+            # Nothing (or little) is due: only the oldest count, so the approach heads for them.
+            cut = np.quantile(age[places], 1 - OLDEST_SHARE)
+            w = np.where(places & (age >= cut) & (age > 0), age / T, 0.0)
+        choice = None
+        if k is not None and surprise > 0:
+            seed = int.from_bytes(_keys.stream(k, "patrol/stretch", j, 8), "little")
+            choice = (seed, top, surprise * TEMPERATURE)
+        plan = run_sections(ws, planner._robot, cur, cands, options, greedy, None,
+                            np.ascontiguousarray(w), choice)  # fmt: skip
+        if len(plan.path) < 2:
+            # The counted places were all under the robot: every place counts by its age.
+            w = np.where(places & (age > 0), age / T + 1e-12, 0.0)
+            plan = run_sections(ws, planner._robot, cur, cands, options, greedy, None, w, choice)
+        p = np.asarray(plan.path, dtype=np.float64)
+        j += 1
+        if len(p) < 2:
+            raise v.ParameterError(
+                f"invalid planner: stretch {j - 1} of the patrol has no motion from {cur}"
+            )
+        cl = cumulative_length(p)
+        stop = dur is not None and now + cl[-1] / sp >= dur
+        if stop:
+            want = (dur - now) * sp  # type: ignore[operator]
+            i = max(int(np.searchsorted(cl, want, side="left")), 1)
+            a, b = cl[i - 1], cl[i]
+            f = 0.0 if b == a else (want - a) / (b - a)
+            p = np.vstack([p[:i], p[i - 1] + f * (p[i] - p[i - 1])])
+            cl = cumulative_length(p)
+        times = now + cl / sp
+        cells = ws.cell_indices(p)
+        ok = cells >= 0
+        last[cells[ok]] = times[ok]  # in time order: the latest visit wins
+        seen[cells[ok]] = True
+        pieces.append(p[1:])
+        rows += len(p) - 1
+        round_len += float(cl[-1])
+        round_transit += float(getattr(plan, "transit_length", 0.0))
+        now = float(times[-1])
+        cur = (float(p[-1, 0]), float(p[-1, 1]))
+        done_round = bool(seen[places].all())
+        if done_round or stop:
+            infos.append(PassInfo(
+                first_index=round_start, steps=rows - 1 - round_start,
+                coverage=float(np.count_nonzero(seen & places)) / n_places,
+                status="reached" if done_round else "not reached",
+                reason="every place visited" if done_round else "duration reached",
+                path_length=round_len, transit_length=round_transit,
+            ))  # fmt: skip
+            round_start, round_len, round_transit = rows - 1, 0.0, 0.0
+            seen[:] = False
+            if progress is not None and dur is None:
+                progress(len(infos), n_pass or 0)
+        if progress is not None and dur is not None:
+            progress(min(int(1000 * now / dur), 1000), 1000)
+        if stop or (n_pass is not None and len(infos) >= n_pass):
+            break
+        if len(infos) >= MAX_PASSES:
+            raise v.LimitError(
+                f"duration = {dur} needs more than {MAX_PASSES} rounds; patrol in pieces"
+            )
+    return pieces, infos
 
 
 def _default_start(ws: Workplace) -> tuple[float, float]:

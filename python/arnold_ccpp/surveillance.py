@@ -594,14 +594,9 @@ def measure(
             q = cnt / cnt.sum()
             ent[i] = float(-(q * np.log2(q)).sum())
     capture: dict[float, np.ndarray] = {}
-    lv_last = _last_leave(vs)
     for tau in ts:
-        cap = np.zeros(vs.graph.n)
-        for i, g in enumerate(closed):
-            tail = 1 if np.isfinite(lv_last[i]) and dur - lv_last[i] >= tau else 0
-            total = len(g) + tail
-            cap[i] = np.count_nonzero(g <= tau) / total if total else 0.0
-        capture[tau] = cap
+        hits, total = capture_counts(vs, tau, closed)
+        capture[tau] = np.divide(hits, total, out=np.zeros(vs.graph.n), where=total > 0)
     return PatrolMeasures(
         duration=dur,
         places=vs.graph.n,
@@ -614,6 +609,77 @@ def measure(
         mean_wait=mean_wait,
         capture=capture,
     )
+
+
+def capture_counts(
+    vs: Visits, tau: float, closed: list[np.ndarray] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per place, the local intruder's attacks of ``tau`` on the path of ``vs`` that are caught and
+    that count (see the module documentation): ``(caught, counted)``, float64 ``(places,)``."""
+    gaps = vs.gaps() if closed is None else closed
+    lv_last = _last_leave(vs)
+    hits = np.zeros(vs.graph.n)
+    total = np.zeros(vs.graph.n)
+    for i, g in enumerate(gaps):
+        tail = 1 if np.isfinite(lv_last[i]) and vs.duration - lv_last[i] >= tau else 0
+        total[i] = len(g) + tail
+        hits[i] = np.count_nonzero(g <= tau)
+    return hits, total
+
+
+@dataclass(frozen=True)
+class CaptureOverKeys:
+    """The local intruder's capture probability per place estimated over independent keys (see
+    :func:`capture_over_keys`): the estimate, its standard error and a 95 % interval per place,
+    with the worst place's and the 10th percentile's estimates."""
+
+    tau: float
+    keys: int
+    p: np.ndarray
+    se: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+    @property
+    def worst(self) -> float:
+        return float(self.p.min())
+
+    @property
+    def p10(self) -> float:
+        return float(np.percentile(self.p, 10))
+
+    @property
+    def worst_interval(self) -> tuple[float, float]:
+        i = int(np.argmin(self.p))
+        return float(self.lo[i]), float(self.hi[i])
+
+
+def capture_over_keys(runs: Sequence[Visits], tau: float) -> CaptureOverKeys:
+    """The local intruder's capture probability of every place, estimated over ``runs``: the
+    visits of patrols with independent keys (>= 2), on one cell graph.
+
+    The estimator is the ratio of the caught attacks to the counted attacks pooled over the keys,
+    ``p_i = Σ_k c_ik / Σ_k n_ik``. The attacks of one patrol are not independent, the keys are: the
+    standard error treats each key as a cluster (the ratio estimator's linearised variance),
+    ``se_i² = K / (K − 1) · Σ_k (c_ik − p_i n_ik)² / (Σ_k n_ik)²``, and the interval is
+    ``p_i ± 1.96 se_i`` clipped to [0, 1]. A place no key attacked gets 0 (never defended)."""
+    t = v.real("tau", tau, positive=True)
+    if len(runs) < 2:
+        raise v.ParameterError(f"invalid runs: {len(runs)} patrols; expected >= 2 independent keys")
+    n = runs[0].graph.n
+    if any(r.graph.n != n for r in runs):
+        raise v.ParameterError("invalid runs: the patrols are on different cell graphs")
+    c = np.zeros((len(runs), n))
+    m = np.zeros((len(runs), n))
+    for k, r in enumerate(runs):
+        c[k], m[k] = capture_counts(r, t)
+    K = len(runs)
+    tot = m.sum(axis=0)
+    p = np.divide(c.sum(axis=0), tot, out=np.zeros(n), where=tot > 0)
+    resid = ((c - p * m) ** 2).sum(axis=0)
+    se = np.sqrt(np.divide(K / (K - 1) * resid, tot**2, out=np.zeros(n), where=tot > 0))
+    return CaptureOverKeys(tau=t, keys=K, p=p, se=se, lo=np.clip(p - 1.96 * se, 0, 1),
+                           hi=np.clip(p + 1.96 * se, 0, 1))  # fmt: skip
 
 
 def _last_leave(vs: Visits) -> np.ndarray:
