@@ -16,8 +16,19 @@ other keys' patrols over its first two passes; the chains' in closed form), the
 constant-velocity adversary at Δ = 2 on the same path, seconds per keyed pass, places never
 visited.
 
-    python benches/bench_patrol.py [--passes 10] [--keys 2] [--refs 8] [--maps NAME ...] [--figure PNG]
+    python benches/bench_patrol.py --pass-table [--passes 10] [--keys 2] [--refs 8] [--maps NAME ...]
     python benches/bench_patrol.py --stackelberg
+
+By default (no --pass-table) it prints the front of the ages strategy: for the rectangle and each
+shipped map (``--maps``; ``--rect-only`` for the rectangle alone), patrols of ``--duration`` T
+with ``--keys`` independent keys at each ``--surprise`` setting, beside the sweep driven back and
+forth, the pass patrol (same keys) and the three chains; worst idleness (median over keys, and
+the largest), average idleness, the local intruder caught within T/2 estimated over the keys
+(:func:`arnold_ccpp.surveillance.capture_over_keys`: worst place with its 95 % interval, 10th
+percentile), and a priority-4 block's mean gap over the others'; the figure (``--figure``) is the
+front, worst idleness against capture.
+
+    python benches/bench_patrol.py [--duration 3] [--keys 8] [--surprise 0 0.33 0.67 1] [--figure docs/patrol_front.png]
 """
 
 from __future__ import annotations
@@ -211,8 +222,126 @@ def stackelberg(args: argparse.Namespace) -> None:
         print(f"| {name} | {caps[0]:.2f} | {caps[1]:.2f} | closed form |")
 
 
+def _chain_runs(ws: Any, graph: Any, start: Any, steps: int) -> list[tuple[str, Any]]:
+    """The three chains' paths over ``steps`` moves from the start's cell (see :func:`bench`)."""
+    s0 = int(graph.node_of(ws.cell_indices(np.array([start])))[0])
+    comp = graph.component(s0)
+    s0 = int(comp.node_of(ws.cell_indices(np.array([start])))[0])
+    out = []
+    for name, make in (("uniform random walk", surveillance.random_walk_chain),
+                       ("max-entropy chain (Sinkhorn)", surveillance.max_entropy_chain),
+                       ("MERW", surveillance.merw_chain)):  # fmt: skip
+        walk = surveillance.chain_walk(make(comp.adjacency), s0, steps, np.random.default_rng(2019))
+        moves = walk[np.concatenate([[True], walk[1:] != walk[:-1]])]
+        out.append((name, surveillance.chain_path(comp, moves)))
+    return out
+
+
+def front(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """The ages strategy's table and front on ``ws`` (see the module documentation)."""
+    start = ws.default_start()
+    graph = surveillance.cell_graph(ws, start)
+    T = float(_Sweep().plan(ws, start, 1.0).path_length)
+    dur = args.duration * T
+    rows: list[dict[str, Any]] = []
+
+    def add(name: str, runs: list[Any], secs: float | None, chained: bool = False) -> None:
+        ms = [surveillance.measure(ws, r, taus=(T / 2,), graph=graph) for r in runs]
+        vis = [surveillance.visits(ws, r, graph=graph) for r in runs]
+        worst = [m.worst_idleness / T for m in ms]
+        cap = surveillance.capture_over_keys(vis, T / 2) if len(runs) > 1 else None
+        m0 = ms[0]
+        rows.append({
+            "planner": name, "keys": len(runs), "worst": float(np.median(worst)),
+            "worst_max": max(worst), "average": float(np.mean([m.average_idleness / T for m in ms])),
+            "c2_worst": cap.worst if cap else m0.capture_worst(T / 2),
+            "c2_p10": cap.p10 if cap else m0.capture_p10(T / 2),
+            "c2_ci": cap.worst_interval if cap else None, "secs": secs,
+            "unvisited": max(m.unvisited for m in ms),
+            "collisions": sum(len(ws.collisions(r)) for r in runs)
+            if isinstance(ws, ac.MapWorkplace) else 0,
+        })  # fmt: skip
+
+    sw = run_patrol(ws, _Sweep(), start, key=None, duration=dur, strategy="passes")
+    add("sweep back and forth", [sw.path], None)
+    steps = int(dur * ac.ChaoticRobot().speed / ws.cell)
+    for name, path in _chain_runs(ws, graph, start, steps):
+        add(name, [path], None)
+    settings: list[tuple[str, str, float]] = [("pass patrol (keyed)", "passes", 0.0)]
+    settings += [(f"ages, surprise {x:g}", "ages", x) for x in args.surprise]
+    for name, strategy, x in settings:
+        t0 = time.perf_counter()
+        runs = [run_patrol(ws, greedy(), start, key=f"front key {k}", duration=dur,
+                           strategy=strategy, surprise=x).path for k in range(args.keys)]  # fmt: skip
+        add(name, runs, (time.perf_counter() - t0) / args.keys)
+    # A priority-4 block (a tenth of the places' bounding box, in its top-left corner).
+    ny, nx = graph.shape
+    prio = np.ones((ny, nx))
+    prio[ny - max(ny // 4, 1) :, : max(nx // 4, 1)] = 4.0
+    ratios = []
+    for k in range(min(args.keys, 2)):
+        p = run_patrol(ws, greedy(), start, key=f"priority key {k}", duration=dur, priority=prio)
+        gaps = p.visits(ws).gaps()
+        hot = prio.reshape(-1)[graph.cells] == 4.0
+        mean = [np.mean(np.concatenate([gaps[i] for i in np.flatnonzero(sel)]))
+                for sel in (hot, ~hot)]  # fmt: skip
+        ratios.append(mean[0] / mean[1])
+    print(
+        f"\n### {label}: {graph.n} places, T = {T:.1f} (one sweep pass), patrols of "
+        f"{args.duration:g} T, {args.keys} keys per keyed row\n"
+    )
+    print(
+        "| planner | keys | worst idleness / T (median, max) | average idleness / T | caught "
+        "within T/2: worst place [95 % CI] / p10 | s per patrol | unvisited | collisions |"
+    )
+    print("|---" * 8 + "|")
+    for r in rows:
+        ci = "" if r["c2_ci"] is None else f" [{r['c2_ci'][0]:.2f}, {r['c2_ci'][1]:.2f}]"
+        print(f"| {r['planner']} | {r['keys']} | {r['worst']:.2f}, {r['worst_max']:.2f} | "
+              f"{r['average']:.3f} | {r['c2_worst']:.3f}{ci} / {r['c2_p10']:.3f} | "
+              f"{fmt(r['secs'])} | {r['unvisited']} | {r['collisions']} |")  # fmt: skip
+    print(
+        f"\npriority-4 block ({int((prio == 4).sum())} cells), ages surprise 0: mean gap / the "
+        f"others' = {', '.join(f'{x:.2f}' for x in ratios)} ({len(ratios)} keys)"
+    )
+    sys.stdout.flush()
+    return rows
+
+
+def front_figure(fronts: list[tuple[str, list[dict[str, Any]]]], out: str) -> None:
+    """Worst idleness against capture within T/2 (worst place, p10), one panel per workplace."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.0 * len(fronts), 4.2))
+    axes = np.atleast_1d(fig.subplots(1, len(fronts)))
+    for ax, (label, rows) in zip(axes, fronts, strict=True):
+        ages = [r for r in rows if r["planner"].startswith("ages")]
+        for what, mark in (("c2_worst", "o"), ("c2_p10", "s")):
+            ax.plot([r["worst"] for r in ages], [r[what] for r in ages], mark + "-",
+                    label=f"ages ({'worst place' if what == 'c2_worst' else 'p10'})")  # fmt: skip
+        for r in rows:
+            if not r["planner"].startswith("ages"):
+                ax.plot(r["worst"], r["c2_worst"], "kx")
+                ax.annotate(r["planner"], (r["worst"], r["c2_worst"]), fontsize=7)
+        ax.set_xlabel("worst idleness / T (median over keys)")
+        ax.set_ylabel("caught within T/2")
+        ax.set_title(label, fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    print(f"\nwrote {out}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--pass-table",
+        action="store_true",
+        help="the pass patrol's table against the baselines (the earlier bench)",
+    )
+    ap.add_argument("--duration", type=float, default=3.0, help="front: patrol length in T")
+    ap.add_argument("--surprise", type=float, nargs="*", default=[0.0, 0.33, 0.67, 1.0])
+    ap.add_argument("--rect-only", action="store_true", help="front: the rectangle only")
     ap.add_argument("--passes", type=int, default=10)
     ap.add_argument("--keys", type=int, default=2)
     ap.add_argument("--refs", type=int, default=8)
@@ -224,6 +353,23 @@ def main() -> None:
     args = ap.parse_args()
     if args.stackelberg:
         stackelberg(args)
+        return
+    if not args.pass_table:
+        import platform
+
+        print(f"arnold-ccpp {ac.__version__}, {platform.processor() or platform.machine()}; "
+              f"{' '.join(sys.argv[1:]) or 'defaults'}")  # fmt: skip
+        keys = args.keys
+        args.keys = keys if "--keys" in sys.argv else 8
+        fronts = []
+        for label, ws in workplaces(args.maps):
+            if args.rect_only and not label.startswith("rectangle"):
+                continue
+            if args.no_rectangle and label.startswith("rectangle"):
+                continue
+            fronts.append((label, front(label, ws, args)))
+        if args.figure:
+            front_figure(fronts, args.figure)
         return
     for label, ws in workplaces(args.maps):
         if args.no_rectangle and label.startswith("rectangle"):

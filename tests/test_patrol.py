@@ -92,9 +92,9 @@ def test_patrol_idleness_is_bounded_by_two_passes(greedy, small):
 
 def test_patrol_for_a_duration_ends_on_time(greedy, small):
     for strategy in ("passes", "ages"):
-        seen = []
+        seen: list = []
         p = run_patrol(small, greedy, (5.0, 5.0), key=KEY, duration=150.0, strategy=strategy,
-                       progress=lambda d, t: seen.append((d, t)))  # fmt: skip
+                       progress=lambda d, t, seen=seen: seen.append((d, t)))  # fmt: skip
         assert p.duration == pytest.approx(150.0, abs=1e-9)
         assert p.time[-1] == pytest.approx(150.0, abs=1e-9)
         # The progress of a duration is a real bar: time done over the duration, to the end.

@@ -259,7 +259,7 @@ def _local_capture_closed_form(P, tau):
     n = len(P)
     H = P.copy()
     caught = np.zeros(n)
-    for k in range(2, tau + 1):
+    for _ in range(2, tau + 1):
         nxt = np.empty_like(H)
         for i in range(n):
             mask = np.ones(n, dtype=bool)
@@ -283,7 +283,9 @@ def test_capture_over_keys_against_a_markov_chains_closed_form():
     z = []
     rng = np.random.default_rng(5)
     for _ in range(24):
-        runs = [_chain_visits(g, s.chain_walk(P, int(rng.integers(4)), 300, rng)) for _ in range(32)]
+        runs = [
+            _chain_visits(g, s.chain_walk(P, int(rng.integers(4)), 300, rng)) for _ in range(32)
+        ]
         est = s.capture_over_keys(runs, tau + 0.5)
         assert est.keys == 32 and np.all(est.lo <= est.p) and np.all(est.p <= est.hi)
         z.append((est.p - want) / est.se)

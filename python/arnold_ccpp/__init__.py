@@ -44,7 +44,7 @@ from .keys import fingerprint, new_key
 from .maps import Collisions, MapWorkplace, Reachability
 from .metrics import Metrics, measure
 from .mirror import MirrorRun, mirror_mapping
-from .patrol import Patrol, patrol
+from .patrol import Patrol, PatrolOptions, patrol
 from .planner import Plan, Section
 from .planners import Greedy, Mirror, Nearest, Planner, RandomWalk, Sweep, plan_coverage
 from .robot import Arnold, ChaoticRobot
@@ -107,6 +107,7 @@ __all__ = [
     "measure",
     "mirror_mapping",
     "patrol",
+    "PatrolOptions",
     "plan_coverage",
     "random_walk",
     "read_results",

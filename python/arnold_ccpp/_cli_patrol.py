@@ -54,8 +54,12 @@ def add_parser(subparsers: Any) -> None:
     g.add_argument("--strategy", choices=("ages", "passes"), default="ages",
                    help="ages: the places that waited longest first, rolling (default; greedy "
                         "planner only); passes: complete coverages one after another")  # fmt: skip
-    g.add_argument("--surprise", type=float, default=0.0,
-                   help="--strategy ages: 0 (most tour-like) to 1 (most surprising) (default 0)")
+    g.add_argument(
+        "--surprise",
+        type=float,
+        default=0.0,
+        help="--strategy ages: 0 (most tour-like) to 1 (most surprising) (default 0)",
+    )
     g.add_argument("--priority", default=None, metavar="FILE",
                    help="--strategy ages: per-place priorities, a .npy float array (ny, nx) or "
                         'a JSON list of {"place": [x, y] or [[x, y], ...], "weight": w}')  # fmt: skip
@@ -178,7 +182,8 @@ def run(args: argparse.Namespace) -> int:
         "\n".join(
             [
                 f"arnold-ccpp {__version__} patrol: planner {args.planner}, strategy "
-                f"{strategy}" + (f", surprise {args.surprise:g}" if strategy == "ages" else "")
+                f"{strategy}"
+                + (f", surprise {args.surprise:g}" if strategy == "ages" else "")
                 + f", {key_text}, {_start_text(args)}",
                 *([f"  robot: {robot_text(robot)}"] if args.planner in CHAOTIC_PLANNERS else []),
                 f"  {len(p.passes)} passes, {p.duration:.1f} time units "

@@ -23,8 +23,8 @@ are in :mod:`arnold_ccpp.surveillance`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
 import dataclasses
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
