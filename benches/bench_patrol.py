@@ -274,15 +274,16 @@ def front(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
         runs = [run_patrol(ws, greedy(), start, key=f"front key {k}", duration=dur,
                            strategy=strategy, surprise=x).path for k in range(args.keys)]  # fmt: skip
         add(name, runs, (time.perf_counter() - t0) / args.keys)
-    # A priority-4 block (a tenth of the places' bounding box, in its top-left corner).
+    # A priority-4 block: the places in the top-left quarter-by-quarter of the grid (on a map,
+    # those of them that are places; skipped if none).
     ny, nx = graph.shape
     prio = np.ones((ny, nx))
     prio[ny - max(ny // 4, 1) :, : max(nx // 4, 1)] = 4.0
+    hot = prio.reshape(-1)[graph.cells] == 4.0
     ratios = []
-    for k in range(min(args.keys, 2)):
+    for k in range(min(args.keys, 2) if hot.any() else 0):
         p = run_patrol(ws, greedy(), start, key=f"priority key {k}", duration=dur, priority=prio)
         gaps = p.visits(ws).gaps()
-        hot = prio.reshape(-1)[graph.cells] == 4.0
         mean = [np.mean(np.concatenate([gaps[i] for i in np.flatnonzero(sel)]))
                 for sel in (hot, ~hot)]  # fmt: skip
         ratios.append(mean[0] / mean[1])
@@ -301,7 +302,7 @@ def front(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
               f"{r['average']:.3f} | {r['c2_worst']:.3f}{ci} / {r['c2_p10']:.3f} | "
               f"{fmt(r['secs'])} | {r['unvisited']} | {r['collisions']} |")  # fmt: skip
     print(
-        f"\npriority-4 block ({int((prio == 4).sum())} cells), ages surprise 0: mean gap / the "
+        f"\npriority-4 block ({int(hot.sum())} places), ages surprise 0: mean gap / the "
         f"others' = {', '.join(f'{x:.2f}' for x in ratios)} ({len(ratios)} keys)"
     )
     sys.stdout.flush()
