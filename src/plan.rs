@@ -458,7 +458,8 @@ pub(crate) struct PyPlan {
     coverage: f64,
     iterations: usize,
     reached_at: Option<usize>,
-    reason: &'static str,
+    /// Why the plan stopped, and (after a `;`) whether the greedy's fallback search was capped.
+    reason: String,
     path_length: f64,
     /// On a map, each transit as `(first_index, steps)`: it leaves from row `first_index` of
     /// `path` and appends `steps` rows.
@@ -481,7 +482,17 @@ impl PyPlan {
             coverage: p.coverage,
             iterations: p.iterations,
             reached_at: p.reached_at,
-            reason: p.reason.as_str(),
+            reason: if p.capped == 0 {
+                p.reason.as_str().to_string()
+            } else {
+                format!(
+                    "{}; the fallback search stopped at {} x k candidates in {} sections and took \
+                     the nearest",
+                    p.reason.as_str(),
+                    core::greedy::MAX_FALLBACK_K,
+                    p.capped
+                )
+            },
             path_length,
             transits: p
                 .transits

@@ -342,7 +342,7 @@ def run_sections(
         sections=tuple(Section._of(x) for x in p.sections),
         coverage=p.coverage,
         iterations=p.iterations,
-        status="reached" if p.reason == "target reached" else "not reached",
+        status="reached" if p.reason.split(";")[0] == "target reached" else "not reached",
         reason=p.reason,
         reached_at=p.reached_at,
         path_length=p.path_length,

@@ -165,6 +165,9 @@ pub struct Plan {
     /// Iteration at which the coverage first reached the target.
     pub reached_at: Option<usize>,
     pub reason: StopReason,
+    /// Sections whose greedy fallback search stopped at [`greedy::MAX_FALLBACK_K`] times `k`
+    /// candidates and took the nearest (0 for almost every plan).
+    pub capped: usize,
 }
 
 /// A transit: a shortest collision-free route to uncovered space, driven when no chaotic section
@@ -654,5 +657,6 @@ fn plan_sections<F: Flow + Clone>(
         iterations,
         reached_at,
         reason,
+        capped: scratch.capped,
     })
 }

@@ -64,6 +64,8 @@ pub struct Scratch {
     /// The bucket index of the plan's candidates, built on the first section, with the
     /// address and length of the records it was built on (rebuilt for other records).
     pub(super) index: Option<(NearIndex, usize, usize)>,
+    /// Sections whose fallback search stopped at [`super::MAX_FALLBACK_K`] candidates.
+    pub capped: usize,
 }
 
 /// The evaluation of one candidate contracted onto the current end.

@@ -106,6 +106,12 @@ impl KeyedChoice {
     }
 }
 
+/// The most candidates the rectangle's fallback scores at one end, as a multiple of
+/// [`GreedyOptions::k`]: where sections stop adding cells (a robot whose sections barely move),
+/// doubling `k` until every record was scored took minutes per section; past this the nearest
+/// candidate is taken, and the plan counts the section ([`Scratch::capped`]).
+pub const MAX_FALLBACK_K: usize = 16;
+
 /// The greedy choice at an end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Pick {
@@ -129,7 +135,8 @@ pub enum Pick {
 /// If no candidate among the `k` nearest adds a cell, the section is a transit: the candidate
 /// (cut where allowed) whose end comes nearest an uncovered cell, if nearer than `e` is; failing
 /// that, `k` is doubled and the search repeated. If no unused candidate helps, the nearest is
-/// taken whole.
+/// taken whole; so is it once `k` reaches [`MAX_FALLBACK_K`] times `opts.k` (counted in
+/// `scratch.capped`).
 ///
 /// On a map (`free`, with `counted` its counted cells) the distance runs through the counted
 /// cells only ([`distance_through`]), and when none of the `k` adds a cell the choice is
@@ -232,6 +239,10 @@ pub fn choose<F: Flow>(
         if near.len() < k {
             // Every unused candidate was scored and none helps: the nearest, as much of it as a
             // section may keep.
+            return Ok(Some(Pick::Section(first, opts.window(cands[first].n))));
+        }
+        if k >= opts.k.saturating_mul(MAX_FALLBACK_K) {
+            scratch.capped += 1;
             return Ok(Some(Pick::Section(first, opts.window(cands[first].n))));
         }
         from = near.len();
