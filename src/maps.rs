@@ -334,7 +334,7 @@ impl PyMap {
     ) -> PyResult<Bound<'py, PyDict>> {
         let pts = points(&path, "path")?;
         let f = self.inner.free();
-        let hits = py.detach(|| f.map_collisions(&pts, first));
+        let hits = py.detach(|| f.map_collisions(pts, first));
         let d = PyDict::new(py);
         d.set_item(
             "segment",
