@@ -146,16 +146,20 @@ def main() -> int:
     # Patrols.
     ws = ac.Workplace(20.0, 20.0, 0.5)
     T = float(ac.Sweep().plan(ws, ws.default_start(), 1.0).path_length)
-    idle = 0.0
     print()
-    print(f"fleet patrol on rect20, 2 passes per robot, T = one sweep pass = {T:.1f}")
-    for k in ks[:2]:
-        res = ac.Fleet(k, planner).patrol(ws, key=key if keyed else None, passes=2)
-        pm = measures.patrol_measures(ws, res)
-        ratio = pm.worst_idleness / (T / k)
-        idle = max(idle, ratio)
-        print(f"  k = {k}: worst idleness {ratio:.2f} T/k, average {pm.average_idleness / (T / k):.3f} "
-              f"T/k, {pm.unvisited} of {pm.places} places unvisited")  # fmt: skip
+    print(f"fleet patrol on rect20, 2 passes (rounds) per robot, T = one sweep pass = {T:.1f}")
+    idle_by: dict[str, float] = {}
+    strategies = ("ages", "passes") if isinstance(planner, ac.Greedy) else ("passes",)
+    for strategy in strategies:
+        for k in ks[:2]:
+            res = ac.Fleet(k, planner).patrol(ws, key=key if keyed else None, passes=2,
+                                              strategy=strategy)  # fmt: skip
+            pm = measures.patrol_measures(ws, res)
+            ratio = pm.worst_idleness / (T / k)
+            idle_by[strategy] = max(idle_by.get(strategy, 0.0), ratio)
+            print(f"  {strategy}, k = {k}: worst idleness {ratio:.2f} T/k, average "
+                  f"{pm.average_idleness / (T / k):.3f} T/k, {pm.unvisited} of {pm.places} "
+                  "places unvisited")  # fmt: skip
     # Predictor.
     pred = None
     if keyed:
@@ -188,10 +192,11 @@ def main() -> int:
     print(f"  makespan / (L / k) <= 1.05: worst {worst['makespan']:.3f} "
           f"({mark(worst['makespan'] <= 1.05)})")  # fmt: skip
     print(f"  balance <= 1.15: worst {worst['balance']:.3f} ({mark(worst['balance'] <= 1.15)})")
-    print(f"  patrol worst idleness <= 2.2 T/k with passes: {idle:.2f} ({mark(idle <= 2.2)}); "
-          "<= 1.7 T/k with the age-aware strategy: not measured (this build's patrol has no "
-          "strategy)" if "strategy" not in ac.patrol.__code__.co_varnames else
-          f"  patrol worst idleness <= 2.2 T/k: {idle:.2f} ({mark(idle <= 2.2)})")  # fmt: skip
+    for strategy, bound in (("passes", 2.2), ("ages", 1.7)):
+        if strategy in idle_by:
+            w = idle_by[strategy]
+            print(f"  patrol worst idleness <= {bound} T/k with {strategy}: {w:.2f} "
+                  f"({mark(w <= bound)})")  # fmt: skip
     if pred is not None:
         print(f"  informed predictor <= 2 %: worst robot {100 * pred:.2f} % ({mark(pred <= 0.02)})")
     if ptime is not None:

@@ -56,3 +56,53 @@ def test_one_flipped_key_bit_changes_every_robot(pair) -> None:
     for a, b in zip(res.plans, other.plans, strict=True):
         n = min(len(a.path), len(b.path))
         assert not np.array_equal(np.asarray(a.path)[:n], np.asarray(b.path)[:n])
+
+
+def test_greedy_fleet_patrols_its_regions_with_the_ages_strategy() -> None:
+    # Each robot's patrol is the age-aware one over its own region: its rounds end when every
+    # place of its region was visited again, so two rounds each cover the whole workplace
+    # together; the robots keep their spacing at equal times.
+    starts = [(1.0, 1.0), (7.0, 5.0)]
+    res = ac.Fleet(2, ac.Greedy()).patrol(WS, starts, key=KEY, passes=2)
+    assert all(r.planner["patrol"]["strategy"] == "ages" for r in res.patrols)
+    for i, r in enumerate(res.patrols):
+        assert len(r.passes) == 2 and all(p.status == "reached" for p in r.passes)
+        own = res.regions == i
+        # Every cell of the robot's region is visited in each of its rounds (an independent count
+        # of the cells the round's rows touch).
+        for info in r.passes:
+            rows = np.asarray(r.path)[info.first_index : info.first_index + info.steps + 1]
+            assert (np.asarray(WS.visit_counts(rows))[own] > 0).all()
+    union = sum(np.asarray(WS.visit_counts(p)) > 0 for p in res.paths)
+    assert (union > 0).all()
+    assert _dense_closest(list(res.paths), list(res.times), res.spacing / 50) >= res.spacing - 1e-6
+
+
+def test_an_ages_patrol_with_a_region_counts_only_its_places() -> None:
+    region = np.zeros(WS.shape, dtype=bool)
+    region[:, : WS.shape[1] // 2] = True  # the left half
+    p = ac.patrol(WS, ac.Greedy(), (1.0, 1.0), key=KEY, passes=2, region=region)
+    assert len(p.passes) == 2 and all(x.status == "reached" for x in p.passes)
+    seen = np.asarray(WS.visit_counts(np.asarray(p.path))) > 0
+    assert seen[region].all()
+    # A round ends once the left half is visited again, well before the right half would be:
+    # the robot may cross the right half but it is not asked to cover it.
+    assert p.passes[0].coverage == 1.0
+    with pytest.raises(ac.ParameterError, match="region"):
+        ac.patrol(WS, ac.Greedy(), (1.0, 1.0), key=KEY, passes=1, region=region[:, :3])
+    with pytest.raises(ac.ParameterError, match="region"):
+        ac.patrol(WS, ac.Greedy(), (1.0, 1.0), key=KEY, passes=1, strategy="passes",
+                  region=region)  # fmt: skip
+    with pytest.raises(ac.ParameterError, match="region"):
+        ac.patrol(WS, ac.Greedy(), (1.0, 1.0), key=KEY, passes=1,
+                  region=np.zeros(WS.shape, dtype=bool))  # fmt: skip
+
+
+def test_fleet_patrol_strategies() -> None:
+    starts = [(1.0, 1.0), (7.0, 5.0)]
+    res = ac.Fleet(2, ac.Greedy()).patrol(WS, starts, key=KEY, passes=1, strategy="passes")
+    assert all(r.planner["patrol"]["strategy"] == "passes" for r in res.patrols)
+    with pytest.raises(ac.ParameterError, match="strategy"):
+        ac.Fleet(2, ac.Greedy()).patrol(WS, starts, key=KEY, passes=1, strategy="tour")
+    with pytest.raises(ac.ParameterError, match="strategy = 'ages'"):
+        ac.Fleet(2, ac.Sweep()).patrol(WS, starts, key=None, passes=1, strategy="ages")

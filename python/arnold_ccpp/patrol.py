@@ -159,6 +159,10 @@ class PatrolOptions:
     """``strategy="passes"``: the number of the first pass (its key is ``keys.derive(key,
     "patrol/pass", first_pass)``): a long patrol in pieces, each piece of ``passes=n`` starting at
     the last one's end with ``first_pass`` the passes before it, is the same patrol as one run."""
+    region: Any = None
+    """``strategy="ages"``: None (every place), or a bool array of shape ``ws.shape`` (row 0 at
+    the bottom) of the cells that count: the places are the reachable cells in it, the others are
+    never due (a fleet's robot patrols its own region this way) and may be crossed."""
 
 
 #: The keywords of :class:`PatrolOptions` that :func:`patrol` takes directly.
@@ -235,10 +239,11 @@ def patrol(
     if dur is not None:
         _check_duration(ws, s, dur, sp)
     if strat == "passes":
-        if sur != 0.0 or priority is not None:
+        if sur != 0.0 or priority is not None or opts.region is not None:
             raise v.ParameterError(
-                f"invalid surprise = {sur} / priority with strategy = 'passes': the pass patrol "
-                "has neither; use strategy='ages'"
+                f"invalid surprise = {sur} / priority / region with strategy = 'passes': the pass "
+                "patrol has none of them (a planner of its own may count a region); use "
+                "strategy='ages'"
             )
         pieces, infos = _passes_patrol(ws, planner, s, k, (n_pass, dur, first), tgt, sp, m,
                                        opts.progress)  # fmt: skip
@@ -251,7 +256,16 @@ def patrol(
                 "arnold_ccpp.Greedy (the core's per-cell weights); other planners patrol with "
                 "strategy='passes'"
             )
+        from .planners import region_weights
+
         prio = priority_grid(ws, priority)
+        if opts.region is not None:
+            prio = prio * region_weights(ws, opts.region).reshape(prio.shape)
+            if not np.any(prio.reshape(-1) * surveillance.places_mask(ws, s).reshape(-1) > 0):
+                raise v.ParameterError(
+                    "invalid region: it holds no place reachable from the start with a priority "
+                    "above 0; expected at least one"
+                )
         pieces, infos = _ages_patrol(ws, planner, s, k, n_pass, dur, sur, prio, sp, opts.progress)
     path = np.ascontiguousarray(np.vstack(pieces))
     t = cumulative_length(path) / sp
@@ -471,9 +485,10 @@ def _ages_patrol(
     age × priority, until ``n_pass`` rounds or ``dur``."""
     from .planner import run_sections
 
-    places = surveillance.places_mask(ws, s).reshape(-1)
+    # Places of priority 0 (outside a region) are never due: they are not places of this patrol.
+    places = surveillance.places_mask(ws, s).reshape(-1) & (prio.reshape(-1) > 0)
     n_places = int(np.count_nonzero(places))
-    T = pass_time(ws, s, sp)
+    T = n_places * ws.cell / sp  # pass_time over this patrol's places
     due = (DUE_AT_0 + (DUE_AT_1 - DUE_AT_0) * surprise) * T
     band = (BAND_AT_0 + (BAND_AT_1 - BAND_AT_0) * surprise) * T
     prio = prio.reshape(-1) * places

@@ -463,10 +463,24 @@ class Fleet:
                          target=tgt, coverage=cov)  # fmt: skip
 
     def patrol(self, ws: Workplace, starts: Any = None, *, key: Any, passes: int | None = None,
-               duration: float | None = None) -> FleetPatrol:  # fmt: skip
+               duration: float | None = None, strategy: str | None = None) -> FleetPatrol:  # fmt: skip
         """Patrols ``ws`` with the fleet: each robot patrols its region
-        (:func:`arnold_ccpp.patrol`) for ``passes`` or ``duration`` with its own key."""
-        from ..patrol import MAX_PASSES, patrol
+        (:func:`arnold_ccpp.patrol`) for ``passes`` or ``duration`` with its own key.
+        ``strategy``: ``"ages"`` (the default with a :class:`~arnold_ccpp.Greedy`: the age-aware
+        patrol over the places of the robot's region, ``region=``) or ``"passes"`` (the default
+        with any other planner: complete coverages of the region one after another)."""
+        from ..patrol import MAX_PASSES, STRATEGIES, patrol
+        from ..planners import Greedy
+
+        greedy = isinstance(self.planner, Greedy)
+        strat = v.choice("strategy", "ages" if greedy else "passes", STRATEGIES) if strategy is None \
+            else v.choice("strategy", strategy, STRATEGIES)  # fmt: skip
+        if strat == "ages" and not greedy:
+            raise ParameterError(
+                f"invalid strategy = 'ages' with planner "
+                f"{getattr(self.planner, 'name', type(self.planner).__name__)!r}: the age-aware "
+                "patrol needs an arnold_ccpp.Greedy; use strategy='passes'"
+            )
 
         if (passes is None) == (duration is None):
             raise ParameterError(
@@ -479,14 +493,15 @@ class Fleet:
         self._check_memory(ws, n_pass, dur, starts)
         lay = self.layout(ws, starts)
         planners = self._region_planners(lay)
-        kw: dict[str, Any] = {}
-        if "strategy" in inspect.signature(patrol).parameters:
-            kw["strategy"] = "ages"  # the age-aware strategy where the patrol has one
 
         def one(i: int) -> Any:
             rk = None if k is None else robot_key(k, i)
+            if strat == "ages":
+                # The age-aware patrol over the robot's own region (its cells are the places).
+                return patrol(ws, self.planner, lay.starts[i], key=rk, passes=n_pass,
+                              duration=dur, strategy="ages", region=planners[i].region)  # fmt: skip
             return patrol(ws, planners[i], lay.starts[i], key=rk, passes=n_pass, duration=dur,
-                          **kw)  # fmt: skip
+                          strategy="passes")  # fmt: skip
 
         with ThreadPoolExecutor(self._workers(len(planners))) as pool:
             runs = list(pool.map(one, range(len(planners))))
