@@ -109,8 +109,11 @@ impl KeyedChoice {
 /// The most candidates the rectangle's fallback scores at one end, as a multiple of
 /// [`GreedyOptions::k`]: where sections stop adding cells (a robot whose sections barely move),
 /// doubling `k` until every record was scored took minutes per section; past this the nearest
-/// candidate is taken, and the plan counts the section ([`Scratch::capped`]).
-pub const MAX_FALLBACK_K: usize = 16;
+/// candidate is taken, and the plan counts the section ([`Scratch::capped`]). At 16 the Arnold
+/// robot at `max_scale = 0.07` on 20 × 20 no longer reached 20 % within 1,000 sections (it did in
+/// 123 before the cap); at 256 it plans the same 123 sections, 15,022
+/// iterations and coverage as before, the cap taking 47 of them.
+pub const MAX_FALLBACK_K: usize = 256;
 
 /// The greedy choice at an end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
