@@ -322,9 +322,17 @@ fn one_strict_rule_in_one_frame() {
 fn a_segment_ending_on_the_boundary_is_not_clear() {
     // Radius 0.5 on pixel side 1: the clear boundary of the wall at x = 1 is x = 1.5 + TANGENCY.
     let f = map(&["#....", "#....", "#...."], 1.0, 0.5);
-    let edge = 1.5 + TANGENCY;
-    let b = [edge, 1.5];
-    assert!(!f.point_clear(b));
+    // The last point of the line y = 1.5 that is not clear, found ulp by ulp in the predicate's
+    // own arithmetic (1.5 + TANGENCY − 1 need not round to 0.5 + TANGENCY): it lies on the
+    // documented boundary, within a few ulps.
+    let mut x = 1.5 + TANGENCY - 1e-13;
+    assert!(!f.point_clear([x, 1.5]));
+    while !f.point_clear([f64::from_bits(x.to_bits() + 1), 1.5]) {
+        x = f64::from_bits(x.to_bits() + 1);
+    }
+    assert!((x - (1.5 + TANGENCY)).abs() < 1e-14, "{x}");
+    let b = [x, 1.5];
+    assert!(!f.point_clear(b) && f.point_clear([f64::from_bits(x.to_bits() + 1), 1.5]));
     // Many a (with a + (b − a) ≠ b in floating point) all end exactly at b.
     for k in 0..200 {
         let a = [2.0 + k as f64 * 0.0137, 1.0 + k as f64 * 0.0049];
