@@ -378,6 +378,10 @@ def _sources():
                 yield p
 
 
+@pytest.mark.skipif(
+    not (ROOT / "python" / "arnold_ccpp").is_dir(),
+    reason="the source tree is not here (the suite runs against an installed wheel)",
+)
 def test_no_source_file_is_longer_than_the_rule():
     files = list(_sources())
     assert any(p.name == "drive.py" for p in files)  # the walk finds the package
