@@ -479,6 +479,33 @@ impl FreeSpace {
         self.trace(self.image(a), self.image(b), false).is_none()
     }
 
+    /// A radius `ρ` around local point `p` inside which every segment is clear: every segment
+    /// whose two ends are less than `ρ` from `p` passes [`FreeSpace::segment_clear`] (the disc is
+    /// convex, and each of its points is more than `radius + TANGENCY` from the obstacles and the
+    /// edge). A sufficient test, not the rule: `ρ` is the pixel lower bound of the clearance at
+    /// the [`FreeSpace::image`] of `p`, less the reach and a slack ([`FreeSpace::disc_slack`])
+    /// far above the rounding of images, so a segment it accepts is one the rule accepts with
+    /// room to spare, and a planner that skips the exact test inside the disc makes the same
+    /// choices bit for bit. `0` (or less) where `p` is not that clear.
+    #[inline]
+    pub fn clear_radius(&self, p: [f64; 2]) -> f64 {
+        let q = self.image(p);
+        let (w, h) = (self.width(), self.height());
+        let edge = q[0].min(w - q[0]).min(q[1]).min(h - q[1]);
+        if !(edge > 0.0) {
+            // Outside the map, on its edge, or not finite.
+            return 0.0;
+        }
+        self.clearance_lower_bound(q).min(edge) - self.reach() - self.disc_slack()
+    }
+
+    /// The slack of [`FreeSpace::clear_radius`]: 1 µm, and a further 10⁻¹² of the coordinates'
+    /// magnitude (an image moves a point by a few ulps of the origin, 4 · 10⁻⁹ m at UTM size).
+    #[inline]
+    fn disc_slack(&self) -> f64 {
+        1e-6 + 1e-12 * (self.origin[0].abs() + self.origin[1].abs() + self.width() + self.height())
+    }
+
     /// Whether local point `p` is clear ([`FreeSpace::segment_clear`] of `p → p`).
     #[inline]
     pub fn point_clear(&self, p: [f64; 2]) -> bool {

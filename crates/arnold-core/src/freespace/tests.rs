@@ -339,3 +339,54 @@ fn a_segment_ending_on_the_boundary_is_not_clear() {
         assert!(!f.segment_clear(a, b), "{a:?}");
     }
 }
+
+/// The clear disc: every segment between two points less than `clear_radius(p)` from `p` is
+/// clear by the one rule (also with origins of UTM size), the radius is never more than the exact
+/// clearance less the reach, and it is not idly small: at most the pixel bound's two diagonals
+/// and the slack below the exact clearance, so a planner skipping tests inside it skips many.
+#[test]
+fn every_segment_in_the_clear_disc_is_clear() {
+    let mut next = uniform(7);
+    let mut opened = 0usize;
+    for case in 0..200 {
+        let (nx, ny) = (8 + (next() * 16.0) as usize, 8 + (next() * 16.0) as usize);
+        let res = 0.05 + next() * 0.3;
+        let density = next() * 0.15;
+        let class: Vec<u8> = (0..nx * ny)
+            .map(|_| if next() < density { OCCUPIED } else { FREE })
+            .collect();
+        let r = next() * res;
+        let origin = [[0.0, 0.0], [3.7, -12.25], [512_345.6, 5_402_311.9]][case % 3];
+        let f = FreeSpace::new(nx, ny, res, origin, r, class).unwrap();
+        let (w, h) = (f.width(), f.height());
+        for _ in 0..20 {
+            let p = [next() * w, next() * h];
+            let rho = f.clear_radius(p);
+            let exact = brute_clearance(&f, f.image(p)) - f.reach();
+            assert!(
+                rho <= exact,
+                "case {case}: radius {rho} > clearance {exact} at {p:?}"
+            );
+            assert!(
+                rho >= exact - 2.0 * std::f64::consts::SQRT_2 * res - f.disc_slack() - 1e-12,
+                "case {case}: radius {rho} idly below clearance {exact} at {p:?}"
+            );
+            if rho <= 0.0 {
+                continue;
+            }
+            opened += 1;
+            for _ in 0..10 {
+                let mut inside = || {
+                    let (t, u) = (next() * std::f64::consts::TAU, next().sqrt() * rho);
+                    [p[0] + u * t.cos(), p[1] + u * t.sin()]
+                };
+                let (a, b) = (inside(), inside());
+                assert!(
+                    f.segment_clear(a, b),
+                    "case {case}: {a:?} -> {b:?} in the disc of {p:?}"
+                );
+            }
+        }
+    }
+    assert!(opened > 500, "only {opened} of 4,000 points opened a disc");
+}

@@ -121,12 +121,27 @@ pub fn evaluate(
     let (mut gain, mut value, mut length, mut prev) = (0usize, 0.0f64, 0.0f64, e);
     let (mut have_best, mut reach) = (false, None::<(u32, usize)>);
     let mut last = best;
+    // On a map: a disc (centre, squared radius) every segment inside which is clear
+    // ([`FreeSpace::clear_radius`]), holding `prev`; a step that stays in it skips the exact
+    // test, which would accept it (same choices, bit for bit), and a step that leaves it is
+    // tested exactly and opens the disc around its end.
+    let disc_at = |f: &FreeSpace, c: [f64; 2]| {
+        let r = f.clear_radius(c);
+        (c, if r > 0.0 { r * r } else { -1.0 })
+    };
+    let mut disc = free.map(|f| disc_at(f, e));
     for (j, p) in mapped.enumerate() {
         let j = j + 1;
         let q = [maps[0].apply(p[0], w), maps[1].apply(p[1], h)];
-        if free.is_some_and(|f| !f.segment_clear(prev, q)) {
-            // On a map the candidate ends at its first collision.
-            break;
+        if let (Some(f), Some((c, r2))) = (free, disc) {
+            let (dx, dy) = (q[0] - c[0], q[1] - c[1]);
+            if !(dx * dx + dy * dy < r2) {
+                if !f.segment_clear(prev, q) {
+                    // On a map the candidate ends at its first collision.
+                    break;
+                }
+                disc = Some(disc_at(f, q));
+            }
         }
         // sqrt of the sum of squares, not hypot: the points are inside the workplace, so
         // neither overflows nor underflows matter, and libm's correctly rounded hypot was a
