@@ -287,13 +287,39 @@ pub(crate) fn integrate_block<S: Simd, const I: u8, const H: usize>(
     yt32: &mut [f32],
     stride: usize,
 ) {
+    let mut state = *init;
+    integrate_chunk::<S, I, H>(s, p, &mut state, 0, n, xt, yt, xt32, yt32, stride);
+}
+
+/// A piece of [`integrate_block`]: `state` holds each lane's state at step `from − 1` (its
+/// initial state when `from` is 0) and is left at step `to`; the positions of steps
+/// `from..=to` are written as `integrate_block` writes steps `0..=to − from` (`stride` at least
+/// `to − from + 1`). `from` must be a multiple of 8: the pieces `0..=7`, `8..=15`, … (each a
+/// multiple of 8 steps long but the last) give, one after another, the bits of the whole block,
+/// as the rule of `step_ruled` is checked at the same steps from the same states.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn integrate_chunk<S: Simd, const I: u8, const H: usize>(
+    s: S,
+    p: &Params,
+    state: &mut [[f64; 5]; super::LANES],
+    from: usize,
+    to: usize,
+    xt: &mut [f64],
+    yt: &mut [f64],
+    xt32: &mut [f32],
+    yt32: &mut [f32],
+    stride: usize,
+) {
     // All the block's vectors advance together (K = LANES / S::LANES, a constant per path).
     match S::LANES {
-        8 => integrate_k::<S, I, H, 2>(s, p, init, n, xt, yt, xt32, yt32, stride),
-        4 => integrate_k::<S, I, H, 4>(s, p, init, n, xt, yt, xt32, yt32, stride),
+        8 => integrate_k::<S, I, H, 2>(s, p, state, from, to, xt, yt, xt32, yt32, stride),
+        4 => integrate_k::<S, I, H, 4>(s, p, state, from, to, xt, yt, xt32, yt32, stride),
         _ => {
             assert_eq!(S::LANES, 1);
-            integrate_k::<S, I, H, { super::LANES }>(s, p, init, n, xt, yt, xt32, yt32, stride)
+            integrate_k::<S, I, H, { super::LANES }>(
+                s, p, state, from, to, xt, yt, xt32, yt32, stride,
+            )
         }
     }
 }
@@ -303,7 +329,8 @@ pub(crate) fn integrate_block<S: Simd, const I: u8, const H: usize>(
 fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
     s: S,
     p: &Params,
-    init: &[[f64; 5]; super::LANES],
+    init: &mut [[f64; 5]; super::LANES],
+    from: usize,
     n: usize,
     xt: &mut [f64],
     yt: &mut [f64],
@@ -314,7 +341,8 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
     const M: usize = super::LANES;
     let l = S::LANES;
     assert_eq!(K * l, M);
-    assert!(stride.is_multiple_of(8) && stride > n);
+    assert!(from.is_multiple_of(8) && from <= n);
+    assert!(stride.is_multiple_of(8) && stride > n - from);
     assert!(xt.len() >= M * stride && yt.len() >= M * stride);
     let f32s = !xt32.is_empty();
     assert!(!f32s || (xt32.len() >= M * stride && yt32.len() >= M * stride));
@@ -332,16 +360,18 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
     // Tile rows of M lanes; row `i % l` holds step `i`.
     let mut tx = [0.0; 8 * M];
     let mut ty = [0.0; 8 * M];
-    for (j, v) in init.iter().enumerate() {
-        tx[j] = v[3];
-        ty[j] = v[4];
+    if from == 0 {
+        for (j, v) in init.iter().enumerate() {
+            tx[j] = v[3];
+            ty[j] = v[4];
+        }
     }
     // The rule of `step_ruled`, checked once per tile: a tile whose lanes start within
     // `tile_bound` stays within `bound` for its (at most 8) steps, so it takes the plain step.
     let bound = p.trig_bound();
     let tile_bound = bound - 16.0 * p.reach();
     let mut ruled = false;
-    for i in 0..=n {
+    for i in from..=n {
         let slot = i % l;
         if slot == 0 {
             ruled = outside(s, &u, tile_bound).iter().flatten().any(|&o| o);
@@ -358,7 +388,7 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
             }
         }
         if slot == l - 1 || i == n {
-            let row = i - slot;
+            let row = i - slot - from;
             for k in 0..K {
                 let lanes = k * l * stride + row;
                 let (x32, y32): (&mut [f32], &mut [f32]) = if f32s {
@@ -369,6 +399,16 @@ fn integrate_k<S: Simd, const I: u8, const H: usize, const K: usize>(
                 s.transpose(&tx[k * l..], M, &mut xt[lanes..], x32, stride);
                 s.transpose(&ty[k * l..], M, &mut yt[lanes..], y32, stride);
             }
+        }
+    }
+    // The states at step n, for the next piece.
+    for (c, uc) in u.iter().enumerate() {
+        let mut col = [0.0; M];
+        for (k, uck) in uc.iter().enumerate() {
+            s.store(*uck, &mut col[k * l..]);
+        }
+        for (j, v) in init.iter_mut().enumerate() {
+            v[c] = col[j];
         }
     }
 }

@@ -239,8 +239,67 @@ impl Kernel {
             crate::error::try_reserve(v, more, "a block of positions")?;
             v.resize(LANES * stride, 0.0);
         }
-        let init = self.block_init(starts);
-        self.integrate(path, &init, n, xs, ys, stride);
+        let mut state = self.block_init(starts);
+        self.integrate(path, &mut state, 0, n, xs, ys, stride);
+        Ok(stride)
+    }
+
+    /// The initial states of a block integrated in pieces ([`Kernel::block_piece`]); lanes past
+    /// `starts.len()` repeat the last start (`starts` must hold 1 to [`LANES`] rows).
+    pub fn block_states(&self, starts: &[[f64; 2]]) -> Result<[[f64; 5]; LANES]> {
+        if starts.is_empty() || starts.len() > LANES {
+            return Err(Error::invalid(
+                "starts",
+                format!("{} rows", starts.len()),
+                format!("1 to {LANES} rows"),
+            ));
+        }
+        Ok(self.block_init(starts))
+    }
+
+    /// A piece of [`Kernel::block_into`]: steps `from..=to` of the block whose states at step
+    /// `from − 1` (from [`Kernel::block_states`] when `from` is 0) are in `state`, which is left
+    /// at step `to`. The positions are written as `block_into` writes steps `0..=to − from`
+    /// (returns the stride). `from` must be a multiple of 8; pieces `0..=7`, `8..=15`, … (each a
+    /// multiple of 8 steps long, but the last) give the whole block's bits, so a caller can stop
+    /// integrating once it needs no more steps.
+    pub fn block_piece(
+        &self,
+        state: &mut [[f64; 5]; LANES],
+        from: usize,
+        to: usize,
+        xs: &mut Vec<f64>,
+        ys: &mut Vec<f64>,
+    ) -> Result<usize> {
+        self.block_piece_on(active_path(), state, from, to, xs, ys)
+    }
+
+    /// [`Kernel::block_piece`] on `path`.
+    pub fn block_piece_on(
+        &self,
+        path: Path,
+        state: &mut [[f64; 5]; LANES],
+        from: usize,
+        to: usize,
+        xs: &mut Vec<f64>,
+        ys: &mut Vec<f64>,
+    ) -> Result<usize> {
+        if !from.is_multiple_of(8) || from > to {
+            return Err(Error::invalid(
+                "from",
+                from,
+                format!("a multiple of 8 at most to = {to}"),
+            ));
+        }
+        dispatch::check(path)?;
+        let stride =
+            stride_for(to - from).ok_or_else(|| Error::invalid("to", to, "a smaller horizon"))?;
+        for v in [&mut *xs, &mut *ys] {
+            let more = (LANES * stride).saturating_sub(v.len());
+            crate::error::try_reserve(v, more, "a block of positions")?;
+            v.resize(LANES * stride, 0.0);
+        }
+        self.integrate(path, state, from, to, xs, ys, stride);
         Ok(stride)
     }
 
@@ -249,20 +308,22 @@ impl Kernel {
         std::array::from_fn(|l| self.initial_state(starts[l.min(last)]))
     }
 
-    /// The block integration on `path` (supported) into lane-major rows of `stride`.
+    /// Steps `from..=to` of the block integration on `path` (supported) from `state` into
+    /// lane-major rows of `stride` (see [`Kernel::block_piece`]).
     fn integrate(
         &self,
         path: Path,
-        init: &[[f64; 5]; LANES],
-        n: usize,
+        state: &mut [[f64; 5]; LANES],
+        from: usize,
+        to: usize,
         xs: &mut [f64],
         ys: &mut [f64],
         stride: usize,
     ) {
         struct J<'a, const I: u8, const H: usize>(
             Params,
-            &'a [[f64; 5]; LANES],
-            usize,
+            &'a mut [[f64; 5]; LANES],
+            [usize; 2],
             &'a mut [f64],
             &'a mut [f64],
             usize,
@@ -271,14 +332,25 @@ impl Kernel {
             type Out = ();
             #[inline(always)]
             fn run<S: Simd>(self, s: S) {
-                let J(p, init, n, xs, ys, stride) = self;
-                kernel::integrate_block::<S, I, H>(s, &p, init, n, xs, ys, &mut [], &mut [], stride)
+                let J(p, state, [from, to], xs, ys, stride) = self;
+                kernel::integrate_chunk::<S, I, H>(
+                    s,
+                    &p,
+                    state,
+                    from,
+                    to,
+                    xs,
+                    ys,
+                    &mut [],
+                    &mut [],
+                    stride,
+                )
             }
         }
         let p = self.params();
         mono!(self.integrator, self.heading, |I, H| dispatch(
             path,
-            J::<I, H>(p, init, n, xs, ys, stride)
+            J::<I, H>(p, state, [from, to], xs, ys, stride)
         ))
     }
 }

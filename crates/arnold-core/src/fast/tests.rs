@@ -268,3 +268,50 @@ fn scalar_code_without_the_fma_instruction_gives_the_same_bits() {
         assert_eq!(u.map(f64::to_bits), v.map(f64::to_bits));
     }
 }
+
+/// A block integrated in pieces of 8, 16, 24 or 32 steps (the last shorter) has the bits of the
+/// block integrated whole, on every path this CPU supports, with horizons that are and are not
+/// multiples of 8; a piece starting off the 8-step grid is refused.
+#[test]
+fn a_block_in_pieces_has_the_whole_blocks_bits_on_every_path() {
+    let kernel = crate::dynamics::Robot::default().fast_kernel().unwrap();
+    let mut rng = Rng(0x9E3779B97F4A7C15);
+    for path in supported_paths() {
+        for &(n, piece) in &[(7usize, 8usize), (40, 8), (150, 32), (151, 24), (97, 16)] {
+            let starts: Vec<[f64; 2]> = (0..11)
+                .map(|_| [rng.next() * 6.0, rng.next() * 6.0])
+                .collect();
+            let (mut xs, mut ys) = (Vec::new(), Vec::new());
+            let stride = kernel
+                .block_into_on(path, &starts, n, &mut xs, &mut ys)
+                .unwrap();
+            let mut state = kernel.block_states(&starts).unwrap();
+            let (mut px, mut py) = (Vec::new(), Vec::new());
+            let mut from = 0;
+            while from <= n {
+                let to = (from + piece - 1).min(n);
+                let s = kernel
+                    .block_piece_on(path, &mut state, from, to, &mut px, &mut py)
+                    .unwrap();
+                for l in 0..crate::fast::LANES {
+                    for i in from..=to {
+                        assert_eq!(
+                            (
+                                px[l * s + i - from].to_bits(),
+                                py[l * s + i - from].to_bits()
+                            ),
+                            (xs[l * stride + i].to_bits(), ys[l * stride + i].to_bits()),
+                            "{path:?}: n {n}, piece {piece}, lane {l}, step {i}"
+                        );
+                    }
+                }
+                from = to + 1;
+            }
+        }
+        let mut state = kernel.block_states(&[[1.0, 2.0]]).unwrap();
+        let (mut px, mut py) = (Vec::new(), Vec::new());
+        assert!(kernel
+            .block_piece_on(path, &mut state, 4, 20, &mut px, &mut py)
+            .is_err());
+    }
+}

@@ -105,69 +105,136 @@ pub fn evaluate(
     opts: &GreedyOptions,
 ) -> Evaluation {
     let mut mapped = mapped;
-    let mut best = Evaluation {
+    let Some(first) = mapped.next() else {
+        return Evaluation::NONE;
+    };
+    let mut scorer = Scorer::new(ws, first, e, max_factors, free, opts);
+    seen.clear();
+    for p in mapped {
+        if !scorer.push(p, grid, seen, dist) {
+            break;
+        }
+    }
+    scorer.finish(dist)
+}
+
+impl Evaluation {
+    /// Nothing kept.
+    const NONE: Evaluation = Evaluation {
         used: 0,
         gain: 0,
         length: 0.0,
         score: 0.0,
         reach: None,
     };
-    let Some(first) = mapped.next() else {
-        return best;
-    };
-    let maps = axis_maps_at_most(ws, first, e, max_factors);
-    let (w, h) = (ws.width(), ws.height());
-    seen.clear();
-    let (mut gain, mut value, mut length, mut prev) = (0usize, 0.0f64, 0.0f64, e);
-    let (mut have_best, mut reach) = (false, None::<(u32, usize)>);
-    let mut last = best;
-    // On a map: a disc (centre, squared radius) every segment inside which is clear
-    // ([`FreeSpace::clear_radius`]), holding `prev`; a step that stays in it skips the exact
-    // test, which would accept it (same choices, bit for bit), and a step that leaves it is
-    // tested exactly and opens the disc around its end.
-    let disc_at = |f: &FreeSpace, c: [f64; 2]| {
-        let r = f.clear_radius(c);
-        (c, if r > 0.0 { r * r } else { -1.0 })
-    };
-    let mut disc = free.map(|f| disc_at(f, e));
-    for (j, p) in mapped.enumerate() {
-        let j = j + 1;
-        let q = [maps[0].apply(p[0], w), maps[1].apply(p[1], h)];
-        if let (Some(f), Some((c, r2))) = (free, disc) {
+}
+
+/// [`evaluate`] one point at a time: [`Scorer::push`] takes the next mapped point of the
+/// candidate (the trajectory after its start) and says whether the candidate goes on;
+/// [`Scorer::finish`] gives the evaluation. A candidate can be scored as its trajectory is
+/// integrated, and the integration stopped where it ends.
+pub(crate) struct Scorer<'a> {
+    ws: &'a Workplace,
+    maps: [crate::contraction::AxisMap; 2],
+    free: Option<&'a FreeSpace>,
+    opts: &'a GreedyOptions,
+    best: Evaluation,
+    last: Evaluation,
+    have_best: bool,
+    reach: Option<(u32, usize)>,
+    gain: usize,
+    value: f64,
+    length: f64,
+    prev: [f64; 2],
+    /// On a map: a disc (centre, squared radius) every segment inside which is clear
+    /// ([`FreeSpace::clear_radius`]), holding `prev`; a step that stays in it skips the exact
+    /// test, which would accept it (same choices, bit for bit), and a step that leaves it is
+    /// tested exactly and opens the disc around its end.
+    disc: Option<([f64; 2], f64)>,
+    j: usize,
+}
+
+impl<'a> Scorer<'a> {
+    /// A candidate whose mapped start is `first`, contracted onto `e`; the caller clears the
+    /// scratch grid `seen` it passes to [`Scorer::push`].
+    pub(crate) fn new(
+        ws: &'a Workplace,
+        first: [f64; 2],
+        e: [f64; 2],
+        max_factors: [f64; 2],
+        free: Option<&'a FreeSpace>,
+        opts: &'a GreedyOptions,
+    ) -> Self {
+        Scorer {
+            ws,
+            maps: axis_maps_at_most(ws, first, e, max_factors),
+            free,
+            opts,
+            best: Evaluation::NONE,
+            last: Evaluation::NONE,
+            have_best: false,
+            reach: None,
+            gain: 0,
+            value: 0.0,
+            length: 0.0,
+            prev: e,
+            disc: free.map(|f| disc_at(f, e)),
+            j: 0,
+        }
+    }
+
+    /// Takes the next mapped point `p`; false when the candidate ended before it (its step is
+    /// not clear): no point after it counts.
+    #[inline]
+    pub(crate) fn push(
+        &mut self,
+        p: [f64; 2],
+        grid: &impl Worth,
+        seen: &mut Grid,
+        dist: Option<&[u32]>,
+    ) -> bool {
+        let (ws, opts) = (self.ws, self.opts);
+        let (w, h) = (ws.width(), ws.height());
+        self.j += 1;
+        let j = self.j;
+        let q = [self.maps[0].apply(p[0], w), self.maps[1].apply(p[1], h)];
+        let prev = self.prev;
+        if let (Some(f), Some((c, r2))) = (self.free, self.disc) {
             let (dx, dy) = (q[0] - c[0], q[1] - c[1]);
             if !(dx * dx + dy * dy < r2) {
                 if !f.segment_clear(prev, q) {
                     // On a map the candidate ends at its first collision.
-                    break;
+                    return false;
                 }
-                disc = Some(disc_at(f, q));
+                self.disc = Some(disc_at(f, q));
             }
         }
         // sqrt of the sum of squares, not hypot: the points are inside the workplace, so
         // neither overflows nor underflows matter, and libm's correctly rounded hypot was a
         // quarter of a plan's time.
         let (dx, dy) = (q[0] - prev[0], q[1] - prev[1]);
-        length += (dx * dx + dy * dy).sqrt();
-        prev = q;
+        self.length += (dx * dx + dy * dy).sqrt();
+        self.prev = q;
         let cell = ws.cell_index(q);
         if let Some(i) = cell {
             let w = grid.worth(i);
             if w > 0.0 && seen.visit_index(i) {
-                gain += 1;
+                self.gain += 1;
                 // For coverage a sum of ones: exactly `gain`, so the score keeps its bits.
-                value += w;
+                self.value += w;
             }
         }
+        let length = self.length;
         let denom = match opts.scoring {
             Scoring::Length => length,
             Scoring::Iterations => j as f64,
             Scoring::Mixed(cost) => length + cost * j as f64,
         };
-        last = Evaluation {
+        self.last = Evaluation {
             used: j,
-            gain,
+            gain: self.gain,
             length,
-            score: if denom > 0.0 { value / denom } else { 0.0 },
+            score: if denom > 0.0 { self.value / denom } else { 0.0 },
             reach: None,
         };
         let inside = q[0] >= opts.margin
@@ -175,26 +242,39 @@ pub fn evaluate(
             && q[1] >= opts.margin
             && q[1] <= h - opts.margin;
         if opts.cut && j >= opts.min_section && inside {
-            if !have_best || last.score > best.score {
-                best = last;
-                have_best = true;
+            if !self.have_best || self.last.score > self.best.score {
+                self.best = self.last;
+                self.have_best = true;
             }
             if let (Some(d), Some(i)) = (dist, cell) {
-                if reach.is_none_or(|(r, _)| d[i] < r) {
-                    reach = Some((d[i], j));
+                if self.reach.is_none_or(|(r, _)| d[i] < r) {
+                    self.reach = Some((d[i], j));
                 }
             }
         }
+        true
     }
-    if !have_best {
-        // Uncut, or shorter than min_section: the whole candidate.
-        best = last;
-        if let (Some(d), Some(i)) = (dist, ws.cell_index(prev)) {
-            reach = Some((d[i], last.used));
+
+    /// The evaluation of the points taken.
+    pub(crate) fn finish(self, dist: Option<&[u32]>) -> Evaluation {
+        let (mut best, mut reach) = (self.best, self.reach);
+        if !self.have_best {
+            // Uncut, or shorter than min_section: the whole candidate.
+            best = self.last;
+            if let (Some(d), Some(i)) = (dist, self.ws.cell_index(self.prev)) {
+                reach = Some((d[i], self.last.used));
+            }
         }
+        best.reach = reach;
+        best
     }
-    best.reach = reach;
-    best
+}
+
+/// The clear disc around `c` of [`Scorer`]: its centre and squared radius (negative: none).
+#[inline]
+fn disc_at(f: &FreeSpace, c: [f64; 2]) -> ([f64; 2], f64) {
+    let r = f.clear_radius(c);
+    (c, if r > 0.0 { r * r } else { -1.0 })
 }
 
 /// Evaluates the candidates `idx` in parallel (the output order is `idx`'s, whatever the threads).
@@ -230,11 +310,46 @@ pub(crate) fn evaluate_all<F: Flow>(
         let done: Vec<Result<Vec<(usize, Evaluation)>>> = blocks
             .par_iter()
             .map_init(
-                || (Vec::new(), Vec::new(), Vec::new(), Grid::new(ws)),
-                |(xs, ys, traj, seen), (kernel, n, members)| {
+                || {
+                    (
+                        Vec::new(),
+                        Vec::new(),
+                        Vec::new(),
+                        Grid::new(ws),
+                        Vec::new(),
+                    )
+                },
+                |(xs, ys, traj, seen, seens), (kernel, n, members)| {
                     control.check()?;
                     let starts: Vec<[f64; 2]> =
                         members.iter().map(|&(_, ci)| cands[ci].start).collect();
+                    if free.is_some()
+                        && members
+                            .iter()
+                            .all(|&(_, ci)| cands[ci].raw_bounds.is_some())
+                    {
+                        // On a map most candidates end at a collision within a few dozen
+                        // steps: the block is integrated in pieces, each lane scored as its
+                        // piece arrives, until every lane has ended.
+                        if seens.is_empty() {
+                            seens.extend((0..LANES).map(|_| Grid::new(ws)));
+                        }
+                        return score_in_pieces(
+                            ws,
+                            kernel,
+                            *n,
+                            members,
+                            &starts,
+                            cands,
+                            grid,
+                            e,
+                            dist,
+                            free,
+                            opts,
+                            (xs, ys),
+                            seens,
+                        );
+                    }
                     let stride = kernel.block_into(&starts, *n, xs, ys)?;
                     members
                         .iter()
@@ -279,6 +394,75 @@ pub(crate) fn evaluate_all<F: Flow>(
             },
         )
         .collect()
+}
+
+/// Steps of a block integrated at a time by [`score_in_pieces`] (a multiple of 8).
+const PIECE: usize = 32;
+
+/// The block `members` (one heading, `n` steps, every record with its raw bounds) integrated
+/// [`PIECE`] steps at a time, each lane scored by a [`Scorer`] as its piece arrives, until every
+/// lane has ended or `n` steps are done: the same evaluations, bit for bit, as integrating the
+/// whole block first (the kernel's pieces give the whole block's bits), with the integration of
+/// the steps after every lane's end saved. Positions are checked as they arrive.
+#[allow(clippy::too_many_arguments)]
+fn score_in_pieces(
+    ws: &Workplace,
+    kernel: &Kernel,
+    n: usize,
+    members: &[(usize, usize)],
+    starts: &[[f64; 2]],
+    cands: &[Candidate],
+    grid: &impl Worth,
+    e: [f64; 2],
+    dist: Option<&[u32]>,
+    free: Option<&FreeSpace>,
+    opts: &GreedyOptions,
+    (xs, ys): (&mut Vec<f64>, &mut Vec<f64>),
+    seens: &mut [Grid],
+) -> Result<Vec<(usize, Evaluation)>> {
+    let max_scale = opts.max_scale_on(free.is_some());
+    let bounds: Vec<Bounds> = members
+        .iter()
+        .map(|&(_, ci)| cands[ci].raw_bounds.expect("records with raw bounds"))
+        .collect();
+    let mut scorers: Vec<Option<Scorer>> = (0..members.len()).map(|_| None).collect();
+    let mut alive = vec![true; members.len()];
+    let mut state = kernel.block_states(starts)?;
+    let mut from = 0;
+    while from <= n && alive.contains(&true) {
+        let to = (from + PIECE - 1).min(n);
+        let stride = kernel.block_piece(&mut state, from, to, xs, ys)?;
+        for (l, b) in bounds.iter().enumerate() {
+            if !alive[l] {
+                continue;
+            }
+            for i in from..=to {
+                let o = l * stride + i - from;
+                let p = [xs[o], ys[o]];
+                check_state(i, &p)?;
+                let q = ws.map_point(b, p);
+                match &mut scorers[l] {
+                    None => {
+                        let caps = max_factors(ws, b, max_scale);
+                        scorers[l] = Some(Scorer::new(ws, q, e, caps, free, opts));
+                        seens[l].clear();
+                    }
+                    Some(sc) => {
+                        if !sc.push(q, grid, &mut seens[l], dist) {
+                            alive[l] = false;
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+        from = to + 1;
+    }
+    Ok(members
+        .iter()
+        .zip(scorers)
+        .map(|(&(pos, _), sc)| (pos, sc.expect("every lane started").finish(dist)))
+        .collect())
 }
 
 /// How many steps of record `c` must be integrated to Map its first `m` iterations: `m` with

@@ -613,3 +613,103 @@ fn a_keyed_choice_is_reproducible_and_its_seed_matters() {
     );
     assert_eq!(one.path, weighted_plan(None, None, 0.6).path);
 }
+
+/// On a map the block path integrates in pieces and scores each lane as its piece arrives:
+/// every evaluation equals, bit for bit, the one-at-a-time evaluation of the whole window
+/// against the same free space; candidates end at collisions within the first piece, between
+/// pieces and not at all, so each way a lane ends is exercised.
+#[test]
+fn block_evaluation_in_pieces_on_a_map_gives_the_same_bits_as_one_at_a_time() {
+    use crate::freespace::{FreeSpace, FREE, OCCUPIED};
+    let (ws, robot, cands, heads) = setup();
+    let robots = Robots::new(&robot);
+    let heading_of = |i: usize| heads[i];
+    // 20 x 20 m at 0.1 m pixels: a few walls and pillars, one 0.6 m east of the end (9.3, 10.7).
+    let (nx, ny) = (200, 200);
+    let class: Vec<u8> = (0..nx * ny)
+        .map(|i| {
+            let (x, y) = ((i % nx) as f64 * 0.1, (i / nx) as f64 * 0.1);
+            let wall = (4.0..4.3).contains(&x) && y < 14.0 || (15.0..15.2).contains(&y) && x > 6.0;
+            let pillar = (12.0..13.0).contains(&x) && (5.0..6.5).contains(&y)
+                || (9.9..10.3).contains(&x) && (10.0..11.5).contains(&y);
+            if wall || pillar {
+                OCCUPIED
+            } else {
+                FREE
+            }
+        })
+        .collect();
+    let f = FreeSpace::new(nx, ny, 0.1, [0.0, 0.0], 0.2, class).unwrap();
+    let mut grid = Grid::new(&ws);
+    for i in (0..ws.n_cells()).step_by(3) {
+        grid.visit_index(i);
+    }
+    let idx: Vec<usize> = (0..cands.len()).collect();
+    let o = GreedyOptions::default();
+    let e = [9.3, 10.7];
+    assert!(f.point_clear(e));
+    assert!(cands.iter().all(|c| c.raw_bounds.is_some()));
+    let got = evaluate_all(
+        &ws,
+        &robots,
+        &cands,
+        &heading_of,
+        &idx,
+        &grid,
+        e,
+        None,
+        Some(&f),
+        &o,
+        &Control::new(),
+    )
+    .unwrap();
+    let mut seen = Grid::new(&ws);
+    let (mut early, mut later, mut whole) = (0, 0, 0);
+    for (&ci, ev) in idx.iter().zip(&got) {
+        let c = &cands[ci];
+        let m = o.window(c.n);
+        let traj = robots.get(heads[ci]).trajectory(c.start, m);
+        let b = c.raw_bounds.unwrap();
+        let mapped = traj[..=m].iter().map(|&p| ws.map_point(&b, p));
+        let caps = max_factors(&ws, &b, o.max_scale_on(true));
+        let want = evaluate(&ws, mapped, e, caps, &grid, &mut seen, None, Some(&f), &o);
+        assert_eq!(
+            (
+                ev.used,
+                ev.gain,
+                ev.length.to_bits(),
+                ev.score.to_bits(),
+                ev.reach
+            ),
+            (
+                want.used,
+                want.gain,
+                want.length.to_bits(),
+                want.score.to_bits(),
+                want.reach
+            ),
+            "candidate {ci}"
+        );
+        // Where the lane's last point was taken (the cut may keep less).
+        let ended = (1..=m).find(|&j| {
+            let q = |k: usize| {
+                let maps = axis_maps_at_most(&ws, ws.map_point(&b, traj[0]), e, caps);
+                let p = ws.map_point(&b, traj[k]);
+                [
+                    maps[0].apply(p[0], ws.width()),
+                    maps[1].apply(p[1], ws.height()),
+                ]
+            };
+            !f.segment_clear(if j == 1 { e } else { q(j - 1) }, q(j))
+        });
+        match ended {
+            Some(j) if j < 32 => early += 1,
+            Some(_) => later += 1,
+            None => whole += 1,
+        }
+    }
+    assert!(
+        early > 0 && later > 0 && whole > 0,
+        "{early} / {later} / {whole}"
+    );
+}
