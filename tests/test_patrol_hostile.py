@@ -112,3 +112,84 @@ def test_pieces_with_first_pass_continue_one_patrol(greedy):
     end = tuple(a.path[-1])
     b = run_patrol(WS, greedy, end, key=key, passes=1, strategy="passes", first_pass=1)
     assert np.array_equal(np.vstack([a.path, b.path[1:]]), whole.path)
+
+
+@pytest.mark.parametrize("strategy", ["ages", "passes"])
+def test_passes_that_cannot_fit_max_points_are_refused_before_any_work(strategy):
+    calls = []
+
+    class Counting(ac.Greedy):
+        def plan(self, *a, **kw):  # pragma: no cover - must not run
+            calls.append(1)
+            return super().plan(*a, **kw)
+
+        def candidate_set(self, *a, **kw):  # pragma: no cover - must not run
+            calls.append(1)
+            return super().candidate_set(*a, **kw)
+
+    # Every pass adds at least one point: passes + 1 points cannot fit 100.
+    with pytest.raises(
+        ac.LimitError, match=r"passes = 100\b.*max_points = 100\b.*pieces.*passes = 99"
+    ):
+        run_patrol(WS, Counting(), key=None, passes=100, strategy=strategy, max_points=100)
+    assert calls == []
+    # The planner's own max_points is the patrol's limit unless max_points= is given.
+    with pytest.raises(ac.LimitError, match=r"max_points = 50\b"):
+        run_patrol(WS, Counting(max_points=50), key=None, passes=60, strategy=strategy)
+    assert calls == []
+
+
+@pytest.mark.parametrize("strategy", ["ages", "passes"])
+@pytest.mark.parametrize("span", [{"passes": 40}, {"duration": 2000.0}])
+def test_a_patrol_over_max_points_is_refused_while_planning_with_nothing_returned(strategy, span):
+    # A few passes fit 3,000 points on this room; 40 passes (or 2,000 time units, about 70
+    # passes) do not: refused once the passes to come cannot fit, long before all are planned.
+    seen = []
+    what = "passes = 40" if "passes" in span else "duration = 2000"
+    with pytest.raises(ac.LimitError, match=rf"{what}: .*max_points = 3000 .*pieces of at most"):
+        run_patrol(WS, ac.Greedy(), key=b"k" * 32, strategy=strategy, max_points=3000,
+                   progress=lambda d, t: seen.append(d), **span)  # fmt: skip
+    # Refused early: after at most a few passes (or a small part of the duration).
+    assert max(seen, default=0) <= (5 if "passes" in span else 250)
+
+
+@pytest.mark.parametrize("strategy", ["ages", "passes"])
+def test_the_running_check_stops_before_a_pass_takes_the_path_over_the_limit(strategy):
+    # 1,200 points hold less than one complete pass on the 20 x 20 rectangle: the stretch or
+    # pass that would go over is refused before it joins the path.
+    ws = ac.Workplace(20.0, 20.0, 1.0)
+    with pytest.raises(ac.LimitError, match=r"more than 1200 points.*refused after 0 pass"):
+        run_patrol(ws, ac.Greedy(), key=None, passes=2, strategy=strategy, max_points=1200)
+
+
+@pytest.mark.parametrize("strategy", ["ages", "passes"])
+def test_a_patrol_within_max_points_is_unchanged_by_the_limit(strategy):
+    a = run_patrol(WS, ac.Greedy(), key=b"k" * 32, passes=3, strategy=strategy)
+    b = run_patrol(WS, ac.Greedy(), key=b"k" * 32, passes=3, strategy=strategy,
+                   max_points=len(a.path))  # fmt: skip
+    assert np.array_equal(a.path, b.path)
+    with pytest.raises(ac.LimitError, match="max_points"):
+        run_patrol(WS, ac.Greedy(), key=b"k" * 32, passes=3, strategy=strategy,
+                   max_points=len(a.path) - 1)  # fmt: skip
+
+
+@pytest.mark.parametrize("max_points", [1, 0, -5])
+def test_bad_max_points_are_refused(greedy, max_points):
+    with pytest.raises(ac.ParameterError, match="max_points"):
+        run_patrol(WS, greedy, key=None, passes=1, max_points=max_points)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [["--passes", "5000", "--max-points", "1000"], ["--duration", "500", "--max-points", "1500"]],
+)
+def test_the_cli_refuses_a_patrol_over_max_points_with_exit_2_and_one_line(tmp_path, args):
+    r = subprocess.run(
+        [sys.executable, "-m", "arnold_ccpp", "patrol", "--width", "6", "--height", "6",
+         "--no-key", "--quiet", "--out", str(tmp_path / "p"), *args],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "max_points" in lines[0] and "pieces" in lines[0]
+    assert not (tmp_path / "p" / "path.csv").exists()

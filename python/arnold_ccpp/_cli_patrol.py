@@ -49,6 +49,9 @@ def add_parser(subparsers: Any) -> None:
     g.add_argument("--passes", type=int, default=None, help="complete coverages to patrol")
     g.add_argument("--duration", type=float, default=None,
                    help="time to patrol instead (path length / speed)")  # fmt: skip
+    g.add_argument("--max-points", type=int, default=None,
+                   help="most points of the patrol's path (default: the planner's, 50 M); a "
+                        "patrol that would hold more is refused (exit 2)")  # fmt: skip
     g.add_argument("--target", type=float, default=1.0,
                    help="--strategy passes: coverage each pass plans to (default 1)")  # fmt: skip
     g.add_argument("--strategy", choices=("ages", "passes"), default="ages",
@@ -142,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         )
     p = run_patrol(ws, planner, start, key=key, passes=args.passes, duration=args.duration,
                    strategy=strategy, surprise=args.surprise, priority=priority,
-                   target=args.target, speed=robot.speed,
+                   target=args.target, speed=robot.speed, max_points=args.max_points,
                    progress=_progress("patrol (passes)" if args.duration is None else
                                       "patrol (thousandths of the duration)",
                                       getattr(args, "quiet", False)))  # fmt: skip

@@ -34,6 +34,7 @@ from . import _validate as v
 from . import keys as _keys
 from . import surveillance
 from .metrics import cumulative_length
+from .robot import DEFAULT_MAX_POINTS
 from .workplace import Workplace
 
 #: Target coverage of every pass.
@@ -163,6 +164,11 @@ class PatrolOptions:
     """``strategy="ages"``: None (every place), or a bool array of shape ``ws.shape`` (row 0 at
     the bottom) of the cells that count: the places are the reachable cells in it, the others are
     never due (a fleet's robot patrols its own region this way) and may be crossed."""
+    max_points: int | None = None
+    """Most points the patrol's path may hold (None: the planner's ``max_points``, else
+    :data:`~arnold_ccpp.robot.DEFAULT_MAX_POINTS`); a patrol that would hold more is refused with
+    a :class:`~arnold_ccpp.LimitError` (before any work where a bound shows it, else while
+    planning: nothing is returned)."""
 
 
 #: The keywords of :class:`PatrolOptions` that :func:`patrol` takes directly.
@@ -238,6 +244,7 @@ def patrol(
     s = ws.check_inside("start", start)
     if dur is not None:
         _check_duration(ws, s, dur, sp)
+    budget = _PointBudget(max_points_of(planner, opts.max_points), n_pass, dur)
     if strat == "passes":
         if sur != 0.0 or priority is not None or opts.region is not None:
             raise v.ParameterError(
@@ -246,7 +253,7 @@ def patrol(
                 "strategy='ages'"
             )
         pieces, infos = _passes_patrol(ws, planner, s, k, (n_pass, dur, first), tgt, sp, m,
-                                       opts.progress)  # fmt: skip
+                                       opts.progress, budget)  # fmt: skip
     else:
         from .planners import Greedy
 
@@ -266,7 +273,8 @@ def patrol(
                     "invalid region: it holds no place reachable from the start with a priority "
                     "above 0; expected at least one"
                 )
-        pieces, infos = _ages_patrol(ws, planner, s, k, n_pass, dur, sur, prio, sp, opts.progress)
+        pieces, infos = _ages_patrol(ws, planner, s, k, (n_pass, dur), sur, prio, sp,
+                                     opts.progress, budget)  # fmt: skip
     path = np.ascontiguousarray(np.vstack(pieces))
     t = cumulative_length(path) / sp
     params = planner.params() if callable(getattr(planner, "params", None)) else {}
@@ -307,6 +315,76 @@ def _check_duration(ws: Workplace, start: tuple[float, float], dur: float, speed
         )
 
 
+def max_points_of(planner: Any, given: Any = None) -> int:
+    """The most points a patrol's path may hold: ``given`` (the patrol's ``max_points``), else the
+    planner's ``max_points`` (the limit of each of its plans), else
+    :data:`~arnold_ccpp.robot.DEFAULT_MAX_POINTS`."""
+    mp = getattr(planner, "max_points", None) if given is None else given
+    return DEFAULT_MAX_POINTS if mp is None else v.integer("max_points", mp, minimum=2)
+
+
+#: A patrol whose passes to come, at the fewest points per pass (per time, for a duration) of the
+#: passes so far, would hold more than this many times ``max_points`` is refused at once (an
+#: estimate: one closer to the limit runs until a pass or stretch would take it over).
+PROJECTED_MARGIN = 2.0
+
+
+class _PointBudget:
+    """The patrol's path against ``max_points``: refused before any work where a lower bound
+    says it cannot fit (every pass or round adds at least one point); while planning, before a
+    pass or stretch joins the path that would take it over the limit, and after each pass (round)
+    when the passes to come, at the fewest points per pass (or per time) so far, would hold more
+    than :data:`PROJECTED_MARGIN` times the limit. Nothing is returned then."""
+
+    def __init__(self, limit: int, n_pass: int | None, dur: float | None) -> None:
+        self.limit = limit
+        self.n_pass, self.dur = n_pass, dur
+        self.fewest = np.inf  # fewest points a completed pass (round) added
+        self.rate = np.inf  # fewest points per time of a completed pass (round)
+        if n_pass is not None and n_pass + 1 > self.limit:
+            self._refuse(f"at least passes + 1 = {n_pass + 1} points", 0, 0.0, self.limit - 1)
+
+    def _what(self) -> str:
+        if self.n_pass is not None:
+            return f"passes = {self.n_pass}"
+        return f"duration = {self.dur:g}"
+
+    def _refuse(self, need: str, done: int, now: float, fits: float) -> None:
+        unit = "passes" if self.n_pass is not None else "duration"
+        size = f"passes = {max(int(fits), 1)}" if unit == "passes" else f"duration = {fits:.4g}"
+        raise v.LimitError(
+            f"invalid {self._what()}: the patrol's path would hold {need}, over the limit "
+            f"max_points = {self.limit} (refused after {done} pass(es), "
+            f"{now:.4g} time units, nothing returned); patrol in pieces of at most {size}, each "
+            "from the last one's end (start=previous.path[-1]; with strategy='passes', passes=n "
+            "and first_pass= the passes before continue one patrol with the same key), or raise "
+            "max_points= (a keyword of patrol; default the planner's)"
+        )
+
+    def append(self, rows: int, adding: int, done: int, now: float) -> None:
+        """Before ``adding`` rows join the ``rows`` held, ``done`` passes and ``now`` time in."""
+        if rows + adding > self.limit:
+            fits = done if self.n_pass is not None else now
+            self._refuse(f"more than {self.limit} points", done, now, fits)
+
+    def passed(self, rows: int, added: int, took: float, done: int, now: float) -> None:
+        """After a pass (round) that added ``added`` rows in ``took`` time: the passes to come."""
+        self.fewest = min(self.fewest, added)
+        if took > 0:
+            self.rate = min(self.rate, added / took)
+        if self.n_pass is not None:
+            need = rows + (self.n_pass - done) * self.fewest
+            fits = done + (self.limit - rows) / self.fewest
+        else:
+            assert self.dur is not None
+            need = rows + (self.dur - now) * self.rate
+            fits = now + (self.limit - rows) / self.rate
+        if need > PROJECTED_MARGIN * self.limit:
+            per = "pass" if self.n_pass is not None else "time unit"
+            self._refuse(f"about {need:.4g} points at the fewest points per {per} so far", done,
+                         now, fits)  # fmt: skip
+
+
 def _patrol_options(options: Any, more: dict[str, Any]) -> PatrolOptions:
     unknown = sorted(set(more) - _OPTION_KEYWORDS)
     if unknown:
@@ -328,6 +406,7 @@ def _passes_patrol(
     sp: float,
     m: int,
     progress: Callable[[int, int], object] | None,
+    budget: _PointBudget,
 ) -> tuple[list[np.ndarray], list[PassInfo]]:
     """The pass patrol (``strategy="passes"``): complete coverages one after another, ``span``
     ``(passes, duration, first pass)``."""
@@ -360,6 +439,7 @@ def _passes_patrol(
             p = np.vstack([p[:j], last])
             piece = p if i == 0 else p[1:]
             stop = True
+        budget.append(rows, len(piece), i, length / sp)
         infos.append(
             PassInfo(
                 first_index=max(rows - 1, 0),
@@ -378,6 +458,8 @@ def _passes_patrol(
         vs = surveillance.visits(ws, p, speed=sp, graph=graph)
         np.maximum.at(last_leave, vs.node, vs.leave + (length / sp - vs.duration))
         i += 1
+        if not stop:
+            budget.passed(rows, len(piece), infos[-1].path_length / sp, i, length / sp)
         if progress is not None:
             if dur is None:
                 progress(i, n_pass or 0)
@@ -474,16 +556,18 @@ def _ages_patrol(
     planner: Any,
     s: tuple[float, float],
     k: _keys.Key | None,
-    n_pass: int | None,
-    dur: float | None,
+    span: tuple[int | None, float | None],
     surprise: float,
     prio: np.ndarray,
     sp: float,
     progress: Callable[[int, int], object] | None,
+    budget: _PointBudget,
 ) -> tuple[list[np.ndarray], list[PassInfo]]:
     """The ages patrol (see the module documentation): stretches of the greedy planner scored by
-    age × priority, until ``n_pass`` rounds or ``dur``."""
+    age × priority, until ``span`` = ``(rounds, duration)`` (one of them None)."""
     from .planner import run_sections
+
+    n_pass, dur = span
 
     # Places of priority 0 (outside a region) are never due: they are not places of this patrol.
     places = surveillance.places_mask(ws, s).reshape(-1) & (prio.reshape(-1) > 0)
@@ -541,6 +625,7 @@ def _ages_patrol(
             f = 0.0 if b == a else (want - a) / (b - a)
             p = np.vstack([p[:i], p[i - 1] + f * (p[i] - p[i - 1])])
             cl = cumulative_length(p)
+        budget.append(rows, len(p) - 1, len(infos), now)
         times = now + cl / sp
         cells = ws.cell_indices(p)
         ok = cells >= 0
@@ -561,6 +646,8 @@ def _ages_patrol(
                 reason="every place visited" if done_round else "duration reached",
                 path_length=round_len, transit_length=round_transit,
             ))  # fmt: skip
+            if not stop:
+                budget.passed(rows, rows - 1 - round_start, round_len / sp, len(infos), now)
             round_start, round_len, round_transit = rows - 1, 0.0, 0.0
             seen[:] = False
             if progress is not None and dur is None:
