@@ -93,9 +93,14 @@ def test_priorities_shorten_the_weighted_places_waits(greedy):
     gaps = p.visits(ROOM).gaps()
     hot = prio.reshape(-1)[g.cells] == 4.0
     mean = lambda sel: np.mean(np.concatenate([gaps[i] for i in np.flatnonzero(sel)]))  # noqa: E731
-    # Shorter by at least 40 % (a priority-4 place does not yet wait a quarter as long: the
-    # measured ratio is in docs/patrol.md).
-    assert mean(hot) <= 0.6 * mean(~hot)
+    # A priority-4 place is due after 1/16 of the due time and weighs 16 times more, so it waits
+    # about a quarter as long (0.26-0.34 over 8 keys on this room, docs/patrol.md); 0.4 leaves
+    # room for the key.
+    assert mean(hot) <= 0.4 * mean(~hot)
+    # Priority 1 everywhere is the plain patrol, bit for bit.
+    plain = run_patrol(ROOM, greedy, START, key=KEY, duration=2 * T)
+    ones = run_patrol(ROOM, greedy, START, key=KEY, duration=2 * T, priority=np.ones((ny, nx)))
+    assert np.array_equal(plain.path, ones.path)
     # The same block given as a polygon: the same priorities.
     poly = [([(0.0, 5.0), (3.0, 5.0), (3.0, 8.0), (0.0, 8.0)], 4.0)]
     from arnold_ccpp.patrol import priority_grid

@@ -2,7 +2,7 @@
 
 Two strategies. ``"ages"`` (the default) keeps, for every place, the time since its last visit
 (its *age*) and plans short stretches of the greedy planner one after another, each scoring the
-cells by age × priority (the core's per-cell weights): a place is *due* again a set time after its
+cells by age and priority (the core's per-cell weights): a place is *due* again a set time after its
 visit, the cells due weigh their age and the others nothing, and when nothing near is due the
 planner's approach heads for the oldest places (only the oldest count then). Rolling, not passes:
 the order of one round carries into the next. ``surprise`` in [0, 1] trades waits for
@@ -56,6 +56,14 @@ POWER = 2.0
 #: The ages strategy: when fewer places than this share of them are due, the oldest this share
 #: count instead (the pull towards the longest-waiting places).
 OLDEST_SHARE = 0.05
+#: The ages strategy, priorities: a place of priority w counts its age w ** PRIORITY_DUE times
+#: (so it is due after due / w ** PRIORITY_DUE, and it leads the band of the oldest sooner; the
+#: robot's way to it adds to its wait, so its due time falls faster than 1 / w) ...
+PRIORITY_DUE = 2.0
+#: ... and weighs w ** PRIORITY_POWER times a place of priority 1 of the same counted age, so a
+#: due high-priority place outweighs a cluster of near-due places. Priority 1 is the plain
+#: patrol, bit for bit.
+PRIORITY_POWER = 2.0
 #: The ages strategy: iterations of one stretch (the weights are refreshed between stretches).
 STRETCH = 300
 #: The ages strategy at surprise s > 0: a keyed draw among the ``1 + round(s · TOP)`` best
@@ -210,8 +218,10 @@ def patrol(
     priority : ``"ages"`` only: None (every place 1), a float array of shape ``ws.shape`` (row 0
         at the bottom, as ``ws.visit_counts``), or a sequence of ``(place, weight)`` pairs where a
         place is a point ``(x, y)`` (its cell) or a polygon ``[(x, y), ...]`` of >= 3 vertices (the
-        cells whose centre it holds), the others 1. Weights finite, >= 0; a place of priority w is
-        due again after 1/w of the time, so it waits about 1/w as long; priority 0: never due.
+        cells whose centre it holds), the others 1. Weights finite, >= 0; a place of priority w
+        counts its age w ** 2 times (:data:`PRIORITY_DUE`: it is due again after 1 / w ** 2 of the
+        due time) and weighs w ** 2 more (:data:`PRIORITY_POWER`), so it waits about 1/w as long
+        (measured in docs/patrol.md); priority 0: never due.
     options : :class:`PatrolOptions` (``target``, ``speed``, ``choices``, ``progress``), whose
         fields may also be given as keywords.
 
@@ -576,6 +586,9 @@ def _ages_patrol(
     due = (DUE_AT_0 + (DUE_AT_1 - DUE_AT_0) * surprise) * T
     band = (BAND_AT_0 + (BAND_AT_1 - BAND_AT_0) * surprise) * T
     prio = prio.reshape(-1) * places
+    # Priorities: a counted age and a weight (1 ** x is 1: priority 1 is the plain patrol).
+    urge = prio**PRIORITY_DUE
+    lift = prio**PRIORITY_POWER
     cands = planner.candidate_set(ws) if k is None else planner.keyed_candidate_set(
         ws, _keys.derive(k, "patrol/candidates"))  # fmt: skip
     greedy = planner._greedy()
@@ -592,14 +605,14 @@ def _ages_patrol(
     first = ws.cell_indices(np.array([s]))[0]
     last[first], seen[first] = 0.0, True
     while True:
-        age = (now - last) * prio
+        age = (now - last) * urge
         # Only the oldest band counts: the places due whose age is within BAND of the oldest.
         floor = max(due, float(age[places].max()) - band)
-        w = np.where(places & (age >= floor), (age / T) ** POWER, 0.0)
+        w = np.where(places & (age >= floor), lift * (age / T) ** POWER, 0.0)
         if np.count_nonzero(w) < OLDEST_SHARE * n_places:
             # Nothing (or little) is due: only the oldest count, so the approach heads for them.
             cut = np.quantile(age[places], 1 - OLDEST_SHARE)
-            w = np.where(places & (age >= cut) & (age > 0), age / T, 0.0)
+            w = np.where(places & (age >= cut) & (age > 0), lift * age / T, 0.0)
         choice = None
         if k is not None and surprise > 0:
             seed = int.from_bytes(_keys.stream(k, "patrol/stretch", j, 8), "little")
