@@ -222,8 +222,9 @@ def stackelberg(args: argparse.Namespace) -> None:
         print(f"| {name} | {caps[0]:.2f} | {caps[1]:.2f} | closed form |")
 
 
-def _chain_runs(ws: Any, graph: Any, start: Any, steps: int) -> list[tuple[str, Any]]:
-    """The three chains' paths over ``steps`` moves from the start's cell (see :func:`bench`)."""
+def _chain_runs(ws: Any, graph: Any, start: Any, steps: int) -> list[tuple[str, Any, Any]]:
+    """The three chains' paths over ``steps`` moves from the start's cell (see :func:`bench`), with
+    their informed predictor at Δ = 2 and 20 in closed form."""
     s0 = int(graph.node_of(ws.cell_indices(np.array([start])))[0])
     comp = graph.component(s0)
     s0 = int(comp.node_of(ws.cell_indices(np.array([start])))[0])
@@ -231,9 +232,12 @@ def _chain_runs(ws: Any, graph: Any, start: Any, steps: int) -> list[tuple[str, 
     for name, make in (("uniform random walk", surveillance.random_walk_chain),
                        ("max-entropy chain (Sinkhorn)", surveillance.max_entropy_chain),
                        ("MERW", surveillance.merw_chain)):  # fmt: skip
-        walk = surveillance.chain_walk(make(comp.adjacency), s0, steps, np.random.default_rng(2019))
+        P = make(comp.adjacency)
+        walk = surveillance.chain_walk(P, s0, steps, np.random.default_rng(2019))
         moves = walk[np.concatenate([[True], walk[1:] != walk[:-1]])]
-        out.append((name, surveillance.chain_path(comp, moves)))
+        la = (round(2 / ws.cell), round(20 / ws.cell))
+        cm = surveillance.chain_measures(P, lookaheads=la)
+        out.append((name, surveillance.chain_path(comp, moves), tuple(cm.predictor[x] for x in la)))
     return out
 
 
@@ -245,13 +249,23 @@ def front(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
     dur = args.duration * T
     rows: list[dict[str, Any]] = []
 
-    def add(name: str, runs: list[Any], secs: float | None, chained: bool = False) -> None:
+    spacing = ws.cell / 4
+
+    def add(name: str, runs: list[Any], secs: float | None, pred: Any = None) -> None:
         ms = [surveillance.measure(ws, r, taus=(T / 2,), graph=graph) for r in runs]
         vis = [surveillance.visits(ws, r, graph=graph) for r in runs]
         worst = [m.worst_idleness / T for m in ms]
         cap = surveillance.capture_over_keys(vis, T / 2) if len(runs) > 1 else None
         m0 = ms[0]
+        cv, _, _ = metrics.hit_rates(ws, metrics.resample(runs[0], spacing), round(2.0 / spacing))
+        if pred is None and len(runs) > 1:
+            # The informed predictor on the first key's first 2 T, from the other keys' patrols.
+            head = runs[0][: int(np.searchsorted(metrics.cumulative_length(runs[0]), 2 * T)) + 1]
+            pred = tuple(surveillance.informed_predictor(ws, head, runs[1:], h).best
+                         for h in (2.0, 20.0))  # fmt: skip
         rows.append({
+            "pred2": None if pred is None else pred[0],
+            "pred20": None if pred is None else pred[1], "cv2": cv,
             "planner": name, "keys": len(runs), "worst": float(np.median(worst)),
             "worst_max": max(worst), "average": float(np.mean([m.average_idleness / T for m in ms])),
             "c2_worst": cap.worst if cap else m0.capture_worst(T / 2),
@@ -263,10 +277,10 @@ def front(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
         })  # fmt: skip
 
     sw = run_patrol(ws, _Sweep(), start, key=None, duration=dur, strategy="passes")
-    add("sweep back and forth", [sw.path], None)
+    add("sweep back and forth", [sw.path], None, (1.0, 1.0))
     steps = int(dur * ac.ChaoticRobot().speed / ws.cell)
-    for name, path in _chain_runs(ws, graph, start, steps):
-        add(name, [path], None)
+    for name, path, pred in _chain_runs(ws, graph, start, steps):
+        add(name, [path], None, pred)
     settings: list[tuple[str, str, float]] = [("pass patrol (keyed)", "passes", 0.0)]
     settings += [(f"ages, surprise {x:g}", "ages", x) for x in args.surprise]
     for name, strategy, x in settings:
@@ -280,30 +294,35 @@ def front(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
     prio = np.ones((ny, nx))
     prio[ny - max(ny // 4, 1) :, : max(nx // 4, 1)] = 4.0
     hot = prio.reshape(-1)[graph.cells] == 4.0
-    ratios = []
-    for k in range(min(args.keys, 2) if hot.any() else 0):
+    ratios, waits = [], []
+    for k in range(min(args.keys, args.priority_keys) if hot.any() else 0):
         p = run_patrol(ws, greedy(), start, key=f"priority key {k}", duration=dur, priority=prio)
-        gaps = p.visits(ws).gaps()
+        gaps = p.visits(ws, graph=graph).gaps()
         mean = [np.mean(np.concatenate([gaps[i] for i in np.flatnonzero(sel)]))
                 for sel in (hot, ~hot)]  # fmt: skip
         ratios.append(mean[0] / mean[1])
+        mw = np.asarray(surveillance.measure(ws, p.path, graph=graph).mean_wait)
+        waits.append(float(mw[hot].mean() / mw[~hot].mean()))
     print(
         f"\n### {label}: {graph.n} places, T = {T:.1f} (one sweep pass), patrols of "
         f"{args.duration:g} T, {args.keys} keys per keyed row\n"
     )
     print(
         "| planner | keys | worst idleness / T (median, max) | average idleness / T | caught "
-        "within T/2: worst place [95 % CI] / p10 | s per patrol | unvisited | collisions |"
+        "within T/2: worst place [95 % CI] / p10 | informed Δ=2 | informed Δ=20 | constant "
+        "velocity Δ=2 | s per patrol | unvisited | collisions |"
     )
-    print("|---" * 8 + "|")
+    print("|---" * 11 + "|")
     for r in rows:
         ci = "" if r["c2_ci"] is None else f" [{r['c2_ci'][0]:.2f}, {r['c2_ci'][1]:.2f}]"
         print(f"| {r['planner']} | {r['keys']} | {r['worst']:.2f}, {r['worst_max']:.2f} | "
               f"{r['average']:.3f} | {r['c2_worst']:.3f}{ci} / {r['c2_p10']:.3f} | "
+              f"{fmt(r['pred2'], True)} | {fmt(r['pred20'], True)} | {fmt(r['cv2'], True)} | "
               f"{fmt(r['secs'])} | {r['unvisited']} | {r['collisions']} |")  # fmt: skip
     print(
-        f"\npriority-4 block ({int(hot.sum())} places), ages surprise 0: mean gap / the "
-        f"others' = {', '.join(f'{x:.2f}' for x in ratios)} ({len(ratios)} keys)"
+        f"\npriority-4 block ({int(hot.sum())} places), ages surprise 0, {len(ratios)} keys: "
+        f"mean gap / the others' = {', '.join(f'{x:.2f}' for x in ratios)}; mean wait (time-"
+        f"averaged idleness) / the others' = {', '.join(f'{x:.2f}' for x in waits)}"
     )
     sys.stdout.flush()
     return rows
@@ -345,6 +364,8 @@ def main() -> None:
     ap.add_argument("--rect-only", action="store_true", help="front: the rectangle only")
     ap.add_argument("--passes", type=int, default=10)
     ap.add_argument("--keys", type=int, default=2)
+    ap.add_argument("--priority-keys", type=int, default=4,
+                    help="front: keys of the priority-4 block's patrols (at most --keys)")  # fmt: skip
     ap.add_argument("--refs", type=int, default=8)
     ap.add_argument("--maps", nargs="*", default=None, help="map names (default: all)")
     ap.add_argument("--no-rectangle", action="store_true")
