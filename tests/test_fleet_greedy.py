@@ -52,7 +52,6 @@ def test_one_flipped_key_bit_changes_every_robot(pair) -> None:
     f, res = pair
     flipped = bytes([KEY[0] ^ 0x80]) + KEY[1:]
     other = f.plan(WS, [(1.0, 1.0), (7.0, 5.0)], 0.99, key=flipped)
-    assert (other.regions == res.regions).all()  # the split does not depend on the key
     for a, b in zip(res.plans, other.plans, strict=True):
         n = min(len(a.path), len(b.path))
         assert not np.array_equal(np.asarray(a.path)[:n], np.asarray(b.path)[:n])

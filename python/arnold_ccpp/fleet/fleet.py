@@ -11,8 +11,10 @@ depend on how many), and keeps every pair of robots apart with the waits and det
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import os
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import KW_ONLY, dataclass, field
@@ -26,7 +28,7 @@ from ..errors import LimitError, ParameterError
 from ..maps import SAFETY_MARGIN, MapWorkplace
 from ..metrics import bounds
 from ..workplace import Workplace
-from . import grid, split
+from . import balance, grid, split
 from . import spacing as _spacing
 
 #: Most robots in a fleet.
@@ -37,6 +39,9 @@ MAX_FLEET_POINTS = 100_000_000
 RECTANGLE_RADIUS = 0.2
 #: Distance between two robots parked side by side at a dock (m).
 DOCK_GAP = 0.6
+#: Most re-balancing moves of a fleet's plan, and the default per robot.
+MAX_REBALANCE = 10_000
+MOVES_PER_ROBOT = 2
 #: Purpose label of the robots' keys.
 ROBOT_PURPOSE = "fleet/robot"
 
@@ -218,6 +223,9 @@ class FleetPlan(FleetResult):
     target: float = 0.99
     coverage: float = float("nan")
     """Union coverage of the places (every robot's path counts)."""
+    round_makespans: tuple[float, ...] = ()
+    """The longest robot time (before waits) of the area split's plans, then after each
+    re-balancing move tried (:attr:`Fleet.rebalance`); the plan kept has the least."""
 
     @property
     def path(self) -> np.ndarray:
@@ -243,6 +251,7 @@ class FleetPlan(FleetResult):
         out = super().to_json_dict()
         out["target"] = self.target
         out["coverage"] = self.coverage
+        out["round_makespans"] = list(self.round_makespans)
         for r, p in zip(out["robots"], self.plans, strict=True):
             r["coverage_of_region"] = float(getattr(p, "coverage", np.nan))
             r["status"] = str(getattr(p, "status", ""))
@@ -281,6 +290,10 @@ class Fleet:
         margin)``, :func:`default_spacing`).
     workers : threads planning the robots (None: ``min(k, cores)``); the result does not depend
         on it.
+    rebalance : moves of cells between regions that :meth:`plan` tries after the first plan,
+        each replanning the two robots it touches and kept when it shortens the makespan
+        (:func:`arnold_ccpp.fleet.balance.rebalance`); 0: the split balances areas only; None:
+        :data:`MOVES_PER_ROBOT` per robot.
     """
 
     k: int | None = None
@@ -289,6 +302,7 @@ class Fleet:
     _: KW_ONLY
     spacing: float | None = None
     workers: int | None = None
+    rebalance: int | None = None
 
     name = "fleet"
     uses_key = True
@@ -307,11 +321,13 @@ class Fleet:
             v.real("spacing", self.spacing, positive=True)
         if self.workers is not None:
             v.integer("workers", self.workers, minimum=1, maximum=1024)
+        if self.rebalance is not None:
+            v.integer("rebalance", self.rebalance, minimum=0, maximum=MAX_REBALANCE)
 
     def params(self) -> dict[str, Any]:
         inner = self.planner.params() if callable(getattr(self.planner, "params", None)) else {}
         return {"name": self.name, "k": self.k, "split": self.split, "spacing": self.spacing,
-                "planner": dict(inner)}  # fmt: skip
+                "rebalance": self.rebalance, "planner": dict(inner)}  # fmt: skip
 
     # Inputs --------------------------------------------------------------------------------------
 
@@ -390,17 +406,25 @@ class Fleet:
     def _region_planners(self, lay: Layout) -> list[RegionPlanner]:
         return self._region_planners_for(lay.regions, len(lay.starts))
 
-    def _region_planners_for(self, regions: np.ndarray, k: int) -> list[RegionPlanner]:
-        """Each robot's planner: the fleet's, counting only the robot's region."""
+    def _region_planners_for(self, regions: np.ndarray, k: int,
+                             inner: Any = None) -> list[RegionPlanner]:  # fmt: skip
+        """Each robot's planner: the fleet's (or ``inner``), counting only the robot's region."""
+        planner = self.planner if inner is None else inner
         if k == 1:
-            return [RegionPlanner(self.planner, None)]
+            return [RegionPlanner(planner, None)]
         if not takes_region(self.planner):
             raise TypeError(
                 f"planner {getattr(self.planner, 'name', type(self.planner).__name__)!r} does not "
                 "take region= in plan(); a fleet of more than one robot needs a planner that "
                 "counts only its region's cells (arnold_ccpp.Greedy does)"
             )
-        return [RegionPlanner(self.planner, regions == i) for i in range(k)]
+        return [RegionPlanner(planner, regions == i) for i in range(k)]
+
+    def moves(self, k: int) -> int:
+        """The re-balancing moves of a plan of ``k`` robots (:attr:`rebalance`)."""
+        if k < 2:
+            return 0
+        return MOVES_PER_ROBOT * k if self.rebalance is None else int(self.rebalance)
 
     def _workers(self, k: int) -> int:
         return self.workers or max(1, min(k, os.cpu_count() or 1))
@@ -445,22 +469,37 @@ class Fleet:
                 raise ParameterError("invalid start with starts: give one of them")
             starts = dock(ws, start, self.k or 1)
         lay = self.layout(ws, starts)
-        planners = self._region_planners(lay)
+        n_robots = len(lay.starts)
+        inner = sharing_candidates(self.planner)
+        speed = speed_of(self.planner)
 
-        def one(i: int) -> Any:
-            rk = None if k is None else robot_key(k, i)
-            return planners[i].plan(ws, lay.starts[i], tgt, key=rk)
+        # The area split, then moves of cells from the longest robot to a quicker neighbour,
+        # each kept when it shortens the makespan (balance.rebalance).
+        def replan(regions: np.ndarray, robots: Sequence[int]) -> list[Any]:
+            planners = self._region_planners_for(regions, n_robots, inner)
 
-        with ThreadPoolExecutor(self._workers(len(planners))) as pool:
-            plans = list(pool.map(one, range(len(planners))))
-        speeds = [speed_of(self.planner)] * len(plans)
+            def one(i: int) -> Any:
+                rk = None if k is None else robot_key(k, i)
+                return planners[i].plan(ws, lay.starts[i], tgt, key=rk)
+
+            with ThreadPoolExecutor(self._workers(len(robots))) as pool:
+                return list(pool.map(one, robots))
+
+        plans = replan(lay.regions, range(n_robots))
+        moves = self.moves(n_robots)
+        regions, plans, made = balance.rebalance(
+            lay.regions, lay.places, lay.start_cells, plans, lambda ps: robot_times(ps, speed),
+            replan, moves, bridges=lay.bridges, step_time=ws.cell / speed,
+        )  # fmt: skip
+        lay = dataclasses.replace(lay, regions=regions)
+        speeds = [speed] * len(plans)
         paths = [np.asarray(p.path, dtype=np.float64) for p in plans]
         hit = np.zeros(lay.places.shape, dtype=bool)
         for p in paths:
             hit |= np.asarray(ws.visit_counts(p)) > 0
         cov = float((hit & lay.places).sum() / max(int(lay.places.sum()), 1))
         return FleetPlan(**self._finish(ws, lay, paths, speeds, k), plans=tuple(plans),
-                         target=tgt, coverage=cov)  # fmt: skip
+                         target=tgt, coverage=cov, round_makespans=tuple(made))  # fmt: skip
 
     def patrol(self, ws: Workplace, starts: Any = None, *, key: Any, passes: int | None = None,
                duration: float | None = None, strategy: str | None = None) -> FleetPatrol:  # fmt: skip
@@ -535,6 +574,46 @@ class Fleet:
                 f"{total:.3g} points, over the limit of {MAX_FLEET_POINTS:g}; patrol in pieces "
                 f"(a shorter {what}, several runs each from the last run's ends) or with fewer robots"
             )
+
+
+def robot_times(plans: Sequence[Any], speed: float) -> np.ndarray:
+    """Each robot's time (its plan's path length / ``speed``, before waits)."""
+    return np.array([float(np.hypot(*np.diff(np.asarray(p.path), axis=0).T).sum()) / speed
+                     for p in plans])  # fmt: skip
+
+
+class _SharedKeyedSets:
+    """Marks planners whose keyed candidate sets a fleet's rounds share."""
+
+
+def sharing_candidates(planner: Any) -> Any:
+    """For a planner that builds a keyed candidate set per plan (``keyed_candidate_set``, as
+    :class:`arnold_ccpp.Greedy`): an equal planner (same options, same plans bit for bit, same
+    ``params``) that builds each key's set once and reuses it, so the rounds of one
+    :meth:`Fleet.plan` do not rebuild the robots' sets. Any other planner is returned as is."""
+    cls = type(planner)
+    build = getattr(cls, "keyed_candidate_set", None)
+    if not callable(build) or not dataclasses.is_dataclass(planner) or \
+            isinstance(planner, _SharedKeyedSets):  # fmt: skip
+        return planner
+    cache: dict[tuple[int, bytes], Any] = {}
+    lock = threading.Lock()
+
+    def keyed_candidate_set(self: Any, ws: Any, key: Any) -> Any:
+        tag = (id(ws), bytes(_keys.as_key(key)))
+        with lock:
+            if tag in cache:
+                return cache[tag][1]
+        got = build(self, ws, key)
+        with lock:
+            cache[tag] = (ws, got)  # ws kept alive so its id is not reused
+        return got
+
+    shared = type(cls.__name__, (cls, _SharedKeyedSets),
+                  {"keyed_candidate_set": keyed_candidate_set, "__module__": cls.__module__,
+                   "__qualname__": cls.__qualname__})  # fmt: skip
+    init = {f.name: getattr(planner, f.name) for f in dataclasses.fields(planner) if f.init}
+    return shared(**init)
 
 
 def dock(ws: Workplace, start: Any, k: int, gap: float = DOCK_GAP) -> list[tuple[float, float]]:

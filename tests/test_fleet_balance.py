@@ -1,0 +1,139 @@
+"""Fleets balanced by measured time: cell moves between regions, the re-balancing loop, and the
+planner that shares keyed candidate sets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import arnold_ccpp as ac
+from arnold_ccpp import keys
+from arnold_ccpp.fleet import balance
+from arnold_ccpp.fleet.fleet import sharing_candidates
+
+from .test_fleet import KeyedStub, _connected
+
+MASK = np.ones((6, 10), dtype=bool)
+
+
+def _cells(regions: np.ndarray, r: int) -> set[tuple[int, int]]:
+    return {(int(y), int(x)) for y, x in zip(*np.nonzero(regions == r), strict=True)}
+
+
+def _halves() -> np.ndarray:
+    lab = np.zeros(MASK.shape, dtype=np.int64)
+    lab[:, 5:] = 1
+    return lab
+
+
+def test_transfer_moves_a_band_along_the_border_and_keeps_regions_connected() -> None:
+    lab = _halves()
+    seeds = [(0, 0), (5, 9)]
+    out = balance.transfer(lab, MASK, 0, 1, 12, seeds)
+    assert out is not None
+    sizes = np.bincount(out.ravel(), minlength=2)
+    assert sizes.tolist() == [30 - 12, 30 + 12]
+    # The cells moved are region 0's nearest region 1: its two columns next to the border.
+    moved = (lab == 0) & (out == 1)
+    assert moved[:, 3:5].all() and not moved[:, :3].any()
+    for r in (0, 1):
+        assert _connected(_cells(out, r))
+        assert out[seeds[r]] == r
+    # Never the whole region, never its seed.
+    out = balance.transfer(lab, MASK, 0, 1, 1000, seeds)
+    assert out is not None and (out == 0).sum() >= 1 and out[seeds[0]] == 0
+
+
+def test_neighbours_are_the_adjacent_regions() -> None:
+    lab = np.zeros(MASK.shape, dtype=np.int64)
+    lab[:, 4:7] = 1
+    lab[:, 7:] = 2
+    assert balance.neighbours(lab, 0) == [1]
+    assert balance.neighbours(lab, 1) == [0, 2]
+    # A bridge joins two regions that do not touch.
+    flat = np.array([[0, 9]])  # cell (0, 0) to cell (0, 9)
+    assert balance.neighbours(lab, 0, flat) == [1, 2]
+
+
+def test_rebalance_equalises_robots_of_different_speeds() -> None:
+    # A model fleet: robot r takes rate[r] per cell of its region. Equal areas give robot 1
+    # twice robot 0's time; moving cells by the measured rates equalises them to a cell.
+    rate = np.array([1.0, 2.0])
+
+    def times(plans):
+        return np.array([rate[r] * n for r, n in enumerate(plans)])
+
+    def replan(regions, robots):
+        return [int((regions == r).sum()) for r in robots]
+
+    lab = _halves()
+    plans = [30, 30]
+    regions, got, history = balance.rebalance(lab, MASK, [(0, 0), (5, 9)], plans, times, replan, 4)
+    t = times(got)
+    assert history[0] == 60.0 and history[-1] <= history[0]
+    assert t.max() <= history[0]
+    assert t.max() / t.min() <= (40 + 1) / 40  # 40 cells for robot 0, 20 for robot 1, to a cell
+    assert sorted(np.unique(regions).tolist()) == [0, 1]
+    for r in (0, 1):
+        assert _connected(_cells(regions, r))
+
+
+def test_rebalance_keeps_the_start_when_no_move_helps() -> None:
+    def times(plans):
+        return np.asarray(plans, dtype=float)
+
+    def replan(regions, robots):
+        return [100.0 for _ in robots]  # every replanned robot gets slower
+
+    lab = _halves()
+    regions, got, history = balance.rebalance(lab, MASK, [(0, 0), (5, 9)], [50.0, 30.0], times,
+                                              replan, 3)  # fmt: skip
+    assert (regions == lab).all() and got == [50.0, 30.0]
+    assert len(history) == 4 and history[0] == 50.0
+
+
+def test_fleet_plan_keeps_the_best_of_its_moves() -> None:
+    ws = ac.Workplace(10.0, 6.0, 0.5)
+    starts = [(0.25, 0.25), (0.85, 0.25), (9.75, 5.75)]
+    area = ac.Fleet(3, KeyedStub(), rebalance=0).plan(ws, starts, key=1)
+    lay = ac.Fleet(3, KeyedStub()).layout(ws, starts)
+    assert (area.regions == lay.regions).all() and len(area.round_makespans) == 1
+    res = ac.Fleet(3, KeyedStub(), rebalance=6).plan(ws, starts, key=1)
+    ends = [float(np.hypot(*np.diff(p.path, axis=0).T).sum()) for p in res.plans]
+    assert res.round_makespans[0] == pytest.approx(area.round_makespans[0])
+    assert max(ends) == pytest.approx(min(res.round_makespans))
+    assert max(ends) <= res.round_makespans[0]
+    assert set(np.unique(res.regions).tolist()) == {0, 1, 2}
+    for r in range(3):
+        assert _connected(_cells(res.regions, r))
+    # Each robot's plan is its planner's in its final region with its own key.
+    stub = KeyedStub()
+    for i in range(3):
+        own = stub.plan(ws, res.starts[i], 0.99, key=keys.derive(keys.as_key(1), "fleet/robot", i),
+                        region=res.regions == i)  # fmt: skip
+        np.testing.assert_array_equal(res.plans[i].path, own.path)
+    assert res.to_json_dict()["round_makespans"] == list(res.round_makespans)
+
+
+def test_bad_rebalance_is_refused() -> None:
+    with pytest.raises(ac.errors.ParameterError, match="rebalance"):
+        ac.Fleet(2, KeyedStub(), rebalance=-1)
+
+
+def test_shared_candidate_sets_give_the_planners_plans_bit_for_bit() -> None:
+    ws = ac.Workplace(6.0, 4.0, 0.5)
+    g = ac.Greedy(threads=1)
+    shared = sharing_candidates(g)
+    assert isinstance(shared, ac.Greedy) and shared.params() == g.params()
+    key = keys.derive(keys.as_key(5), "fleet/robot", 0)
+    assert shared.keyed_candidate_set(ws, key) is shared.keyed_candidate_set(ws, key)
+    region = np.zeros(ws.shape, dtype=bool)
+    region[:, :6] = True
+    for r in (None, region):
+        a = g.plan(ws, (1.0, 1.0), 0.95, key=key, region=r)
+        b = shared.plan(ws, (1.0, 1.0), 0.95, key=key, region=r)
+        assert np.asarray(a.path).tobytes() == np.asarray(b.path).tobytes()
+        assert a.planner == b.planner
+    assert sharing_candidates(shared) is shared
+    stub = KeyedStub()
+    assert sharing_candidates(stub) is stub
