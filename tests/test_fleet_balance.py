@@ -3,6 +3,8 @@ planner that shares keyed candidate sets."""
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 import pytest
 
@@ -26,22 +28,60 @@ def _halves() -> np.ndarray:
     return lab
 
 
-def test_transfer_moves_a_band_along_the_border_and_keeps_regions_connected() -> None:
+def _steps(cells: set[tuple[int, int]], sources: set[tuple[int, int]]) -> dict:
+    """4-neighbour steps from ``sources`` through ``cells`` (its own breadth-first search)."""
+    dist = {c: 0 for c in sources}
+    todo = deque(sources)
+    while todo:
+        y, x = todo.popleft()
+        for n in ((y + 1, x), (y - 1, x), (y, x + 1), (y, x - 1)):
+            if n in cells and n not in dist:
+                dist[n] = dist[(y, x)] + 1
+                todo.append(n)
+    return dist
+
+
+def test_transfer_hands_the_cells_nearest_the_other_region_and_keeps_both_connected() -> None:
     lab = _halves()
     seeds = [(0, 0), (5, 9)]
     out = balance.transfer(lab, MASK, 0, 1, 12, seeds)
     assert out is not None
     sizes = np.bincount(out.ravel(), minlength=2)
     assert sizes.tolist() == [30 - 12, 30 + 12]
-    # The cells moved are region 0's nearest region 1: its two columns next to the border.
-    moved = (lab == 0) & (out == 1)
-    assert moved[:, 3:5].all() and not moved[:, :3].any()
     for r in (0, 1):
         assert _connected(_cells(out, r))
         assert out[seeds[r]] == r
+    # The cells handed are those whose steps to region 1 less their steps to the seed are least.
+    a, b = _cells(lab, 0), _cells(lab, 1)
+    to_b, to_seed = _steps(a | b, b), _steps(a, {seeds[0]})
+    moved = {c for c in a if out[c] == 1}
+    kept = a - moved
+    assert max(to_b[c] - to_seed[c] for c in moved) <= min(to_b[c] - to_seed[c] for c in kept)
     # Never the whole region, never its seed.
     out = balance.transfer(lab, MASK, 0, 1, 1000, seeds)
     assert out is not None and (out == 0).sum() >= 1 and out[seeds[0]] == 0
+
+
+def test_transfer_from_side_by_side_seeds_still_hands_the_cells() -> None:
+    # Seeds in neighbouring cells (robots parked side by side): every cell of region 0 is as
+    # near region 1 as its seed, and the band along region 1 is handed instead.
+    lab = np.zeros(MASK.shape, dtype=np.int64)
+    lab[3:, :] = 1
+    seeds = [(2, 4), (3, 4)]
+    out = balance.transfer(lab, MASK, 0, 1, 10, seeds)
+    assert out is not None
+    assert np.bincount(out.ravel(), minlength=2).tolist() == [20, 40]
+    for r in (0, 1):
+        assert _connected(_cells(out, r)) and out[seeds[r]] == r
+
+
+def test_even_areas_corrects_an_unequal_split() -> None:
+    lab = np.zeros(MASK.shape, dtype=np.int64)
+    lab[:, 8:] = 1  # 48 and 12 cells
+    out = balance.even_areas(lab, MASK, [(0, 0), (5, 9)])
+    assert np.bincount(out.ravel(), minlength=2).tolist() == [30, 30]
+    for r in (0, 1):
+        assert _connected(_cells(out, r))
 
 
 def test_neighbours_are_the_adjacent_regions() -> None:
@@ -78,6 +118,28 @@ def test_rebalance_equalises_robots_of_different_speeds() -> None:
         assert _connected(_cells(regions, r))
 
 
+def test_rebalance_feeds_the_shortest_robot_when_the_longest_cannot_move() -> None:
+    # Three strips; robot 2 (the longest) gets slower whenever replanned, robot 0 (the
+    # shortest) does not touch it: only the moves from robot 1 into robot 0 help.
+    lab = np.zeros(MASK.shape, dtype=np.int64)
+    lab[:, 3:6] = 1
+    lab[:, 6:] = 2
+    seen = []
+
+    def times(plans):
+        return np.asarray(plans, dtype=float)
+
+    def replan(regions, robots):
+        seen.append(tuple(robots))
+        return [1000.0 if r == 2 else float((regions == r).sum()) for r in robots]
+
+    regions, got, _ = balance.rebalance(lab, MASK, [(0, 0), (0, 4), (0, 9)], [15.0, 18.0, 30.0],
+                                        times, replan, 4)  # fmt: skip
+    assert (0, 1) in seen  # a move from robot 1 into robot 0 was tried
+    assert got[2] == 30.0 and (regions == 2).sum() == (lab == 2).sum()
+    assert balance.score(np.asarray(got)) < balance.score(np.array([15.0, 18.0, 30.0]))
+
+
 def test_rebalance_keeps_the_start_when_no_move_helps() -> None:
     def times(plans):
         return np.asarray(plans, dtype=float)
@@ -101,8 +163,9 @@ def test_fleet_plan_keeps_the_best_of_its_moves() -> None:
     res = ac.Fleet(3, KeyedStub(), rebalance=6).plan(ws, starts, key=1)
     ends = [float(np.hypot(*np.diff(p.path, axis=0).T).sum()) for p in res.plans]
     assert res.round_makespans[0] == pytest.approx(area.round_makespans[0])
-    assert max(ends) == pytest.approx(min(res.round_makespans))
-    assert max(ends) <= res.round_makespans[0]
+    area_ends = [float(np.hypot(*np.diff(p.path, axis=0).T).sum()) for p in area.plans]
+    assert balance.score(np.array(ends)) <= balance.score(np.array(area_ends))
+    assert any(max(ends) == pytest.approx(m) for m in res.round_makespans)
     assert set(np.unique(res.regions).tolist()) == {0, 1, 2}
     for r in range(3):
         assert _connected(_cells(res.regions, r))

@@ -2,10 +2,12 @@
 
 A split gives the robots equal areas; a robot's time is its path's length, its transit from its
 start plus the coverage of its region, which depends on the region's shape and on the planner's
-luck. :func:`rebalance` takes the plans of a first split and moves cells from the longest robot
-to its quickest neighbouring region, replanning only the two robots a move touches; a move is kept
-when it shortens the makespan (the longest robot's time), else undone and the next neighbour (or a
-smaller move) tried. Every step is a pure function of the regions and the plans, so the result is
+luck. :func:`rebalance` takes the plans of a first split and moves cells between neighbouring
+regions — from the longest robot to its quickest neighbour, and into the shortest robot from its
+slowest neighbour, as many cells as the two robots' measured rates say would make their times
+meet — replanning only the robots a move touches; a move is kept when it lowers the makespan
+(the longest robot's time) and the spread of the times (:func:`score`), else undone and the next
+neighbour (or a smaller move) tried. Every step is a pure function of the regions and the plans, so the result is
 reproducible bit for bit from the key and does not depend on the number of threads.
 """
 
@@ -44,27 +46,50 @@ def transfer(regions: np.ndarray, places: np.ndarray, a: int, b: int, n: int,
              seeds: Sequence[tuple[int, int]], bridges: np.ndarray | None = None,
              ) -> np.ndarray | None:  # fmt: skip
     """``regions`` with up to ``n`` cells of region ``a`` handed to region ``b``: the cells of
-    ``a`` nearest ``b`` (geodesic steps through ``a`` and ``b``, not through ``a``'s seed; ties
-    in row-major order), so ``b`` grows by a connected band along its border; then every region
-    is made connected again (:func:`~arnold_ccpp.fleet.split.repair`, each keeping the piece of
-    its seed). None when no cell moves. ``seeds[r]`` must be a cell of region ``r``."""
+    ``a`` whose geodesic steps to ``b`` (through ``a`` and ``b``) less their steps to ``a``'s
+    seed (through ``a``) are least (ties: farther from the seed, then nearer ``b``, then row-major
+    order). The part kept stays connected to the seed: along a shortest way from a kept cell to
+    the seed the difference never shrinks (each distance changes by at most one a step), and
+    where it stays equal the way nears the seed, whose nearer tied cells are kept first; the part
+    handed is connected to ``b`` but where ties are cut (robots parked side by side), and when
+    too few of its cells stay with ``b`` the band of ``a`` nearest ``b`` (ties: farther from the
+    seed) is handed instead, whichever lands nearer the cells asked for. Then every region is made connected again (:func:`~arnold_ccpp.fleet.split.repair`,
+    each keeping the piece of its seed; it changes nothing when the cut was clean). None when no
+    cell moves. ``seeds[r]`` must be a cell of region ``r``; ``a``'s seed never moves."""
     mine = regions == a
-    through = (mine | (regions == b)) & places
-    sy, sx = seeds[a]
-    through[sy, sx] = False
-    d = grid.geodesic(through, regions == b, bridges)
-    cand = np.flatnonzero((mine & np.isfinite(d)).ravel())
-    if n < 1 or len(cand) == 0:
+    if n < 1:
         return None
-    order = cand[np.argsort(d.ravel()[cand], kind="stable")][: min(n, int(mine.sum()) - 1)]
-    if len(order) == 0:
+    seed = np.zeros_like(mine)
+    seed[seeds[a]] = True
+    d_b = grid.geodesic((mine | (regions == b)) & places, regions == b, bridges)
+    d_a = grid.geodesic(mine, seed, bridges)
+    ok = mine & np.isfinite(d_b) & ~seed
+    cand = np.flatnonzero(ok.ravel())
+    if len(cand) == 0:
         return None
-    out = regions.copy()
-    out.ravel()[order] = b
-    out = split.repair(out, places, list(seeds), bridges)
-    if np.array_equal(out, regions):
+    db = d_b.ravel()[cand]
+    da = d_a.ravel()[cand]
+    diff = np.where(np.isfinite(da), db - da, -np.inf)
+    take = min(n, int(mine.sum()) - 1)
+    if take < 1:
         return None
-    return out
+    best, miss = None, np.inf
+    k = int(regions.max()) + 1
+    before = np.bincount(regions[regions >= 0], minlength=k)
+    for order in (np.lexsort((cand, db, -da, diff)), np.lexsort((cand, -da, db))):
+        out = regions.copy()
+        out.ravel()[cand[order][:take]] = b
+        out = split.repair(out, places, list(seeds), bridges)
+        if np.array_equal(out, regions):
+            continue
+        change = np.bincount(out[out >= 0], minlength=k) - before
+        # Cells that did not go from a to b as asked: b's shortfall and the other regions' gains.
+        off = abs(int(change[b]) - take) + int(np.abs(np.delete(change, [a, b])).sum())
+        if off < miss:
+            best, miss = out, off
+        if off == 0:
+            break
+    return best
 
 
 def seeds_of(regions: np.ndarray, start_cells: Sequence[tuple[int, int]],
@@ -100,11 +125,13 @@ def rebalance(
     bridges: np.ndarray | None = None,
     step_time: float = 1.0,
 ) -> tuple[np.ndarray, list[Any], list[float]]:
-    """Up to ``moves`` moves of cells from the longest robot to a quicker neighbour (see the
-    module documentation; a move that failed is not tried again until one is kept, and when
-    every neighbour's failed the moves are halved, down to a tenth). ``times(plans)`` gives each robot's time; ``replan(regions, robots)``
-    the plans of ``robots`` in ``regions`` (in that order). Returns the regions, the plans and
-    the makespan after each kept or tried move (the first entry is the start's)."""
+    """Up to ``moves`` tried moves of cells (see the module documentation), alternately from
+    the longest robot to its quickest quicker neighbour and into the shortest robot from its
+    slowest slower neighbour; a move is kept when it lowers :func:`score` (the makespan, then
+    the spread of the times). A move that failed is not tried again until one is kept; when no
+    move is left the moves are halved, down to a tenth. ``times(plans)`` gives each robot's
+    time; ``replan(regions, robots)`` the plans of ``robots`` in ``regions`` (in that order).
+    Returns the regions, the plans and the makespan of the start and of each tried move."""
     k = len(start_cells)
     plans = list(plans)
     ends = np.asarray(times(plans), dtype=np.float64)
@@ -113,26 +140,36 @@ def rebalance(
     scale = 1.0
     trials = 0
     while trials < moves:
-        a = int(np.argmax(ends))
         cells = np.bincount(regions[regions >= 0], minlength=k).astype(np.float64)
         transit = transits(regions, places, start_cells, bridges) * step_time
-        nbs = [b for b in neighbours(regions, a, bridges) if ends[b] < ends[a]]
-        nbs.sort(key=lambda b: (ends[b], b))
         pick = None
-        for b in nbs:
-            n = max(1, int(scale * move_size(ends, cells, transit, a, b)))
-            if (a, b, n) not in failed:
-                pick = (b, n)
+        # Even moves relieve the longest robot, odd moves feed the shortest (either kind when
+        # the other has no move left).
+        for kind in (trials % 2, 1 - trials % 2):
+            if kind == 0:
+                a = int(np.argmax(ends))
+                pairs = [(a, b) for b in neighbours(regions, a, bridges) if ends[b] < ends[a]]
+                pairs.sort(key=lambda ab: (ends[ab[1]], ab[1]))
+            else:
+                b = int(np.argmin(ends))
+                pairs = [(a, b) for a in neighbours(regions, b, bridges) if ends[a] > ends[b]]
+                pairs.sort(key=lambda ab: (-ends[ab[0]], ab[0]))
+            for a, b in pairs:
+                n = max(1, int(scale * move_size(ends, cells, transit, a, b)))
+                if (a, b, n) not in failed:
+                    pick = (a, b, n)
+                    break
+            if pick is not None:
                 break
         if pick is None:
             if scale < 0.1:
                 break
             scale *= 0.5
             continue
-        b, n = pick
+        a, b, n = pick
         new = transfer(regions, places, a, b, n, seeds_of(regions, start_cells, bridges), bridges)
         if new is None:
-            failed.add((a, b, n))
+            failed.add(pick)
             continue
         trials += 1
         changed = [r for r in range(k) if not np.array_equal(new == r, regions == r)]
@@ -142,12 +179,21 @@ def rebalance(
             trial[r] = p
         t_new = np.asarray(times(trial), dtype=np.float64)
         history.append(float(t_new.max()))
-        if t_new.max() < ends.max():
+        if score(t_new) < score(ends):
             regions, plans, ends = new, trial, t_new
             failed.clear()
         else:
-            failed.add((a, b, n))
+            failed.add(pick)
     return regions, plans, history
+
+
+def score(times: np.ndarray) -> tuple[float, float]:
+    """What :func:`rebalance` lowers, compared in order: ``2 · longest − shortest`` (the
+    makespan, and the spread of the robots' times at half its weight), then the sum of the
+    squared times (which tells moves apart when several robots tie for the longest or the
+    shortest)."""
+    t = np.asarray(times, dtype=np.float64)
+    return (float(2.0 * t.max() - t.min()), float((t * t).sum()))
 
 
 def transits(regions: np.ndarray, places: np.ndarray, start_cells: Sequence[tuple[int, int]],
@@ -161,4 +207,24 @@ def transits(regions: np.ndarray, places: np.ndarray, start_cells: Sequence[tupl
             seed[iy, ix] = True
             d = grid.geodesic(places, seed, bridges)[regions == r]
             out[r] = float(d.min()) if len(d) else 0.0
+    return out
+
+
+def even_areas(regions: np.ndarray, places: np.ndarray, start_cells: Sequence[tuple[int, int]],
+               bridges: np.ndarray | None = None, moves: int | None = None) -> np.ndarray:  # fmt: skip
+    """``regions`` with their areas evened by :func:`rebalance` on the cell counts (a robot's
+    time taken as its region's cells; no planning): what a split that left its regions unequal
+    (DARP grown from robots parked side by side) is corrected by. ``moves`` at most (None: four
+    per robot)."""
+    k = len(start_cells)
+
+    def counts(plans: Sequence[Any]) -> np.ndarray:
+        return np.asarray(plans, dtype=np.float64)
+
+    def replan(regs: np.ndarray, robots: Sequence[int]) -> list[Any]:
+        return [int((regs == r).sum()) for r in robots]
+
+    first = replan(regions, range(k))
+    n = 4 * k if moves is None else moves
+    out, _, _ = rebalance(regions, places, start_cells, first, counts, replan, n, bridges=bridges)
     return out

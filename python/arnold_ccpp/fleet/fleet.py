@@ -401,6 +401,8 @@ class Fleet:
             regions = split.darp(mask, start_cells, bridges=br)
         else:
             regions, _ = split.kmeans(mask, start_cells, bridges=br)
+        if k > 1:
+            regions = balance.even_areas(regions, mask, start_cells, br)
         return Layout(pts, mask, tuple(start_cells), regions, gap, br)
 
     def _region_planners(self, lay: Layout) -> list[RegionPlanner]:
