@@ -7,7 +7,8 @@ collisions with the map, closest approach of two robots at equal times / spacing
 the same split (each robot sweeping its region, the unkeyed planner, the single robot's length /
 k); fleet patrols' worst idleness in units of T / k (T = one sweep pass of the whole workplace by
 one robot); the informed predictor per robot (horizon 20); the fleet's plan time for k = 8 on
-office02 against the single robot's.
+office02 against the single robot's, with and without the re-balancing moves. The fleets plan
+with their defaults (the area split evened, then 2 re-balancing moves per robot).
 
     python benches/bench_fleet.py            # the rectangle and office02
     python benches/bench_fleet.py --full     # every shipped map
@@ -180,8 +181,12 @@ def main() -> int:
         ac.Fleet(8, planner).plan(wm, key=key)
         t_fleet = time.perf_counter() - t0
         ptime = t_fleet / t_single
+        t0 = time.perf_counter()
+        ac.Fleet(8, planner, rebalance=0).plan(wm, key=key)
+        t_area = time.perf_counter() - t0
         print(f"plan time office02: single robot {t_single:.1f} s, fleet k = 8 {t_fleet:.1f} s "
-              f"({ptime:.2f} x; {os.cpu_count()} cores)")  # fmt: skip
+              f"({ptime:.2f} x; {os.cpu_count()} cores); without the re-balancing moves "
+              f"(rebalance=0) {t_area:.1f} s ({t_area / t_single:.2f} x)")  # fmt: skip
     print()
     print("targets:")
     print(f"  union coverage >= 99 %: worst {100 * worst['coverage']:.2f} % "
