@@ -85,3 +85,18 @@ def test_bag_writer_into_a_missing_folder_leaves_nothing(tmp_path) -> None:
         outputs.write_bag(str(tmp_path / "missing" / "bag"), R())  # type: ignore[arg-type]
     assert not (tmp_path / "missing").exists()
     assert _io is not None
+
+
+def test_fleet_rebalance_option(tmp_path, capsys) -> None:
+    out = tmp_path / "r"
+    assert (
+        main(["fleet", *SMALL, "--k", "2", "--rebalance", "0", "--no-bag", "--out", str(out)]) == 0
+    )
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["parameters"]["rebalance"] == 0
+    assert len(rep["fleet"]["round_makespans"]) == 1  # the area split's plans only
+    assert (
+        main(["fleet", *SMALL, "--k", "2", "--rebalance", "-1", "--out", str(tmp_path / "b")]) == 2
+    )
+    assert "rebalance" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()

@@ -52,6 +52,9 @@ def add_parser(subparsers: Any) -> None:
                    help="each robot's planner (default greedy)")  # fmt: skip
     g.add_argument("--target", type=float, default=0.99,
                    help="coverage of its region each robot plans to (default 0.99)")  # fmt: skip
+    g.add_argument("--rebalance", type=int, default=None, metavar="N",
+                   help="re-balancing moves after the first plan, each replanning two robots "
+                        "(default: 2 per robot; 0: areas only)")  # fmt: skip
     g.add_argument("--passes", type=int, default=None, help="patrol: passes of each robot")
     g.add_argument("--duration", type=float, default=None, help="patrol: time instead")
     g.add_argument("--key-file", default=None, metavar="FILE",
@@ -94,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError("invalid --planner sweep with a key: the sweep is unkeyed; "
                                  "give --no-key")  # fmt: skip
         planner = RegionSweep(speed=robot.speed, step=robot.step)
-    fleet = Fleet(k, planner, split=args.split)
+    fleet = Fleet(k, planner, split=args.split, rebalance=args.rebalance)
     patrol = args.passes is not None or args.duration is not None
     if patrol:
         # Limits before any work (the fleet checks them again).
@@ -116,6 +119,7 @@ def run(args: argparse.Namespace) -> int:
         "parameters": {
             "k": k,
             "split": args.split,
+            "rebalance": args.rebalance,
             "planner": args.planner,
             "starts": None if starts is None else [list(s) for s in starts],
             "target": args.target,
