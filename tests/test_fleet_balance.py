@@ -200,3 +200,26 @@ def test_shared_candidate_sets_give_the_planners_plans_bit_for_bit() -> None:
     assert sharing_candidates(shared) is shared
     stub = KeyedStub()
     assert sharing_candidates(stub) is stub
+
+
+def test_first_conflict_skips_only_robots_that_cannot_conflict() -> None:
+    # The box test must give the same first conflict as sampling every other robot.
+    from arnold_ccpp.fleet import spacing
+
+    # One robot drives along y = 0; three cross it at x = 5, 10, 15, at other times.
+    paths = [spacing.timed(np.array([[0.0, 0.0], [20.0, 0.0]]), 1.0)]
+    paths += [spacing.timed(np.array([[5.0 * i, -8.0], [5.0 * i, 8.0], [5.0 * i, 8.0]]), 1.0,
+                            t0=2.0 * i) for i in (1, 2, 3)]  # fmt: skip
+    me, others = paths[0], paths[1:]
+    found = 0
+    for t0 in np.linspace(-1.0, me.end + 1.0, 90):
+        for width in (0.3, 2.0, 15.0):
+            t = spacing._grid(t0, t0 + width, 0.05)
+            pos = spacing.at(me, t)
+            bad = np.zeros(len(t), dtype=bool)
+            for o in others:
+                bad |= np.hypot(*(spacing.at(o, t) - pos).T) < 1.0
+            want = float(t[int(np.argmax(bad))]) if bad.any() else None
+            assert spacing.first_conflict(me, others, 1.0, 0.05, t0, t0 + width) == want
+            found += want is not None
+    assert found > 10  # the windows do meet conflicts

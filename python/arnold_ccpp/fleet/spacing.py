@@ -89,13 +89,30 @@ def first_conflict(
         return None
     t = _grid(t0, t1, dt)
     me = at(path, t)
+    lo, hi = me.min(axis=0), me.max(axis=0)
     bad = np.zeros(len(t), dtype=bool)
     for o in others:
+        # An other whose every position in the window is at least spacing from the box of this
+        # path's positions cannot conflict (the same answer, without sampling it).
+        olo, ohi = _box(o, t0, t1)
+        gap = np.maximum(np.maximum(olo - hi, lo - ohi), 0.0)
+        if float(np.hypot(gap[0], gap[1])) >= spacing:
+            continue
         d = np.hypot(*(at(o, t) - me).T)
         bad |= d < spacing
     if not bad.any():
         return None
     return float(t[int(np.argmax(bad))])
+
+
+def _box(path: Timed, t0: float, t1: float) -> tuple[np.ndarray, np.ndarray]:
+    """The corners of a box holding every position of ``path`` in ``[t0, t1]`` (the points of
+    the segments that span the window, standing before and after included)."""
+    T = path.times
+    i = max(int(np.searchsorted(T, t0, side="right")) - 1, 0)
+    j = min(int(np.searchsorted(T, t1, side="left")) + 1, len(T))
+    pts = path.points[i:j] if j > i else path.points[-1:]
+    return pts.min(axis=0), pts.max(axis=0)
 
 
 def closest_approach(paths: Sequence[Timed], dt: float) -> float:
