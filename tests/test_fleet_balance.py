@@ -223,3 +223,20 @@ def test_first_conflict_skips_only_robots_that_cannot_conflict() -> None:
             assert spacing.first_conflict(me, others, 1.0, 0.05, t0, t0 + width) == want
             found += want is not None
     assert found > 10  # the windows do meet conflicts
+
+
+def test_even_areas_lets_a_region_give_up_a_start_in_a_corridor() -> None:
+    # A corridor (row 0) into a room: robot 1 is parked at the corridor's end, robot 0 next to
+    # it; robot 1's region can only grow through robot 0's start cell.
+    mask = np.zeros((5, 10), dtype=bool)
+    mask[0, :] = True
+    mask[1:, 5:] = True
+    lab = np.where(mask, 0, -1).astype(np.int64)
+    lab[0, :2] = 1
+    out = balance.even_areas(lab, mask, [(0, 2), (0, 1)])
+    sizes = np.bincount(out[out >= 0], minlength=2)
+    assert abs(int(sizes[0]) - 15) <= 1 and abs(int(sizes[1]) - 15) <= 1, sizes
+    assert ((out >= 0) == mask).all()
+    for r in (0, 1):
+        assert _connected(_cells(out, r))
+    assert out[0, 2] == 1  # robot 0's start went to robot 1's region

@@ -47,49 +47,60 @@ def transfer(regions: np.ndarray, places: np.ndarray, a: int, b: int, n: int,
              ) -> np.ndarray | None:  # fmt: skip
     """``regions`` with up to ``n`` cells of region ``a`` handed to region ``b``: the cells of
     ``a`` whose geodesic steps to ``b`` (through ``a`` and ``b``) less their steps to ``a``'s
-    seed (through ``a``) are least (ties: farther from the seed, then nearer ``b``, then row-major
-    order). The part kept stays connected to the seed: along a shortest way from a kept cell to
-    the seed the difference never shrinks (each distance changes by at most one a step), and
-    where it stays equal the way nears the seed, whose nearer tied cells are kept first; the part
-    handed is connected to ``b`` but where ties are cut (robots parked side by side), and when
-    too few of its cells stay with ``b`` the band of ``a`` nearest ``b`` (ties: farther from the
-    seed) is handed instead, whichever lands nearer the cells asked for. Then every region is made connected again (:func:`~arnold_ccpp.fleet.split.repair`,
-    each keeping the piece of its seed; it changes nothing when the cut was clean). None when no
-    cell moves. ``seeds[r]`` must be a cell of region ``r``; ``a``'s seed never moves."""
+    seed (through ``a``) are least (ties: farther from the seed, then nearer ``b``, then
+    row-major order). The part kept stays connected to the seed: along a shortest way from a
+    kept cell to the seed the difference never shrinks (each distance changes by at most one a
+    step), and where it stays equal the way nears the seed, whose nearer tied cells are kept
+    first. Then every region is made connected again (:func:`~arnold_ccpp.fleet.split.repair`,
+    each keeping the piece of its seed; it changes nothing when the cut was clean).
+
+    Where the cut is not clean (seeds side by side, robots parked at a dock, tie every cell),
+    the band of ``a`` nearest ``b`` is tried too, and both again with ``a``'s deepest cell (the
+    farthest from its border) for its seed, which lets a region give up a start cell that sits
+    in a corridor the other region must grow through; the result kept is the one whose cells
+    land nearest those asked for (``b``'s shortfall plus the other regions' gains), the first
+    of equals. None when no cell moves. ``seeds[r]`` must be a cell of region ``r``."""
     mine = regions == a
-    if n < 1:
-        return None
-    seed = np.zeros_like(mine)
-    seed[seeds[a]] = True
-    d_b = grid.geodesic((mine | (regions == b)) & places, regions == b, bridges)
-    d_a = grid.geodesic(mine, seed, bridges)
-    ok = mine & np.isfinite(d_b) & ~seed
-    cand = np.flatnonzero(ok.ravel())
-    if len(cand) == 0:
-        return None
-    db = d_b.ravel()[cand]
-    da = d_a.ravel()[cand]
-    diff = np.where(np.isfinite(da), db - da, -np.inf)
     take = min(n, int(mine.sum()) - 1)
     if take < 1:
         return None
-    best, miss = None, np.inf
+    d_b = grid.geodesic((mine | (regions == b)) & places, regions == b, bridges)
     k = int(regions.max()) + 1
     before = np.bincount(regions[regions >= 0], minlength=k)
-    for order in (np.lexsort((cand, db, -da, diff)), np.lexsort((cand, -da, db))):
-        out = regions.copy()
-        out.ravel()[cand[order][:take]] = b
-        out = split.repair(out, places, list(seeds), bridges)
-        if np.array_equal(out, regions):
+    best, miss = None, np.inf
+    for seed_a in (tuple(seeds[a]), deepest(mine, bridges)):
+        seed = np.zeros_like(mine)
+        seed[seed_a] = True
+        d_a = grid.geodesic(mine, seed, bridges)
+        cand = np.flatnonzero((mine & np.isfinite(d_b) & ~seed).ravel())
+        if len(cand) == 0:
             continue
-        change = np.bincount(out[out >= 0], minlength=k) - before
-        # Cells that did not go from a to b as asked: b's shortfall and the other regions' gains.
-        off = abs(int(change[b]) - take) + int(np.abs(np.delete(change, [a, b])).sum())
-        if off < miss:
-            best, miss = out, off
-        if off == 0:
-            break
+        db = d_b.ravel()[cand]
+        da = d_a.ravel()[cand]
+        diff = np.where(np.isfinite(da), db - da, -np.inf)
+        kept = list(seeds)
+        kept[a] = (int(seed_a[0]), int(seed_a[1]))
+        for order in (np.lexsort((cand, db, -da, diff)), np.lexsort((cand, -da, db))):
+            out = regions.copy()
+            out.ravel()[cand[order][:take]] = b
+            out = split.repair(out, places, kept, bridges)
+            if np.array_equal(out, regions):
+                continue
+            change = np.bincount(out[out >= 0], minlength=k) - before
+            off = abs(int(change[b]) - take) + int(np.abs(np.delete(change, [a, b])).sum())
+            if off < miss:
+                best, miss = out, off
+            if off == 0:
+                return best
     return best
+
+
+def deepest(mine: np.ndarray, bridges: np.ndarray | None = None) -> tuple[int, int]:
+    """The cell of ``mine`` farthest (4-neighbour steps) from every cell outside it (ties: the
+    first in row-major order)."""
+    d = grid.geodesic(np.ones_like(mine), ~mine, bridges)
+    d = np.where(mine, d, -1.0)
+    return divmod(int(np.argmax(d)), mine.shape[1])
 
 
 def seeds_of(regions: np.ndarray, start_cells: Sequence[tuple[int, int]],
