@@ -3,6 +3,7 @@ workplace, share the work evenly and keep apart (docs/fleets.md).
 
 - :mod:`.grid` — the reachable cells, geodesic distances, connected pieces;
 - :mod:`.split` — the regions: DARP and balanced geodesic k-means, with contiguity repair;
+- :mod:`.balance` — the regions evened, then balanced by the robots' measured times;
 - :mod:`.spacing` — timed paths and the rule that keeps robots apart;
 - :mod:`.fleet` — :class:`Fleet`, :class:`FleetPlan`, :class:`FleetPatrol`;
 - :mod:`.measures` — makespan, balance, union coverage, overlap, fleet-wide idleness;
