@@ -13,6 +13,7 @@ with their defaults (the area split evened, then 2 re-balancing moves per robot)
     python benches/bench_fleet.py            # the rectangle and office02
     python benches/bench_fleet.py --full     # every shipped map
     python benches/bench_fleet.py --quick    # the rectangle, k = 2 (CI)
+    python benches/bench_fleet.py --no-table # patrols, predictor and plan time only
 """
 
 from __future__ import annotations
@@ -80,6 +81,8 @@ def main() -> int:
     g.add_argument("--quick", action="store_true")
     g.add_argument("--full", action="store_true")
     ap.add_argument("--planner", choices=("greedy", "sweep"), default="greedy")
+    ap.add_argument("--no-table", action="store_true",
+                    help="skip the table of plans (patrols, predictor and plan time only)")  # fmt: skip
     args = ap.parse_args()
     which = "quick" if args.quick else "full" if args.full else "default"
     ks = (2,) if args.quick else (2, 4, 8)
@@ -100,7 +103,7 @@ def main() -> int:
     print(hdr)
     worst = {"coverage": 1.0, "approach": np.inf, "makespan": 0.0, "balance": 0.0, "collisions": 0}
     rows = []
-    for name, ws in workplaces(which):
+    for name, ws in [] if args.no_table else workplaces(which):
         start = ws.default_start()
         single = planner.plan(ws, start, 0.99, key=key)
         L = float(single.path_length) / ac.fleet.fleet.speed_of(planner)
@@ -150,11 +153,17 @@ def main() -> int:
     print()
     print(f"fleet patrol on rect20, 2 passes (rounds) per robot, T = one sweep pass = {T:.1f}")
     idle_by: dict[str, float] = {}
+    refused: list[str] = []
     strategies = ("ages", "passes") if isinstance(planner, ac.Greedy) else ("passes",)
     for strategy in strategies:
         for k in ks[:2]:
-            res = ac.Fleet(k, planner).patrol(ws, key=key if keyed else None, passes=2,
-                                              strategy=strategy)  # fmt: skip
+            try:
+                res = ac.Fleet(k, planner).patrol(ws, key=key if keyed else None, passes=2,
+                                                  strategy=strategy)  # fmt: skip
+            except ac.errors.ParameterError as exc:
+                print(f"  {strategy}, k = {k}: refused: {exc}")
+                refused.append(f"{strategy}, k = {k}")
+                continue
             pm = measures.patrol_measures(ws, res)
             ratio = pm.worst_idleness / (T / k)
             idle_by[strategy] = max(idle_by.get(strategy, 0.0), ratio)
@@ -202,6 +211,8 @@ def main() -> int:
             w = idle_by[strategy]
             print(f"  patrol worst idleness <= {bound} T/k with {strategy}: {w:.2f} "
                   f"({mark(w <= bound)})")  # fmt: skip
+    if refused:
+        print(f"  patrols refused by the spacing rule: {'; '.join(refused)} (MISSED)")
     if pred is not None:
         print(f"  informed predictor <= 2 %: worst robot {100 * pred:.2f} % ({mark(pred <= 0.02)})")
     if ptime is not None:
