@@ -198,14 +198,15 @@ def main() -> int:
               f"(rebalance=0) {t_area:.1f} s ({t_area / t_single:.2f} x)")  # fmt: skip
     print()
     print("targets:")
-    print(f"  union coverage >= 99 %: worst {100 * worst['coverage']:.2f} % "
-          f"({mark(worst['coverage'] >= 0.99)}); collisions with the map: {worst['collisions']} "
-          f"({mark(worst['collisions'] == 0)})")  # fmt: skip
-    print(f"  closest approach >= spacing: worst {worst['approach']:.3f} spacing "
-          f"({mark(worst['approach'] >= 1.0)})")  # fmt: skip
-    print(f"  makespan / (L / k) <= 1.05: worst {worst['makespan']:.3f} "
-          f"({mark(worst['makespan'] <= 1.05)})")  # fmt: skip
-    print(f"  balance <= 1.15: worst {worst['balance']:.3f} ({mark(worst['balance'] <= 1.15)})")
+    if rows:  # the table's targets (not with --no-table)
+        print(f"  union coverage >= 99 %: worst {100 * worst['coverage']:.2f} % "
+              f"({mark(worst['coverage'] >= 0.99)}); collisions with the map: {worst['collisions']} "
+              f"({mark(worst['collisions'] == 0)})")  # fmt: skip
+        print(f"  closest approach >= spacing: worst {worst['approach']:.3f} spacing "
+              f"({mark(worst['approach'] >= 1.0)})")  # fmt: skip
+        print(f"  makespan / (L / k) <= 1.05: worst {worst['makespan']:.3f} "
+              f"({mark(worst['makespan'] <= 1.05)})")  # fmt: skip
+        print(f"  balance <= 1.15: worst {worst['balance']:.3f} ({mark(worst['balance'] <= 1.15)})")
     for strategy, bound in (("passes", 2.2), ("ages", 1.7)):
         if strategy in idle_by:
             w = idle_by[strategy]
