@@ -52,10 +52,33 @@ impl Method {
 
 /// Distance from `p` to the closed box `[x0, x1] × [y0, y1]`.
 #[inline]
-fn point_box(p: [f64; 2], b: [f64; 4]) -> f64 {
+pub(crate) fn point_box(p: [f64; 2], b: [f64; 4]) -> f64 {
     let dx = (b[0] - p[0]).max(0.0).max(p[0] - b[1]);
     let dy = (b[2] - p[1]).max(0.0).max(p[1] - b[3]);
     dx.hypot(dy)
+}
+
+/// The squared distance from `p` to the closed box: a cheap first test against a squared
+/// distance (no root), to within a few ulps of [`point_box`]².
+#[inline]
+pub(crate) fn point_box_squared(p: [f64; 2], b: [f64; 4]) -> f64 {
+    let dx = (b[0] - p[0]).max(0.0).max(p[0] - b[1]);
+    let dy = (b[2] - p[1]).max(0.0).max(p[1] - b[3]);
+    dx * dx + dy * dy
+}
+
+/// A lower bound of [`segment_box`], squared: the gap between the box and the segment's
+/// bounding box (a cheap first test: a box this far from the segment's bounding box is at least
+/// this far from the segment).
+#[inline]
+pub(crate) fn segment_box_gap_squared(a: [f64; 2], b: [f64; 2], bx: [f64; 4]) -> f64 {
+    let (lo, hi) = (
+        [a[0].min(b[0]), a[1].min(b[1])],
+        [a[0].max(b[0]), a[1].max(b[1])],
+    );
+    let dx = (bx[0] - hi[0]).max(0.0).max(lo[0] - bx[1]);
+    let dy = (bx[2] - hi[1]).max(0.0).max(lo[1] - bx[3]);
+    dx * dx + dy * dy
 }
 
 /// Distance from `p` to the segment `a → b`.
@@ -315,6 +338,35 @@ mod tests {
         ws.cells_near_segment(path[0], path[1], 0.0, |k| cells.push(k));
         // y = 0.1 + (x - 0.2) * 1.2 / 2.7 reaches 1 at x = 2.225: cells (0,0), (1,0), (2,0), (2,1).
         assert_eq!(cells, vec![0, 1, 2, 6]);
+    }
+
+    /// The root-free first tests never exceed what they stand in for: the square of the
+    /// point–box distance to a few ulps, and a gap no larger than the segment–box distance
+    /// (else the collision checker and the clearance would skip an obstacle that counts).
+    #[test]
+    fn the_squared_first_tests_bound_the_exact_distances() {
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 10.0 - 5.0
+        };
+        let mut touching = 0;
+        for _ in 0..20_000 {
+            let (a, b) = ([next(), next()], [next() * 0.1, next() * 0.1]);
+            let (x, y) = (next(), next());
+            let bx = [x, x + 0.3, y, y + 0.3];
+            let d = point_box(a, bx);
+            assert!((point_box_squared(a, bx) - d * d).abs() <= 1e-14 * (1.0 + d * d));
+            let (gap, exact) = (
+                segment_box_gap_squared(a, b, bx).sqrt(),
+                segment_box(a, b, bx),
+            );
+            assert!(gap <= exact * (1.0 + 1e-12) + 1e-15, "{a:?} {b:?} {bx:?}");
+            touching += (exact == 0.0) as usize;
+        }
+        assert!(touching > 20, "only {touching} segments met their box");
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! axis-aligned box (the box grown by a disc of radius `r`), and of the open rectangle that keeps
 //! a disc of radius `r` inside the map.
 
-use crate::footprint::box_entry;
+use crate::footprint::{box_entry, point_box};
 
 /// The first `s ∈ [0, 1]` at which `a + s d` is within `r` of `c`, or `None`.
 fn disc_entry(a: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> Option<f64> {
@@ -77,14 +77,6 @@ fn closest_approach(a: [f64; 2], d: [f64; 2], bx: [f64; 4]) -> f64 {
             }
         })
         .1
-}
-
-/// Distance from `p` to the closed box `[x0, x1] × [y0, y1]`.
-#[inline]
-pub fn point_box(p: [f64; 2], b: [f64; 4]) -> f64 {
-    let dx = (b[0] - p[0]).max(0.0).max(p[0] - b[1]);
-    let dy = (b[2] - p[1]).max(0.0).max(p[1] - b[3]);
-    dx.hypot(dy)
 }
 
 /// The first `s ∈ [0, 1]` at which `a + s (b − a)` leaves the open rectangle

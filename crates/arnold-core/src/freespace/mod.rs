@@ -22,8 +22,9 @@ pub mod raster;
 pub mod ros;
 
 use crate::error::{finite, within_limit, Error, Result};
+use crate::footprint::{point_box, point_box_squared, segment_box, segment_box_gap_squared};
 pub use cells::{cell_centre, coverage_curve_counted, CellStatus, MapWorkplace, Reach};
-use collide::{open_rect_exit, point_box, rounded_box_entry};
+use collide::{open_rect_exit, rounded_box_entry};
 
 /// Pixel classes.
 pub const FREE: u8 = 0;
@@ -73,6 +74,21 @@ pub struct Hit {
 
 /// `Hit::kind` of the map's edge.
 pub const BORDER: u8 = 3;
+
+/// The least `s >= 0` with `s² >= v` (0 for `v <= 0`).
+fn ceil_sqrt(v: i64) -> i64 {
+    if v <= 0 {
+        return 0;
+    }
+    let mut s = (v as f64).sqrt() as i64;
+    while s * s < v {
+        s += 1;
+    }
+    while s > 0 && (s - 1) * (s - 1) >= v {
+        s -= 1;
+    }
+    s
+}
 
 /// Floods the 4-connected components of the pixels with `member[i]`, labels 1, 2, … in scan order.
 fn label_components(nx: usize, ny: usize, member: &[bool]) -> Vec<u32> {
@@ -318,12 +334,53 @@ impl FreeSpace {
             edge.min(((d2 as f64).sqrt() + std::f64::consts::SQRT_2) * self.res)
         };
         let mut best = edge;
-        self.for_pixels_near(p, p, reach, |i, bx| {
-            if self.class[i] != FREE {
+        // The root of an obstacle's distance is taken only where its square (cheap, to a few
+        // ulps) could beat the best so far: the same minimum, far fewer roots.
+        let mut measure = |bx: [f64; 4]| {
+            if point_box_squared(p, bx) <= best * best * (1.0 + 1e-9) {
                 best = best.min(point_box(p, bx));
             }
-            false
-        });
+        };
+        if d2 == u32::MAX {
+            self.for_pixels_near(p, p, reach, |i, bx| {
+                if self.class[i] != FREE {
+                    measure(bx);
+                }
+                false
+            });
+            return best;
+        }
+        // The pixels whose centre is nearer p's pixel centre than the nearest obstacle centre
+        // are free: each row of the box skips that run (the same obstacle pixels are measured,
+        // so the same minimum; a ring of the box's width, not its area, is scanned).
+        let span = |v: f64, n: usize| -> (usize, usize) {
+            let first = (((v - reach) / self.res).floor().max(0.0) as usize).min(n - 1);
+            let last = (((v + reach) / self.res).floor().max(0.0) as usize).min(n - 1);
+            (first, last)
+        };
+        let ((x0, x1), (y0, y1)) = (span(p[0], self.nx), span(p[1], self.ny));
+        for jy in y0..=y1 {
+            let dy = jy as i64 - iy as i64;
+            // |dx| < s: dx² + dy² < d², a free pixel.
+            let s = ceil_sqrt(d2 as i64 - dy * dy);
+            // The free run is [ix − s + 1, ix + s − 1]; what is left of [x0, x1] on each side.
+            let (left_end, right_start) = if s > 0 {
+                (
+                    (ix as i64 - s).min(x1 as i64),
+                    (ix as i64 + s).max(x0 as i64),
+                )
+            } else {
+                (x1 as i64, x1 as i64 + 1)
+            };
+            let row = jy * self.nx;
+            let left = x0 as i64..=left_end;
+            let right = right_start..=x1 as i64;
+            for jx in left.chain(right).map(|x| x as usize) {
+                if self.class[row + jx] != FREE {
+                    measure(self.pixel_box(jx, jy));
+                }
+            }
+        }
         best
     }
 
@@ -355,10 +412,15 @@ impl FreeSpace {
     /// The first obstacle pixel within the radius of the short segment `a → b`: the parameter
     /// along `a → b` where the segment first comes that close, and the pixel's index.
     fn piece_hit(&self, a: [f64; 2], b: [f64; 2], entry: bool) -> Option<(f64, usize)> {
-        let r = self.reach();
+        let (r, slack) = (self.reach(), self.disc_slack());
         let mut best: Option<(f64, usize)> = None;
         self.for_pixels_near(a, b, r, |i, bx| {
-            if self.class[i] != FREE && crate::footprint::segment_box(a, b, bx) <= r {
+            // The gap to the segment's bounding box first (no roots): a pixel that far is not
+            // within `r`, with a slack far above the rounding of the exact distance.
+            if self.class[i] != FREE
+                && segment_box_gap_squared(a, b, bx) <= (r + slack) * (r + slack)
+                && segment_box(a, b, bx) <= r
+            {
                 if !entry {
                     best = Some((0.0, i));
                     return true;

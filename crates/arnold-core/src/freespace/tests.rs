@@ -390,3 +390,34 @@ fn every_segment_in_the_clear_disc_is_clear() {
     }
     assert!(opened > 500, "only {opened} of 4,000 points opened a disc");
 }
+
+/// The exact clearance skips the run of free pixels nearer than the nearest obstacle centre in
+/// each row: it is still the brute-force minimum over every obstacle pixel and the edge, at pixel
+/// centres (where the start is chosen) and anywhere, on open and cluttered maps (to the rounding
+/// of the scanned box's bounds: an obstacle at the edge's distance to within ulps may fall
+/// outside it, as before the skip).
+#[test]
+fn clearance_equals_the_brute_force_minimum() {
+    let mut next = uniform(31);
+    for case in 0..60 {
+        let (nx, ny) = (10 + (next() * 50.0) as usize, 10 + (next() * 50.0) as usize);
+        let res = 0.02 + next() * 0.2;
+        let density = [0.002, 0.02, 0.2][case % 3];
+        let class: Vec<u8> = (0..nx * ny)
+            .map(|_| if next() < density { OCCUPIED } else { FREE })
+            .collect();
+        let f = FreeSpace::new(nx, ny, res, [0.0; 2], 0.0, class).unwrap();
+        for k in 0..40 {
+            let p = if k % 2 == 0 {
+                f.pixel_centre((next() * nx as f64) as usize, (next() * ny as f64) as usize)
+            } else {
+                [next() * f.width(), next() * f.height()]
+            };
+            let (got, want) = (f.clearance(p), brute_clearance(&f, p));
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + want),
+                "case {case}: {p:?}: {got} against {want}"
+            );
+        }
+    }
+}
