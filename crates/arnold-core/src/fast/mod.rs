@@ -240,7 +240,7 @@ impl Kernel {
             v.resize(LANES * stride, 0.0);
         }
         let mut state = self.block_init(starts);
-        self.integrate(path, &mut state, 0, n, xs, ys, stride);
+        self.integrate(path, &mut state, [0, n], xs, ys, stride);
         Ok(stride)
     }
 
@@ -299,7 +299,7 @@ impl Kernel {
             crate::error::try_reserve(v, more, "a block of positions")?;
             v.resize(LANES * stride, 0.0);
         }
-        self.integrate(path, state, from, to, xs, ys, stride);
+        self.integrate(path, state, [from, to], xs, ys, stride);
         Ok(stride)
     }
 
@@ -308,14 +308,13 @@ impl Kernel {
         std::array::from_fn(|l| self.initial_state(starts[l.min(last)]))
     }
 
-    /// Steps `from..=to` of the block integration on `path` (supported) from `state` into
-    /// lane-major rows of `stride` (see [`Kernel::block_piece`]).
+    /// Steps `from..=to` (`steps = [from, to]`) of the block integration on `path` (supported)
+    /// from `state` into lane-major rows of `stride` (see [`Kernel::block_piece`]).
     fn integrate(
         &self,
         path: Path,
         state: &mut [[f64; 5]; LANES],
-        from: usize,
-        to: usize,
+        steps: [usize; 2],
         xs: &mut [f64],
         ys: &mut [f64],
         stride: usize,
@@ -350,7 +349,7 @@ impl Kernel {
         let p = self.params();
         mono!(self.integrator, self.heading, |I, H| dispatch(
             path,
-            J::<I, H>(p, state, [from, to], xs, ys, stride)
+            J::<I, H>(p, state, steps, xs, ys, stride)
         ))
     }
 }

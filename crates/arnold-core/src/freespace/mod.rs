@@ -554,7 +554,7 @@ impl FreeSpace {
         let q = self.image(p);
         let (w, h) = (self.width(), self.height());
         let edge = q[0].min(w - q[0]).min(q[1]).min(h - q[1]);
-        if !(edge > 0.0) {
+        if edge.is_nan() || edge <= 0.0 {
             // Outside the map, on its edge, or not finite.
             return 0.0;
         }

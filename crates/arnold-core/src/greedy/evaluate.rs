@@ -201,7 +201,8 @@ impl<'a> Scorer<'a> {
         let prev = self.prev;
         if let (Some(f), Some((c, r2))) = (self.free, self.disc) {
             let (dx, dy) = (q[0] - c[0], q[1] - c[1]);
-            if !(dx * dx + dy * dy < r2) {
+            let d2 = dx * dx + dy * dy;
+            if d2.is_nan() || d2 >= r2 {
                 if !f.segment_clear(prev, q) {
                     // On a map the candidate ends at its first collision.
                     return false;
