@@ -87,6 +87,46 @@ def test_bag_writer_into_a_missing_folder_leaves_nothing(tmp_path) -> None:
     assert _io is not None
 
 
+def _small_fleet():
+    import arnold_ccpp as ac
+    from arnold_ccpp.fleet.sweep import RegionSweep
+
+    ws = ac.Workplace(width=6.0, height=3.0, cell=0.5)
+    return ws, ac.Fleet(2, RegionSweep()).plan(ws)
+
+
+def test_animation_into_a_missing_folder_leaves_nothing(tmp_path) -> None:
+    pytest.importorskip("matplotlib")
+    ws, res = _small_fleet()
+    with pytest.raises(OSError):
+        outputs.write_animation(str(tmp_path / "missing" / "fleet.gif"), ws, res, frames=2)
+    assert not (tmp_path / "missing").exists()
+
+
+def test_an_animation_that_fails_midway_keeps_the_old_file_and_no_temporary(
+    tmp_path, monkeypatch
+) -> None:
+    # A writer that dies after its first frame: the earlier fleet.gif stays as it was, and the
+    # temporary it was written to is gone (an interrupted run never leaves half a GIF).
+    pytest.importorskip("matplotlib")
+    import matplotlib.animation as manim
+
+    ws, res = _small_fleet()
+    gif = tmp_path / "fleet.gif"
+    gif.write_bytes(b"old")
+
+    class Dies(manim.PillowWriter):
+        def grab_frame(self, **kw):
+            super().grab_frame(**kw)
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(manim, "PillowWriter", Dies)
+    with pytest.raises(KeyboardInterrupt):
+        outputs.write_animation(str(gif), ws, res, frames=3)
+    assert gif.read_bytes() == b"old"
+    assert os.listdir(tmp_path) == ["fleet.gif"]
+
+
 def test_fleet_rebalance_option(tmp_path, capsys) -> None:
     out = tmp_path / "r"
     assert (

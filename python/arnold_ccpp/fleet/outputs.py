@@ -84,35 +84,37 @@ def write_animation(path: str, ws: Any, result: FleetResult, *, frames: int = AN
     from matplotlib.animation import FuncAnimation, PillowWriter
     from matplotlib.patches import Circle
 
-    fig = figure(ws, result)
-    ax = fig.axes[0]
-    for line in list(ax.lines):
-        line.set_alpha(0.15)
-    cols = _colours(result.k)
-    timed = result.timed()
-    discs = [ax.add_patch(Circle(tuple(t.points[0]), result.spacing / 2, color=cols[i], ec="k"))
-             for i, t in enumerate(timed)]  # fmt: skip
-    trails = [ax.plot([], [], lw=1.0, color=cols[i])[0] for i in range(result.k)]
-    ts = np.linspace(0.0, result.makespan, frames)
-    title = ax.set_title("")
-
-    def draw(j: int) -> list[Any]:
-        for i, t in enumerate(timed):
-            now = spacing.at(t, ts[j : j + 1])[0]
-            discs[i].center = (float(now[0]), float(now[1]))
-            past = t.points[t.times <= ts[j]]
-            trails[i].set_data(past[:, 0], past[:, 1])
-        title.set_text(f"t = {ts[j]:.1f}")
-        return [*discs, *trails, title]
-
-    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+    # The temporary first: a folder that cannot be written fails before any drawing.
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".gif", dir=folder)
     os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # the permissions open() would give (mkstemp's are 0600)
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # the permissions open() would give (mkstemp's are 0600)
+        fig = figure(ws, result)
+        ax = fig.axes[0]
+        for line in list(ax.lines):
+            line.set_alpha(0.15)
+        cols = _colours(result.k)
+        timed = result.timed()
+        discs = [ax.add_patch(Circle(tuple(t.points[0]), result.spacing / 2, color=cols[i],
+                                     ec="k"))
+                 for i, t in enumerate(timed)]  # fmt: skip
+        trails = [ax.plot([], [], lw=1.0, color=cols[i])[0] for i in range(result.k)]
+        ts = np.linspace(0.0, result.makespan, frames)
+        title = ax.set_title("")
+
+        def draw(j: int) -> list[Any]:
+            for i, t in enumerate(timed):
+                now = spacing.at(t, ts[j : j + 1])[0]
+                discs[i].center = (float(now[0]), float(now[1]))
+                past = t.points[t.times <= ts[j]]
+                trails[i].set_data(past[:, 0], past[:, 1])
+            title.set_text(f"t = {ts[j]:.1f}")
+            return [*discs, *trails, title]
+
+        anim = FuncAnimation(fig, draw, frames=frames, blit=False)
         anim.save(tmp, writer=PillowWriter(fps=fps), dpi=50)
         os.replace(tmp, path)
     except BaseException:
