@@ -202,6 +202,23 @@ def test_refuses_a_non_empty_out_without_force(tmp_path):
     assert not (tmp_path / _io.MARKER).exists()
 
 
+def test_a_refusal_after_out_was_made_leaves_no_folder_but_keeps_what_was_there(tmp_path):
+    # The patrol checks its duration after --out is made: the folders this run made go, a
+    # folder that was there before (empty, or a finished earlier run's) stays as it was.
+    huge = ["patrol", "--duration", "1e12", "--no-key", "--quiet"]
+    assert main([*huge, "--out", str(tmp_path / "a" / "b")]) == 2
+    assert os.listdir(tmp_path) == []
+    (tmp_path / "empty").mkdir()
+    assert main([*huge, "--out", str(tmp_path / "empty")]) == 2
+    assert os.listdir(tmp_path / "empty") == []
+    done = tmp_path / "done"
+    assert main(["mirror", "--out", str(done), "--n", "50", "--quiet"]) == 0
+    before = {f: (done / f).read_bytes() for f in os.listdir(done)}
+    assert main([*huge, "--out", str(done)]) == 2
+    assert {f: (done / f).read_bytes() for f in os.listdir(done)} == before
+    assert json.loads((done / _io.MARKER).read_text())["complete"] is True
+
+
 def test_mirror_command(tmp_path):
     out = tmp_path / "m"
     r = run("mirror", "--out", str(out), "--arnold-state", "fixed", "--until-reflections", "20")

@@ -1,6 +1,7 @@
 """Hostile inputs to patrols: every bad key, strategy, surprise, priority and duration is refused
 with a ParameterError / LimitError naming the parameter, before any work."""
 
+import os
 import subprocess
 import sys
 
@@ -97,12 +98,14 @@ def test_a_duration_beyond_the_pass_limit_is_refused_before_any_work(greedy, str
 def test_the_cli_refuses_a_huge_duration_with_exit_2_and_one_line(tmp_path):
     r = subprocess.run(
         [sys.executable, "-m", "arnold_ccpp", "patrol", "--duration", "1e9", "--no-key",
-         "--out", str(tmp_path / "p")],
+         "--out", str(tmp_path / "p" / "q")],
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "duration" in lines[0] and "pieces" in lines[0]
+    # Refused before anything was written: not even the folders --out named are left.
+    assert os.listdir(tmp_path) == []
 
 
 def test_pieces_with_first_pass_continue_one_patrol(greedy):
@@ -192,4 +195,4 @@ def test_the_cli_refuses_a_patrol_over_max_points_with_exit_2_and_one_line(tmp_p
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "max_points" in lines[0] and "pieces" in lines[0]
-    assert not (tmp_path / "p" / "path.csv").exists()
+    assert os.listdir(tmp_path) == []

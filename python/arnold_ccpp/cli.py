@@ -384,9 +384,61 @@ def _prepare_out(
 
 
 def _create_out(args: argparse.Namespace) -> None:
-    """Makes the checked ``--out`` folder; if it is arnold-ccpp's, marks it as being written."""
+    """Makes the checked ``--out`` folder; if it is arnold-ccpp's, marks it as being written.
+    What was there before is remembered (the folders it makes, the files and the marker), so a
+    run that fails before writing anything leaves the folder as it found it
+    (:func:`_discard_unwritten_out`)."""
+    from . import _io
+
+    made, p = [], os.path.abspath(args.out)
+    while not os.path.exists(p) and p != os.path.dirname(p):
+        made.append(p)
+        p = os.path.dirname(p)
     os.makedirs(args.out, exist_ok=True)
+    marker = os.path.join(args.out, _io.MARKER)
+    try:
+        with open(marker, "rb") as fh:
+            old_marker: bytes | None = fh.read()
+    except FileNotFoundError:
+        old_marker = None
+    args._out_before = (made, _folder_state(args.out), old_marker)  # made: innermost first
     _mark_out(args, complete=False)
+
+
+def _folder_state(folder: str) -> dict[str, tuple[int, int]]:
+    """Each entry of ``folder`` but the marker: its modification time and size."""
+    from . import _io
+
+    state = {}
+    with os.scandir(folder) as it:
+        for e in it:
+            if e.name != _io.MARKER:
+                st = e.stat(follow_symlinks=False)
+                state[e.name] = (st.st_mtime_ns, st.st_size)
+    return state
+
+
+def _discard_unwritten_out(args: argparse.Namespace | None) -> None:
+    """After a failed run that wrote nothing into ``--out`` (a refusal after the folder was
+    made): the folder as the run found it — the folders it made removed, the marker as it was."""
+    from . import _io
+
+    before = getattr(args, "_out_before", None)
+    if args is None or before is None:
+        return
+    made, state, old_marker = before
+    with contextlib.suppress(OSError):
+        if _folder_state(args.out) != state:
+            return  # the run wrote something: the marker says the folder is incomplete
+        marker = os.path.join(args.out, _io.MARKER)
+        if old_marker is None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(marker)
+        else:
+            with _io.atomic_write(marker, binary=True) as fh:
+                fh.write(old_marker)
+        for folder in made:
+            os.rmdir(folder)  # stops (OSError) at the first that is not empty
 
 
 def _mark_out(args: argparse.Namespace, *, complete: bool) -> None:
@@ -723,14 +775,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     from . import _io
 
     argv = list(sys.argv[1:] if argv is None else argv)
+    args: argparse.Namespace | None = None
     with _sigterm_raises():
         try:
             parser, runners = _parser()
             args = parser.parse_args(argv)
             args._run_info = _io.run_info(argv)
-            status = runners[args.command](args)
+            try:
+                status = runners[args.command](args)
+            except BaseException:
+                _discard_unwritten_out(args)
+                raise
             if status in (EXIT_OK, EXIT_NOT_REACHED):
                 _mark_out(args, complete=True)
+            else:
+                _discard_unwritten_out(args)
             return status
         except (ParameterError, TypeError) as exc:
             _traceback()
