@@ -95,17 +95,23 @@ def test_a_duration_beyond_the_pass_limit_is_refused_before_any_work(greedy, str
     assert calls == []
 
 
-def test_the_cli_refuses_a_huge_duration_with_exit_2_and_one_line(tmp_path):
+def _refused_by_the_cli(tmp_path, out, *args):
+    """``arnold-ccpp patrol --no-key --out out args``: exit 2, one line on stderr (returned),
+    and nothing left in ``tmp_path`` (not even the folders ``--out`` named)."""
     r = subprocess.run(
-        [sys.executable, "-m", "arnold_ccpp", "patrol", "--duration", "1e9", "--no-key",
-         "--out", str(tmp_path / "p" / "q")],
+        [sys.executable, "-m", "arnold_ccpp", "patrol", "--no-key", "--out", str(out), *args],
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "duration" in lines[0] and "pieces" in lines[0]
-    # Refused before anything was written: not even the folders --out named are left.
+    assert len(lines) == 1
     assert os.listdir(tmp_path) == []
+    return lines[0]
+
+
+def test_the_cli_refuses_a_huge_duration_with_exit_2_and_one_line(tmp_path):
+    line = _refused_by_the_cli(tmp_path, tmp_path / "p" / "q", "--duration", "1e9")
+    assert "duration" in line and "pieces" in line
 
 
 def test_pieces_with_first_pass_continue_one_patrol(greedy):
@@ -187,12 +193,6 @@ def test_bad_max_points_are_refused(greedy, max_points):
     [["--passes", "5000", "--max-points", "1000"], ["--duration", "500", "--max-points", "1500"]],
 )
 def test_the_cli_refuses_a_patrol_over_max_points_with_exit_2_and_one_line(tmp_path, args):
-    r = subprocess.run(
-        [sys.executable, "-m", "arnold_ccpp", "patrol", "--width", "6", "--height", "6",
-         "--no-key", "--quiet", "--out", str(tmp_path / "p"), *args],
-        capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
-    assert r.returncode == 2
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "max_points" in lines[0] and "pieces" in lines[0]
-    assert os.listdir(tmp_path) == []
+    line = _refused_by_the_cli(tmp_path, tmp_path / "p", "--width", "6", "--height", "6",
+                               "--quiet", *args)  # fmt: skip
+    assert "max_points" in line and "pieces" in line
