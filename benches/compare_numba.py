@@ -10,7 +10,10 @@ and bins every horizon's Map into a per-lane grid (the workload of docs/conventi
 10,201 starts x 1,900 steps, 12 coverages each). Its records are not expected to equal the
 package's bit for bit (another sincos, chaos); their number is printed beside the package's as a
 sanity check. ``--simd`` sets ``ARNOLD_SIMD`` for the package before it is imported (the path
-fast mode uses; default: the detected one). numba is in the ``bench`` extra
+fast mode uses; default: the detected one); ``--simd avx2`` also compiles the numba peer for a
+Haswell (``NUMBA_CPU_NAME=haswell``: AVX2 and FMA, no AVX-512), so on an AVX-512 machine both
+sides run what an AVX2-only machine would (a ``NUMBA_CPU_NAME`` already set is kept). numba is in
+the ``bench`` extra
 (``pip install 'numba==0.68.1'``); without it the script prints one line and exits 0.
 """
 
@@ -158,6 +161,8 @@ def main() -> None:
     a = ap.parse_args()
     if a.simd:
         os.environ["ARNOLD_SIMD"] = a.simd
+    if a.simd == "avx2":
+        os.environ.setdefault("NUMBA_CPU_NAME", "haswell")  # read when numba is imported
     import arnold_ccpp as ac
 
     try:
@@ -168,6 +173,7 @@ def main() -> None:
     cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo")
                 if ln.startswith("model name")), platform.processor())  # fmt: skip
     print(f"machine: {cpu}, {os.cpu_count()} cores; numba {numba.__version__}; "
+          f"NUMBA_CPU_NAME={os.environ.get('NUMBA_CPU_NAME', 'host')}; "
           f"arnold-ccpp {ac.__version__}; ARNOLD_SIMD={os.environ.get('ARNOLD_SIMD', 'unset')}; "
           f"step={a.step} repeat={a.repeat}")  # fmt: skip
     ws = ac.Workplace()
