@@ -237,6 +237,11 @@ impl Grid {
         })
     }
 
+    /// The number of cells the grid holds (the workplace's).
+    pub fn n_cells(&self) -> usize {
+        self.n_cells
+    }
+
     /// Forgets every covered cell.
     pub fn clear(&mut self) {
         self.covered = 0;

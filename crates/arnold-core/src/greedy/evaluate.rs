@@ -66,6 +66,57 @@ pub struct Scratch {
     pub(super) index: Option<(NearIndex, usize, usize)>,
     /// Sections whose fallback search stopped at [`super::MAX_FALLBACK_K`] candidates.
     pub capped: usize,
+    /// The scratch grids of [`evaluate_all`]'s workers, kept between sections.
+    pub(super) grids: GridPool,
+}
+
+/// Scratch grids of the workplace's cells, lent to [`evaluate_all`]'s parallel jobs and given
+/// back when a job ends, so that one plan zeroes a worker's grids once, not once per section
+/// and job (on a 26,000-cell map, zeroing 17 grids per job was a fifth of the plan's time). A
+/// grid is cleared (O(1)) before each candidate uses it, so a lent grid scores as a new one.
+#[derive(Debug, Default)]
+pub(crate) struct GridPool(std::sync::Mutex<Vec<Vec<Grid>>>);
+
+impl GridPool {
+    /// A set of grids for one job (empty, or what an earlier job of this workplace gave back).
+    fn lend(&self, ws: &Workplace) -> Lease<'_> {
+        let mut sets = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        let mut grids = sets.pop().unwrap_or_default();
+        grids.retain(|g| g.n_cells() == ws.n_cells());
+        Lease { pool: self, grids }
+    }
+
+    /// The sets of grids given back and not lent again.
+    #[cfg(test)]
+    pub(crate) fn sets(&self) -> usize {
+        self.0.lock().map_or(0, |s| s.len())
+    }
+}
+
+/// Grids lent by a [`GridPool`], given back when dropped.
+struct Lease<'a> {
+    pool: &'a GridPool,
+    grids: Vec<Grid>,
+}
+
+impl Lease<'_> {
+    /// The first `n` grids, made where fewer were lent.
+    fn grids(&mut self, ws: &Workplace, n: usize) -> &mut [Grid] {
+        while self.grids.len() < n {
+            self.grids.push(Grid::new(ws));
+        }
+        &mut self.grids[..n]
+    }
+}
+
+impl Drop for Lease<'_> {
+    fn drop(&mut self) {
+        let grids = std::mem::take(&mut self.grids);
+        if !grids.is_empty() {
+            let mut sets = self.pool.0.lock().unwrap_or_else(|e| e.into_inner());
+            sets.push(grids);
+        }
+    }
 }
 
 /// The evaluation of one candidate contracted onto the current end.
@@ -296,6 +347,7 @@ pub(crate) fn evaluate_all<F: Flow>(
     dist: Option<&[u32]>,
     free: Option<&FreeSpace>,
     opts: &GreedyOptions,
+    pool: &GridPool,
     control: &Control,
 ) -> Result<Vec<Evaluation>> {
     // `traj`: the raw positions, at least to the candidate's window.
@@ -311,16 +363,8 @@ pub(crate) fn evaluate_all<F: Flow>(
         let done: Vec<Result<Vec<(usize, Evaluation)>>> = blocks
             .par_iter()
             .map_init(
-                || {
-                    (
-                        Vec::new(),
-                        Vec::new(),
-                        Vec::new(),
-                        Grid::new(ws),
-                        Vec::new(),
-                    )
-                },
-                |(xs, ys, traj, seen, seens), (kernel, n, members)| {
+                || (Vec::new(), Vec::new(), Vec::new(), pool.lend(ws)),
+                |(xs, ys, traj, lease), (kernel, n, members)| {
                     control.check()?;
                     let starts: Vec<[f64; 2]> =
                         members.iter().map(|&(_, ci)| cands[ci].start).collect();
@@ -332,9 +376,6 @@ pub(crate) fn evaluate_all<F: Flow>(
                         // On a map most candidates end at a collision within a few dozen
                         // steps: the block is integrated in pieces, each lane scored as its
                         // piece arrives, until every lane has ended.
-                        if seens.is_empty() {
-                            seens.extend((0..LANES).map(|_| Grid::new(ws)));
-                        }
                         return score_in_pieces(
                             ws,
                             kernel,
@@ -348,10 +389,11 @@ pub(crate) fn evaluate_all<F: Flow>(
                             free,
                             opts,
                             (xs, ys),
-                            seens,
+                            lease.grids(ws, LANES),
                         );
                     }
                     let stride = kernel.block_into(&starts, *n, xs, ys)?;
+                    let seen = &mut lease.grids(ws, 1)[0];
                     members
                         .iter()
                         .enumerate()
@@ -382,9 +424,10 @@ pub(crate) fn evaluate_all<F: Flow>(
     }
     idx.par_iter()
         .map_init(
-            || (Vec::new(), Grid::new(ws)),
-            |(traj, seen), &ci| {
+            || (Vec::new(), pool.lend(ws)),
+            |(traj, lease), &ci| {
                 let c = &cands[ci];
+                let seen = &mut lease.grids(ws, 1)[0];
                 robots.get(heading_of(ci)).try_trajectory_into(
                     c.start,
                     steps_needed(c, opts.window(c.n)),

@@ -195,6 +195,7 @@ pub fn choose<F: Flow>(
             dist.as_deref(),
             free,
             opts,
+            &scratch.grids,
             control,
         )?;
         let mut best: Option<(usize, Evaluation)> = None;

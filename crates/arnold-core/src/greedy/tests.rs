@@ -1,5 +1,6 @@
 //! Tests of the greedy selection against a plain reference.
 
+use super::evaluate::GridPool;
 use super::*;
 use crate::candidates::{build_candidates, Search};
 use crate::contraction::axis_maps_at_most;
@@ -213,6 +214,7 @@ fn evaluate_plain(
         None,
         None,
         o,
+        &GridPool::default(),
         &Control::new(),
     )
     .expect("finite candidates, not cancelled")
@@ -649,6 +651,26 @@ fn block_evaluation_in_pieces_on_a_map_gives_the_same_bits_as_one_at_a_time() {
     let e = [9.3, 10.7];
     assert!(f.point_clear(e));
     assert!(cands.iter().all(|c| c.raw_bounds.is_some()));
+    // The scratch grids are lent from a pool an evaluation at another end, on an empty grid,
+    // has already used (as the sections of one plan share it): what they held must not count.
+    let pool = GridPool::default();
+    let other = evaluate_all(
+        &ws,
+        &robots,
+        &cands,
+        &heading_of,
+        &idx,
+        &Grid::new(&ws),
+        [2.0, 2.0],
+        None,
+        Some(&f),
+        &o,
+        &pool,
+        &Control::new(),
+    )
+    .unwrap();
+    assert!(other.iter().any(|ev| ev.gain > 0));
+    assert!(pool.sets() > 0, "the jobs gave their grids back");
     let got = evaluate_all(
         &ws,
         &robots,
@@ -660,6 +682,7 @@ fn block_evaluation_in_pieces_on_a_map_gives_the_same_bits_as_one_at_a_time() {
         None,
         Some(&f),
         &o,
+        &pool,
         &Control::new(),
     )
     .unwrap();
