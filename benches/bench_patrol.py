@@ -109,21 +109,23 @@ def bench(label: str, ws: Any, args: argparse.Namespace) -> list[dict[str, Any]]
     sweep = _Sweep().plan(ws, start, 1.0)
     T = float(sweep.path_length)
     rows = []
-    sw = run_patrol(ws, _Sweep(), start, key=None, passes=args.passes)
+    sw = run_patrol(ws, _Sweep(), start, key=None, passes=args.passes, strategy="passes")
     lens = [p.path_length / T for p in sw.passes]
     rows.append(row("sweep back and forth", ws, sw.path, T, graph, pass_len=lens,
                     pred2=1.0, pred20=1.0))  # fmt: skip
-    un = run_patrol(ws, greedy(), start, key=None, passes=args.passes)
+    un = run_patrol(ws, greedy(), start, key=None, passes=args.passes, strategy="passes")
     rows.append(row("greedy, no key", ws, un.path, T, graph,
                     pass_len=[p.path_length / T for p in un.passes], pred2=1.0, pred20=1.0))  # fmt: skip
     refs = [
-        run_patrol(ws, greedy(), start, key=f"reference {r}", passes=2).path
+        run_patrol(ws, greedy(), start, key=f"reference {r}", passes=2, strategy="passes").path
         for r in range(args.refs)
     ]
     keyed_dur = []
     for k in range(args.keys):
         t0 = time.perf_counter()
-        p = run_patrol(ws, greedy(), start, key=f"bench key {k}", passes=args.passes)
+        p = run_patrol(
+            ws, greedy(), start, key=f"bench key {k}", passes=args.passes, strategy="passes"
+        )
         per_pass = (time.perf_counter() - t0) / args.passes
         head = p.path[: p.passes[2].first_index + 1] if len(p.passes) > 2 else p.path
         p2 = surveillance.informed_predictor(ws, head, refs, 2.0)
@@ -210,7 +212,7 @@ def stackelberg(args: argparse.Namespace) -> None:
     runs = [("sweep back and forth", _Sweep(), None), ("greedy, no key", greedy(), None),
             ("keyed greedy", greedy(), "stackelberg key")]  # fmt: skip
     for name, planner, key in runs:
-        p = run_patrol(ws, planner, start, key=key, passes=args.passes)
+        p = run_patrol(ws, planner, start, key=key, passes=args.passes, strategy="passes")
         vis = p.visits(ws)
         caps = [surveillance.stackelberg_capture(vis, t)[0] for t in taus]
         print(f"| {name} | {caps[0]:.2f} | {caps[1]:.2f} | measured on the path |")
