@@ -128,6 +128,29 @@ def test_two_robots_pass_in_a_corridor() -> None:
     np.testing.assert_array_equal(b2.points[-1], b.points[-1])
 
 
+def test_a_robot_parked_in_anothers_way_moves_aside() -> None:
+    # Robot a ends at (5, 1) at t = 4.5; robot b (longer, so taken first and never delayed)
+    # ends at t = 16.8, 0.3 from that spot, and stays there. No wait, and no step aside that
+    # returns, helps a parked robot: it drives on from its end to a clear spot of the
+    # step-aside ring and parks there.
+    a = spacing.timed(np.array([[0.5, 1.0], [5.0, 1.0]]), 1.0)
+    b = spacing.timed(np.array([[5.0, 9.0], [9.5, 9.0], [9.5, 5.0], [5.0, 5.0], [5.0, 1.3]]), 1.0)
+    gap = 0.5
+
+    def clear(p: np.ndarray, q: np.ndarray) -> bool:
+        return all(0.25 <= v <= 9.75 for v in (*p, *q))
+
+    (a2, b2), _ = spacing.separate([a, b], gap, [1.0, 1.0], clear)
+    assert _dense_closest([a2.points, b2.points], [a2.times, b2.times], 0.002) >= gap - 1e-9
+    np.testing.assert_array_equal(b2.points, b.points)  # the first robot is never moved
+    np.testing.assert_array_equal(b2.times, b.times)
+    # a drives its whole path as it was, then one straight move to its new spot.
+    np.testing.assert_array_equal(a2.points[: len(a.points)], a.points)
+    moved = float(np.hypot(*(a2.points[-1] - a.points[-1])))
+    assert 0 < moved <= max(spacing.DODGE_RADII) * gap + 1e-12
+    assert clear(a2.points[-2], a2.points[-1])
+
+
 def test_corridor_map_fleet_keeps_spacing() -> None:
     occ = np.zeros((20, 120), dtype=bool)  # a 12 m x 2 m corridor
     ws = ac.Workplace.from_array(occ, resolution=0.1, cell=0.5, robot_radius=0.2)

@@ -12,7 +12,10 @@ off along its own path to a point some time before the conflict and either waits
 other robot comes through that point too, steps aside to a clear point nearby (a ring of points
 around it, straight clear moves there and back), waits, and returns; the shortest such delay that
 leaves it clear of every earlier robot for a while past the conflict is taken. This repeats until
-the path has no conflict; it gives up (``SpacingError``) after :data:`MAX_ROUNDS` rounds.
+the path has no conflict; it gives up (``SpacingError``) after :data:`MAX_ROUNDS` rounds. A robot
+that has ended where an earlier robot passes later (no wait can help a parked robot) drives on
+from its end to the nearest point of that ring from which it is clear for the rest of the
+fleet's time, and parks there.
 """
 
 from __future__ import annotations
@@ -192,6 +195,30 @@ def _resolve(
     return None
 
 
+def _repark(
+    path: Timed,
+    others: Sequence[Timed],
+    spacing: float,
+    speed: float,
+    dt: float,
+    clear: Callable[[np.ndarray, np.ndarray], bool],
+) -> Timed | None:
+    """A robot that has ended where another robot passes later: ``path`` driven on, straight
+    after its end, to the nearest spot of the step-aside ring (:data:`DODGE_RADII`) from which it
+    meets no other robot for the rest of the fleet's time, and parked there; None if none."""
+    p = path.points[-1]
+    t_end = max([path.end, *[o.end for o in others]])
+    ring = _dodges(p, spacing)[1:]
+    for q in ring[np.argsort(np.hypot(*(ring - p).T), kind="stable")]:
+        if not clear(p, q):
+            continue
+        go = float(np.hypot(*(q - p))) / speed
+        new = Timed(np.vstack([path.points, q]), np.append(path.times, path.end + go))
+        if first_conflict(new, others, spacing, dt, path.end, max(t_end, new.end)) is None:
+            return new
+    return None
+
+
 def separate(
     paths: Sequence[Timed],
     spacing: float,
@@ -225,7 +252,16 @@ def separate(
                     f"invalid starts: robot {i} starts within spacing = {spacing:g} of another "
                     "robot's start; give starts at least that far apart"
                 )
-            new = _resolve(path, tc, others, spacing, speeds[i], dt, clear)
+            parked = tc >= path.end
+            # Parked within spacing of where another robot parks: the clash lasts for ever (a
+            # detour returns to the same spot), so only another spot can clear it.
+            forever = parked and any(
+                float(np.hypot(*(o.points[-1] - path.points[-1]))) < spacing for o in others
+            )
+            new = None if forever else _resolve(path, tc, others, spacing, speeds[i], dt, clear)
+            if new is None and parked:
+                # Parked in another robot's way: no wait helps, a move to another spot may.
+                new = _repark(path, others, spacing, speeds[i], dt, clear)
             if new is None:
                 raise SpacingError(
                     f"robot {i} cannot keep spacing = {spacing:g} from the other robots near "
