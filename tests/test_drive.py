@@ -405,6 +405,9 @@ def test_cli_drive_end_to_end(tmp_path):
     bad = ["drive", "--plan", str(plan_dir / "report.json"), "--out", str(tmp_path / "b"),
            "--wheel-base", "-1"]  # fmt: skip
     assert main(bad) == 2
+    # Refused inside the drive (after --out was checked): no folder is left behind.
+    assert main([*bad[:5], "--dt", "0"]) == 2
+    assert not (tmp_path / "b").exists()
     assert (
         main(["drive", "--plan", str(tmp_path / "missing.json"), "--out", str(tmp_path / "m")]) == 1
     )

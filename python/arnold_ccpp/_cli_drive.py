@@ -140,7 +140,8 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"invalid --nav-stride = {args.nav_stride}: expected an integer >= 1")
     if not (math.isfinite(args.zoom) and args.zoom > 0):
         raise ParameterError(f"invalid --zoom = {args.zoom}: expected a number > 0")
-    out = _prepare_out(args.out, args.force)
+    # Checked now, made once the drive has worked: a refused drive leaves no folder behind.
+    out = _prepare_out(args.out, args.force, create=False)
     assert out is not None
     res = dr.drive(
         plan, ws, base,
@@ -151,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
         offset=tuple(args.offset), progress=_progress("trajectory (moves)", args.quiet),
     )  # fmt: skip
     tr, tk = res.trajectory, res.track
+    os.makedirs(out, exist_ok=True)
     tr.write_csv(os.path.join(out, "trajectory.csv"))
     tk.write_csv(os.path.join(out, "driven.csv"))
     nav = {"frame_id": args.frame_id, "stride": args.nav_stride}

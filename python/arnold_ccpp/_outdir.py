@@ -17,12 +17,13 @@ def _prepare_out(
     to write) makes the folder. A folder that holds only what arnold-ccpp wrote there (its marker
     lists every file) is refreshed; any other non-empty folder needs ``--force``. Given the
     arguments, the folder is marked as arnold-ccpp's when the verb succeeds; given only the
-    folder and ``force`` (a verb module's call), it is checked and made but not marked."""
+    folder and ``force`` (a verb module's call), it is checked (and with ``create`` made) but not
+    marked."""
     from . import _io
 
     if not isinstance(args, argparse.Namespace):
         args = argparse.Namespace(out=args, force=force, _run_info=None)
-        create, mark = True, False
+        mark = False
     else:
         mark = True
     out = args.out
